@@ -1,0 +1,117 @@
+# shearbench — build, install dependencies, test, run, benchmark.
+#
+#   make            install missing Debian packages (as root), build build/shearbench
+#   make run        build, run harness/matrices/quick.ini, print tables, write the report
+#   make test       build, run the whole test suite (prints "N passed, N failed")
+#   make SANITIZE=address,undefined | SANITIZE=thread   sanitizer builds (own build dir)
+#   make BUILD=dir  build into another folder (parallel work trees, helpers)
+
+SHELL := /bin/bash
+CC    ?= cc
+CXX   ?= c++
+
+# Debian packages the suite needs; `make deps` installs the missing ones.
+DEB_PACKAGES := build-essential pkg-config libvolpack1-dev mricron-data \
+  libopenexr-dev libopenimageio-dev libpfm4-dev libhwloc-dev libniftiio-dev \
+  libznz-dev libjansson-dev libinih-dev libcmocka-dev libnuma-dev zlib1g-dev \
+  gnuplot-nox
+
+SANITIZE ?=
+ifeq ($(SANITIZE),)
+  BUILD ?= build
+  SANFLAGS :=
+else ifeq ($(SANITIZE),address,undefined)
+  BUILD ?= build-asan
+  SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+else ifeq ($(SANITIZE),address)
+  BUILD ?= build-asan
+  SANFLAGS := -fsanitize=address -fno-omit-frame-pointer
+else ifeq ($(SANITIZE),undefined)
+  BUILD ?= build-ubsan
+  SANFLAGS := -fsanitize=undefined -fno-sanitize-recover=undefined
+else ifeq ($(SANITIZE),thread)
+  BUILD ?= build-tsan
+  SANFLAGS := -fsanitize=thread
+else
+  $(error unknown SANITIZE='$(SANITIZE)': use address,undefined | address | undefined | thread)
+endif
+
+OPT      ?= -O2
+WARN     := -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes \
+            -Wvla -Wformat=2 -Wpointer-arith -Wcast-align -Wundef
+CPPFLAGS += -D_GNU_SOURCE -Ikernels -Iharness -Idatasets -Imachines -Ireports \
+            -I/usr/include/nifti
+CFLAGS   += -std=c11 $(OPT) -g $(WARN) $(SANFLAGS) -pthread
+CXXFLAGS += -std=c++17 $(OPT) -g -Wall -Wextra $(SANFLAGS) -pthread \
+            $(shell pkg-config --cflags OpenImageIO 2>/dev/null)
+PKGS     := OpenEXR OpenImageIO hwloc jansson inih numa zlib
+LDLIBS   += $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lniftiio -lznz \
+            -lpfm -lvolpack -lm -lstdc++
+LDFLAGS  += $(SANFLAGS) -pthread
+
+MODULE_DIRS := kernels harness datasets machines reports
+C_SRCS   := $(filter-out harness/main.c,$(wildcard $(addsuffix /*.c,$(MODULE_DIRS))))
+CXX_SRCS := $(wildcard $(addsuffix /*.cc,$(MODULE_DIRS)))
+OBJS     := $(C_SRCS:%.c=$(BUILD)/%.o) $(CXX_SRCS:%.cc=$(BUILD)/%.o)
+TEST_SRCS:= $(wildcard tests/test_*.c)
+TESTS    := $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
+BIN      := $(BUILD)/shearbench
+STAMP    := $(BUILD)/.deps-ok
+
+.PHONY: all deps run test check-tsan bench-serial bench-parallel bench-sim clean
+all: $(BIN)
+
+# Dependencies: install what is missing (root), or say the one line to run.
+deps: $(STAMP)
+$(STAMP):
+	@missing=$$(for p in $(DEB_PACKAGES); do \
+	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ]; then \
+	    echo "installing missing Debian packages:" $$missing; \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing) \
+	      || { echo "apt-get install failed" >&2; exit 1; }; \
+	  else \
+	    echo "shearbench needs Debian packages that are not installed. Run, as root:" >&2; \
+	    echo "  apt-get install -y" $$missing >&2; exit 1; \
+	  fi; \
+	fi
+	@mkdir -p $(BUILD) && touch $@
+
+$(BUILD)/%.o: %.c | $(STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -MMD -MP -c $< -o $@
+
+$(BUILD)/%.o: %.cc | $(STAMP)
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -MMD -MP -c $< -o $@
+
+$(BUILD)/libshearbench.a: $(OBJS)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(BIN): $(BUILD)/harness/main.o $(BUILD)/libshearbench.a
+	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+$(BUILD)/tests/%: tests/%.c $(BUILD)/libshearbench.a tests/sw_test.h | $(STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) $< $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -lcmocka -o $@
+
+test: $(BIN) $(TESTS)
+	@BUILD=$(BUILD) tests/run.sh $(TESTS)
+
+run: $(BIN)
+	$(BIN) matrix harness/matrices/quick.ini --out results/quick
+	$(BIN) report results/quick/results.jsonl --out results/quick/report
+
+bench-serial: $(BIN)
+	$(BIN) compare volpack --bench --dataset mri-brain-128 --dataset mri-brain-256 --dataset mri-brain-512 --frames 60 --step 3
+
+bench-parallel: $(BIN)
+	$(BIN) matrix harness/matrices/bench-parallel.ini --out results/bench-parallel
+	$(BIN) report results/bench-parallel/results.jsonl --out results/bench-parallel/report
+
+clean:
+	rm -rf build build-asan build-ubsan build-tsan build-*
+
+-include $(OBJS:.o=.d) $(BUILD)/harness/main.d

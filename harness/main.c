@@ -1,0 +1,41 @@
+/* shearbench — the command: dispatches to subcommands (harness/sw_commands.h). */
+#include <stdio.h>
+#include <string.h>
+
+#include "sw_commands.h"
+
+/* Subcommands that are built. Add a line here when a new one lands. */
+static const sw_command commands[] = {
+    { "render",   "render frames of a dataset to images (EXR/PNG)", sw_cmd_render },
+    { "run",      "time a variant over an animation, with sync breakdown", sw_cmd_run },
+    { "compare",  "compare against VolPack: time and PSNR side by side", sw_cmd_compare },
+    { "probe",    "measure caches, latency, bandwidth and which counters work", sw_cmd_probe },
+    { "datasets", "list the dataset catalog or describe a volume", sw_cmd_datasets },
+};
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: shearbench COMMAND [options]   (shearbench COMMAND --help for more)\n\n"
+               "Parallel shear-warp volume rendering as a memory-hierarchy benchmark.\n\n"
+               "commands:\n");
+    for (size_t i = 0; i < SW_ARRAY_LEN(commands); i++)
+        fprintf(f, "  %-10s %s\n", commands[i].name, commands[i].summary);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    if (!strcmp(argv[1], "-h") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) {
+        usage(stdout);
+        return 0;
+    }
+    for (size_t i = 0; i < SW_ARRAY_LEN(commands); i++)
+        if (!strcmp(argv[1], commands[i].name))
+            return commands[i].run(argc - 1, argv + 1);
+    fprintf(stderr, "shearbench: unknown command '%s'\n\n", argv[1]);
+    usage(stderr);
+    return 2;
+}

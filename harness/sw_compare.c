@@ -1,0 +1,341 @@
+/*
+ * shearbench compare volpack: the same volume, transfer function, shading,
+ * depth cueing and views rendered by VolPack (linked as a library, Debian's
+ * libvolpack1-dev) and by shearbench's serial renderer, in one process;
+ * ms/frame of both, their ratio, and PSNR between the images per view.
+ */
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <volpack.h>
+
+#include "sw_commands.h"
+#include "sw_dataset.h"
+#include "sw_image.h"
+#include "sw_opts.h"
+#include "sw_render.h"
+#include "sw_run.h"
+
+#define MAX_DATASETS 8
+
+typedef struct vp_voxel {   /* VolPack's example RawVoxel layout */
+    short normal;
+    unsigned char density;
+    unsigned char gradient;
+} vp_voxel;
+
+typedef struct vp_ctx {
+    vpContext *vpc;
+    vp_voxel *voxels;
+    unsigned char *density;
+    unsigned char *image;
+    float shade[VP_NORM_MAX + 1];
+    int w, h;
+} vp_ctx;
+
+static int vp_fail(vp_ctx *c, const char *what, sw_error *err)
+{
+    return sw_error_set(err, "VolPack %s: %s", what, vpGetErrorString(vpGetError(c->vpc)));
+}
+
+static void vp_free(vp_ctx *c)
+{
+    if (c->vpc)
+        vpDestroyContext(c->vpc);
+    free(c->voxels);
+    free(c->density);
+    free(c->image);
+    memset(c, 0, sizeof *c);
+}
+
+/* Sets VolPack up exactly as its rendervolume example, with our options. */
+static int vp_setup(vp_ctx *c, const sw_volume *vol, const sw_render_opts *ro, sw_error *err)
+{
+    memset(c, 0, sizeof *c);
+    const int nx = vol->dim[0], ny = vol->dim[1], nz = vol->dim[2];
+    size_t n = sw_volume_voxels(vol);
+    c->vpc = vpCreateContext();
+    c->voxels = malloc(n * sizeof *c->voxels);
+    c->density = malloc(n);
+    c->w = ro->image_w;
+    c->h = ro->image_h;
+    c->image = malloc((size_t)c->w * (size_t)c->h);
+    if (!c->vpc || !c->voxels || !c->density || !c->image)
+        return sw_error_set(err, "out of memory setting up VolPack");
+    for (size_t i = 0; i < n; i++)
+        c->density[i] = sw_volume_scalar8(vol, i);
+    vp_voxel *dummy = NULL;
+    (void)dummy;
+    if (vpSetVolumeSize(c->vpc, nx, ny, nz) != VP_OK ||
+        vpSetVoxelSize(c->vpc, sizeof(vp_voxel), 3, 2, 2) != VP_OK ||
+        vpSetVoxelField(c->vpc, 0, sizeof(short), offsetof(vp_voxel, normal), VP_NORM_MAX) != VP_OK ||
+        vpSetVoxelField(c->vpc, 1, 1, offsetof(vp_voxel, density), 255) != VP_OK ||
+        vpSetVoxelField(c->vpc, 2, 1, offsetof(vp_voxel, gradient), VP_GRAD_MAX) != VP_OK ||
+        vpSetRawVoxels(c->vpc, c->voxels, (int)(n * sizeof *c->voxels), sizeof(vp_voxel),
+                       nx * (int)sizeof(vp_voxel), nx * ny * (int)sizeof(vp_voxel)) != VP_OK)
+        return vp_fail(c, "volume layout", err);
+    if (vpVolumeNormals(c->vpc, c->density, (unsigned)n, 1, 2, 0) != VP_OK)
+        return vp_fail(c, "vpVolumeNormals", err);
+    static float dtab[256], gtab[VP_GRAD_MAX + 1];
+    float full[SW_GRAD_MAX + 1];
+    sw_ramp_eval(&ro->scalar_ramp, dtab, 255);
+    sw_ramp_eval(&ro->grad_ramp, full, SW_GRAD_MAX);
+    /* VolPack sees the raw gradients of an up-sampled volume: give it the
+     * same compensation our classifier applies (grad_scale) */
+    for (int g = 0; g <= VP_GRAD_MAX; g++) {
+        int s = (int)lrint(g * (vol->grad_scale > 0 ? vol->grad_scale : 1.0));
+        gtab[g] = full[s > SW_GRAD_MAX ? SW_GRAD_MAX : s];
+    }
+    if (vpSetClassifierTable(c->vpc, 0, 1, dtab, sizeof dtab) != VP_OK ||
+        vpSetClassifierTable(c->vpc, 1, 2, gtab, sizeof gtab) != VP_OK ||
+        vpSetd(c->vpc, VP_MIN_VOXEL_OPACITY, ro->min_voxel_opacity) != VP_OK)
+        return vp_fail(c, "classifier", err);
+    if (vpClassifyVolume(c->vpc) != VP_OK)
+        return vp_fail(c, "vpClassifyVolume", err);
+    if (vpSetLookupShader(c->vpc, 1, 1, 0, c->shade, sizeof c->shade, 0, NULL, 0) != VP_OK)
+        return vp_fail(c, "shader", err);
+    double spec = ro->specular ? ro->specular_color[0] : 0.0;
+    vpSetMaterial(c->vpc, VP_MATERIAL0, VP_AMBIENT, VP_BOTH_SIDES, ro->ambient[0], ro->ambient[0], ro->ambient[0]);
+    vpSetMaterial(c->vpc, VP_MATERIAL0, VP_DIFFUSE, VP_BOTH_SIDES, ro->diffuse[0], ro->diffuse[0], ro->diffuse[0]);
+    vpSetMaterial(c->vpc, VP_MATERIAL0, VP_SPECULAR, VP_BOTH_SIDES, spec, spec, spec);
+    vpSetMaterial(c->vpc, VP_MATERIAL0, VP_SHINYNESS, VP_BOTH_SIDES, ro->shininess, 0.0, 0.0);
+    vpSetLight(c->vpc, VP_LIGHT0, VP_DIRECTION, ro->lights[0].dir[0], ro->lights[0].dir[1], ro->lights[0].dir[2]);
+    vpSetLight(c->vpc, VP_LIGHT0, VP_COLOR, 1.0, 1.0, 1.0);
+    vpEnable(c->vpc, VP_LIGHT0, 1);
+    if (ro->depth_cue) {
+        vpSetDepthCueing(c->vpc, ro->dc_front, ro->dc_density);
+        vpEnable(c->vpc, VP_DEPTH_CUE, 1);
+    }
+    vpSeti(c->vpc, VP_CONCAT_MODE, VP_CONCAT_LEFT);
+    vpCurrentMatrix(c->vpc, VP_PROJECT);
+    vpIdentityMatrix(c->vpc);
+    vpWindow(c->vpc, VP_PARALLEL, -0.5, 0.5, -0.5, 0.5, -0.5, 0.5);
+    vpCurrentMatrix(c->vpc, VP_MODEL);
+    vpSetImage(c->vpc, c->image, c->w, c->h, c->w, VP_LUMINANCE);
+    vpSetd(c->vpc, VP_MAX_RAY_OPACITY, ro->max_ray_opacity);
+    return 0;
+}
+
+/* Renders one view (rotation rows as VolPack's model matrix). */
+static int vp_render(vp_ctx *c, const sw_view *v, sw_error *err)
+{
+    vpMatrix4 m;
+    memset(m, 0, sizeof m);
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++)
+            m[r][k] = v->rot[3 * r + k];
+    m[3][3] = 1;
+    vpCurrentMatrix(c->vpc, VP_MODEL);
+    if (vpSetMatrix(c->vpc, m) != VP_OK)
+        return vp_fail(c, "vpSetMatrix", err);
+    if (vpShadeTable(c->vpc) != VP_OK)
+        return vp_fail(c, "vpShadeTable", err);
+    if (vpRenderClassifiedVolume(c->vpc) != VP_OK)
+        return vp_fail(c, "vpRenderClassifiedVolume", err);
+    return 0;
+}
+
+static void vp_to_image(const vp_ctx *c, sw_image *img)
+{
+    for (int y = 0; y < c->h; y++)
+        for (int x = 0; x < c->w; x++) {
+            float g = c->image[(size_t)y * (size_t)c->w + (size_t)x] / 255.0f;
+            float *p = sw_image_px(img, x, y);
+            p[0] = p[1] = p[2] = g;
+            p[3] = 1;
+        }
+}
+
+/* Our float image as VolPack's 8-bit luminance would store it. */
+static void ours_to_image(const sw_renderer *r, sw_image *img)
+{
+    for (int y = 0; y < img->height; y++)
+        for (int x = 0; x < img->width; x++) {
+            const float *s = r->final + ((size_t)y * (size_t)img->width + (size_t)x) * 4;
+            float g = s[0] < 0 ? 0 : s[0] > 1 ? 1 : s[0];
+            g = floorf(g * 255.0f + 0.5f) / 255.0f;
+            float *p = sw_image_px(img, x, y);
+            p[0] = p[1] = p[2] = g;
+            p[3] = 1;
+        }
+}
+
+typedef struct cmp_row {
+    char name[128];
+    int dim[3], w, h, frames;
+    double vp_ms, sw_ms, psnr_min, psnr_med;
+} cmp_row;
+
+static int compare_one(const char *dataset, const sw_opts *o, int image_auto, int save_images, cmp_row *row,
+                       sw_error *err)
+{
+    sw_volume vol;
+    if (sw_dataset_load(dataset, &vol, err) != 0)
+        return -1;
+    sw_render_opts ro = o->render;
+    if (getenv("SW_COMPARE_FLAT")) {   /* developer aid: ambient only, isolates compositing */
+        for (int c = 0; c < 3; c++) {
+            ro.ambient[c] = 1.0;
+            ro.diffuse[c] = ro.specular_color[c] = 0.0;
+        }
+    }
+    if (image_auto) {
+        int m = SW_MAX(SW_MAX(vol.dim[0], vol.dim[1]), vol.dim[2]);
+        ro.image_w = ro.image_h = 2 * m;   /* VolPack's example: 256² for the 128 brain */
+    }
+    memset(row, 0, sizeof *row);
+    snprintf(row->name, sizeof row->name, "%s", vol.name);
+    memcpy(row->dim, vol.dim, sizeof row->dim);
+    row->w = ro.image_w;
+    row->h = ro.image_h;
+    row->frames = o->frames;
+    vp_ctx vp;
+    sw_renderer r;
+    sw_scratch s;
+    sw_image a = SW_IMAGE_INIT, b = SW_IMAGE_INIT;
+    int rc = -1;
+    memset(&r, 0, sizeof r);
+    memset(&s, 0, sizeof s);
+    if (vp_setup(&vp, &vol, &ro, err) != 0)
+        goto out;
+    if (sw_renderer_init(&r, &vol, &ro, err) != 0 || sw_scratch_init(&s, &r, err) != 0)
+        goto out;
+    if (sw_image_alloc(&a, ro.image_w, ro.image_h, err) || sw_image_alloc(&b, ro.image_w, ro.image_h, err))
+        goto out;
+    double *tv = calloc((size_t)o->frames, sizeof *tv), *ts = calloc((size_t)o->frames, sizeof *ts);
+    double *ps = calloc((size_t)o->frames, sizeof *ps);
+    if (!tv || !ts || !ps) {
+        free(tv); free(ts); free(ps);
+        sw_error_set(err, "out of memory");
+        goto out;
+    }
+    sw_view view;
+    /* one warm-up frame each */
+    if (vp_render(&vp, &o->view, err) || sw_render_begin_frame(&r, &o->view, err))
+        goto out_free;
+    sw_render_frame_serial(&r, &s);
+    for (int n = 0; n < o->frames; n++) {
+        sw_view_for_frame(&o->view, o->step, n, &view);
+        uint64_t t0 = sw_now_ns();
+        if (vp_render(&vp, &view, err))
+            goto out_free;
+        uint64_t t1 = sw_now_ns();
+        if (sw_render_begin_frame(&r, &view, err))
+            goto out_free;
+        sw_render_frame_serial(&r, &s);
+        uint64_t t2 = sw_now_ns();
+        tv[n] = (t1 - t0) / 1e6;
+        ts[n] = (t2 - t1) / 1e6;
+        vp_to_image(&vp, &a);
+        ours_to_image(&r, &b);
+        sw_image_diff d;
+        if (sw_image_compare(&a, &b, 4.0 / 255.0, &d, err))
+            goto out_free;
+        ps[n] = isinf(d.psnr_db) ? 999.0 : d.psnr_db;
+        if (save_images && n == 0) {
+            char path[256];
+            snprintf(path, sizeof path, "compare-%s-volpack.png", vol.name);
+            sw_image_write(path, &a, NULL);
+            snprintf(path, sizeof path, "compare-%s-shearbench.png", vol.name);
+            sw_image_write(path, &b, NULL);
+        }
+    }
+    row->vp_ms = sw_median(tv, o->frames);
+    row->sw_ms = sw_median(ts, o->frames);
+    row->psnr_min = sw_quantile(ps, o->frames, 0);
+    row->psnr_med = sw_median(ps, o->frames);
+    rc = 0;
+out_free:
+    free(tv); free(ts); free(ps);
+out:
+    sw_image_free(&a);
+    sw_image_free(&b);
+    sw_scratch_free(&s);
+    sw_renderer_free(&r);
+    vp_free(&vp);
+    sw_volume_free(&vol);
+    return rc;
+}
+
+int sw_cmd_compare(int argc, char **argv)
+{
+    static const int groups = SW_OPT_RENDER;
+    sw_error err = { { 0 }, 0 };
+    const char *datasets[MAX_DATASETS];
+    int nds = 0, bench = 0, save = 0, image_auto = 1;
+    /* our own flags first: --bench, --save-images, repeated --dataset */
+    char **rest = calloc((size_t)argc + 1, sizeof *rest);
+    if (!rest)
+        return 1;
+    int nr = 0;
+    rest[nr++] = argv[0];
+    int i = 1;
+    if (i < argc && !strcmp(argv[i], "volpack"))
+        i++;
+    else if (!(i < argc && (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")))) {
+        free(rest);
+        sw_error_usage(&err, "expected 'compare volpack' (the only reference renderer so far)");
+        return sw_cmd_fail("compare", &err);
+    }
+    for (; i < argc; i++) {
+        if (!strcmp(argv[i], "--bench"))
+            bench = 1;
+        else if (!strcmp(argv[i], "--save-images"))
+            save = 1;
+        else if (!strcmp(argv[i], "--dataset") && i + 1 < argc) {
+            if (nds >= MAX_DATASETS) {
+                free(rest);
+                sw_error_usage(&err, "--dataset: at most %d datasets", MAX_DATASETS);
+                return sw_cmd_fail("compare", &err);
+            }
+            datasets[nds++] = argv[++i];
+        } else {
+            if (!strcmp(argv[i], "--size"))
+                image_auto = 0;
+            rest[nr++] = argv[i];
+        }
+    }
+    sw_opts o;
+    sw_opts_default(&o);
+    o.frames = 8;
+    o.step = 15;
+    int rc = sw_opts_parse(&o, groups, nr, rest, NULL, &err);
+    free(rest);
+    if (rc == 1) {
+        sw_opts_usage("compare volpack", groups, "[--dataset NAME]... [--bench] [--save-images] [options]",
+                      "Renders the same views with VolPack (libvolpack1-dev, linked in) and with\n"
+                      "shearbench's serial renderer: same classification, shading and depth cueing.\n"
+                      "Prints ms/frame of both (medians, one warm-up frame), their ratio, and the\n"
+                      "PSNR between the images. Image size defaults to twice the largest dimension.\n"
+                      "  --bench        the benchmark of `make bench-serial` (use with --frames 60 --step 3)\n"
+                      "  --save-images  write compare-NAME-volpack.png and -shearbench.png of frame 0");
+        return 0;
+    }
+    if (rc < 0)
+        return sw_cmd_fail("compare", &err);
+    if (nds == 0)
+        datasets[nds++] = o.dataset;
+    printf("%-16s %-13s %-9s %6s %12s %14s %7s %10s %10s\n", "dataset", "dims", "image", "frames",
+           "volpack ms", "shearbench ms", "ratio", "PSNR min", "PSNR med");
+    int status = 0;
+    for (int d = 0; d < nds; d++) {
+        cmp_row row;
+        if (compare_one(datasets[d], &o, image_auto, save, &row, &err) != 0) {
+            status = sw_cmd_fail("compare", &err);
+            break;
+        }
+        char dims[32], img[32];
+        snprintf(dims, sizeof dims, "%dx%dx%d", row.dim[0], row.dim[1], row.dim[2]);
+        snprintf(img, sizeof img, "%dx%d", row.w, row.h);
+        printf("%-16s %-13s %-9s %6d %12.3f %14.3f %7.3f %10.2f %10.2f\n", row.name, dims, img, row.frames,
+               row.vp_ms, row.sw_ms, row.sw_ms / row.vp_ms, row.psnr_min, row.psnr_med);
+        fflush(stdout);
+    }
+    if (bench && !status)
+        printf("(ratio = shearbench / VolPack, medians of per-frame times measured side by side; "
+               "target <= 0.67 with PSNR >= 30 dB)\n");
+    return status;
+}

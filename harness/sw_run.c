@@ -1,0 +1,161 @@
+#include "sw_run.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int sw_variant_config_from_opts(sw_variant_config *vc, const sw_opts *o, sw_error *err)
+{
+    sw_variant_config_default(vc);
+    if (sw_variant_parse(o->variant, &vc->kind, err) != 0)
+        return -1;
+    vc->threads = o->threads;
+    if (vc->kind == SW_VAR_SERIAL && o->threads != 1)
+        return sw_error_usage(err, "--variant serial runs on one thread (got --threads %d)", o->threads);
+    vc->chunk = o->chunk;
+    vc->steal_chunk = o->steal_chunk;
+    vc->chunk_source = (o->chunk || o->steal_chunk) ? SW_CHUNK_GIVEN : SW_CHUNK_MODEL;
+    vc->tile = o->tile;
+    vc->profile_every = o->profile_every;
+    vc->step = o->step;
+    snprintf(vc->dump_profile, sizeof vc->dump_profile, "%s", o->dump_profile);
+    return 0;
+}
+
+static void team_free(void *p)
+{
+    sw_team_destroy(p);
+}
+
+sw_engine *sw_engine_create(sw_renderer *r, const sw_variant_config *vc, sw_error *err)
+{
+    sw_team *t = sw_team_create(vc->threads, "none", err);
+    if (!t)
+        return NULL;
+    sw_engine *e = sw_engine_new(r, vc, sw_team_sync(t), err);
+    if (!e) {
+        sw_team_destroy(t);
+        return NULL;
+    }
+    sw_engine_set_owner(e, t, team_free);
+    return e;
+}
+
+void sw_engine_destroy(sw_engine *e)
+{
+    sw_engine_free(e);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+double sw_quantile(const double *v, int n, double q)
+{
+    if (n <= 0)
+        return 0;
+    double *s = malloc((size_t)n * sizeof *s);
+    if (!s)
+        return v[0];
+    memcpy(s, v, (size_t)n * sizeof *s);
+    qsort(s, (size_t)n, sizeof *s, cmp_double);
+    double pos = q * (n - 1);
+    int i = (int)pos;
+    double f = pos - i, r = i + 1 < n ? s[i] + f * (s[i + 1] - s[i]) : s[i];
+    free(s);
+    return r;
+}
+
+double sw_median(const double *v, int n)
+{
+    return sw_quantile(v, n, 0.5);
+}
+
+int sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
+                   void (*progress)(void *ctx, int done, int total), void *ctx, sw_error *err)
+{
+    sw_sync sy = sw_engine_sync(e);
+    const int P = sy.ops->nthreads(sy.be);
+    const int total = o->frames * o->reps;
+    memset(res, 0, sizeof *res);
+    res->frames = o->frames;
+    res->reps = o->reps;
+    res->threads = P;
+    res->frame_ms = calloc((size_t)total, sizeof *res->frame_ms);
+    res->thread = calloc((size_t)P, sizeof *res->thread);
+    double *setup = calloc((size_t)total, sizeof *setup);
+    if (!res->frame_ms || !res->thread || !setup) {
+        free(setup);
+        sw_run_result_free(res);
+        return sw_error_set(err, "out of memory for %d frame times", total);
+    }
+    sw_view view;
+    for (int n = 0; n < o->warmup; n++) {
+        sw_view_for_frame(&o->view, o->step, n, &view);
+        if (sw_engine_render(e, &view, err) != 0)
+            goto fail;
+    }
+    int done = 0;
+    for (int rep = 0; rep < o->reps; rep++) {
+        for (int n = 0; n < o->frames; n++, done++) {
+            sw_view_for_frame(&o->view, o->step, n, &view);
+            if (sw_engine_render(e, &view, err) != 0)
+                goto fail;
+            const sw_frame_info *fi = sw_engine_frame(e);
+            res->frame_ms[done] = fi->frame_ns / 1e6;
+            setup[done] = fi->setup_ns / 1e6;
+            res->profiled_frames += fi->profiled;
+            res->partitioned_frames += fi->partitioned;
+            res->profile_ms_total += fi->profile_copy_ns / 1e6;
+            res->chunk = fi->chunk;
+            res->steal_chunk = fi->steal_chunk;
+            for (int t = 0; t < P; t++) {
+                const sw_thread_times *tt = sy.ops->times(sy.be, t);
+                const sw_thread_work *w = sw_engine_work(e, t);
+                sw_run_thread *rt = &res->thread[t];
+                for (int p = 0; p < SW_PH_COUNT; p++) {
+                    rt->phase_s[p] += tt->phase_ns[p] / 1e9;
+                    for (int k = 0; k < SW_W_COUNT; k++)
+                        rt->wait_s[p][k] += tt->wait_ns[p][k] / 1e9;
+                }
+                rt->idle_s += tt->idle_ns / 1e9;
+                rt->rows += w->rows;
+                rt->steals += w->steals;
+                rt->steal_rows += w->steal_rows;
+                rt->tiles += w->tiles;
+                rt->work_units += w->work_units;
+                res->profile_ms_total += (tt->phase_ns[SW_PH_PROFILE] + tt->phase_ns[SW_PH_PARTITION]) / 1e6;
+                res->composite_s_total += tt->phase_ns[SW_PH_COMPOSITE] / 1e9;
+            }
+            if (progress)
+                progress(ctx, done + 1, total);
+        }
+    }
+    res->median_ms = sw_median(res->frame_ms, total);
+    res->p25_ms = sw_quantile(res->frame_ms, total, 0.25);
+    res->p75_ms = sw_quantile(res->frame_ms, total, 0.75);
+    res->min_ms = sw_quantile(res->frame_ms, total, 0.0);
+    res->max_ms = sw_quantile(res->frame_ms, total, 1.0);
+    double sum = 0;
+    for (int i = 0; i < total; i++)
+        sum += res->frame_ms[i];
+    res->mean_ms = sum / total;
+    res->setup_ms_median = sw_median(setup, total);
+    free(setup);
+    res->oversubscribed = P > sw_team_online_cpus();
+    return 0;
+fail:
+    free(setup);
+    sw_run_result_free(res);
+    return -1;
+}
+
+void sw_run_result_free(sw_run_result *res)
+{
+    free(res->frame_ms);
+    free(res->thread);
+    res->frame_ms = NULL;
+    res->thread = NULL;
+}

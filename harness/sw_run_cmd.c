@@ -1,0 +1,108 @@
+/* shearbench run: time a variant over an animation, with the sync breakdown. */
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "sw_commands.h"
+#include "sw_dataset.h"
+#include "sw_image.h"
+#include "sw_record.h"
+#include "sw_run.h"
+
+static void print_progress(void *ctx, int done, int total)
+{
+    (void)ctx;
+    if (isatty(STDERR_FILENO))
+        fprintf(stderr, "\r  frame %d/%d", done, total);
+    if (done == total && isatty(STDERR_FILENO))
+        fprintf(stderr, "\r%*s\r", 30, "");
+}
+
+void sw_run_print(FILE *f, const sw_opts *o, const sw_run_result *res);
+void sw_run_print(FILE *f, const sw_opts *o, const sw_run_result *res)
+{
+    fprintf(f, "frame time: median %.3f ms  (p25 %.3f, p75 %.3f, min %.3f, max %.3f; %d frames)\n",
+            res->median_ms, res->p25_ms, res->p75_ms, res->min_ms, res->max_ms, res->frames * res->reps);
+    if (!strncmp(o->variant, "new", 3))
+        fprintf(f, "profiling: %d profiled frames, %d partitions, %.3f ms of profile+partition in all (%.1f%% of composite time)\n",
+                res->profiled_frames, res->partitioned_frames, res->profile_ms_total,
+                res->composite_s_total > 0 ? 100.0 * res->profile_ms_total / 1e3 / res->composite_s_total : 0.0);
+    fprintf(f, "per thread, seconds over all timed frames (sync waits are inside their phase):\n");
+    fprintf(f, "  %3s %10s %9s %9s %9s | %9s %9s %9s %9s | %7s %6s\n", "tid", "composite", "warp", "profile",
+            "partition", "barrier", "lock", "flag", "idle", "rows", "steals");
+    for (int t = 0; t < res->threads; t++) {
+        const sw_run_thread *rt = &res->thread[t];
+        double w[SW_W_COUNT] = { 0 };
+        for (int p = 0; p < SW_PH_COUNT; p++)
+            for (int k = 0; k < SW_W_COUNT; k++)
+                w[k] += rt->wait_s[p][k];
+        fprintf(f, "  %3d %10.4f %9.4f %9.4f %9.4f | %9.4f %9.4f %9.4f %9.4f | %7llu %6llu\n", t,
+                rt->phase_s[SW_PH_COMPOSITE], rt->phase_s[SW_PH_WARP], rt->phase_s[SW_PH_PROFILE],
+                rt->phase_s[SW_PH_PARTITION], w[SW_W_BARRIER], w[SW_W_LOCK], w[SW_W_FLAG], rt->idle_s,
+                (unsigned long long)rt->rows, (unsigned long long)rt->steals);
+    }
+    if (res->oversubscribed)
+        fprintf(f, "note: %d threads on %d online CPUs: oversubscribed\n", res->threads, sw_team_online_cpus());
+}
+
+int sw_cmd_run(int argc, char **argv)
+{
+    static const int groups = SW_OPT_RENDER | SW_OPT_PARALLEL | SW_OPT_MEASURE;
+    sw_opts o;
+    sw_error err = { { 0 }, 0 };
+    sw_opts_default(&o);
+    int rc = sw_opts_parse(&o, groups, argc, argv, NULL, &err);
+    if (rc == 1) {
+        sw_opts_usage("run", groups, "--dataset NAME|PATH --variant V --threads P [options]",
+                      "Times a variant over an animation (warm-up frames first, then --reps passes\n"
+                      "over --frames frames) and prints the median frame time with its spread, and\n"
+                      "per thread the time in each phase and each kind of synchronization wait.");
+        return 0;
+    }
+    if (rc < 0)
+        return sw_cmd_fail("run", &err);
+    sw_variant_config vc;
+    if (sw_variant_config_from_opts(&vc, &o, &err) != 0)
+        return sw_cmd_fail("run", &err);
+    sw_volume vol;
+    if (sw_dataset_load(o.dataset, &vol, &err) != 0)
+        return sw_cmd_fail("run", &err);
+    sw_volume_info vi;
+    sw_volume_info_from(&vi, &vol);
+    sw_renderer r;
+    if (sw_renderer_init(&r, &vol, &o.render, &err) != 0) {
+        sw_volume_free(&vol);
+        return sw_cmd_fail("run", &err);
+    }
+    sw_volume_free(&vol);
+    vi.nonempty = r.rle.nonempty;
+    sw_engine *eng = sw_engine_create(&r, &vc, &err);
+    if (!eng) {
+        sw_renderer_free(&r);
+        return sw_cmd_fail("run", &err);
+    }
+    printf("run: %s (%dx%dx%d), variant %s, %d thread%s, %d frames x %d reps, step %g deg, image %dx%d\n",
+           vi.name, vi.dim[0], vi.dim[1], vi.dim[2], o.variant, o.threads, o.threads > 1 ? "s" : "",
+           o.frames, o.reps, o.step, o.render.image_w, o.render.image_h);
+    sw_run_result res;
+    int status = 0;
+    if (sw_run_measure(eng, &o, &res, o.quiet ? NULL : print_progress, NULL, &err) != 0) {
+        status = sw_cmd_fail("run", &err);
+    } else {
+        sw_image img = { r.opts.image_w, r.opts.image_h, r.final };
+        res.image_checksum = sw_image_checksum(&img);
+        sw_run_print(stdout, &o, &res);
+        if (o.json[0]) {
+            json_t *rec = sw_record_build(&o, &vi, &res, NULL);
+            if (sw_record_write(o.json, rec, 0, &err) != 0)
+                status = sw_cmd_fail("run", &err);
+            else
+                printf("record: %s\n", o.json);
+            json_decref(rec);
+        }
+        sw_run_result_free(&res);
+    }
+    sw_engine_destroy(eng);
+    sw_renderer_free(&r);
+    return status;
+}

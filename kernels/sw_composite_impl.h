@@ -1,0 +1,262 @@
+/*
+ * The compositing loop, specialized per effect combination (VolPack's
+ * dispatch table of compositing functions). Included by sw_composite.c once
+ * per combination with these macros set:
+ *   SW_FN       function name
+ *   SW_NCH      colour channels: 1 (grey) or 3 (rgb)
+ *   SW_SHADED   colour from the per-frame shade table by normal (else by scalar)
+ *   SW_DEPTHCUE multiply colour by the depth-cue factor
+ * Memory-reference hooks SW_TRACE_R/W(ptr, bytes) are empty in the native
+ * build; the simulator's build defines them (machines/), so the same source
+ * drives both.
+ *
+ * Per intermediate row v, slices front to back: the two voxel scanlines
+ * j1 = v - iy (weight 1 - fy) and j0 = j1 - 1 (weight fy) are walked by
+ * their run lengths; the union of their non-transparent runs, widened by
+ * one voxel for the bilinear footprint, gives the pixel intervals to visit;
+ * within them opaque pixels are jumped over through path-compressed skip
+ * links; voxels are decoded (opacity, premultiplied shaded colour) lazily
+ * into a small dense buffer only where a non-opaque pixel needs them, so
+ * runs hidden behind opaque pixels are never decoded.
+ */
+
+#ifndef SW_TRACE_R
+#define SW_TRACE_R(p, n) ((void)0)
+#define SW_TRACE_W(p, n) ((void)0)
+#endif
+
+#ifndef SW_COMPOSITE_COMMON
+#define SW_COMPOSITE_COMMON
+
+/* A voxel scanline being walked: position in its runs and how far its
+ * voxels are decoded into buf (voxel i at a[i + 1]; a[0] = 0 pads i = -1). */
+typedef struct sw_cursor {
+    const uint16_t *run, *run_end;
+    const sw_voxel *vox;          /* first voxel of the current run if non-transparent */
+    int pos, end;                 /* current run [pos, end) */
+    int opaque;                   /* current run is non-transparent */
+    int dec, dec_lo;              /* voxels [dec_lo, dec) are valid in the buffer */
+    float *a, *c;
+    float dcb;                    /* depth-cue factor of the scanline (i = 0) */
+    uint32_t runs, nvox;
+} sw_cursor;
+
+/* Builds the X intervals [x, x_end) touched by a scanline's non-transparent
+ * runs (a run [p, q) touches X in [p, q + 1)). Returns the count. */
+static inline int sw_scan_intervals(const uint16_t *run, const uint16_t *run_end, int32_t *out)
+{
+    int n = 0, pos = 0, opaque = 0;
+    for (; run < run_end; run++, opaque = !opaque) {
+        int len = *run;
+        if (opaque && len > 0) {
+            if (n > 0 && out[2 * n - 1] >= pos)
+                out[2 * n - 1] = pos + len + 1;
+            else {
+                out[2 * n] = pos;
+                out[2 * n + 1] = pos + len + 1;
+                n++;
+            }
+        }
+        pos += len;
+    }
+    return n;
+}
+
+static inline int32_t sw_skip_find(int32_t *lk, int32_t u)
+{
+    while (lk[u] != u) {
+        int32_t nx = lk[lk[u]];
+        lk[u] = nx;
+        u = nx;
+    }
+    return u;
+}
+
+#endif /* SW_COMPOSITE_COMMON */
+
+#define SW_CAT2(a, b) a##b
+#define SW_CAT(a, b) SW_CAT2(a, b)
+#define SW_DECODE SW_CAT(SW_FN, _decode)
+#define SW_PSTRIDE (SW_NCH + 1)
+
+/* Decodes voxels [max(dec, X - 1), min(X + 16, ni)) of cursor cu. */
+
+static void SW_DECODE(const sw_renderer *r, sw_cursor *cu, int X, int ni)
+{
+    int p = cu->dec > X - 1 ? cu->dec : X - 1;
+    if (p < 0)
+        p = 0;
+    int t = X + 16 < ni ? X + 16 : ni;
+    if (cu->dec_lo > p)
+        cu->dec_lo = p;
+    while (p < t) {
+        while (cu->end <= p) {          /* advance to the run holding p */
+            if (cu->opaque)
+                cu->vox += cu->end - cu->pos;
+            cu->run++;
+            cu->pos = cu->end;
+            cu->end = cu->pos + *cu->run;
+            cu->opaque = !cu->opaque;
+            SW_TRACE_R(cu->run, sizeof *cu->run);
+        }
+        int q = cu->end < t ? cu->end : t;
+        if (cu->opaque) {
+            const sw_voxel *vx = cu->vox + (p - cu->pos);
+            SW_TRACE_R(vx, (size_t)(q - p) * sizeof *vx);
+            cu->nvox += (uint32_t)(q - p);
+            for (int i = p; i < q; i++, vx++) {
+                float al = r->opac[vx->opacity];
+#if SW_SHADED
+                const float *col = r->shade + 3 * vx->normal;
+#else
+                const float *col = r->ctab + 3 * vx->scalar;
+#endif
+#if SW_DEPTHCUE
+                float w = al * cu->dcb * r->dc_i[i];
+#else
+                float w = al;
+#endif
+                cu->a[i + 1] = al;
+                for (int ch = 0; ch < SW_NCH; ch++)
+                    cu->c[(i + 1) * SW_NCH + ch] = w * col[ch];
+            }
+        }
+        p = q;
+    }
+    cu->dec = t;
+}
+
+static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
+{
+    const sw_factor *f = &r->f;
+    const sw_rle_axis *ax = r->ax;
+    const int iw = f->iw, ni = f->ni, nj = f->nj;
+    const float maxop = (float)r->opts.max_ray_opacity;
+    int32_t *ia = s->iv[0], *ib = s->iv[1];
+    for (int v = v0; v < v1; v++) {
+        float *row = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
+        int32_t *lk = r->links + (size_t)v * (size_t)(iw + 1);
+        sw_row_work wk = { 0, 0, 0, 0 };
+        memset(row, 0, (size_t)iw * SW_PSTRIDE * sizeof(float));
+        for (int u = 0; u <= iw; u++)
+            lk[u] = u;
+        SW_TRACE_W(row, (size_t)iw * SW_PSTRIDE * sizeof(float));
+        SW_TRACE_W(lk, (size_t)(iw + 1) * sizeof(int32_t));
+        for (int sidx = 0, k = f->k_first; sidx < f->nk; sidx++, k += f->k_step) {
+            const int iy = r->slice_iy[k];
+            const int j1 = v - iy, j0 = j1 - 1;
+            const int jmin = ax->slice_jmin[k], jmax = ax->slice_jmax[k];
+            const int has1 = j1 >= jmin && j1 <= jmax, has0 = j0 >= jmin && j0 <= jmax;
+            if (!has0 && !has1)
+                continue;
+            if (sw_skip_find(lk, 0) >= iw)
+                break;                      /* the whole row is opaque */
+            const int ix = r->slice_ix[k];
+            const float *w = r->slice_w + 4 * k;
+            sw_cursor cu[2];                /* 0: scanline j0, 1: scanline j1 */
+            int na = 0, nb = 0;
+            for (int h = 0; h < 2; h++) {
+                int j = h ? j1 : j0;
+                sw_cursor *c = &cu[h];
+                c->a = s->alpha[h];
+                c->c = s->color[h];
+                c->runs = 0;
+                c->nvox = 0;
+                if (!(h ? has1 : has0)) {
+                    c->dec = ni + 2;        /* never decoded: reads the zero buffer */
+                    c->dec_lo = ni + 2;
+                    continue;
+                }
+                size_t scan = (size_t)k * (size_t)nj + (size_t)j;
+                c->run = ax->runs + ax->run_off[scan];
+                c->run_end = ax->runs + ax->run_off[scan + 1];
+                c->vox = ax->vox + ax->vox_off[scan];
+                c->pos = 0;
+                c->end = *c->run;
+                c->opaque = 0;
+                c->dec = 0;
+                c->dec_lo = ni + 2;
+                c->runs = (uint32_t)(c->run_end - c->run);
+                SW_TRACE_R(&ax->run_off[scan], 2 * sizeof(uint64_t));
+                SW_TRACE_R(&ax->vox_off[scan], sizeof(uint64_t));
+                SW_TRACE_R(c->run, (size_t)(c->run_end - c->run) * sizeof *c->run);
+#if SW_DEPTHCUE
+                c->dcb = r->dc_base * r->dc_k[k] * r->dc_j[j];
+#else
+                c->dcb = 1.0f;
+#endif
+                if (h)
+                    nb = sw_scan_intervals(c->run, c->run_end, ib);
+                else
+                    na = sw_scan_intervals(c->run, c->run_end, ia);
+            }
+            const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
+            const float *A = cu[0].a, *B = cu[1].a, *CA = cu[0].c, *CB = cu[1].c;
+            int pa = 0, pb = 0;
+            while (pa < na || pb < nb) {
+                /* next interval of the union of the two sorted lists */
+                int xa, xb;
+                if (pb >= nb || (pa < na && ia[2 * pa] <= ib[2 * pb])) {
+                    xa = ia[2 * pa]; xb = ia[2 * pa + 1]; pa++;
+                } else {
+                    xa = ib[2 * pb]; xb = ib[2 * pb + 1]; pb++;
+                }
+                for (;;) {
+                    if (pa < na && ia[2 * pa] <= xb) {
+                        if (ia[2 * pa + 1] > xb) xb = ia[2 * pa + 1];
+                        pa++;
+                    } else if (pb < nb && ib[2 * pb] <= xb) {
+                        if (ib[2 * pb + 1] > xb) xb = ib[2 * pb + 1];
+                        pb++;
+                    } else
+                        break;
+                }
+                int32_t u = sw_skip_find(lk, xa + ix);
+                wk.skipped += (uint32_t)(u - (xa + ix));
+                const int32_t ue = xb + ix;
+                while (u < ue) {
+                    const int X = u - ix;
+                    if (X >= cu[0].dec)
+                        SW_DECODE(r, &cu[0], X, ni);
+                    if (X >= cu[1].dec)
+                        SW_DECODE(r, &cu[1], X, ni);
+                    const float al = wb1 * B[X + 1] + wb0 * B[X] + wa1 * A[X + 1] + wa0 * A[X];
+                    if (al > 0.0f) {
+                        float *px = row + (size_t)u * SW_PSTRIDE;
+                        const float t = 1.0f - px[SW_NCH];
+                        for (int ch = 0; ch < SW_NCH; ch++) {
+                            float cl = wb1 * CB[(X + 1) * SW_NCH + ch] + wb0 * CB[X * SW_NCH + ch] +
+                                       wa1 * CA[(X + 1) * SW_NCH + ch] + wa0 * CA[X * SW_NCH + ch];
+                            px[ch] += t * cl;
+                        }
+                        float na_ = px[SW_NCH] + t * al;
+                        if (na_ > 1.0f)
+                            na_ = 1.0f;
+                        px[SW_NCH] = na_;
+                        wk.pixels++;
+                        if (na_ >= maxop)
+                            lk[u] = u + 1;
+                    }
+                    int32_t nu = sw_skip_find(lk, u + 1);
+                    wk.skipped += (uint32_t)(nu - u - 1);
+                    u = nu;
+                }
+            }
+            /* return the decoded buffers to zero */
+            for (int h = 0; h < 2; h++) {
+                sw_cursor *c = &cu[h];
+                if (c->dec_lo < c->dec) {
+                    memset(c->a + c->dec_lo + 1, 0, (size_t)(c->dec - c->dec_lo) * sizeof(float));
+                    memset(c->c + (size_t)(c->dec_lo + 1) * SW_NCH, 0,
+                           (size_t)(c->dec - c->dec_lo) * SW_NCH * sizeof(float));
+                }
+                wk.voxels += c->nvox;
+                wk.runs += c->runs;
+            }
+        }
+        r->work[v] = wk;
+    }
+}
+
+#undef SW_DECODE
+#undef SW_PSTRIDE

@@ -1,0 +1,278 @@
+#include "sw_render.h"
+
+#include <math.h>
+#include <string.h>
+
+int sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts *opts, sw_error *err)
+{
+    memset(r, 0, sizeof *r);
+    if (sw_render_opts_check(opts, err) != 0)
+        return -1;
+    for (int a = 0; a < 3; a++)
+        if (vol->dim[a] < 1 || vol->dim[a] > 65535)
+            return sw_error_set(err, "volume '%s': dimension %c = %d outside 1..65535", vol->name,
+                                "xyz"[a], vol->dim[a]);
+    r->opts = *opts;
+    memcpy(r->dim, vol->dim, sizeof r->dim);
+    memcpy(r->spacing, vol->spacing, sizeof r->spacing);
+    r->nch = opts->rgb ? 3 : 1;
+    r->pstride = r->nch + 1;
+    for (int q = 0; q < 256; q++)
+        r->opac[q] = (float)q / 255.0f;
+    float ramp[256];
+    for (int c = 0; c < 3; c++) {
+        sw_ramp_eval(&opts->color_ramp[c], ramp, 255);
+        for (int q = 0; q < 256; q++)
+            r->ctab[3 * q + c] = ramp[q];
+    }
+    if (!opts->rgb)   /* grey from the first channel */
+        for (int q = 0; q < 256; q++)
+            r->ctab[3 * q + 1] = r->ctab[3 * q + 2] = r->ctab[3 * q];
+    sw_voxel *dense = sw_classify_volume(vol, opts, err);
+    if (!dense)
+        return sw_error_prefix(err, "classifying '%s'", vol->name);
+    int rc = sw_rle_build(&r->rle, dense, vol->dim, vol->spacing, err);
+    sw_free(dense);
+    if (rc != 0)
+        return -1;
+    r->shade = sw_malloc(SW_NORMAL_COUNT * 3, sizeof(float), err);
+    r->final = sw_calloc((size_t)opts->image_w * (size_t)opts->image_h * 4, sizeof(float), err);
+    if (!r->shade || !r->final) {
+        sw_renderer_free(r);
+        return -1;
+    }
+    r->composite = sw_composite_select(opts->rgb, opts->shading, opts->depth_cue);
+    return 0;
+}
+
+void sw_renderer_free(sw_renderer *r)
+{
+    sw_rle_free(&r->rle);
+    sw_free(r->shade);
+    sw_free(r->slice_ix);
+    sw_free(r->slice_iy);
+    sw_free(r->slice_w);
+    sw_free(r->dc_i);
+    sw_free(r->dc_j);
+    sw_free(r->dc_k);
+    sw_free(r->inter);
+    sw_free(r->links);
+    sw_free(r->work);
+    sw_free(r->final);
+    memset(r, 0, sizeof *r);
+}
+
+/* Grows *p to hold n elements of size sz (contents not kept). */
+static int grow(void **p, size_t *cap, size_t n, size_t sz, sw_error *err)
+{
+    if (n <= *cap && *p)
+        return 0;
+    sw_free(*p);
+    *p = sw_malloc(n, sz, err);
+    if (!*p) {
+        *cap = 0;
+        return -1;
+    }
+    *cap = n;
+    return 0;
+}
+
+int sw_render_begin_frame(sw_renderer *r, const sw_view *view, sw_error *err)
+{
+    sw_factor *f = &r->f;
+    r->view = *view;
+    if (sw_factor_compute(f, view, r->dim, r->spacing, r->opts.image_w, r->opts.image_h, err) != 0)
+        return -1;
+    r->ax = &r->rle.axis[f->c];
+    size_t nk = (size_t)f->nk, cap = r->slices_cap;
+    size_t idx = (size_t)SW_MAX(SW_MAX(r->dim[0], r->dim[1]), r->dim[2]), icap = r->idx_cap;
+    size_t cap2 = cap, cap3 = 4 * cap, icap2 = icap, icap3 = icap;
+    if (grow((void **)&r->slice_ix, &cap, nk, sizeof(int), err) ||
+        grow((void **)&r->slice_iy, &cap2, nk, sizeof(int), err) ||
+        grow((void **)&r->slice_w, &cap3, 4 * nk, sizeof(float), err))
+        return -1;
+    r->slices_cap = nk > r->slices_cap ? nk : r->slices_cap;
+    if (grow((void **)&r->dc_i, &icap, idx, sizeof(float), err) ||
+        grow((void **)&r->dc_j, &icap2, idx, sizeof(float), err) ||
+        grow((void **)&r->dc_k, &icap3, idx, sizeof(float), err))
+        return -1;
+    r->idx_cap = idx > r->idx_cap ? idx : r->idx_cap;
+    const size_t iw = (size_t)f->iw, ih = (size_t)f->ih;
+    if (grow((void **)&r->inter, &r->inter_cap, ih * iw * (size_t)r->pstride, sizeof(float), err) ||
+        grow((void **)&r->links, &r->links_cap, ih * (iw + 1), sizeof(int32_t), err) ||
+        grow((void **)&r->work, &r->rows_cap, ih, sizeof(sw_row_work), err))
+        return -1;
+    /* per-slice offsets and bilinear weights; covered rows */
+    int lo = f->ih, hi = 0;
+    for (int k = 0; k < f->nk; k++) {
+        int ix, iy;
+        float fx, fy;
+        sw_factor_slice_offset(f, k, &ix, &fx, &iy, &fy);
+        r->slice_ix[k] = ix;
+        r->slice_iy[k] = iy;
+        float *w = r->slice_w + 4 * k;
+        w[0] = (1.0f - fy) * (1.0f - fx);
+        w[1] = (1.0f - fy) * fx;
+        w[2] = fy * (1.0f - fx);
+        w[3] = fy * fx;
+        int jmin = r->ax->slice_jmin[k], jmax = r->ax->slice_jmax[k];
+        if (jmin <= jmax) {
+            lo = SW_MIN(lo, jmin + iy);
+            hi = SW_MAX(hi, jmax + iy + 2);
+        }
+    }
+    r->row_lo = lo < hi ? lo : 0;
+    r->row_hi = lo < hi ? SW_MIN(hi, f->ih) : 0;
+    if (r->opts.shading)
+        sw_shade_table(&r->opts, view->rot, r->shade);
+    if (r->opts.depth_cue) {
+        /* T = front * exp(-density * depth), depth = z_eye + 0.5 (the viewer
+         * is on the -z side, sw_view.c), factored into per-axis tables so a
+         * voxel costs one multiply. */
+        const double d = r->opts.dc_density;
+        r->dc_base = (float)(r->opts.dc_front * exp(-d * (0.5 + f->eye_z[3])));
+        for (int i = 0; i < f->ni; i++)
+            r->dc_i[i] = (float)exp(-d * f->eye_z[0] * i);
+        for (int j = 0; j < f->nj; j++)
+            r->dc_j[j] = (float)exp(-d * f->eye_z[1] * j);
+        for (int k = 0; k < f->nk; k++)
+            r->dc_k[k] = (float)exp(-d * f->eye_z[2] * k);
+    }
+    r->frame++;
+    return 0;
+}
+
+int sw_scratch_init(sw_scratch *s, const sw_renderer *r, sw_error *err)
+{
+    memset(s, 0, sizeof *s);
+    int n = SW_MAX(SW_MAX(r->dim[0], r->dim[1]), r->dim[2]) + 2;
+    for (int h = 0; h < 2; h++) {
+        s->alpha[h] = sw_calloc((size_t)n, sizeof(float), err);
+        s->color[h] = sw_calloc((size_t)n * 3, sizeof(float), err);
+        s->iv[h] = sw_malloc((size_t)n * 2, sizeof(int32_t), err);
+        if (!s->alpha[h] || !s->color[h] || !s->iv[h]) {
+            sw_scratch_free(s);
+            return -1;
+        }
+    }
+    s->cap = n - 2;
+    return 0;
+}
+
+void sw_scratch_free(sw_scratch *s)
+{
+    for (int h = 0; h < 2; h++) {
+        sw_free(s->alpha[h]);
+        sw_free(s->color[h]);
+        sw_free(s->iv[h]);
+    }
+    memset(s, 0, sizeof *s);
+}
+
+/* One final pixel: bilinear from the intermediate image, zero outside the
+ * composited rows. The same expression whatever the traversal. */
+static inline void warp_pixel(const sw_renderer *r, int X, int Y, float *out)
+{
+    const double *inv = r->f.inv;
+    const double u = inv[0] * X + inv[1] * Y + inv[2];
+    const double v = inv[3] * X + inv[4] * Y + inv[5];
+    out[0] = out[1] = out[2] = out[3] = 0.0f;
+    if (!(u > -1.0 && v > -1.0 && u < r->f.iw && v < r->row_hi))
+        return;
+    const double uf = floor(u), vf = floor(v);
+    const int u0 = (int)uf, v0 = (int)vf;
+    const float fu = (float)(u - uf), fv = (float)(v - vf);
+    const float w[4] = { (1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv };
+    const int ps = r->pstride, iw = r->f.iw, nch = r->nch;
+    float acc[4] = { 0, 0, 0, 0 };
+    for (int q = 0; q < 4; q++) {
+        int x = u0 + (q & 1), y = v0 + (q >> 1);
+        if (x < 0 || x >= iw || y < r->row_lo || y >= r->row_hi)
+            continue;
+        const float *p = r->inter + ((size_t)y * (size_t)iw + (size_t)x) * (size_t)ps;
+        for (int c = 0; c <= nch; c++)
+            acc[c] += w[q] * p[c];
+    }
+    if (nch == 1) {
+        out[0] = out[1] = out[2] = acc[0];
+        out[3] = acc[1];
+    } else {
+        out[0] = acc[0];
+        out[1] = acc[1];
+        out[2] = acc[2];
+        out[3] = acc[3];
+    }
+}
+
+static inline int band_of(const sw_renderer *r, int X, int Y)
+{
+    const double *inv = r->f.inv;
+    double v = floor(inv[3] * X + inv[4] * Y + inv[5]);
+    if (!(v > 0))
+        return 0;
+    if (v >= r->f.ih - 1)
+        return r->f.ih - 1;
+    return (int)v;
+}
+
+void sw_warp_band(sw_renderer *r, int b0, int b1)
+{
+    const int W = r->opts.image_w, H = r->opts.image_h, ih = r->f.ih;
+    const double *inv = r->f.inv;
+    if (b0 >= b1)
+        return;
+    for (int Y = 0; Y < H; Y++) {
+        double c = inv[4] * Y + inv[5];
+        double xlo = 0, xhi = W;
+        if (inv[3] != 0) {
+            /* v(X) = inv[3] X + c; keep b0 <= v < b1 (open ends at the image edges) */
+            double lo_v = b0 > 0 ? (double)b0 : -INFINITY, hi_v = b1 < ih ? (double)b1 : INFINITY;
+            double x1 = (lo_v - c) / inv[3], x2 = (hi_v - c) / inv[3];
+            xlo = fmax(0.0, fmin(x1, x2) - 2.0);
+            xhi = fmin((double)W, fmax(x1, x2) + 2.0);
+            if (!(xlo < xhi))
+                continue;
+        }
+        float *out = r->final + (size_t)Y * (size_t)W * 4;
+        for (int X = (int)xlo; X < (int)ceil(xhi); X++) {
+            int b = band_of(r, X, Y);
+            if (b >= b0 && b < b1)
+                warp_pixel(r, X, Y, out + 4 * (size_t)X);
+        }
+    }
+}
+
+void sw_warp_rect(sw_renderer *r, int x0, int y0, int x1, int y1)
+{
+    const int W = r->opts.image_w;
+    for (int Y = y0; Y < y1; Y++) {
+        float *out = r->final + (size_t)Y * (size_t)W * 4;
+        for (int X = x0; X < x1; X++)
+            warp_pixel(r, X, Y, out + 4 * (size_t)X);
+    }
+}
+
+void sw_render_frame_serial(sw_renderer *r, sw_scratch *s)
+{
+    sw_composite_rows(r, s, r->row_lo, r->row_hi);
+    sw_warp_rect(r, 0, 0, r->opts.image_w, r->opts.image_h);
+}
+
+void sw_frame_stats_sum(const sw_renderer *r, sw_frame_stats *out)
+{
+    memset(out, 0, sizeof *out);
+    for (int v = r->row_lo; v < r->row_hi; v++) {
+        out->runs += r->work[v].runs;
+        out->voxels += r->work[v].voxels;
+        out->pixels += r->work[v].pixels;
+        out->skipped += r->work[v].skipped;
+    }
+    out->warp_pixels = (uint64_t)r->opts.image_w * (uint64_t)r->opts.image_h;
+}
+
+void sw_view_for_frame(const sw_view *start, double step_deg, int n, sw_view *out)
+{
+    *out = *start;
+    if (n != 0)
+        sw_view_rotate(out, 1, step_deg * n);
+}

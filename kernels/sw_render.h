@@ -1,0 +1,126 @@
+/*
+ * sw_render — one renderer context: the classified, run-length encoded
+ * volume and the per-frame state (factorization, shading tables, the
+ * intermediate image with its opaque-pixel skip links, the final image).
+ *
+ * A frame is: sw_render_begin_frame (serial set-up), then compositing of
+ * intermediate rows in any partition (sw_composite_rows), then warping of
+ * final pixels in any partition (sw_warp_band / sw_warp_rect). Every row is
+ * composited by exactly one caller with the same arithmetic in the same slice
+ * order, and every final pixel is computed from the same formula, so any
+ * partition among threads gives a bit-identical image. The parallel variants
+ * (kernels/sw_variants.c) only decide who does which rows and pixels.
+ *
+ * Thread safety: sw_composite_rows on disjoint row ranges, each with its own
+ * sw_scratch, may run concurrently; so may warps of disjoint pixel sets once
+ * the rows they read are complete.
+ */
+#ifndef SW_RENDER_H
+#define SW_RENDER_H
+
+#include <stdint.h>
+
+#include "sw_classify.h"
+#include "sw_rle.h"
+#include "sw_view.h"
+#include "sw_volume.h"
+
+/* Work done compositing one intermediate row: the kernels' own counts,
+ * the equivalent of the paper's basic-block counting. */
+typedef struct sw_row_work {
+    uint32_t runs;        /* run lengths walked */
+    uint32_t voxels;      /* non-transparent voxels decoded (classified data read) */
+    uint32_t pixels;      /* pixels composited (non-zero resampled opacity) */
+    uint32_t skipped;     /* pixels jumped over through skip links (opaque) */
+} sw_row_work;
+
+/* Cost of a row in work units, for profiles and the busy-time model. The
+ * weights are per unit of work and stated here: a composited pixel
+ * (resample 4 voxels, over operator) = 4 units, a decoded voxel = 2 units,
+ * a run = 1 unit, a skipped pixel = 0 (the jump is amortized by the skip
+ * links), plus 1 unit per row touched. */
+static inline uint64_t sw_row_cost(const sw_row_work *w)
+{
+    return 4ull * w->pixels + 2ull * w->voxels + w->runs + 1;
+}
+
+/* Per-thread scratch for compositing (decoded scanlines, run cursors). */
+typedef struct sw_scratch {
+    float *alpha[2], *color[2];   /* per voxel scanline: (ni + 2) and (ni + 2) * 3 */
+    int32_t *iv[2];               /* interval lists: 2 * (ni + 2) each */
+    int cap;                      /* ni the buffers hold */
+} sw_scratch;
+
+typedef struct sw_frame_stats {
+    uint64_t runs, voxels, pixels, skipped;   /* summed over rows */
+    uint64_t warp_pixels;
+} sw_frame_stats;
+
+struct sw_renderer;
+typedef void (*sw_composite_fn)(struct sw_renderer *r, sw_scratch *s, int v0, int v1);
+
+typedef struct sw_renderer {
+    sw_render_opts opts;
+    int dim[3];
+    double spacing[3];
+    sw_rle_volume rle;
+    int nch;                      /* colour channels: 1 grey, 3 rgb */
+    int pstride;                  /* floats per intermediate pixel: nch + 1 */
+    /* tables */
+    float opac[256];
+    float ctab[256 * 3];          /* unshaded colour by scalar */
+    float *shade;                 /* SW_NORMAL_COUNT * 3, per frame */
+    /* per frame */
+    sw_view view;
+    sw_factor f;
+    const sw_rle_axis *ax;
+    int *slice_ix, *slice_iy;     /* per slice k */
+    float *slice_w;               /* per slice: w_b1, w_b0, w_a1, w_a0 */
+    float *dc_i, *dc_j, *dc_k;    /* depth-cue factors per index (when on) */
+    float dc_base;
+    int row_lo, row_hi;           /* rows the non-transparent volume covers */
+    float *inter;                 /* ih rows of iw pixels of pstride floats */
+    int32_t *links;               /* ih rows of iw + 1 skip links */
+    sw_row_work *work;            /* ih rows */
+    size_t inter_cap, links_cap, rows_cap, slices_cap, idx_cap;
+    sw_composite_fn composite;
+    float *final;                 /* image_w * image_h RGBA (premultiplied) */
+    uint64_t frame;               /* frames begun */
+} sw_renderer;
+
+/* The compositing function for an effect combination (sw_composite.c). */
+sw_composite_fn sw_composite_select(int rgb, int shaded, int depth_cue);
+
+/* Classifies and encodes `vol` with `opts`. */
+int  sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts *opts, sw_error *err);
+void sw_renderer_free(sw_renderer *r);
+
+/* Serial per-frame set-up: factorization, shade and depth-cue tables, slice
+ * offsets, covered rows, buffers. */
+int  sw_render_begin_frame(sw_renderer *r, const sw_view *view, sw_error *err);
+
+int  sw_scratch_init(sw_scratch *s, const sw_renderer *r, sw_error *err);
+void sw_scratch_free(sw_scratch *s);
+
+/* Composites intermediate rows [v0, v1) (clears them first). */
+static inline void sw_composite_rows(sw_renderer *r, sw_scratch *s, int v0, int v1)
+{
+    r->composite(r, s, v0, v1);
+}
+
+/* Warps the final pixels whose source row floor(v), clamped to
+ * [0, ih - 1], lies in [b0, b1); they read intermediate rows [b0, b1]. */
+void sw_warp_band(sw_renderer *r, int b0, int b1);
+/* Warps the final pixels of the rectangle [x0, x1) x [y0, y1). */
+void sw_warp_rect(sw_renderer *r, int x0, int y0, int x1, int y1);
+
+/* The whole frame on one thread: composite the covered rows, warp all. */
+void sw_render_frame_serial(sw_renderer *r, sw_scratch *s);
+
+void sw_frame_stats_sum(const sw_renderer *r, sw_frame_stats *out);
+
+/* Animation frame n: rotation about the vertical (eye y) axis by n * step
+ * degrees, applied after the start view. */
+void sw_view_for_frame(const sw_view *start, double step_deg, int n, sw_view *out);
+
+#endif

@@ -1,0 +1,141 @@
+#include "sw_rle.h"
+
+#include <string.h>
+
+static void axis_free(sw_rle_axis *a)
+{
+    sw_free(a->run_off);
+    sw_free(a->vox_off);
+    sw_free(a->runs);
+    sw_free(a->vox);
+    sw_free(a->slice_jmin);
+    sw_free(a->slice_jmax);
+    memset(a, 0, sizeof *a);
+}
+
+/* Appends a run length, splitting lengths over 65535 with zero-length runs
+ * of the other kind so the alternation is kept. */
+static uint64_t put_run(uint16_t *runs, uint64_t n, uint64_t len)
+{
+    while (len > 65535) {
+        if (runs) {
+            runs[n] = 65535;
+            runs[n + 1] = 0;
+        }
+        n += 2;
+        len -= 65535;
+    }
+    if (runs)
+        runs[n] = (uint16_t)len;
+    return n + 1;
+}
+
+/* Two passes over the scanlines: count runs and voxels, then fill. */
+static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int dim[3], sw_error *err)
+{
+    const int ia = sw_axis_i(c), ja = sw_axis_j(c);
+    const int ni = dim[ia], nj = dim[ja], nk = dim[c];
+    size_t stride[3] = { 1, (size_t)dim[0], (size_t)dim[0] * (size_t)dim[1] };
+    const size_t si = stride[ia], sj = stride[ja], sk = stride[c];
+    const size_t nscan = (size_t)nj * (size_t)nk;
+    memset(a, 0, sizeof *a);
+    a->axis = c;
+    a->ni = ni;
+    a->nj = nj;
+    a->nk = nk;
+    a->run_off = sw_malloc(nscan + 1, sizeof *a->run_off, err);
+    a->vox_off = sw_malloc(nscan + 1, sizeof *a->vox_off, err);
+    a->slice_jmin = sw_malloc((size_t)nk, sizeof(int), err);
+    a->slice_jmax = sw_malloc((size_t)nk, sizeof(int), err);
+    if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax)
+        goto fail;
+    for (int pass = 0; pass < 2; pass++) {
+        uint64_t nr = 0, nv = 0;
+        for (int k = 0; k < nk; k++) {
+            if (pass == 1) {
+                a->slice_jmin[k] = nj;
+                a->slice_jmax[k] = -1;
+            }
+            for (int j = 0; j < nj; j++) {
+                size_t scan = (size_t)k * (size_t)nj + (size_t)j;
+                const sw_voxel *p = dense + (size_t)k * sk + (size_t)j * sj;
+                if (pass == 1) {
+                    a->run_off[scan] = nr;
+                    a->vox_off[scan] = nv;
+                }
+                uint16_t *runs = pass == 1 ? a->runs : NULL;
+                int i = 0, opaque = 0;
+                uint64_t v0 = nv;
+                while (i < ni) {
+                    int start = i;
+                    while (i < ni && (p[(size_t)i * si].opacity != 0) == opaque) {
+                        if (opaque) {
+                            if (pass == 1)
+                                a->vox[nv] = p[(size_t)i * si];
+                            nv++;
+                        }
+                        i++;
+                    }
+                    nr = put_run(runs, nr, (uint64_t)(i - start));
+                    opaque = !opaque;
+                }
+                if (pass == 1 && nv > v0) {
+                    if (j < a->slice_jmin[k]) a->slice_jmin[k] = j;
+                    if (j > a->slice_jmax[k]) a->slice_jmax[k] = j;
+                }
+            }
+        }
+        if (pass == 0) {
+            a->runs = sw_malloc(nr ? nr : 1, sizeof *a->runs, err);
+            a->vox = sw_malloc(nv ? nv : 1, sizeof *a->vox, err);
+            if (!a->runs || !a->vox)
+                goto fail;
+        } else {
+            a->run_off[nscan] = nr;
+            a->vox_off[nscan] = nv;
+            a->nruns = nr;
+            a->nvox = nv;
+        }
+    }
+    return 0;
+fail:
+    axis_free(a);
+    return -1;
+}
+
+int sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
+                 const double spacing[3], sw_error *err)
+{
+    memset(r, 0, sizeof *r);
+    for (int a = 0; a < 3; a++) {
+        if (dim[a] < 1)
+            return sw_error_set(err, "cannot encode a volume with dimension %c = %d", "xyz"[a], dim[a]);
+        r->dim[a] = dim[a];
+        r->spacing[a] = spacing[a];
+    }
+    for (int c = 0; c < 3; c++) {
+        if (axis_build(&r->axis[c], c, dense, dim, err) != 0) {
+            sw_rle_free(r);
+            return sw_error_prefix(err, "run-length encoding along %c", "xyz"[c]);
+        }
+    }
+    r->nonempty = r->axis[2].nvox;
+    return 0;
+}
+
+void sw_rle_free(sw_rle_volume *r)
+{
+    for (int c = 0; c < 3; c++)
+        axis_free(&r->axis[c]);
+}
+
+size_t sw_rle_bytes(const sw_rle_volume *r)
+{
+    size_t b = 0;
+    for (int c = 0; c < 3; c++) {
+        const sw_rle_axis *a = &r->axis[c];
+        size_t nscan = (size_t)a->nj * (size_t)a->nk + 1;
+        b += nscan * 16 + a->nruns * 2 + a->nvox * sizeof(sw_voxel);
+    }
+    return b;
+}

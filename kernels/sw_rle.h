@@ -1,0 +1,48 @@
+/*
+ * sw_rle — the classified volume, run-length encoded three times, once per
+ * principal axis (Lacroute & Levoy's shear-warp data structure).
+ *
+ * For principal axis c the slices are perpendicular to c; within a slice the
+ * scanlines run along axis i = (c+1)%3 and are stacked along j = (c+2)%3
+ * (cyclic, so each copy is a right-handed frame). Scanline (j, k) is stored
+ * as alternating run lengths — transparent, non-transparent, transparent, …
+ * (the first may be 0; a run longer than 65535 is split by a zero-length run
+ * of the other kind) — summing to ni, followed by the voxel data of its
+ * non-transparent voxels only, in order.
+ */
+#ifndef SW_RLE_H
+#define SW_RLE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "sw_classify.h"
+
+typedef struct sw_rle_axis {
+    int axis;                 /* c: the slice axis */
+    int ni, nj, nk;
+    uint64_t *run_off;        /* nj*nk + 1: first run length of scanline k*nj + j */
+    uint64_t *vox_off;        /* nj*nk + 1: first voxel of scanline k*nj + j */
+    uint16_t *runs;
+    sw_voxel *vox;
+    int *slice_jmin, *slice_jmax; /* per slice: non-empty scanline range (jmin > jmax: empty) */
+    uint64_t nruns, nvox;
+} sw_rle_axis;
+
+typedef struct sw_rle_volume {
+    int dim[3];
+    double spacing[3];
+    sw_rle_axis axis[3];
+    uint64_t nonempty;        /* non-transparent voxels */
+} sw_rle_volume;
+
+/* Encodes a dense classified volume (sw_classify_volume) of dims `dim`. */
+int  sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
+                  const double spacing[3], sw_error *err);
+void sw_rle_free(sw_rle_volume *r);
+size_t sw_rle_bytes(const sw_rle_volume *r);
+
+static inline int sw_axis_i(int c) { return (c + 1) % 3; }
+static inline int sw_axis_j(int c) { return (c + 2) % 3; }
+
+#endif

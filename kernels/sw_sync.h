@@ -1,0 +1,73 @@
+/*
+ * sw_sync — the one synchronization interface the parallel variants use, so
+ * the kernels never know what runs them. Backends: native pthreads
+ * (harness/sw_team.c) and simulated processors (machines/). Every wait a
+ * backend performs is timed per thread and charged to the thread's current
+ * phase and to a wait kind; phases are declared by the variants.
+ *
+ * Ordering: flag_set is a release, flag_wait an acquire; lock/unlock and
+ * barrier are full fences. All waits return early (non-zero) once the frame
+ * is aborted by a failing worker, so no thread hangs.
+ */
+#ifndef SW_SYNC_H
+#define SW_SYNC_H
+
+#include <stdint.h>
+
+typedef enum sw_phase {
+    SW_PH_COMPOSITE = 0,
+    SW_PH_WARP,
+    SW_PH_PROFILE,
+    SW_PH_PARTITION,
+    SW_PH_COUNT
+} sw_phase;
+
+typedef enum sw_wait_kind {
+    SW_W_BARRIER = 0,          /* global barrier */
+    SW_W_LOCK,                 /* task-queue lock, including steals */
+    SW_W_FLAG,                 /* waiting for a row composited elsewhere */
+    SW_W_IDLE,                 /* done, waiting for the frame to end */
+    SW_W_COUNT
+} sw_wait_kind;
+
+extern const char *const sw_phase_names[SW_PH_COUNT];
+extern const char *const sw_wait_names[SW_W_COUNT];
+
+/* What one thread spent in one frame. Padded: each thread writes its own. */
+typedef struct sw_thread_times {
+    uint64_t phase_ns[SW_PH_COUNT];              /* wall time in the phase, waits included */
+    uint64_t wait_ns[SW_PH_COUNT][SW_W_COUNT];   /* waits inside the phase */
+    uint64_t idle_ns;                            /* after its last phase until the frame ended */
+    char pad[64];
+} sw_thread_times;
+
+typedef int (*sw_team_fn)(void *arg, int tid);
+
+typedef struct sw_sync_ops {
+    /* Runs fn(arg, tid) on every worker (tid 0..P-1) and returns when all
+     * are done: 0, or the first non-zero status a worker returned. */
+    int  (*run)(void *be, sw_team_fn fn, void *arg);
+    int  (*barrier)(void *be, int tid);
+    int  (*lock)(void *be, int tid, int lock_id);
+    void (*unlock)(void *be, int tid, int lock_id);
+    void (*flag_set)(void *be, int tid, int idx, uint32_t value);
+    int  (*flag_wait)(void *be, int tid, int idx, uint32_t value);
+    /* Reads a flag without waiting (acquire). */
+    uint32_t (*flag_get)(void *be, int tid, int idx);
+    /* Marks the start of a phase for tid (ends the previous one). */
+    void (*phase)(void *be, int tid, sw_phase ph);
+    /* Stops the frame: every current and later wait returns non-zero. */
+    void (*abort)(void *be, int tid);
+    /* Capacity management, called serially between frames. */
+    int  (*ensure)(void *be, int nlocks, int nflags);
+    /* Per-thread times of the last run(). */
+    const sw_thread_times *(*times)(void *be, int tid);
+    int  (*nthreads)(void *be);
+} sw_sync_ops;
+
+typedef struct sw_sync {
+    const sw_sync_ops *ops;
+    void *be;
+} sw_sync;
+
+#endif

@@ -1,0 +1,547 @@
+#include "sw_variants.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *const sw_variant_names[SW_VAR_COUNT] = {
+    "serial", "old", "new", "new-noprofile", "new-nosteal", "old-nosteal",
+};
+const char *const sw_chunk_source_names[3] = { "given", "model", "tuned" };
+const char *const sw_phase_names[SW_PH_COUNT] = { "composite", "warp", "profile", "partition" };
+const char *const sw_wait_names[SW_W_COUNT] = { "barrier", "lock", "flag", "idle" };
+
+#define WARP_BLOCK 16          /* rows of a new-variant warp step between flag checks */
+
+int sw_variant_parse(const char *name, sw_variant_kind *out, sw_error *err)
+{
+    for (int i = 0; i < SW_VAR_COUNT; i++)
+        if (!strcmp(name, sw_variant_names[i])) {
+            *out = (sw_variant_kind)i;
+            return 0;
+        }
+    return sw_error_usage(err, "--variant '%s': expected serial, old, new, new-noprofile, new-nosteal or old-nosteal", name);
+}
+
+void sw_variant_config_default(sw_variant_config *c)
+{
+    memset(c, 0, sizeof *c);
+    c->kind = SW_VAR_SERIAL;
+    c->threads = 1;
+    c->tile = 32;
+    c->profile_every = 15.0;
+    c->step = 3.0;
+    c->fail_thread = -1;
+    c->fail_frame = -1;
+}
+
+int sw_model_chunk_old(int rows, int threads)
+{
+    int c = rows / (8 * (threads > 0 ? threads : 1));
+    return c < 1 ? 1 : c > 64 ? 64 : c;
+}
+
+int sw_model_steal_chunk(int rows, int threads)
+{
+    int c = rows / (16 * (threads > 0 ? threads : 1));
+    return c < 1 ? 1 : c > 32 ? 32 : c;
+}
+
+typedef struct queue {
+    _Atomic int head, tail;    /* old: chunk sequence indices; new: rows */
+    char pad[56];
+} queue;
+
+struct sw_engine {
+    sw_renderer *r;
+    sw_variant_config cfg;
+    sw_sync sync;
+    int P;
+    sw_scratch *scratch;
+    sw_thread_work *work;
+    queue *q;
+    sw_frame_info info;
+    uint32_t frame_no;         /* flags hold the frame number of their row */
+    int frames_done;
+    int profile_k;             /* profile every k frames */
+    /* new: profile and partition */
+    uint64_t *prof;            /* cost per row of the last profiled frame */
+    uint64_t *cum;             /* cumulative profile */
+    uint64_t *partial;         /* per-thread block sums */
+    int prof_lo, prof_hi, prof_cap;
+    int have_profile, need_partition, have_partition;
+    int *bounds;               /* P + 1: composite ranges of this frame */
+    int *raw_bounds;           /* P + 1: partition before clamping to the covered rows */
+    int *wbounds;              /* P + 1: warp bands */
+    int chunk, steal_chunk;
+    void *owner;
+    void (*owner_free)(void *);
+};
+
+static int is_new(sw_variant_kind k)
+{
+    return k == SW_VAR_NEW || k == SW_VAR_NEW_NOPROFILE || k == SW_VAR_NEW_NOSTEAL;
+}
+
+sw_engine *sw_engine_new(sw_renderer *r, const sw_variant_config *cfg, sw_sync sync, sw_error *err)
+{
+    int P = sync.ops->nthreads(sync.be);
+    if (cfg->kind == SW_VAR_SERIAL && P != 1)
+        return sw_error_usage(err, "--variant serial runs on one thread (got --threads %d)", P), NULL;
+    if (P != cfg->threads)
+        return sw_error_set(err, "team has %d threads, configuration asks for %d", P, cfg->threads), NULL;
+    if (cfg->tile < 1)
+        return sw_error_usage(err, "--tile %d: must be at least 1", cfg->tile), NULL;
+    sw_engine *e = sw_calloc(1, sizeof *e, err);
+    if (!e)
+        return NULL;
+    e->r = r;
+    e->cfg = *cfg;
+    e->sync = sync;
+    e->P = P;
+    e->scratch = sw_calloc((size_t)P, sizeof *e->scratch, err);
+    e->work = sw_calloc((size_t)P, sizeof *e->work, err);
+    e->q = sw_calloc((size_t)P, sizeof *e->q, err);
+    e->partial = sw_calloc((size_t)P + 1, sizeof *e->partial, err);
+    e->bounds = sw_calloc((size_t)P + 1, sizeof(int), err);
+    e->raw_bounds = sw_calloc((size_t)P + 1, sizeof(int), err);
+    e->wbounds = sw_calloc((size_t)P + 1, sizeof(int), err);
+    if (!e->scratch || !e->work || !e->q || !e->partial || !e->bounds || !e->raw_bounds || !e->wbounds)
+        goto fail;
+    for (int t = 0; t < P; t++)
+        if (sw_scratch_init(&e->scratch[t], r, err) != 0)
+            goto fail;
+    if (sync.ops->ensure(sync.be, P, 1) != 0) {
+        sw_error_set(err, "out of memory for %d locks", P);
+        goto fail;
+    }
+    double k = cfg->step != 0 ? cfg->profile_every / fabs(cfg->step) : 0;
+    e->profile_k = k < 1 ? 1 : (int)lround(k);
+    return e;
+fail:
+    sw_engine_free(e);
+    return NULL;
+}
+
+void sw_engine_free(sw_engine *e)
+{
+    if (!e)
+        return;
+    if (e->scratch)
+        for (int t = 0; t < e->P; t++)
+            sw_scratch_free(&e->scratch[t]);
+    sw_free(e->scratch);
+    sw_free(e->work);
+    sw_free(e->q);
+    sw_free(e->partial);
+    sw_free(e->bounds);
+    sw_free(e->raw_bounds);
+    sw_free(e->wbounds);
+    sw_free(e->prof);
+    sw_free(e->cum);
+    void *owner = e->owner;
+    void (*owner_free)(void *) = e->owner_free;
+    sw_free(e);
+    if (owner_free)
+        owner_free(owner);
+}
+
+void sw_engine_set_owner(sw_engine *e, void *p, void (*free_fn)(void *))
+{
+    e->owner = p;
+    e->owner_free = free_fn;
+}
+
+const sw_frame_info *sw_engine_frame(const sw_engine *e) { return &e->info; }
+const sw_thread_work *sw_engine_work(const sw_engine *e, int tid) { return &e->work[tid]; }
+const sw_variant_config *sw_engine_config(const sw_engine *e) { return &e->cfg; }
+sw_sync sw_engine_sync(const sw_engine *e) { return e->sync; }
+const int *sw_engine_bounds(const sw_engine *e) { return e->bounds; }
+
+static int injected_failure(sw_engine *e, int tid)
+{
+    if (tid == e->cfg.fail_thread && e->frames_done == e->cfg.fail_frame) {
+        e->sync.ops->abort(e->sync.be, tid);
+        return ENOMEM;
+    }
+    return 0;
+}
+
+/* Composites rows [v0, v1) and accounts them to tid. */
+static void do_rows(sw_engine *e, int tid, int v0, int v1, int set_flags)
+{
+    sw_renderer *r = e->r;
+    sw_composite_rows(r, &e->scratch[tid], v0, v1);
+    sw_thread_work *w = &e->work[tid];
+    w->rows += (uint64_t)(v1 - v0);
+    for (int v = v0; v < v1; v++) {
+        w->work_units += sw_row_cost(&r->work[v]);
+        if (set_flags)
+            e->sync.ops->flag_set(e->sync.be, tid, v, e->frame_no);
+    }
+}
+
+/* ---- serial ---- */
+
+static int serial_frame(sw_engine *e, int tid)
+{
+    sw_renderer *r = e->r;
+    int rc = injected_failure(e, tid);
+    if (rc)
+        return rc;
+    e->sync.ops->phase(e->sync.be, tid, SW_PH_COMPOSITE);
+    do_rows(e, tid, r->row_lo, r->row_hi, 0);
+    e->sync.ops->phase(e->sync.be, tid, SW_PH_WARP);
+    sw_warp_rect(r, 0, 0, r->opts.image_w, r->opts.image_h);
+    e->work[tid].tiles = 1;
+    return 0;
+}
+
+/* ---- old ---- */
+
+static int old_frame(sw_engine *e, int tid)
+{
+    sw_renderer *r = e->r;
+    const sw_sync_ops *ops = e->sync.ops;
+    void *be = e->sync.be;
+    const int P = e->P, C = e->chunk, ih = r->f.ih;
+    const int steal = e->cfg.kind == SW_VAR_OLD;
+    ops->phase(be, tid, SW_PH_COMPOSITE);
+    int rc = injected_failure(e, tid);
+    if (rc)
+        return rc;
+    /* own chunks: tid, tid + P, ... in order */
+    for (;;) {
+        if (ops->lock(be, tid, tid))
+            return -1;
+        int h = atomic_load_explicit(&e->q[tid].head, memory_order_relaxed);
+        int ok = h < atomic_load_explicit(&e->q[tid].tail, memory_order_relaxed);
+        if (ok)
+            atomic_store_explicit(&e->q[tid].head, h + 1, memory_order_relaxed);
+        ops->unlock(be, tid, tid);
+        if (!ok)
+            break;
+        int c = tid + h * P;
+        do_rows(e, tid, c * C, SW_MIN(ih, (c + 1) * C), 0);
+    }
+    /* steal single chunks from the back of other queues */
+    for (int d = 1; steal && d < P; d++) {
+        int v = (tid + d) % P;
+        for (;;) {
+            if (atomic_load_explicit(&e->q[v].head, memory_order_relaxed) >=
+                atomic_load_explicit(&e->q[v].tail, memory_order_relaxed))
+                break;
+            if (ops->lock(be, tid, v))
+                return -1;
+            int t = atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
+            int ok = atomic_load_explicit(&e->q[v].head, memory_order_relaxed) < t;
+            if (ok)
+                atomic_store_explicit(&e->q[v].tail, t - 1, memory_order_relaxed);
+            ops->unlock(be, tid, v);
+            if (!ok)
+                break;
+            int c = v + (t - 1) * P;
+            do_rows(e, tid, c * C, SW_MIN(ih, (c + 1) * C), 0);
+            e->work[tid].steals++;
+            e->work[tid].steal_rows += (uint64_t)(SW_MIN(ih, (c + 1) * C) - c * C);
+        }
+    }
+    if (ops->barrier(be, tid))
+        return -1;
+    ops->phase(be, tid, SW_PH_WARP);
+    const int T = e->cfg.tile, W = r->opts.image_w, H = r->opts.image_h;
+    const int ntx = (W + T - 1) / T, nty = (H + T - 1) / T;
+    for (int id = tid; id < ntx * nty; id += P) {
+        int x0 = (id % ntx) * T, y0 = (id / ntx) * T;
+        sw_warp_rect(r, x0, y0, SW_MIN(W, x0 + T), SW_MIN(H, y0 + T));
+        e->work[tid].tiles++;
+    }
+    return 0;
+}
+
+/* ---- new ---- */
+
+/* Parallel prefix sum of the profile into cum[], then each thread finds its
+ * own boundary by binary search: the row whose cumulative cost is closest to
+ * total * t / P. Three barriers; only on frames after a profiled frame. */
+static int new_partition(sw_engine *e, int tid)
+{
+    const sw_sync_ops *ops = e->sync.ops;
+    void *be = e->sync.be;
+    const int P = e->P, lo = e->prof_lo, n = e->prof_hi - e->prof_lo;
+    ops->phase(be, tid, SW_PH_PROFILE);
+    int b0 = lo + (int)((int64_t)n * tid / P), b1 = lo + (int)((int64_t)n * (tid + 1) / P);
+    uint64_t s = 0;
+    for (int v = b0; v < b1; v++)
+        s += e->prof[v];
+    e->partial[tid + 1] = s;
+    if (ops->barrier(be, tid))
+        return -1;
+    uint64_t off = 0;
+    for (int t = 1; t <= tid; t++)
+        off += e->partial[t];
+    for (int v = b0; v < b1; v++) {
+        off += e->prof[v];
+        e->cum[v] = off;
+    }
+    if (ops->barrier(be, tid))
+        return -1;
+    ops->phase(be, tid, SW_PH_PARTITION);
+    uint64_t total = n > 0 ? e->cum[lo + n - 1] : 0;
+    if (tid == 0) {
+        e->raw_bounds[0] = lo;
+        e->raw_bounds[P] = lo + n;
+    } else if (total == 0) {
+        e->raw_bounds[tid] = lo + (int)((int64_t)n * tid / P);   /* nothing to weigh: equal rows */
+    } else {
+        /* target share; 128-bit product so totals beyond 2^64 / P stay exact */
+        uint64_t target = (uint64_t)(((unsigned __int128)total * (unsigned)tid) / (unsigned)P);
+        int a = lo, z = lo + n - 1;           /* first row with cum >= target */
+        while (a < z) {
+            int m = a + (z - a) / 2;
+            if (e->cum[m] >= target) z = m; else a = m + 1;
+        }
+        /* boundary after row a or before it, whichever is closer */
+        uint64_t before = a > lo ? e->cum[a - 1] : 0;
+        int b = (e->cum[a] - target < target - before) ? a + 1 : a;
+        e->raw_bounds[tid] = b;
+    }
+    if (ops->barrier(be, tid))
+        return -1;
+    return 0;
+}
+
+/* Composite ranges clamped to this frame's covered rows, and warp bands:
+ * the pixels between the last row of range t-1 and the first of range t go
+ * to whichever of the two has fewer lines. */
+static void new_bounds(sw_engine *e)
+{
+    sw_renderer *r = e->r;
+    const int P = e->P, lo = r->row_lo, hi = r->row_hi, ih = r->f.ih;
+    int prev = lo;
+    for (int t = 0; t <= P; t++) {
+        int b = t == 0 ? lo : t == P ? hi : e->raw_bounds[t];
+        b = b < prev ? prev : b > hi ? hi : b;
+        e->bounds[t] = b;
+        prev = b;
+    }
+    e->wbounds[0] = 0;
+    e->wbounds[P] = ih;
+    for (int t = 1; t < P; t++) {
+        int b = e->bounds[t];
+        int left = b - e->bounds[t - 1], right = e->bounds[t + 1] - b;
+        int wb = (left <= right || b <= 0) ? b : b - 1;
+        if (wb < e->wbounds[t - 1])
+            wb = e->wbounds[t - 1];
+        e->wbounds[t] = wb;
+    }
+}
+
+static int new_frame(sw_engine *e, int tid)
+{
+    sw_renderer *r = e->r;
+    const sw_sync_ops *ops = e->sync.ops;
+    void *be = e->sync.be;
+    const int P = e->P;
+    if (e->need_partition) {
+        if (new_partition(e, tid))
+            return -1;
+        if (tid == 0)
+            e->info.partitioned = 1;
+        /* every thread derives the same bounds; each sets up its own queue */
+        if (tid == 0)
+            new_bounds(e);
+        if (ops->barrier(be, tid))
+            return -1;
+        atomic_store_explicit(&e->q[tid].head, e->bounds[tid], memory_order_relaxed);
+        atomic_store_explicit(&e->q[tid].tail, e->bounds[tid + 1], memory_order_relaxed);
+        if (ops->barrier(be, tid))
+            return -1;
+    }
+    ops->phase(be, tid, SW_PH_COMPOSITE);
+    int rc = injected_failure(e, tid);
+    if (rc)
+        return rc;
+    /* own range, front to back, one row at a time */
+    for (;;) {
+        if (ops->lock(be, tid, tid))
+            return -1;
+        int h = atomic_load_explicit(&e->q[tid].head, memory_order_relaxed);
+        int ok = h < atomic_load_explicit(&e->q[tid].tail, memory_order_relaxed);
+        if (ok)
+            atomic_store_explicit(&e->q[tid].head, h + 1, memory_order_relaxed);
+        ops->unlock(be, tid, tid);
+        if (!ok)
+            break;
+        do_rows(e, tid, h, h + 1, 1);
+    }
+    /* steal chunks from the far end of other ranges */
+    if (e->cfg.kind != SW_VAR_NEW_NOSTEAL) {
+        const int S = e->steal_chunk;
+        for (int d = 1; d < P; d++) {
+            int v = (tid + d) % P;
+            for (;;) {
+                if (atomic_load_explicit(&e->q[v].head, memory_order_relaxed) >=
+                    atomic_load_explicit(&e->q[v].tail, memory_order_relaxed))
+                    break;
+                if (ops->lock(be, tid, v))
+                    return -1;
+                int h = atomic_load_explicit(&e->q[v].head, memory_order_relaxed);
+                int t = atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
+                int take = SW_MIN(S, t - h);
+                if (take > 0)
+                    atomic_store_explicit(&e->q[v].tail, t - take, memory_order_relaxed);
+                ops->unlock(be, tid, v);
+                if (take <= 0)
+                    break;
+                do_rows(e, tid, t - take, t, 1);
+                e->work[tid].steals++;
+                e->work[tid].steal_rows += (uint64_t)take;
+            }
+        }
+    }
+    /* warp my band, waiting for rows composited elsewhere */
+    ops->phase(be, tid, SW_PH_WARP);
+    const int b0 = e->wbounds[tid], b1 = e->wbounds[tid + 1];
+    for (int c0 = b0; c0 < b1; c0 += WARP_BLOCK) {
+        int c1 = SW_MIN(b1, c0 + WARP_BLOCK);
+        int n0 = SW_MAX(c0, r->row_lo), n1 = SW_MIN(c1 + 1, r->row_hi);
+        for (int v = n0; v < n1; v++)
+            if (ops->flag_wait(be, tid, v, e->frame_no))
+                return -1;
+        sw_warp_band(r, c0, c1);
+        e->work[tid].tiles++;
+    }
+    return 0;
+}
+
+static int frame_fn(void *arg, int tid)
+{
+    sw_engine *e = arg;
+    switch (e->cfg.kind) {
+    case SW_VAR_SERIAL: return serial_frame(e, tid);
+    case SW_VAR_OLD:
+    case SW_VAR_OLD_NOSTEAL: return old_frame(e, tid);
+    default: return new_frame(e, tid);
+    }
+}
+
+static int grow_profile(sw_engine *e, int ih, sw_error *err)
+{
+    if (ih <= e->prof_cap)
+        return 0;
+    uint64_t *p = sw_calloc((size_t)ih, sizeof *p, err), *c = sw_calloc((size_t)ih, sizeof *c, err);
+    if (!p || !c) {
+        sw_free(p);
+        sw_free(c);
+        return -1;
+    }
+    if (e->prof)
+        memcpy(p, e->prof, (size_t)e->prof_cap * sizeof *p);
+    sw_free(e->prof);
+    sw_free(e->cum);
+    e->prof = p;
+    e->cum = c;
+    e->prof_cap = ih;
+    return 0;
+}
+
+static int dump_profile(const sw_engine *e, sw_error *err)
+{
+    size_t cap = 64 + (size_t)(e->prof_hi - e->prof_lo + 1) * 64, len = 0;
+    char *buf = sw_malloc(cap, 1, err);
+    if (!buf)
+        return -1;
+    len += (size_t)snprintf(buf + len, cap - len, "row,cost,cumulative,thread\n");
+    int t = 0;
+    for (int v = e->prof_lo; v < e->prof_hi; v++) {
+        while (t < e->P - 1 && v >= e->raw_bounds[t + 1])
+            t++;
+        len += (size_t)snprintf(buf + len, cap - len, "%d,%llu,%llu,%d\n", v,
+                                (unsigned long long)e->prof[v], (unsigned long long)e->cum[v], t);
+    }
+    int rc = sw_write_file_atomic(e->cfg.dump_profile, buf, len, err);
+    sw_free(buf);
+    return rc ? sw_error_prefix(err, "--dump-profile") : 0;
+}
+
+int sw_engine_render(sw_engine *e, const sw_view *view, sw_error *err)
+{
+    sw_renderer *r = e->r;
+    const sw_sync_ops *ops = e->sync.ops;
+    uint64_t t0 = sw_now_ns();
+    if (sw_render_begin_frame(r, view, err) != 0)
+        return -1;
+    const int P = e->P, ih = r->f.ih, rows = r->row_hi - r->row_lo;
+    memset(&e->info, 0, sizeof e->info);
+    memset(e->work, 0, (size_t)P * sizeof *e->work);
+    e->frame_no++;
+    if (ops->ensure(e->sync.be, P, ih) != 0)
+        return sw_error_set(err, "out of memory for %d completion flags", ih);
+    e->chunk = e->cfg.chunk > 0 ? e->cfg.chunk : sw_model_chunk_old(ih, P);
+    e->steal_chunk = e->cfg.steal_chunk > 0 ? e->cfg.steal_chunk : sw_model_steal_chunk(rows, P);
+    e->info.chunk = e->chunk;
+    e->info.steal_chunk = e->steal_chunk;
+    const sw_variant_kind k = e->cfg.kind;
+    if (k == SW_VAR_OLD || k == SW_VAR_OLD_NOSTEAL) {
+        int nchunks = (ih + e->chunk - 1) / e->chunk;
+        for (int t = 0; t < P; t++) {
+            atomic_store_explicit(&e->q[t].head, 0, memory_order_relaxed);
+            atomic_store_explicit(&e->q[t].tail, nchunks > t ? (nchunks - t + P - 1) / P : 0,
+                                  memory_order_relaxed);
+        }
+    } else if (is_new(k)) {
+        int profiled = k != SW_VAR_NEW_NOPROFILE && e->frames_done % e->profile_k == 0;
+        e->info.profiled = profiled;
+        e->need_partition = k != SW_VAR_NEW_NOPROFILE && e->have_profile;
+        if (!e->need_partition && (!e->have_partition || k == SW_VAR_NEW_NOPROFILE)) {
+            /* no profile yet (or never): equal row counts */
+            for (int t = 0; t <= P; t++)
+                e->raw_bounds[t] = r->row_lo + (int)((int64_t)rows * t / P);
+        }
+        if (!e->need_partition) {
+            new_bounds(e);
+            for (int t = 0; t < P; t++) {
+                atomic_store_explicit(&e->q[t].head, e->bounds[t], memory_order_relaxed);
+                atomic_store_explicit(&e->q[t].tail, e->bounds[t + 1], memory_order_relaxed);
+            }
+        }
+    }
+    e->info.setup_ns = sw_now_ns() - t0;
+    int rc = ops->run(e->sync.be, frame_fn, e);
+    if (rc != 0) {
+        e->frames_done++;
+        if (rc == ENOMEM)
+            return sw_error_set(err, "a worker ran out of memory; the frame was stopped");
+        return sw_error_set(err, "a worker failed (status %d); the frame was stopped", rc);
+    }
+    if (is_new(k)) {
+        if (e->need_partition) {
+            e->have_profile = 0;
+            e->have_partition = 1;
+            if (e->cfg.dump_profile[0] && dump_profile(e, err) != 0)
+                return -1;
+        }
+        if (e->info.profiled) {
+            uint64_t p0 = sw_now_ns();
+            if (grow_profile(e, ih, err) != 0)
+                return -1;
+            for (int v = r->row_lo; v < r->row_hi; v++)
+                e->prof[v] = sw_row_cost(&r->work[v]);
+            e->prof_lo = r->row_lo;
+            e->prof_hi = r->row_hi;
+            e->have_profile = 1;
+            e->info.profile_copy_ns = sw_now_ns() - p0;
+        }
+    }
+    e->info.row_lo = r->row_lo;
+    e->info.row_hi = r->row_hi;
+    e->info.ih = ih;
+    e->info.iw = r->f.iw;
+    e->frames_done++;
+    e->info.frame_ns = sw_now_ns() - t0;
+    return 0;
+}

@@ -1,0 +1,99 @@
+/*
+ * sw_variants — the parallel shear-warp renderers of Jiang & Singh (1997),
+ * driven through the sw_sync interface (any backend).
+ *
+ *  serial        one thread: composite the covered rows, warp everything.
+ *  old           rows in chunks of `chunk` dealt round-robin; an idle thread
+ *                steals chunks (from the back of another's queue); the whole
+ *                intermediate height is composited; global barrier; the final
+ *                image in `tile`² tiles dealt round-robin, no stealing.
+ *  new           per-row cost profiled every k frames (k from profile_every
+ *                degrees of rotation); cumulative profile by a parallel prefix
+ *                sum; P contiguous ranges of equal cost by binary search over
+ *                the rows the volume covers; stealing `steal_chunk` rows from
+ *                the far end of another's range; the warp on the same
+ *                partition, each final pixel with one owner (a boundary's two
+ *                rows go to the thread with fewer lines); no barrier between
+ *                composite and warp: rows composited elsewhere are waited for
+ *                on their completion flags.
+ *  new-noprofile equal row counts, never profiled.
+ *  new-nosteal   no stealing.   old-nosteal   no stealing.
+ */
+#ifndef SW_VARIANTS_H
+#define SW_VARIANTS_H
+
+#include "sw_render.h"
+#include "sw_sync.h"
+
+typedef enum sw_variant_kind {
+    SW_VAR_SERIAL = 0,
+    SW_VAR_OLD,
+    SW_VAR_NEW,
+    SW_VAR_NEW_NOPROFILE,
+    SW_VAR_NEW_NOSTEAL,
+    SW_VAR_OLD_NOSTEAL,
+    SW_VAR_COUNT
+} sw_variant_kind;
+
+extern const char *const sw_variant_names[SW_VAR_COUNT];
+/* -1 with a usage error naming the value when unknown. */
+int sw_variant_parse(const char *name, sw_variant_kind *out, sw_error *err);
+
+typedef enum sw_chunk_source { SW_CHUNK_GIVEN = 0, SW_CHUNK_MODEL, SW_CHUNK_TUNED } sw_chunk_source;
+extern const char *const sw_chunk_source_names[3];
+
+typedef struct sw_variant_config {
+    sw_variant_kind kind;
+    int threads;
+    int chunk;                 /* old: rows per chunk; 0 = model default */
+    int steal_chunk;           /* new: rows per steal; 0 = model default */
+    int tile;                  /* old: warp tile side */
+    double profile_every;      /* new: degrees between profiles (0 = every frame) */
+    double step;               /* degrees per frame (to turn profile_every into k) */
+    sw_chunk_source chunk_source;
+    char dump_profile[1024];   /* new: CSV of the last partition, or "" */
+    int fail_thread, fail_frame; /* test hook: that worker fails that frame (-1: never) */
+} sw_variant_config;
+
+void sw_variant_config_default(sw_variant_config *c);
+
+/* Model defaults (section 4.4 of the paper: from the rows, P and the cache
+ * line): enough chunks per thread for stealing to balance (8), chunks at
+ * least a cache line of intermediate pixels, at most 64 rows. */
+int sw_model_chunk_old(int rows, int threads);
+int sw_model_steal_chunk(int rows, int threads);
+
+/* Per thread per frame: what the engine saw besides the backend's timers. */
+typedef struct sw_thread_work {
+    uint64_t rows, steals, steal_rows, tiles;
+    uint64_t work_units;       /* sw_row_cost of the rows it composited */
+    char pad[24];
+} sw_thread_work;
+
+typedef struct sw_frame_info {
+    int profiled;              /* this frame's rows were profiled */
+    int partitioned;           /* a new partition was computed from a profile */
+    int chunk, steal_chunk;    /* values used */
+    uint64_t setup_ns;         /* serial per-frame set-up (factorization, tables) */
+    uint64_t profile_copy_ns;  /* serial copy of the profile after a profiled frame */
+    uint64_t frame_ns;         /* wall time of the frame (set-up included) */
+    int row_lo, row_hi, ih, iw;
+} sw_frame_info;
+
+typedef struct sw_engine sw_engine;
+
+sw_engine *sw_engine_new(sw_renderer *r, const sw_variant_config *cfg, sw_sync sync, sw_error *err);
+void       sw_engine_free(sw_engine *e);
+/* Something the engine owns from now on (its backend, say): free_fn(p) is
+ * called by sw_engine_free after the engine's own state is gone. */
+void       sw_engine_set_owner(sw_engine *e, void *p, void (*free_fn)(void *));
+/* Renders one frame into r->final. */
+int        sw_engine_render(sw_engine *e, const sw_view *view, sw_error *err);
+const sw_frame_info *sw_engine_frame(const sw_engine *e);
+const sw_thread_work *sw_engine_work(const sw_engine *e, int tid);
+const sw_variant_config *sw_engine_config(const sw_engine *e);
+sw_sync    sw_engine_sync(const sw_engine *e);
+/* Partition of the last frame: P + 1 row bounds (new variants). */
+const int *sw_engine_bounds(const sw_engine *e);
+
+#endif

@@ -1,0 +1,945 @@
+/*
+ * sim_cache — coherent caches, directory and miss classification.
+ *
+ * Layout (see sim_cache.h for the modelling choices):
+ *  - A line table (open addressing, linear probing, keyed by line number + 1
+ *    so that 0 marks an empty slot) holds what does not depend on the cache
+ *    configuration: the `ever` mask (who has touched the line) and the home
+ *    node. Each view keeps a parallel array of directory entries (sharers,
+ *    lost_by_inval, owner, index of the per-word masks), present only when
+ *    there is more than one coherence entity.
+ *  - Caches are arrays of ways per set kept in MRU-first order, valid ways
+ *    packed at the front; a set scan is at most `assoc` (<= 64) entries and
+ *    the MRU way is checked first, which is where streaming hits land.
+ *  - The fully associative LRU shadow (capacity vs conflict) is a chained
+ *    hash over a node pool plus a doubly linked LRU list: O(1) per touch.
+ *  - Cached ways remember their line-table slot so hits never probe the
+ *    table; when the table grows, every resident way's slot is re-found.
+ */
+#include "sim_cache.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define NIL UINT32_MAX
+
+enum { ST_I = 0, ST_S = 1, ST_M = 2 };
+enum { F_PENDING = 1, F_ESSENTIAL = 2 };
+enum { WHY_REPLACED, WHY_INVALIDATED };
+enum { LOC_LOCAL, LOC_REMOTE2, LOC_REMOTE3 };
+
+typedef struct way {
+    uint64_t tag;       /* line number */
+    uint32_t slot;      /* line-table slot (coherent caches only) */
+    uint8_t state, flags, phase, proc;  /* proc/phase of the miss that filled it */
+} way;
+
+typedef struct cache {
+    uint32_t assoc;
+    uint64_t setmask;
+    way *w;             /* (setmask + 1) * assoc ways */
+} cache;
+
+typedef struct snode {
+    uint64_t key;
+    uint32_t prev, next, hnext;
+} snode;
+
+typedef struct shadow {
+    uint32_t cap, used, head, tail, freelist;
+    uint64_t bmask;
+    uint32_t *bucket;
+    snode *node;
+} shadow;
+
+typedef struct vmeta {
+    uint64_t sharers, lost;
+    uint32_t nw;        /* index into the view's mask pool, NIL = never written */
+    int32_t owner;      /* entity holding it modified, -1 none */
+} vmeta;
+
+/* Line-table slot: one host cache line holds what a miss needs. */
+typedef struct lmeta {
+    uint64_t key;       /* line number + 1; 0 = empty */
+    uint64_t ever;      /* entities that ever touched the line */
+    uint32_t home;      /* home node */
+    uint32_t pad;
+} lmeta;
+
+typedef struct view {
+    uint64_t size;
+    uint32_t assoc, nlines;
+    cache c[SIM_MAX_PROCS];     /* per coherence entity */
+    shadow sh[SIM_MAX_PROCS];
+    vmeta *vm;                  /* parallel to the line table; NULL when nent == 1 */
+    uint64_t *nwpool;           /* wpl masks per written line */
+    uint32_t nw_used, nw_cap;
+    sim_stats st;
+} view;
+
+typedef struct filter_level {
+    int shift;                  /* log2 line */
+    uint32_t hit;
+    int write_through;
+    cache c[SIM_MAX_PROCS];     /* per processor */
+} filter_level;
+
+struct sim_ctx {
+    sim_machine m;
+    int nprocs, nent, nnodes, ppn, is_page;
+    int ent_of[SIM_MAX_PROCS], node_of_proc[SIM_MAX_PROCS], node_of_ent[SIM_MAX_PROCS];
+    uint64_t node_ent_mask[SIM_MAX_PROCS];
+    int cshift, page_shift;
+    uint32_t wpl;               /* 4-byte words per coherence unit */
+    uint64_t all;               /* mask of every entity */
+    uint32_t coh_hit;           /* cycles when the coherent level serves */
+    int contention;
+
+    /* line table */
+    lmeta *tab;
+    uint32_t tcap, tcount;
+    /* page -> node for first-touch placement on line machines */
+    uint64_t *pkey;
+    uint8_t *pnode;
+    uint32_t pcap, pcount;
+
+    int nviews;
+    view *v[SIM_MAX_VIEWS];
+    int nfilt;
+    filter_level *f[SIM_MAX_LEVELS];
+
+    uint8_t phase[SIM_MAX_PROCS];
+    const uint64_t *clocks;
+    uint64_t bus_free, mem_free[SIM_MAX_PROCS];
+    int failed;
+    char errmsg[256];
+};
+
+static const char *const kind_names[SIM_NKINDS] = {
+    "cold", "capacity", "conflict", "true_sharing", "false_sharing",
+};
+static const char *const phase_names[SIM_NPHASES] = {
+    "composite", "warp", "profile", "partition", "sync", "other",
+};
+
+const char *sim_kind_name(sim_kind k) { return (unsigned)k < SIM_NKINDS ? kind_names[k] : "?"; }
+const char *sim_phase_name(sim_phase p) { return (unsigned)p < SIM_NPHASES ? phase_names[p] : "?"; }
+
+static inline uint64_t mix(uint64_t k)
+{
+    k ^= k >> 33;
+    k *= 0xff51afd7ed558ccdULL;
+    k ^= k >> 33;
+    return k;
+}
+
+static int log2u(uint64_t v)
+{
+    int s = 0;
+    while ((1ULL << s) < v)
+        s++;
+    return s;
+}
+
+/* ---- caches ---- */
+
+static int cache_init(cache *c, uint64_t size, uint32_t line, uint32_t assoc, sw_error *err)
+{
+    uint64_t nsets = size / line / assoc;
+    c->assoc = assoc;
+    c->setmask = nsets - 1;
+    c->w = sw_calloc(nsets * assoc, sizeof(way), err);
+    return c->w ? 0 : -1;
+}
+
+static inline way *cache_set(const cache *c, uint64_t line)
+{
+    return c->w + (line & c->setmask) * c->assoc;
+}
+
+/* Finds line in its set and makes it MRU; NULL on a miss. */
+static inline way *cache_lookup(const cache *c, way *set, uint64_t line)
+{
+    if (set[0].state && set[0].tag == line)
+        return set;
+    for (uint32_t i = 1; i < c->assoc; i++) {
+        if (!set[i].state)
+            return NULL;
+        if (set[i].tag == line) {
+            way t = set[i];
+            memmove(set + 1, set, i * sizeof *set);
+            set[0] = t;
+            return set;
+        }
+    }
+    return NULL;
+}
+
+static way *cache_find(const cache *c, uint64_t line)
+{
+    way *set = cache_set(c, line);
+    for (uint32_t i = 0; i < c->assoc && set[i].state; i++)
+        if (set[i].tag == line)
+            return &set[i];
+    return NULL;
+}
+
+/* Removes way w (inside its set), keeping valid ways packed at the front. */
+static void cache_remove(const cache *c, way *w)
+{
+    way *set = cache_set(c, w->tag);
+    uint32_t i = (uint32_t)(w - set);
+    memmove(set + i, set + i + 1, (c->assoc - 1 - i) * sizeof *set);
+    set[c->assoc - 1].state = ST_I;
+}
+
+/* ---- fully associative LRU shadow ---- */
+
+static int shadow_init(shadow *h, uint32_t cap, sw_error *err)
+{
+    uint64_t nb = 1;
+    while (nb < (uint64_t)cap * 2)
+        nb <<= 1;
+    h->cap = cap;
+    h->used = 0;
+    h->head = h->tail = h->freelist = NIL;
+    h->bmask = nb - 1;
+    h->bucket = sw_malloc(nb, sizeof(uint32_t), err);
+    h->node = sw_malloc(cap, sizeof(snode), err);
+    if (!h->bucket || !h->node)
+        return -1;
+    memset(h->bucket, 0xff, nb * sizeof(uint32_t));
+    return 0;
+}
+
+static inline void lru_unlink(shadow *h, uint32_t i)
+{
+    snode *n = &h->node[i];
+    if (n->prev != NIL) h->node[n->prev].next = n->next; else h->head = n->next;
+    if (n->next != NIL) h->node[n->next].prev = n->prev; else h->tail = n->prev;
+}
+
+static inline void lru_push_front(shadow *h, uint32_t i)
+{
+    snode *n = &h->node[i];
+    n->prev = NIL;
+    n->next = h->head;
+    if (h->head != NIL) h->node[h->head].prev = i; else h->tail = i;
+    h->head = i;
+}
+
+static void hash_unlink(shadow *h, uint32_t i)
+{
+    uint32_t *pp = &h->bucket[mix(h->node[i].key) & h->bmask];
+    while (*pp != i)
+        pp = &h->node[*pp].hnext;
+    *pp = h->node[i].hnext;
+}
+
+/* Touches key; 1 when the fully associative cache held it. */
+static int shadow_touch(shadow *h, uint64_t key)
+{
+    uint32_t b = (uint32_t)(mix(key) & h->bmask);
+    for (uint32_t i = h->bucket[b]; i != NIL; i = h->node[i].hnext)
+        if (h->node[i].key == key) {
+            if (h->head != i) {
+                lru_unlink(h, i);
+                lru_push_front(h, i);
+            }
+            return 1;
+        }
+    uint32_t i;
+    if (h->freelist != NIL) {
+        i = h->freelist;
+        h->freelist = h->node[i].next;
+    } else if (h->used < h->cap) {
+        i = h->used++;
+    } else {
+        i = h->tail;
+        lru_unlink(h, i);
+        hash_unlink(h, i);
+    }
+    h->node[i].key = key;
+    h->node[i].hnext = h->bucket[b];
+    h->bucket[b] = i;
+    lru_push_front(h, i);
+    return 0;
+}
+
+static void shadow_drop(shadow *h, uint64_t key)
+{
+    uint32_t b = (uint32_t)(mix(key) & h->bmask);
+    for (uint32_t i = h->bucket[b]; i != NIL; i = h->node[i].hnext)
+        if (h->node[i].key == key) {
+            lru_unlink(h, i);
+            hash_unlink(h, i);
+            h->node[i].next = h->freelist;
+            h->freelist = i;
+            return;
+        }
+}
+
+/* ---- line table ---- */
+
+static uint32_t table_find(const sim_ctx *s, uint64_t line)
+{
+    uint64_t k = line + 1;
+    uint32_t mask = s->tcap - 1, i = (uint32_t)(mix(k) & mask);
+    while (s->tab[i].key) {
+        if (s->tab[i].key == k)
+            return i;
+        i = (i + 1) & mask;
+    }
+    return NIL;
+}
+
+static void fail(sim_ctx *s, const char *what)
+{
+    if (!s->failed)
+        snprintf(s->errmsg, sizeof s->errmsg, "simulator out of memory growing the %s; counts stopped", what);
+    s->failed = 1;
+}
+
+static int table_grow(sim_ctx *s)
+{
+    uint32_t ncap = s->tcap * 2;
+    if (ncap < s->tcap)
+        return -1;
+    lmeta *ntab = sw_calloc(ncap, sizeof *ntab, NULL);
+    vmeta *nvm[SIM_MAX_VIEWS] = { 0 };
+    int ok = ntab != NULL;
+    for (int v = 0; ok && v < s->nviews; v++)
+        if (s->v[v]->vm && !(nvm[v] = sw_malloc(ncap, sizeof(vmeta), NULL)))
+            ok = 0;
+    if (!ok) {
+        sw_free(ntab);
+        for (int v = 0; v < s->nviews; v++) sw_free(nvm[v]);
+        return -1;
+    }
+    uint32_t mask = ncap - 1;
+    for (uint32_t i = 0; i < s->tcap; i++) {
+        if (!s->tab[i].key)
+            continue;
+        uint32_t j = (uint32_t)(mix(s->tab[i].key) & mask);
+        while (ntab[j].key)
+            j = (j + 1) & mask;
+        ntab[j] = s->tab[i];
+        for (int v = 0; v < s->nviews; v++)
+            if (nvm[v])
+                nvm[v][j] = s->v[v]->vm[i];
+    }
+    sw_free(s->tab);
+    s->tab = ntab;
+    s->tcap = ncap;
+    for (int v = 0; v < s->nviews; v++) {
+        view *V = s->v[v];
+        if (nvm[v]) {
+            sw_free(V->vm);
+            V->vm = nvm[v];
+        }
+        uint64_t nways = (uint64_t)V->nlines;
+        for (int e = 0; e < s->nent; e++)
+            for (uint64_t i = 0; i < nways; i++) {
+                way *w = &V->c[e].w[i];
+                if (w->state)
+                    w->slot = table_find(s, w->tag);
+            }
+    }
+    return 0;
+}
+
+static int page_node(sim_ctx *s, uint64_t page, int proc)
+{
+    if (s->pcount * 10ULL >= s->pcap * 7ULL) {
+        uint32_t ncap = s->pcap * 2;
+        uint64_t *nk = sw_calloc(ncap, sizeof *nk, NULL);
+        uint8_t *nn = sw_malloc(ncap, 1, NULL);
+        if (!nk || !nn) {
+            sw_free(nk); sw_free(nn);
+            fail(s, "page table");
+            return s->node_of_proc[proc];
+        }
+        for (uint32_t i = 0; i < s->pcap; i++)
+            if (s->pkey[i]) {
+                uint32_t j = (uint32_t)(mix(s->pkey[i]) & (ncap - 1));
+                while (nk[j]) j = (j + 1) & (ncap - 1);
+                nk[j] = s->pkey[i];
+                nn[j] = s->pnode[i];
+            }
+        sw_free(s->pkey); sw_free(s->pnode);
+        s->pkey = nk; s->pnode = nn; s->pcap = ncap;
+    }
+    uint64_t k = page + 1;
+    uint32_t mask = s->pcap - 1, i = (uint32_t)(mix(k) & mask);
+    while (s->pkey[i]) {
+        if (s->pkey[i] == k)
+            return s->pnode[i];
+        i = (i + 1) & mask;
+    }
+    s->pkey[i] = k;
+    s->pnode[i] = (uint8_t)s->node_of_proc[proc];
+    s->pcount++;
+    return s->pnode[i];
+}
+
+/* Home node of a line, decided when the line enters the table. */
+static int line_home(sim_ctx *s, uint64_t line, int proc)
+{
+    if (s->nnodes == 1)
+        return 0;
+    uint64_t page = s->is_page ? line : (line << s->cshift) >> s->page_shift;
+    if (s->m.placement == SIM_PLACE_ROUND_ROBIN)
+        return (int)(page % (uint64_t)s->nnodes);
+    if (s->is_page)
+        return s->node_of_proc[proc];   /* first touch: the page is the line */
+    return page_node(s, page, proc);
+}
+
+static uint32_t table_get(sim_ctx *s, uint64_t line, int proc)
+{
+    uint32_t i = table_find(s, line);
+    if (i != NIL)
+        return i;
+    if ((uint64_t)(s->tcount + 1) * 10 > (uint64_t)s->tcap * 7 && table_grow(s)) {
+        fail(s, "line table");
+        return NIL;
+    }
+    uint64_t k = line + 1;
+    uint32_t mask = s->tcap - 1;
+    i = (uint32_t)(mix(k) & mask);
+    while (s->tab[i].key)
+        i = (i + 1) & mask;
+    s->tab[i] = (lmeta){ k, 0, (uint32_t)line_home(s, line, proc), 0 };
+    for (int v = 0; v < s->nviews; v++)
+        if (s->v[v]->vm)
+            s->v[v]->vm[i] = (vmeta){ 0, 0, NIL, -1 };
+    s->tcount++;
+    return i;
+}
+
+/* ---- per-word masks ---- */
+
+static uint64_t *nw_masks(sim_ctx *s, view *V, vmeta *m)
+{
+    if (m->nw == NIL) {
+        if (V->nw_used == V->nw_cap) {
+            uint32_t ncap = V->nw_cap ? V->nw_cap * 2 : 1024;
+            uint64_t *np = realloc(V->nwpool, (size_t)ncap * s->wpl * sizeof(uint64_t));
+            if (!np) {
+                fail(s, "word masks");
+                return NULL;
+            }
+            V->nwpool = np;
+            V->nw_cap = ncap;
+        }
+        m->nw = V->nw_used++;
+        memset(V->nwpool + (size_t)m->nw * s->wpl, 0, s->wpl * sizeof(uint64_t));
+    }
+    return V->nwpool + (size_t)m->nw * s->wpl;
+}
+
+static void nw_clear(const sim_ctx *s, const view *V, const vmeta *m, uint64_t bit)
+{
+    uint64_t *nw = V->nwpool + (size_t)m->nw * s->wpl;
+    for (uint32_t k = 0; k < s->wpl; k++)
+        nw[k] &= ~bit;
+}
+
+/* ---- residencies ---- */
+
+/* The filters above the coherent level stay inclusive: when entity e loses
+ * the coherent unit, its processors lose every filter line inside it. */
+static void back_invalidate(sim_ctx *s, int e, uint64_t unit)
+{
+    int p0 = s->is_page ? e * s->ppn : e, p1 = s->is_page ? SW_MIN(p0 + s->ppn, s->nprocs) : e + 1;
+    for (int l = 0; l < s->nfilt; l++) {
+        filter_level *f = s->f[l];
+        int d = s->cshift - f->shift;
+        uint64_t first = unit << d, n = 1ULL << d;
+        for (int p = p0; p < p1; p++)
+            for (uint64_t k = 0; k < n; k++) {
+                way *w = cache_find(&f->c[p], first + k);
+                if (w)
+                    cache_remove(&f->c[p], w);
+            }
+    }
+}
+
+static void end_life(sim_ctx *s, view *V, int vi, int e, const way *w, int why)
+{
+    if (w->flags & F_PENDING)
+        V->st.c[w->proc][w->phase].kind[(w->flags & F_ESSENTIAL) ? SIM_TRUE_SHARING : SIM_FALSE_SHARING]++;
+    if (V->vm) {
+        vmeta *m = &V->vm[w->slot];
+        uint64_t bit = 1ULL << e;
+        if (why == WHY_INVALIDATED) m->lost |= bit; else m->lost &= ~bit;
+        m->sharers &= ~bit;
+        if (m->owner == e)
+            m->owner = -1;
+    }
+    if (vi == 0 && s->nfilt)
+        back_invalidate(s, e, w->tag);
+}
+
+static int locate(const sim_ctx *s, int proc, int e, uint32_t slot, const vmeta *m)
+{
+    int mynode = s->node_of_proc[proc], home = (int)s->tab[slot].home;
+    if (s->is_page)
+        return home == mynode ? LOC_LOCAL : LOC_REMOTE2;
+    if (m && m->owner >= 0 && m->owner != e) {
+        int on = s->node_of_ent[m->owner];
+        if (on == mynode)
+            return LOC_LOCAL;
+        return (home == mynode || home == on) ? LOC_REMOTE2 : LOC_REMOTE3;
+    }
+    return home == mynode ? LOC_LOCAL : LOC_REMOTE2;
+}
+
+static inline uint32_t occupy(uint64_t *free_at, uint64_t t, uint32_t occ)
+{
+    uint64_t start = *free_at > t ? *free_at : t;
+    *free_at = start + occ;
+    return (uint32_t)(start - t);
+}
+
+/* Filter levels of proc for the bytes [lo, hi]: the index of the level that
+ * served the deepest of the lines touched (nfilt = the coherent level). */
+static int filter_access(sim_ctx *s, int proc, uint64_t lo, uint64_t hi, int wr)
+{
+    int served = 0;
+    int sh0 = s->f[0]->shift;
+    for (uint64_t fl = lo >> sh0; fl <= hi >> sh0; fl++) {
+        int lvl = s->nfilt;
+        for (int l = 0; l < s->nfilt; l++) {
+            filter_level *f = s->f[l];
+            uint64_t line = (fl << sh0) >> f->shift;
+            cache *c = &f->c[proc];
+            way *set = cache_set(c, line);
+            if (cache_lookup(c, set, line)) {
+                lvl = l;
+                break;
+            }
+            if (wr && f->write_through)
+                continue;
+            memmove(set + 1, set, (c->assoc - 1) * sizeof *set);
+            set[0] = (way){ .tag = line, .state = ST_S };
+        }
+        if (lvl > served)
+            served = lvl;
+    }
+    return served;
+}
+
+/* One reference piece inside coherence unit `line`, words w0..w1. */
+static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, uint64_t hi,
+                            uint32_t w0, uint32_t w1, int wr, uint64_t now)
+{
+    const int e = s->ent_of[proc], ph = s->phase[proc];
+    const uint64_t bit = 1ULL << e;
+    const int served = s->nfilt ? filter_access(s, proc, lo, hi, wr) : 0;
+    uint32_t slot = NIL, lat = 0;
+    int cold = 0;
+
+    for (int vi = 0; vi < s->nviews; vi++) {
+        view *V = s->v[vi];
+        sim_counts *cnt = &V->st.c[proc][ph];
+        cnt->refs++;
+        cnt->writes += (uint64_t)wr;
+        shadow *sh = &V->sh[e];
+        cache *c = &V->c[e];
+        way *set = cache_set(c, line);
+        int fa_hit = 1;
+        if (sh->head == NIL || sh->node[sh->head].key != line) {
+            /* Not the line touched last: the shadow bucket, the set and the
+             * line table are three independent host cache misses; start
+             * them together. */
+            __builtin_prefetch(&sh->bucket[mix(line) & sh->bmask]);
+            __builtin_prefetch(set);
+            if (vi == 0)
+                __builtin_prefetch(&s->tab[mix(line + 1) & (s->tcap - 1)]);
+            fa_hit = shadow_touch(sh, line);
+        }
+        way *w = cache_lookup(c, set, line);
+        const int hit = w != NULL;
+        int loc = LOC_LOCAL, upg = 0;
+        uint64_t upg_others = 0;
+        if (!hit) {
+            if (slot == NIL) {
+                slot = table_get(s, line, proc);
+                if (slot == NIL)
+                    return 0;
+                cold = !(s->tab[slot].ever & bit);
+            }
+            way *victim = &set[c->assoc - 1];
+            if (victim->state)
+                end_life(s, V, vi, e, victim, WHY_REPLACED);
+            memmove(set + 1, set, (c->assoc - 1) * sizeof *set);
+            w = set;
+            *w = (way){ .tag = line, .slot = slot, .state = ST_S, .phase = (uint8_t)ph, .proc = (uint8_t)proc };
+            cnt->misses++;
+            vmeta *m = V->vm ? &V->vm[slot] : NULL;
+            if (cold) {
+                cnt->kind[SIM_COLD]++;
+                if (m && m->nw != NIL)
+                    nw_clear(s, V, m, bit);
+            } else if (m && (m->lost & bit)) {
+                w->flags = F_PENDING;   /* true or false sharing: decided at end of life */
+            } else {
+                cnt->kind[fa_hit ? SIM_CONFLICT : SIM_CAPACITY]++;
+            }
+            loc = locate(s, proc, e, slot, m);
+            if (loc == LOC_LOCAL) cnt->local++;
+            else if (loc == LOC_REMOTE2) cnt->remote_2hop++;
+            else cnt->remote_3hop++;
+            if (m) {
+                if (m->owner >= 0 && m->owner != e) {
+                    way *ow = cache_find(&V->c[m->owner], line);
+                    if (ow)
+                        ow->state = ST_S;
+                    m->owner = -1;
+                }
+                m->sharers |= bit;
+            }
+        }
+        if (s->nent > 1) {
+            int judging = (w->flags & (F_PENDING | F_ESSENTIAL)) == F_PENDING;
+            if (judging || wr) {
+                vmeta *m = &V->vm[w->slot];
+                if (judging && m->nw != NIL) {
+                    const uint64_t *nw = V->nwpool + (size_t)m->nw * s->wpl;
+                    for (uint32_t k = w0; k <= w1; k++)
+                        if (nw[k] & bit) {
+                            w->flags |= F_ESSENTIAL;
+                            nw_clear(s, V, m, bit);
+                            break;
+                        }
+                }
+                if (wr) {
+                    if (w->state != ST_M) {
+                        uint64_t others = m->sharers & ~bit;
+                        if (others && hit) {
+                            upg = 1;
+                            upg_others = others;
+                            cnt->upgrades++;
+                        }
+                        while (others) {
+                            int q = __builtin_ctzll(others);
+                            others &= others - 1;
+                            way *qw = cache_find(&V->c[q], line);
+                            if (qw) {
+                                end_life(s, V, vi, q, qw, WHY_INVALIDATED);
+                                cache_remove(&V->c[q], qw);
+                            }
+                            shadow_drop(&V->sh[q], line);
+                        }
+                        m->sharers = bit;
+                        m->owner = e;
+                        w->state = ST_M;
+                    }
+                    uint64_t *nw = nw_masks(s, V, m);
+                    if (nw) {
+                        uint64_t mark = s->all & ~bit;
+                        for (uint32_t k = w0; k <= w1; k++)
+                            nw[k] |= mark;
+                    }
+                }
+            }
+        } else if (wr) {
+            w->state = ST_M;
+        }
+
+        if (vi == 0) {
+            const sim_machine *mc = &s->m;
+            int home = (int)s->tab[w->slot].home, mynode = s->node_of_proc[proc];
+            uint32_t wait = 0;
+            if (hit) {
+                lat = served < s->nfilt ? s->f[served]->hit : s->coh_hit;
+                if (s->contention && s->is_page && served == s->nfilt && mc->contention.memory_occupancy)
+                    wait += occupy(&s->mem_free[mynode], now, mc->contention.memory_occupancy);
+            } else if (s->is_page) {
+                lat = loc == LOC_LOCAL ? mc->lat.local : mc->lat.page_fetch;
+                if (s->contention) {
+                    if (loc != LOC_LOCAL && mc->contention.page_occupancy)
+                        wait += occupy(&s->mem_free[home], now, mc->contention.page_occupancy);
+                    else if (mc->contention.memory_occupancy)
+                        wait += occupy(&s->mem_free[mynode], now, mc->contention.memory_occupancy);
+                }
+            } else {
+                lat = loc == LOC_LOCAL ? mc->lat.local : loc == LOC_REMOTE2 ? mc->lat.remote_2hop : mc->lat.remote_3hop;
+                if (s->contention) {
+                    if (mc->contention.bus_occupancy)
+                        wait += occupy(&s->bus_free, now, mc->contention.bus_occupancy);
+                    if (mc->contention.memory_occupancy)
+                        wait += occupy(&s->mem_free[home], now + wait, mc->contention.memory_occupancy);
+                }
+            }
+            if (upg) {
+                int remote = home != mynode || (upg_others & ~s->node_ent_mask[mynode]);
+                lat += remote ? mc->lat.upgrade : mc->lat.local;
+                if (s->contention && mc->contention.bus_occupancy)
+                    wait += occupy(&s->bus_free, now, mc->contention.bus_occupancy);
+            }
+            lat += wait;
+            cnt->stall_cycles += lat;
+            cnt->contention_cycles += wait;
+            if (served < s->nfilt)
+                cnt->filter_hits++;
+        }
+    }
+    if (cold)
+        s->tab[slot].ever |= bit;
+    return lat;
+}
+
+uint32_t sim_access(sim_ctx *s, int proc, uintptr_t addr, uint32_t bytes, int is_write)
+{
+    if (bytes == 0 || s->failed || proc < 0 || proc >= s->nprocs)
+        return 0;
+    uint64_t a = addr, end = a + bytes - 1;
+    uint64_t first = a >> s->cshift, last = end >> s->cshift;
+    uint64_t now = s->clocks ? s->clocks[proc] : 0;
+    uint32_t stall = 0;
+    for (uint64_t line = first; line <= last; line++) {
+        uint64_t lo = line == first ? a : line << s->cshift;
+        uint64_t hi = line == last ? end : ((line + 1) << s->cshift) - 1;
+        uint32_t w0 = (uint32_t)(lo >> 2) & (s->wpl - 1), w1 = (uint32_t)(hi >> 2) & (s->wpl - 1);
+        stall += access_unit(s, proc, line, lo, hi, w0, w1, is_write != 0, now + stall);
+    }
+    return stall;
+}
+
+/* ---- construction ---- */
+
+static void view_free(const sim_ctx *s, view *V)
+{
+    if (!V)
+        return;
+    for (int e = 0; e < s->nent; e++) {
+        sw_free(V->c[e].w);
+        sw_free(V->sh[e].bucket);
+        sw_free(V->sh[e].node);
+    }
+    sw_free(V->vm);
+    free(V->nwpool);
+    sw_free(V);
+}
+
+void sim_destroy(sim_ctx *s)
+{
+    if (!s)
+        return;
+    for (int v = 0; v < s->nviews; v++)
+        view_free(s, s->v[v]);
+    for (int l = 0; l < s->nfilt; l++) {
+        if (!s->f[l])
+            continue;
+        for (int p = 0; p < s->nprocs; p++)
+            sw_free(s->f[l]->c[p].w);
+        sw_free(s->f[l]);
+    }
+    sw_free(s->tab);
+    sw_free(s->pkey); sw_free(s->pnode);
+    sw_free(s);
+}
+
+sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views, int nviews, sw_error *err)
+{
+    if (nprocs < 1 || nprocs > SIM_MAX_PROCS)
+        return sw_error_usage(err, "--procs %d: the simulator runs 1 to %d processors", nprocs, SIM_MAX_PROCS), NULL;
+    if (nprocs > m->max_procs)
+        return sw_error_usage(err, "--procs %d: machine '%s' has at most %d processors", nprocs, m->name, m->max_procs), NULL;
+    if (!views)
+        nviews = 1;
+    if (nviews < 1 || nviews > SIM_MAX_VIEWS)
+        return sw_error_usage(err, "%d cache configurations: the simulator runs 1 to %d at once", nviews, SIM_MAX_VIEWS), NULL;
+    sim_ctx *s = sw_calloc(1, sizeof *s, err);
+    if (!s)
+        return NULL;
+    s->m = *m;
+    s->nprocs = nprocs;
+    s->ppn = m->procs_per_node;
+    s->is_page = m->coherence == SIM_COHERENCE_PAGE;
+    s->nnodes = (nprocs + s->ppn - 1) / s->ppn;
+    s->nent = s->is_page ? s->nnodes : nprocs;
+    s->all = s->nent == 64 ? ~0ULL : (1ULL << s->nent) - 1;
+    for (int p = 0; p < nprocs; p++) {
+        s->node_of_proc[p] = p / s->ppn;
+        s->ent_of[p] = s->is_page ? p / s->ppn : p;
+    }
+    for (int e = 0; e < s->nent; e++) {
+        s->node_of_ent[e] = s->is_page ? e : e / s->ppn;
+        s->node_ent_mask[s->node_of_ent[e]] |= 1ULL << e;
+    }
+    s->page_shift = log2u(m->page_size);
+    s->contention = m->contention.bus_occupancy || m->contention.memory_occupancy || m->contention.page_occupancy;
+
+    /* The coherent level and the filters above it. */
+    uint64_t csize;
+    uint32_t cline, cassoc;
+    if (s->is_page) {
+        csize = m->node_memory;
+        cline = m->page_size;
+        cassoc = 8;
+        s->nfilt = m->nlevels;
+        s->coh_hit = m->lat.local;
+    } else {
+        const sim_level *cl = &m->level[m->nlevels - 1];
+        csize = cl->size;
+        cline = cl->line;
+        cassoc = cl->assoc;
+        s->nfilt = m->nlevels - 1;
+        s->coh_hit = cl->hit;
+    }
+    s->cshift = log2u(cline);
+    s->wpl = cline / 4;
+    for (int l = 0; l < s->nfilt; l++) {
+        const sim_level *lv = &m->level[l];
+        filter_level *f = s->f[l] = sw_calloc(1, sizeof *f, err);
+        if (!f)
+            goto fail;
+        f->shift = log2u(lv->line);
+        f->hit = lv->hit;
+        f->write_through = lv->write_policy == SIM_WRITE_THROUGH;
+        for (int p = 0; p < nprocs; p++)
+            if (cache_init(&f->c[p], lv->size, lv->line, lv->assoc, err))
+                goto fail;
+    }
+
+    s->tcap = 1u << 16;
+    s->tab = sw_calloc(s->tcap, sizeof *s->tab, err);
+    if (!s->tab)
+        goto fail;
+    if (!s->is_page && m->placement == SIM_PLACE_FIRST_TOUCH && s->nnodes > 1) {
+        s->pcap = 1u << 12;
+        s->pkey = sw_calloc(s->pcap, sizeof *s->pkey, err);
+        s->pnode = sw_malloc(s->pcap, 1, err);
+        if (!s->pkey || !s->pnode)
+            goto fail;
+    }
+
+    for (int v = 0; v < nviews; v++) {
+        uint64_t size = views && views[v].size ? views[v].size : csize;
+        uint32_t assoc = views && views[v].assoc ? views[v].assoc : cassoc;
+        if (size & (size - 1) || size < (uint64_t)cline * assoc || assoc > 64 ||
+            ((size / cline / assoc) & (size / cline / assoc - 1)) || size / cline > UINT32_MAX / 2) {
+            sw_error_usage(err, "cache configuration %d (%llu bytes, %u-way, %u-byte lines): size must be a power of two "
+                           "holding at least assoc lines, associativity at most 64 and a power-of-two number of sets",
+                           v, (unsigned long long)size, assoc, cline);
+            goto fail;
+        }
+        view *V = s->v[v] = sw_calloc(1, sizeof *V, err);
+        if (!V)
+            goto fail;
+        s->nviews = v + 1;
+        V->size = size;
+        V->assoc = assoc;
+        V->nlines = (uint32_t)(size / cline);
+        V->st.nprocs = nprocs;
+        V->st.cache_size = size;
+        V->st.line = cline;
+        V->st.assoc = assoc;
+        for (int e = 0; e < s->nent; e++)
+            if (cache_init(&V->c[e], size, cline, assoc, err) || shadow_init(&V->sh[e], V->nlines, err))
+                goto fail;
+        if (s->nent > 1 && !(V->vm = sw_malloc(s->tcap, sizeof(vmeta), err)))
+            goto fail;
+    }
+    return s;
+fail:
+    sim_destroy(s);
+    return NULL;
+}
+
+void sim_set_phase(sim_ctx *s, int proc, sim_phase phase)
+{
+    if (proc >= 0 && proc < s->nprocs && (unsigned)phase < SIM_NPHASES)
+        s->phase[proc] = (uint8_t)phase;
+}
+
+sim_phase sim_get_phase(const sim_ctx *s, int proc) { return (sim_phase)s->phase[proc]; }
+void sim_bind_clocks(sim_ctx *s, const uint64_t *clocks) { s->clocks = clocks; }
+const char *sim_error(const sim_ctx *s) { return s->failed ? s->errmsg : NULL; }
+int sim_nviews(const sim_ctx *s) { return s->nviews; }
+int sim_nprocs(const sim_ctx *s) { return s->nprocs; }
+const sim_machine *sim_get_machine(const sim_ctx *s) { return &s->m; }
+
+void sim_stats_get(const sim_ctx *s, int view_index, sim_stats *out)
+{
+    const view *V = s->v[view_index];
+    *out = V->st;
+    for (int e = 0; e < s->nent; e++) {
+        const cache *c = &V->c[e];
+        uint64_t n = (uint64_t)V->nlines;
+        for (uint64_t i = 0; i < n; i++) {
+            const way *w = &c->w[i];
+            if (w->state && (w->flags & F_PENDING))
+                out->c[w->proc][w->phase].kind[(w->flags & F_ESSENTIAL) ? SIM_TRUE_SHARING : SIM_FALSE_SHARING]++;
+        }
+    }
+}
+
+static void counts_add(sim_counts *a, const sim_counts *b)
+{
+    a->refs += b->refs;
+    a->writes += b->writes;
+    a->misses += b->misses;
+    for (int k = 0; k < SIM_NKINDS; k++)
+        a->kind[k] += b->kind[k];
+    a->upgrades += b->upgrades;
+    a->local += b->local;
+    a->remote_2hop += b->remote_2hop;
+    a->remote_3hop += b->remote_3hop;
+    a->filter_hits += b->filter_hits;
+    a->stall_cycles += b->stall_cycles;
+    a->contention_cycles += b->contention_cycles;
+}
+
+void sim_stats_sum(const sim_stats *st, int phase, sim_counts *out)
+{
+    memset(out, 0, sizeof *out);
+    for (int p = 0; p < st->nprocs; p++)
+        for (int ph = 0; ph < SIM_NPHASES; ph++)
+            if (phase < 0 || phase == ph)
+                counts_add(out, &st->c[p][ph]);
+}
+
+int sim_stats_check(const sim_stats *st, sw_error *err)
+{
+    for (int p = 0; p < st->nprocs; p++)
+        for (int ph = 0; ph < SIM_NPHASES; ph++) {
+            const sim_counts *c = &st->c[p][ph];
+            uint64_t sum = 0;
+            for (int k = 0; k < SIM_NKINDS; k++)
+                sum += c->kind[k];
+            if (sum != c->misses)
+                return sw_error_set(err, "processor %d, phase %s: categories sum to %llu, misses are %llu", p,
+                                    sim_phase_name((sim_phase)ph), (unsigned long long)sum, (unsigned long long)c->misses);
+            if (c->local + c->remote_2hop + c->remote_3hop != c->misses)
+                return sw_error_set(err, "processor %d, phase %s: local + remote = %llu, misses are %llu", p,
+                                    sim_phase_name((sim_phase)ph),
+                                    (unsigned long long)(c->local + c->remote_2hop + c->remote_3hop),
+                                    (unsigned long long)c->misses);
+            if (c->misses > c->refs)
+                return sw_error_set(err, "processor %d, phase %s: %llu misses in %llu references", p,
+                                    sim_phase_name((sim_phase)ph), (unsigned long long)c->misses,
+                                    (unsigned long long)c->refs);
+        }
+    return 0;
+}
+
+uint64_t sim_memory_bytes(const sim_ctx *s)
+{
+    uint64_t b = sizeof *s + (uint64_t)s->tcap * sizeof(lmeta) + (uint64_t)s->pcap * 9;
+    for (int v = 0; v < s->nviews; v++) {
+        const view *V = s->v[v];
+        uint64_t per = (uint64_t)V->nlines * (sizeof(way) + sizeof(snode)) + (V->sh[0].bmask + 1) * 4;
+        b += sizeof *V + per * (uint64_t)s->nent;
+        if (V->vm)
+            b += (uint64_t)s->tcap * sizeof(vmeta);
+        b += (uint64_t)V->nw_cap * s->wpl * sizeof(uint64_t);
+    }
+    for (int l = 0; l < s->nfilt; l++)
+        b += (uint64_t)s->nprocs * (s->f[l]->c[0].setmask + 1) * s->f[l]->c[0].assoc * sizeof(way);
+    return b;
+}

@@ -1,0 +1,154 @@
+/*
+ * sim_cache — the coherent cache engine of the simulator.
+ *
+ * One sim_ctx simulates P virtual processors (1..64) of a machine
+ * (sim_machine.h): per-processor set-associative LRU caches, a directory
+ * with invalidation (sharers mask, owner), and the miss classification of
+ * ../shared/MISS-CLASSIFICATION.md (Dubois et al. 1993; Woo et al. 1995):
+ * cold, capacity, conflict, true sharing, false sharing; upgrades apart.
+ *
+ * The renderer's hooks call sim_access() for every shared-data reference; it
+ * returns the stall cycles of that reference (0 for a hit that costs nothing
+ * beyond busy time is never returned: a hit costs the level's hit cycles).
+ *
+ * Views. A context holds 1..SIM_MAX_VIEWS cache configurations ("views") fed
+ * by the same reference stream, so one execution yields e.g. the 11 points of
+ * a working-set curve. View 0 is the primary one: only its latencies are
+ * returned (and so only it drives the simulated clocks and the interleaving);
+ * the other views count misses for that same interleaving. All views share
+ * the machine's line size, node layout and page placement; they differ in
+ * the coherent level's size and associativity.
+ *
+ * Choices made where the notes leave room (stated here once):
+ *  - Words are 4 bytes; an access marks every word it covers.
+ *  - A replacement miss that then touches a freshly written word is counted
+ *    as capacity/conflict, not sharing (the notes' rule).
+ *  - Reads and writes both can make a coherence residency essential.
+ *  - True vs false sharing is decided when the residency ends (replacement,
+ *    invalidation) or, for lines still resident, when statistics are read
+ *    (sim_stats_get); a resident pending line is judged by what it touched
+ *    so far. The category is charged to the processor and phase of the miss.
+ *  - The coherent level sees every reference, also those that hit in a
+ *    filter level above it (so its LRU order is that of the whole stream).
+ *    Filter levels are kept inclusive: losing a line at the coherent level
+ *    drops it from the filters of the processors that held it.
+ *  - Write-through filter levels do not allocate on a write miss; stores are
+ *    otherwise charged like loads (no write buffer model).
+ *  - Location of a miss: local when the home node is the requester's and no
+ *    other node holds the line dirty, or when a cache of the requester's own
+ *    node holds it dirty (cache-to-cache inside the node); 3-hop when a node
+ *    that is neither the home nor the requester holds it dirty; 2-hop
+ *    otherwise. An upgrade costs `upgrade` cycles when the home is remote or
+ *    another node shares the line, `local` otherwise.
+ *  - Page machines (coherence = page): coherence is kept between nodes, at
+ *    page granularity; the node's page store (node_memory bytes, 8-way LRU)
+ *    is the coherent "cache", so sharers and classification are per node. A
+ *    page miss at the home node costs `local` (the home copy is always
+ *    valid in HLRC), elsewhere `page_fetch`. Invalidation is eager (at the
+ *    write), not lazy at the next acquire as in HLRC: an upper bound on
+ *    coherence traffic. Hardware caches inside a node are not kept coherent
+ *    with each other (intra-node sharing costs no extra misses).
+ *  - Contention (only when the machine has occupancies): a miss holds the
+ *    bus (bus machines) and its home node's memory for the given cycles;
+ *    requests queue first come first served on each resource's free time,
+ *    with arrival time = the processor's simulated clock (sim_bind_clocks).
+ *    Because processors run up to a quantum apart, arrival order is
+ *    approximate within a quantum (as in Tango-Lite-style simulators).
+ *
+ * Per-line metadata lives in an open-addressing hash table keyed by line
+ * address (no registration of address ranges needed); the per-word
+ * "written by another since my last essential miss" masks (one 64-bit mask
+ * per word) are allocated only for lines that are written while P > 1, so
+ * read-only data (the classified volume) costs ~16 bytes a line plus 24
+ * bytes a line per view. Nothing of the directory exists when P = 1.
+ */
+#ifndef SIM_CACHE_H
+#define SIM_CACHE_H
+
+#include <stdint.h>
+
+#include "sim_machine.h"
+#include "sw_util.h"
+
+#define SIM_MAX_VIEWS 16
+
+typedef enum {
+    SIM_COLD, SIM_CAPACITY, SIM_CONFLICT, SIM_TRUE_SHARING, SIM_FALSE_SHARING, SIM_NKINDS
+} sim_kind;
+
+typedef enum {
+    SIM_PHASE_COMPOSITE, SIM_PHASE_WARP, SIM_PHASE_PROFILE, SIM_PHASE_PARTITION,
+    SIM_PHASE_SYNC, SIM_PHASE_OTHER, SIM_NPHASES
+} sim_phase;
+
+const char *sim_kind_name(sim_kind k);      /* "cold", "capacity", ... */
+const char *sim_phase_name(sim_phase p);    /* "composite", "warp", ... */
+
+typedef struct sim_counts {
+    uint64_t refs, writes;
+    uint64_t misses;                /* at the coherent level */
+    uint64_t kind[SIM_NKINDS];      /* sums to misses once stats are read */
+    uint64_t upgrades;              /* write hits that invalidated others */
+    uint64_t local, remote_2hop, remote_3hop;   /* misses by where satisfied */
+    uint64_t filter_hits;           /* references served above the coherent level */
+    uint64_t stall_cycles;          /* latency charged (primary view) */
+    uint64_t contention_cycles;     /* part of stall_cycles spent queueing */
+} sim_counts;
+
+typedef struct sim_stats {
+    int nprocs;
+    uint64_t cache_size;            /* the view's coherent-level size and ways */
+    uint32_t line, assoc;
+    sim_counts c[SIM_MAX_PROCS][SIM_NPHASES];
+} sim_stats;
+
+/* A view: the coherent level's size and associativity (0 = the machine's). */
+typedef struct sim_view_spec {
+    uint64_t size;
+    uint32_t assoc;
+} sim_view_spec;
+
+typedef struct sim_ctx sim_ctx;
+
+/* Creates a context for nprocs virtual processors of machine m (copied).
+ * views may be NULL (one view, the machine's configuration). */
+sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views, int nviews,
+                    sw_error *err);
+void sim_destroy(sim_ctx *s);
+
+/* The phase subsequent references of proc are charged to. */
+void sim_set_phase(sim_ctx *s, int proc, sim_phase phase);
+sim_phase sim_get_phase(const sim_ctx *s, int proc);
+
+/* One reference of `bytes` at addr (split at line boundaries). Returns the
+ * stall cycles of the primary view. Only fails by aborting on out of memory
+ * inside the metadata table (reported through sim_error()). */
+uint32_t sim_access(sim_ctx *s, int proc, uintptr_t addr, uint32_t bytes, int is_write);
+
+/* Simulated clocks (one per processor) used as arrival times by the
+ * contention model; without it contention is computed at time 0. */
+void sim_bind_clocks(sim_ctx *s, const uint64_t *clocks);
+
+/* Non-NULL after the metadata table could not grow (out of memory): the
+ * simulation stopped counting; the message says why. */
+const char *sim_error(const sim_ctx *s);
+
+int sim_nviews(const sim_ctx *s);
+int sim_nprocs(const sim_ctx *s);
+const sim_machine *sim_get_machine(const sim_ctx *s);
+
+/* Statistics of a view, with resident lines' pending sharing misses judged
+ * as of now. Does not change the simulation. */
+void sim_stats_get(const sim_ctx *s, int view, sim_stats *out);
+
+/* Sum over processors and phases (phase < 0: all phases, else that one). */
+void sim_stats_sum(const sim_stats *st, int phase, sim_counts *out);
+
+/* Checks that the categories add up to the misses for every processor and
+ * phase (and that local + remote = misses). 0 or -1 with the first mismatch. */
+int sim_stats_check(const sim_stats *st, sw_error *err);
+
+/* Host memory the context holds, in bytes (tables, caches, shadows). */
+uint64_t sim_memory_bytes(const sim_ctx *s);
+
+#endif

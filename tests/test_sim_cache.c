@@ -1,0 +1,479 @@
+/* Tests of the simulator's machine files and cache engine (machines/sim_*). */
+#include "sw_test.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "sim_cache.h"
+#include "sim_machine.h"
+#include "sim_selftest.h"
+
+#define BASE ((uintptr_t)0x100000)
+
+/* ---- the notes' hand-built cases, one test each ---- */
+
+static void run_case(const char *name)
+{
+    sw_error err = { { 0 }, 0 };
+    for (int i = 0; i < sim_selftest_count(); i++)
+        if (!strcmp(sim_selftest_name(i), name)) {
+            if (sim_selftest_run(i, &err))
+                fail_msg("%s", err.msg);
+            return;
+        }
+    fail_msg("no self-test case '%s'", name);
+}
+
+static void test_false_sharing(void **st) { (void)st; run_case("false-sharing"); }
+static void test_true_sharing(void **st) { (void)st; run_case("true-sharing"); }
+static void test_true_sharing_late(void **st) { (void)st; run_case("true-sharing-late"); }
+static void test_since_last_essential(void **st) { (void)st; run_case("since-last-essential"); }
+static void test_conflict(void **st) { (void)st; run_case("conflict"); }
+static void test_capacity(void **st) { (void)st; run_case("capacity"); }
+static void test_upgrade(void **st) { (void)st; run_case("upgrade"); }
+
+static void test_selftest_all(void **st)
+{
+    (void)st;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sim_selftest_count(), 7);
+    if (sim_selftest_all(&err))
+        fail_msg("%s", err.msg);
+}
+
+/* ---- helpers ---- */
+
+static sim_ctx *synthetic(uint64_t size, uint32_t line, uint32_t assoc, int ppn, int nprocs)
+{
+    sim_machine m;
+    sw_error err = { { 0 }, 0 };
+    if (sim_machine_synthetic(&m, size, line, assoc, ppn, &err))
+        fail_msg("%s", err.msg);
+    sim_ctx *s = sim_create(&m, nprocs, NULL, 1, &err);
+    if (!s)
+        fail_msg("%s", err.msg);
+    return s;
+}
+
+static sim_counts total(const sim_ctx *s, int view)
+{
+    sim_stats st;
+    sim_counts c;
+    sim_stats_get(s, view, &st);
+    sim_stats_sum(&st, -1, &c);
+    return c;
+}
+
+static uint64_t xorshift(uint64_t *x)
+{
+    *x ^= *x << 13;
+    *x ^= *x >> 7;
+    *x ^= *x << 17;
+    return *x;
+}
+
+/* A mixed stream: private streaming reads, shared reads and writes of a
+ * 64 KB "image" (so P > 1 has true and false sharing). */
+static void drive(sim_ctx *s, int nprocs, int n, uint64_t seed)
+{
+    uint64_t x = seed | 1, pos[64] = { 0 };
+    for (int i = 0; i < n; i++) {
+        int p = (int)((i / 37) % (uint64_t)nprocs);
+        uint64_t r = xorshift(&x);
+        sim_set_phase(s, p, (sim_phase)((i / 5000) % 2));
+        if (r % 4) {
+            sim_access(s, p, BASE + 0x1000000 * (uintptr_t)(p + 1) + pos[p], 4, 0);
+            pos[p] = (pos[p] + 4) % (2u << 20);
+        } else {
+            uintptr_t a = BASE + (uintptr_t)((r >> 8) % (64 << 10)) * 1;
+            sim_access(s, p, a & ~(uintptr_t)3, (r >> 40) % 2 ? 4 : 16, (r >> 32) % 3 == 0);
+        }
+    }
+}
+
+/* ---- classification ---- */
+
+/* Direct mapped, 16 lines: A and B share a set (conflict: a fully
+ * associative cache of 16 lines holds both), then 32 fresh lines twice (the
+ * fully associative cache misses them too: capacity). */
+static void test_capacity_vs_conflict_cycle(void **st)
+{
+    (void)st;
+    sim_ctx *s = synthetic(1024, 64, 1, 1, 1);
+    uintptr_t a = BASE, b = BASE + 16 * 64;
+    for (int i = 0; i < 3; i++) {
+        sim_access(s, 0, a, 4, 0);
+        sim_access(s, 0, b, 4, 0);
+    }
+    for (int round = 0; round < 2; round++)
+        for (int i = 0; i < 32; i++)
+            sim_access(s, 0, BASE + 0x10000 + (uintptr_t)i * 64, 4, 0);
+    sim_counts c = total(s, 0);
+    assert_int_equal(c.kind[SIM_COLD], 34);
+    assert_int_equal(c.kind[SIM_CONFLICT], 4);
+    assert_int_equal(c.kind[SIM_CAPACITY], 32);
+    assert_int_equal(c.misses, 70);
+    assert_int_equal(c.refs, 70);
+    sim_destroy(s);
+}
+
+static void test_uniprocessor_has_no_sharing(void **st)
+{
+    (void)st;
+    sim_ctx *s = synthetic(16 << 10, 64, 2, 1, 1);
+    drive(s, 1, 200000, 7);
+    sim_counts c = total(s, 0);
+    assert_true(c.misses > 1000);
+    assert_true(c.writes > 1000);
+    assert_int_equal(c.kind[SIM_TRUE_SHARING], 0);
+    assert_int_equal(c.kind[SIM_FALSE_SHARING], 0);
+    assert_int_equal(c.upgrades, 0);
+    assert_int_equal(c.remote_2hop + c.remote_3hop, 0);
+    assert_true(c.kind[SIM_CAPACITY] + c.kind[SIM_CONFLICT] > 0);
+    sim_destroy(s);
+}
+
+static void test_categories_sum_to_misses(void **st)
+{
+    (void)st;
+    sim_ctx *s = synthetic(16 << 10, 64, 4, 1, 8);
+    drive(s, 8, 300000, 11);
+    sim_stats stats;
+    sw_error err = { { 0 }, 0 };
+    sim_stats_get(s, 0, &stats);
+    if (sim_stats_check(&stats, &err))
+        fail_msg("%s", err.msg);
+    sim_counts c;
+    sim_stats_sum(&stats, -1, &c);
+    uint64_t sum = 0;
+    for (int k = 0; k < SIM_NKINDS; k++) {
+        assert_true(c.kind[k] > 0);     /* every category occurs in this stream */
+        sum += c.kind[k];
+    }
+    assert_int_equal(sum, c.misses);
+    assert_true(c.upgrades > 0);
+    /* The checker does catch a mismatch. */
+    stats.c[3][0].kind[SIM_COLD]++;
+    assert_int_equal(sim_stats_check(&stats, &err), -1);
+    assert_non_null(strstr(err.msg, "processor 3"));
+    sim_destroy(s);
+}
+
+static void test_two_runs_identical(void **st)
+{
+    (void)st;
+    sim_stats a, b;
+    for (int r = 0; r < 2; r++) {
+        sim_ctx *s = synthetic(32 << 10, 64, 4, 2, 8);
+        drive(s, 8, 200000, 3);
+        sim_stats_get(s, 0, r ? &b : &a);
+        sim_destroy(s);
+    }
+    assert_memory_equal(&a, &b, sizeof a);
+    sim_counts c;
+    sim_stats_sum(&a, -1, &c);
+    assert_true(c.kind[SIM_TRUE_SHARING] > 0);
+}
+
+/* ---- location ---- */
+
+/* Two nodes of two processors, 4 KB pages round-robin: page k's home is
+ * node k % 2. */
+static void test_local_remote_two_nodes(void **st)
+{
+    (void)st;
+    sim_ctx *s = synthetic(64 << 10, 64, 4, 2, 4);
+    uintptr_t page0 = BASE, page1 = BASE + 4096;     /* BASE's page number is even */
+    assert_int_equal(sim_access(s, 0, page0, 4, 0), 70);            /* home is my node */
+    assert_int_equal(sim_access(s, 0, page1, 4, 0), 210);           /* remote home, clean */
+    assert_int_equal(sim_access(s, 1, page1 + 64, 4, 1), 210);      /* p1 (node 0) dirties a page-1 line */
+    assert_int_equal(sim_access(s, 0, page1 + 64, 4, 0), 70);       /* dirty in my own node */
+    assert_int_equal(sim_access(s, 2, page0 + 128, 4, 1), 210);     /* p2 (node 1) dirties a page-0 line */
+    assert_int_equal(sim_access(s, 0, page0 + 128, 4, 0), 210);     /* home mine, dirty remote: 2 hops */
+    assert_int_equal(sim_access(s, 0, page0, 4, 0), 1);             /* hit */
+    sim_counts c = total(s, 0);
+    assert_int_equal(c.local, 2);
+    assert_int_equal(c.remote_2hop, 4);
+    assert_int_equal(c.remote_3hop, 0);     /* two nodes: no third one to hold it */
+    sim_destroy(s);
+
+    /* Three nodes: dirty in a node that is neither home nor requester. */
+    s = synthetic(64 << 10, 64, 4, 1, 3);
+    uintptr_t page2 = BASE + 2 * 4096;      /* BASE page number % 3 == 1, so this is home 0 */
+    uintptr_t home2 = BASE + 4096;          /* (0x101 + 1) % 3 = 2 */
+    assert_int_equal(sim_access(s, 1, home2, 4, 1), 210);
+    assert_int_equal(sim_access(s, 0, home2, 4, 0), 280);
+    assert_int_equal(sim_access(s, 0, page2, 4, 0), 70);
+    c = total(s, 0);
+    assert_int_equal(c.remote_3hop, 1);
+    sim_destroy(s);
+}
+
+/* ---- page coherence ---- */
+
+static void test_svm_page_granularity(void **st)
+{
+    (void)st;
+    sim_machine m;
+    sw_error err = { { 0 }, 0 };
+    if (sim_machine_load("machines/svm.machine", &m, &err))
+        fail_msg("%s", err.msg);
+    sim_ctx *s = sim_create(&m, 8, NULL, 1, &err);      /* 2 nodes of 4 */
+    if (!s)
+        fail_msg("%s", err.msg);
+    uintptr_t page = BASE;                  /* even page: home node 0 */
+    assert_true(sim_access(s, 0, page, 4, 1) < m.lat.page_fetch);          /* home node: local */
+    assert_true(sim_access(s, 4, page + 2048, 4, 0) >= m.lat.page_fetch);  /* node 1 fetches the page */
+    assert_true(sim_access(s, 5, page + 3072, 4, 0) < m.lat.page_fetch);   /* same node: page present */
+    sim_access(s, 0, page, 4, 1);           /* write hit at home: node 1 shares the page -> upgrade */
+    sim_access(s, 4, page + 2048, 4, 0);    /* node 1 again: a coherence miss on words never written */
+    sim_counts c = total(s, 0);
+    assert_int_equal(c.upgrades, 1);
+    assert_int_equal(c.kind[SIM_COLD], 2);
+    assert_int_equal(c.kind[SIM_FALSE_SHARING], 1);
+    assert_int_equal(c.misses, 3);
+
+    sim_stats stats;
+    sim_stats_get(s, 0, &stats);
+    uint64_t p5 = 0;
+    for (int ph = 0; ph < SIM_NPHASES; ph++)
+        p5 += stats.c[5][ph].misses;
+    assert_int_equal(p5, 0);
+    sim_destroy(s);
+
+    /* The same references on a line machine share nothing. */
+    s = synthetic(64 << 10, 32, 2, 4, 8);
+    sim_access(s, 0, page, 4, 1);
+    sim_access(s, 4, page + 2048, 4, 0);
+    sim_access(s, 0, page, 4, 1);
+    sim_access(s, 4, page + 2048, 4, 0);
+    c = total(s, 0);
+    assert_int_equal(c.kind[SIM_FALSE_SHARING] + c.kind[SIM_TRUE_SHARING], 0);
+    assert_int_equal(c.upgrades, 0);
+    sim_destroy(s);
+}
+
+/* ---- several cache configurations in one pass ---- */
+
+static void test_views_match_separate_runs(void **st)
+{
+    (void)st;
+    sim_machine m;
+    sw_error err = { { 0 }, 0 };
+    if (sim_machine_load("sim-dsm", &m, &err))
+        fail_msg("%s", err.msg);
+    const sim_view_spec views[3] = { { 1 << 20, 0 }, { 16 << 10, 0 }, { 4 << 10, 2 } };
+    sim_ctx *all = sim_create(&m, 4, views, 3, &err);
+    if (!all)
+        fail_msg("%s", err.msg);
+    drive(all, 4, 150000, 5);
+    for (int v = 0; v < 3; v++) {
+        sim_ctx *one = sim_create(&m, 4, &views[v], 1, &err);
+        if (!one)
+            fail_msg("%s", err.msg);
+        drive(one, 4, 150000, 5);
+        sim_stats a, b;
+        sim_stats_get(all, v, &a);
+        sim_stats_get(one, 0, &b);
+        for (int p = 0; p < 4; p++)
+            for (int ph = 0; ph < SIM_NPHASES; ph++) {
+                const sim_counts *x = &a.c[p][ph], *y = &b.c[p][ph];
+                assert_int_equal(x->refs, y->refs);
+                assert_int_equal(x->misses, y->misses);
+                assert_memory_equal(x->kind, y->kind, sizeof x->kind);
+                assert_int_equal(x->upgrades, y->upgrades);
+                assert_int_equal(x->remote_2hop, y->remote_2hop);
+            }
+        sim_destroy(one);
+    }
+    /* Smaller caches miss more here. */
+    sim_counts big = total(all, 0), small = total(all, 2);
+    assert_true(small.misses > big.misses);
+    assert_true(small.kind[SIM_CAPACITY] + small.kind[SIM_CONFLICT] > big.kind[SIM_CAPACITY] + big.kind[SIM_CONFLICT]);
+    sim_destroy(all);
+}
+
+/* ---- machine files ---- */
+
+static void test_shipped_machines(void **st)
+{
+    (void)st;
+    sim_machine m;
+    sw_error err = { { 0 }, 0 };
+    const char *names[] = { "dash", "challenge", "sim-dsm", "origin2000", "svm" };
+    for (size_t i = 0; i < SW_ARRAY_LEN(names); i++) {
+        if (sim_machine_load(names[i], &m, &err))
+            fail_msg("%s: %s", names[i], err.msg);
+        assert_string_equal(m.name, names[i]);
+        assert_true(m.busy.voxel > 0);
+        sim_ctx *s = sim_create(&m, SW_MIN(32, m.max_procs), NULL, 1, &err);
+        if (!s)
+            fail_msg("%s: %s", names[i], err.msg);
+        sim_destroy(s);
+    }
+    assert_int_equal(sim_machine_load("sim-dsm", &m, &err), 0);
+    assert_int_equal(m.procs_per_node, 1);
+    assert_int_equal(m.nlevels, 1);
+    assert_int_equal(m.level[0].size, 1 << 20);
+    assert_int_equal(m.level[0].line, 64);
+    assert_int_equal(m.level[0].assoc, 4);
+    assert_int_equal(m.lat.local, 70);
+    assert_int_equal(m.lat.remote_2hop, 210);
+    assert_int_equal(m.lat.remote_3hop, 280);
+    assert_int_equal(sim_machine_load("dash", &m, &err), 0);
+    assert_int_equal(m.procs_per_node, 4);
+    assert_int_equal(m.level[0].size, 64 << 10);
+    assert_int_equal(m.level[1].size, 256 << 10);
+    assert_int_equal(m.level[1].line, 16);
+    assert_int_equal(sim_machine_load("origin2000", &m, &err), 0);
+    assert_int_equal(m.procs_per_node, 2);
+    assert_int_equal(m.level[1].size, 4 << 20);
+    assert_int_equal(m.level[1].assoc, 2);
+    assert_int_equal(m.level[1].line, 128);
+    assert_int_equal(sim_machine_load("challenge", &m, &err), 0);
+    assert_int_equal(m.level[1].size, 1 << 20);
+    assert_int_equal(m.level[1].line, 128);
+    assert_true(m.contention.bus_occupancy > 0);
+    assert_int_equal(sim_machine_load("svm", &m, &err), 0);
+    assert_int_equal(m.coherence, SIM_COHERENCE_PAGE);
+    assert_int_equal(m.page_size, 4096);
+    assert_int_equal(m.procs_per_node, 4);
+    assert_int_equal(m.level[0].size, 8 << 10);
+    assert_int_equal(m.level[0].assoc, 1);
+    assert_int_equal(m.level[0].write_policy, SIM_WRITE_THROUGH);
+    assert_int_equal(m.level[1].size, 512 << 10);
+    assert_int_equal(m.level[1].line, 32);
+    assert_true(m.lat.page_fetch > 1000);
+
+    assert_int_equal(sim_machine_load("no-such-machine", &m, &err), -1);
+    assert_non_null(strstr(err.msg, "no-such-machine"));
+    assert_int_equal(err.usage, 1);
+}
+
+static const char *good_machine =
+    "[machine]\nname = t\nclock_mhz = 100\nprocs_per_node = 1\nmax_procs = 8\n"
+    "coherence = line\nplacement = first-touch\npage_size = 4K\n"
+    "[L1]\nsize = 32K\nline = 32\nassoc = 2\nwrite_policy = back\nhit = 1\n"
+    "[latency]\nlocal = 10\nremote_2hop = 20\nremote_3hop = 30\n"
+    "[busy]\nvoxel = 1\npixel_warped = 1\nrun = 1\npixel_skipped = 1\n";
+
+/* Writes text to dir/name and loads it; returns the loader's result. */
+static int load_text(const char *dir, const char *text, sim_machine *m, sw_error *err, char *path, size_t n)
+{
+    snprintf(path, n, "%s/t.machine", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+    return sim_machine_load(path, m, err);
+}
+
+static char *replace(const char *text, const char *from, const char *to)
+{
+    static char buf[4096];
+    const char *at = strstr(text, from);
+    assert_non_null(at);
+    snprintf(buf, sizeof buf, "%.*s%s%s", (int)(at - text), text, to, at + strlen(from));
+    return buf;
+}
+
+static void expect_error(const char *dir, const char *text, const char *where_key)
+{
+    sim_machine m;
+    sw_error err = { { 0 }, 0 };
+    char path[512], want[600];
+    assert_int_equal(load_text(dir, text, &m, &err, path, sizeof path), -1);
+    snprintf(want, sizeof want, "%s:%s", path, where_key);
+    if (strncmp(err.msg, want, strlen(want)))
+        fail_msg("expected '%s...', got '%s'", want, err.msg);
+}
+
+static void test_machine_file_errors(void **st)
+{
+    (void)st;
+    char dir[] = "/tmp/sw-sim-test-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    sim_machine m;
+    sw_error err = { { 0 }, 0 };
+    char path[512];
+    assert_int_equal(load_text(dir, good_machine, &m, &err, path, sizeof path), 0);
+    assert_int_equal(m.placement, SIM_PLACE_FIRST_TOUCH);
+    assert_int_equal(m.lat.upgrade, 20);    /* defaults to the 2-hop latency */
+
+    expect_error(dir, replace(good_machine, "hit = 1\n", "hit = 1\nbogus = 3\n"), "15: key 'bogus': unknown");
+    expect_error(dir, replace(good_machine, "assoc = 2", "assoc = two"), "12: key 'assoc': 'two' is not a number");
+    expect_error(dir, replace(good_machine, "size = 32K", "size = 33K"), "10: key 'size': 33K is not a power of two");
+    expect_error(dir, replace(good_machine, "remote_3hop = 30\n", ""), "15: key 'remote_3hop': missing");
+    expect_error(dir, replace(good_machine, "coherence = line", "coherence = word"), "6: key 'coherence'");
+    expect_error(dir, replace(good_machine, "max_procs = 8", "max_procs = 65"), "5: key 'max_procs': 65 is outside");
+    expect_error(dir, replace(good_machine, "[busy]", "[bus]"), "19: unknown section [bus]");
+    expect_error(dir, replace(good_machine, "assoc = 2", "assoc = 2048"), "9: key 'size'");
+    expect_error(dir, replace(good_machine, "[latency]\n", "[latency]\nlocal = 5\n"), "17: key 'local': repeated");
+
+    /* Overrides for sweeps. */
+    assert_int_equal(sim_machine_load("sim-dsm", &m, &err), 0);
+    assert_int_equal(sim_machine_override(&m, 32 << 10, 128, 2, &err), 0);
+    assert_int_equal(m.level[0].size, 32 << 10);
+    assert_int_equal(m.level[0].line, 128);
+    assert_int_equal(m.level[0].assoc, 2);
+    assert_int_equal(sim_machine_override(&m, 3000, 0, 0, &err), -1);
+    assert_int_equal(err.usage, 1);
+    assert_int_equal(sim_machine_override(&m, 1024, 0, 16, &err), -1);
+
+    unlink(path);
+    assert_int_equal(rmdir(dir), 0);
+}
+
+static void test_parse_size(void **st)
+{
+    (void)st;
+    uint64_t v;
+    assert_int_equal(sim_parse_size("64K", &v), 0);
+    assert_int_equal(v, 65536);
+    assert_int_equal(sim_parse_size("1MB", &v), 0);
+    assert_int_equal(v, 1 << 20);
+    assert_int_equal(sim_parse_size("4096", &v), 0);
+    assert_int_equal(v, 4096);
+    assert_int_equal(sim_parse_size("-1", &v), -1);
+    assert_int_equal(sim_parse_size("1Q", &v), -1);
+    assert_int_equal(sim_parse_size("", &v), -1);
+}
+
+static void test_bad_create(void **st)
+{
+    (void)st;
+    sim_machine m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sim_machine_load("dash", &m, &err), 0);
+    assert_null(sim_create(&m, 0, NULL, 1, &err));
+    assert_null(sim_create(&m, 65, NULL, 1, &err));
+    const sim_view_spec bad = { 3000, 0 };
+    assert_null(sim_create(&m, 4, &bad, 1, &err));
+    assert_non_null(strstr(err.msg, "3000"));
+}
+
+static const struct CMUnitTest tests[] = {
+    cmocka_unit_test(test_false_sharing),
+    cmocka_unit_test(test_true_sharing),
+    cmocka_unit_test(test_true_sharing_late),
+    cmocka_unit_test(test_since_last_essential),
+    cmocka_unit_test(test_conflict),
+    cmocka_unit_test(test_capacity),
+    cmocka_unit_test(test_upgrade),
+    cmocka_unit_test(test_selftest_all),
+    cmocka_unit_test(test_capacity_vs_conflict_cycle),
+    cmocka_unit_test(test_uniprocessor_has_no_sharing),
+    cmocka_unit_test(test_categories_sum_to_misses),
+    cmocka_unit_test(test_two_runs_identical),
+    cmocka_unit_test(test_local_remote_two_nodes),
+    cmocka_unit_test(test_svm_page_granularity),
+    cmocka_unit_test(test_views_match_separate_runs),
+    cmocka_unit_test(test_shipped_machines),
+    cmocka_unit_test(test_machine_file_errors),
+    cmocka_unit_test(test_parse_size),
+    cmocka_unit_test(test_bad_create),
+};
+
+SW_TEST_MAIN("sim_cache", tests)
