@@ -29,6 +29,8 @@
  * within PLATEAU_SPAN of its fastest point. */
 #define PLATEAU_STEP 1.15
 #define PLATEAU_SPAN 1.4
+/* median this much above the fastest repetition: someone else ran */
+#define DISTURBED 1.2
 
 void sw_probe_format_bytes(uint64_t b, char *out, size_t n)
 {
@@ -742,6 +744,11 @@ void sw_probe_analyse(sw_host_probe *p)
         run_max = SW_MAX(run_max, v);
     }
     p->monotone = p->worst_drop <= MONOTONE_TOLERANCE;
+
+    p->disturbed_points = 0;
+    for (int i = 0; i < p->npoints; i++)
+        if (p->points[i].ns > DISTURBED * p->points[i].ns_min)
+            p->disturbed_points++;
 }
 
 /* ---- the whole probe ------------------------------------------------------------ */
@@ -840,6 +847,8 @@ int sw_probe_run(const sw_probe_options *o, sw_host_probe *p, sw_error *err)
     uint64_t t0 = sw_now_ns();
     p->version = SW_PROBE_VERSION;
     p->created_unix = (int64_t)time(NULL);
+    double load[1];
+    p->load_average = getloadavg(load, 1) == 1 ? load[0] : -1.0;
     progress(o, "host and topology");
     if (sw_host_collect(&p->host, err) != 0)
         return -1;
@@ -956,13 +965,14 @@ json_t *sw_probe_to_json(const sw_host_probe *p)
             json_object_set_new(o, "value", json_integer((json_int_t)q->value));
         json_array_append_new(ct, o);
     }
-    json_t *latency = json_pack("{s:I, s:i, s:I, s:b, s:I, s:I, s:o, s:o, s:o, s:b, s:f, s:I}",
+    json_t *latency = json_pack("{s:I, s:i, s:I, s:b, s:I, s:I, s:o, s:o, s:o, s:b, s:f, s:I, s:i, s:f}",
         "max_size", (json_int_t)p->max_size, "reps", p->reps, "loads", (json_int_t)p->loads,
         "huge_pages", p->huge_pages, "huge_page_bytes", (json_int_t)p->huge_page_bytes,
         "stride", (json_int_t)p->stride,
         "points", pts, "levels", lv, "plateaus", pl,
         "monotone", p->monotone, "worst_drop", p->worst_drop,
-        "worst_drop_bytes", (json_int_t)p->worst_drop_bytes);
+        "worst_drop_bytes", (json_int_t)p->worst_drop_bytes,
+        "disturbed_points", p->disturbed_points, "load_average", p->load_average);
     json_t *band = json_pack("{s:I, s:i, s:s, s:s, s:o}", "array_bytes", (json_int_t)p->bw_array_bytes,
         "reps", p->bw_reps, "note", p->bw_note,
         "convention", "STREAM: copy 16 B/element, triad 24 B/element, write-allocate not counted; GB = 1e9 B",
@@ -1090,6 +1100,8 @@ int sw_probe_from_json(json_t *j, sw_host_probe *p, sw_error *err)
     NEED_BOOL(lat, "monotone", p->monotone);
     NEED_NUM(lat, "worst_drop", p->worst_drop);
     NEED_INT(lat, "worst_drop_bytes", p->worst_drop_bytes);
+    NEED_INT(lat, "disturbed_points", p->disturbed_points);
+    NEED_NUM(lat, "load_average", p->load_average);
     size_t i;
     json_t *o;
     if (array_of(lat, "points", SW_PROBE_MAX_POINTS, &a, err) != 0)

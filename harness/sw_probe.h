@@ -164,6 +164,11 @@ typedef struct sw_host_probe {
     int      monotone;
     double   worst_drop;
     uint64_t worst_drop_bytes;
+    /* Working sets whose median is > 1.2x their fastest repetition: other
+     * processes shared the cores. With the 1-minute load average at the
+     * start (-1 unknown), this says whether to trust the curve. */
+    int      disturbed_points;
+    double   load_average;
 
     uint64_t    bw_array_bytes; /* bytes per array */
     int         bw_reps;

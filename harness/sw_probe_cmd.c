@@ -209,6 +209,12 @@ static void print_probe(const sw_host_probe *p)
         printf("  curve is NOT monotone: %s is %.2fx faster than a smaller working set\n", b, p->worst_drop);
     }
 
+    if (p->disturbed_points > 0)
+        printf("  WARNING: %d of %d working sets were disturbed (median > 1.2x the fastest\n"
+               "  repetition; load average %.2f at the start): other processes shared the\n"
+               "  cores. Rerun on a quiet machine for a curve to trust.\n",
+               p->disturbed_points, p->npoints, p->load_average);
+
     if (p->nbw) {
         printf("\nbandwidth (STREAM-like, best of %d, %s)\n", p->bw_reps, p->bw_note);
         for (int i = 0; i < p->nbw; i++)

@@ -199,6 +199,20 @@ sw_voxel *sw_classify_volume(const sw_volume *v, const sw_render_opts *o, sw_err
     return out;
 }
 
+/* pow for the shininess exponent: integer exponents (the usual case) by
+ * squaring, which keeps the per-frame shade table cheap. */
+static inline double spec_pow(double x, double e)
+{
+    if (e >= 0 && e <= 256 && e == (double)(int)e) {
+        double r = 1.0;
+        for (int n = (int)e; n; n >>= 1, x *= x)
+            if (n & 1)
+                r *= x;
+        return r;
+    }
+    return pow(x, e);
+}
+
 void sw_shade_table(const sw_render_opts *o, const double rot[9], float *table)
 {
     double L[SW_MAX_LIGHTS][3], H[SW_MAX_LIGHTS][3];
@@ -237,7 +251,7 @@ void sw_shade_table(const sw_render_opts *o, const double rot[9], float *table)
                 double nl = e[0] * L[l][0] + e[1] * L[l][1] + e[2] * L[l][2];
                 double nh = e[0] * H[l][0] + e[1] * H[l][1] + e[2] * H[l][2];
                 double dif = nl > 0 ? nl : 0;
-                double spe = (o->specular && nh > 0) ? pow(nh, o->shininess) : 0;
+                double spe = (o->specular && nh > 0) ? spec_pow(nh, o->shininess) : 0;
                 for (int c = 0; c < 3; c++)
                     col[c] += o->lights[l].color[c] * (o->diffuse[c] * dif + o->specular_color[c] * spe);
             }

@@ -8,7 +8,8 @@
  *   SW_DEPTHCUE multiply colour by the depth-cue factor
  * Memory-reference hooks SW_TRACE_R/W(ptr, bytes) are empty in the native
  * build; the simulator's build defines them (machines/), so the same source
- * drives both.
+ * drives both. In scope wherever a hook is used: `s` (the sw_scratch of the
+ * calling processor, whose `trace` field the simulator sets) and `r`.
  *
  * Per intermediate row v, slices front to back: the two voxel scanlines
  * j1 = v - iy (weight 1 - fy) and j0 = j1 - 1 (weight fy) are walked by
@@ -81,8 +82,9 @@ static inline int32_t sw_skip_find(int32_t *lk, int32_t u)
 
 /* Decodes voxels [max(dec, X - 1), min(X + 16, ni)) of cursor cu. */
 
-static void SW_DECODE(const sw_renderer *r, sw_cursor *cu, int X, int ni)
+static void SW_DECODE(const sw_renderer *r, sw_scratch *s, sw_cursor *cu, int X, int ni)
 {
+    (void)s;                            /* used by the traced build's hooks */
     int p = cu->dec > X - 1 ? cu->dec : X - 1;
     if (p < 0)
         p = 0;
@@ -152,6 +154,26 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
             if (sw_skip_find(lk, 0) >= iw)
                 break;                      /* the whole row is opaque */
             const int ix = r->slice_ix[k];
+            {
+                /* pixels the two scanlines can touch; skip the pair when all
+                 * of them are already opaque, before walking any run */
+                const size_t s0 = (size_t)k * (size_t)nj + (size_t)j0, s1 = s0 + 1;
+                int xlo = iw, xhi = 0;
+                if (has0 && ax->scan_hi[s0]) { xlo = ax->scan_lo[s0]; xhi = ax->scan_hi[s0] + 1; }
+                if (has1 && ax->scan_hi[s1]) {
+                    xlo = SW_MIN(xlo, (int)ax->scan_lo[s1]);
+                    xhi = SW_MAX(xhi, ax->scan_hi[s1] + 1);
+                }
+                SW_TRACE_R(&ax->scan_lo[has0 ? s0 : s1], 2 * sizeof(uint16_t));
+                SW_TRACE_R(&ax->scan_hi[has0 ? s0 : s1], 2 * sizeof(uint16_t));
+                if (xlo >= xhi)
+                    continue;
+                int32_t u0 = sw_skip_find(lk, xlo + ix);
+                if (u0 >= xhi + ix) {
+                    wk.skipped += (uint32_t)(xhi - xlo);
+                    continue;
+                }
+            }
             const float *w = r->slice_w + 4 * k;
             sw_cursor cu[2];                /* 0: scanline j0, 1: scanline j1 */
             int na = 0, nb = 0;
@@ -217,9 +239,9 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 while (u < ue) {
                     const int X = u - ix;
                     if (X >= cu[0].dec)
-                        SW_DECODE(r, &cu[0], X, ni);
+                        SW_DECODE(r, s, &cu[0], X, ni);
                     if (X >= cu[1].dec)
-                        SW_DECODE(r, &cu[1], X, ni);
+                        SW_DECODE(r, s, &cu[1], X, ni);
                     const float al = wb1 * B[X + 1] + wb0 * B[X] + wa1 * A[X + 1] + wa0 * A[X];
                     if (al > 0.0f) {
                         float *px = row + (size_t)u * SW_PSTRIDE;

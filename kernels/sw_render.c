@@ -170,38 +170,79 @@ void sw_scratch_free(sw_scratch *s)
 }
 
 /* One final pixel: bilinear from the intermediate image, zero outside the
- * composited rows. The same expression whatever the traversal. */
+ * composited rows. The same expression whatever the traversal, so bands,
+ * tiles and rectangles give identical pixels. */
 static inline void warp_pixel(const sw_renderer *r, int X, int Y, float *out)
 {
     const double *inv = r->f.inv;
     const double u = inv[0] * X + inv[1] * Y + inv[2];
     const double v = inv[3] * X + inv[4] * Y + inv[5];
-    out[0] = out[1] = out[2] = out[3] = 0.0f;
-    if (!(u > -1.0 && v > -1.0 && u < r->f.iw && v < r->row_hi))
+    if (!(u > -1.0 && v > -1.0 && u < r->f.iw && v < r->row_hi)) {
+        out[0] = out[1] = out[2] = out[3] = 0.0f;
         return;
-    const double uf = floor(u), vf = floor(v);
-    const int u0 = (int)uf, v0 = (int)vf;
-    const float fu = (float)(u - uf), fv = (float)(v - vf);
-    const float w[4] = { (1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv };
-    const int ps = r->pstride, iw = r->f.iw, nch = r->nch;
+    }
+    const int u0 = (int)floor(u), v0 = (int)floor(v);
+    const float fu = (float)(u - u0), fv = (float)(v - v0);
+    const float w00 = (1 - fu) * (1 - fv), w10 = fu * (1 - fv), w01 = (1 - fu) * fv, w11 = fu * fv;
+    const int iw = r->f.iw;
+    const float *base = r->inter;
+    if (r->nch == 1) {
+        if (u0 >= 0 && u0 + 1 < iw && v0 >= r->row_lo && v0 + 1 < r->row_hi) {
+            const float *p = base + ((size_t)v0 * (size_t)iw + (size_t)u0) * 2, *q = p + (size_t)iw * 2;
+            float c = w00 * p[0] + w10 * p[2] + w01 * q[0] + w11 * q[2];
+            float a = w00 * p[1] + w10 * p[3] + w01 * q[1] + w11 * q[3];
+            out[0] = out[1] = out[2] = c;
+            out[3] = a;
+            return;
+        }
+        float c = 0, a = 0;
+        const float w[4] = { w00, w10, w01, w11 };
+        for (int k = 0; k < 4; k++) {
+            int x = u0 + (k & 1), y = v0 + (k >> 1);
+            if (x < 0 || x >= iw || y < r->row_lo || y >= r->row_hi)
+                continue;
+            const float *p = base + ((size_t)y * (size_t)iw + (size_t)x) * 2;
+            c += w[k] * p[0];
+            a += w[k] * p[1];
+        }
+        out[0] = out[1] = out[2] = c;
+        out[3] = a;
+        return;
+    }
     float acc[4] = { 0, 0, 0, 0 };
-    for (int q = 0; q < 4; q++) {
-        int x = u0 + (q & 1), y = v0 + (q >> 1);
+    const float w[4] = { w00, w10, w01, w11 };
+    for (int k = 0; k < 4; k++) {
+        int x = u0 + (k & 1), y = v0 + (k >> 1);
         if (x < 0 || x >= iw || y < r->row_lo || y >= r->row_hi)
             continue;
-        const float *p = r->inter + ((size_t)y * (size_t)iw + (size_t)x) * (size_t)ps;
-        for (int c = 0; c <= nch; c++)
-            acc[c] += w[q] * p[c];
+        const float *p = base + ((size_t)y * (size_t)iw + (size_t)x) * 4;
+        for (int c = 0; c < 4; c++)
+            acc[c] += w[k] * p[c];
     }
-    if (nch == 1) {
-        out[0] = out[1] = out[2] = acc[0];
-        out[3] = acc[1];
-    } else {
-        out[0] = acc[0];
-        out[1] = acc[1];
-        out[2] = acc[2];
-        out[3] = acc[3];
+    memcpy(out, acc, sizeof acc);
+}
+
+/* The range of X in row Y whose source lies inside the intermediate image
+ * (a superset by two pixels; pixels outside are zero). */
+static void warp_row_span(const sw_renderer *r, int Y, int *xa, int *xb)
+{
+    const double *inv = r->f.inv;
+    double lo = 0, hi = r->opts.image_w;
+    const double bounds[2][2] = { { -1.0, (double)r->f.iw }, { -1.0, (double)r->row_hi } };
+    for (int d = 0; d < 2; d++) {
+        double a = inv[3 * d], c = inv[3 * d + 1] * Y + inv[3 * d + 2];
+        if (a == 0) {
+            if (!(c > bounds[d][0] && c < bounds[d][1])) { *xa = *xb = 0; return; }
+            continue;
+        }
+        double x1 = (bounds[d][0] - c) / a, x2 = (bounds[d][1] - c) / a;
+        lo = fmax(lo, fmin(x1, x2) - 2.0);
+        hi = fmin(hi, fmax(x1, x2) + 2.0);
     }
+    if (!(lo < hi)) { *xa = *xb = 0; return; }
+    *xa = (int)lo;
+    *xb = (int)ceil(hi);
+    if (*xb > r->opts.image_w) *xb = r->opts.image_w;
 }
 
 static inline int band_of(const sw_renderer *r, int X, int Y)
@@ -247,8 +288,18 @@ void sw_warp_rect(sw_renderer *r, int x0, int y0, int x1, int y1)
     const int W = r->opts.image_w;
     for (int Y = y0; Y < y1; Y++) {
         float *out = r->final + (size_t)Y * (size_t)W * 4;
-        for (int X = x0; X < x1; X++)
+        int xa, xb;
+        warp_row_span(r, Y, &xa, &xb);
+        xa = SW_MAX(xa, x0);
+        xb = SW_MIN(xb, x1);
+        if (xa >= xb) {
+            memset(out + 4 * (size_t)x0, 0, (size_t)(x1 - x0) * 4 * sizeof(float));
+            continue;
+        }
+        memset(out + 4 * (size_t)x0, 0, (size_t)(xa - x0) * 4 * sizeof(float));
+        for (int X = xa; X < xb; X++)
             warp_pixel(r, X, Y, out + 4 * (size_t)X);
+        memset(out + 4 * (size_t)xb, 0, (size_t)(x1 - xb) * 4 * sizeof(float));
     }
 }
 

@@ -10,6 +10,8 @@ static void axis_free(sw_rle_axis *a)
     sw_free(a->vox);
     sw_free(a->slice_jmin);
     sw_free(a->slice_jmax);
+    sw_free(a->scan_lo);
+    sw_free(a->scan_hi);
     memset(a, 0, sizeof *a);
 }
 
@@ -47,7 +49,9 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     a->vox_off = sw_malloc(nscan + 1, sizeof *a->vox_off, err);
     a->slice_jmin = sw_malloc((size_t)nk, sizeof(int), err);
     a->slice_jmax = sw_malloc((size_t)nk, sizeof(int), err);
-    if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax)
+    a->scan_lo = sw_calloc(nscan, sizeof(uint16_t), err);
+    a->scan_hi = sw_calloc(nscan, sizeof(uint16_t), err);
+    if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax || !a->scan_lo || !a->scan_hi)
         goto fail;
     for (int pass = 0; pass < 2; pass++) {
         uint64_t nr = 0, nv = 0;
@@ -70,6 +74,11 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
                     int start = i;
                     while (i < ni && (p[(size_t)i * si].opacity != 0) == opaque) {
                         if (opaque) {
+                            if (pass == 1) {
+                                if (nv == v0)
+                                    a->scan_lo[scan] = (uint16_t)i;
+                                a->scan_hi[scan] = (uint16_t)(i + 1);
+                            }
                             if (pass == 1)
                                 a->vox[nv] = p[(size_t)i * si];
                             nv++;

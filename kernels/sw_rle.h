@@ -26,6 +26,7 @@ typedef struct sw_rle_axis {
     uint16_t *runs;
     sw_voxel *vox;
     int *slice_jmin, *slice_jmax; /* per slice: non-empty scanline range (jmin > jmax: empty) */
+    uint16_t *scan_lo, *scan_hi;  /* per scanline: first non-transparent voxel, last + 1 (0, 0: none) */
     uint64_t nruns, nvox;
 } sw_rle_axis;
 

@@ -1,0 +1,772 @@
+#include "sw_matrix.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <ini.h>
+#include <math.h>
+#include <poll.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "sw_dataset.h"
+#include "sw_host.h"
+#include "sw_image.h"
+#include "sw_record.h"
+#include "sw_run.h"
+#include "sw_variants.h"
+
+/* ---- parsing ---------------------------------------------------------------- */
+
+typedef struct parse_ctx {
+    sw_matrix *m;
+    const char *path;
+    FILE *f;                 /* file input, or */
+    const char *text;        /* string input */
+    size_t pos;
+    int line;                /* line the reader returned last: the key's line */
+    sw_error *err;
+    int failed;
+    unsigned seen;           /* bit per key: duplicates are errors */
+    int key_line[16];
+} parse_ctx;
+
+/* inih does not pass line numbers to handlers in Debian's build
+ * (INI_HANDLER_LINENO 0), but it reads one line per reader call, so the
+ * reader counts them. */
+static char *reader(char *str, int num, void *stream)
+{
+    parse_ctx *c = stream;
+    if (c->f) {
+        char *s = fgets(str, num, c->f);
+        if (s)
+            c->line++;
+        return s;
+    }
+    if (!c->text[c->pos])
+        return NULL;
+    int n = 0;
+    while (n < num - 1 && c->text[c->pos]) {
+        char ch = c->text[c->pos++];
+        str[n++] = ch;
+        if (ch == '\n')
+            break;
+    }
+    str[n] = '\0';
+    c->line++;
+    return str;
+}
+
+static const char *const keys[] = { "name", "datasets", "variants", "threads", "chunk", "steal_chunk",
+                                    "frames", "step", "warmup", "reps", "size", "view", "counters",
+                                    "cell_budget" };
+enum { K_NAME, K_DATASETS, K_VARIANTS, K_THREADS, K_CHUNK, K_STEAL, K_FRAMES, K_STEP, K_WARMUP,
+       K_REPS, K_SIZE, K_VIEW, K_COUNTERS, K_BUDGET };
+
+static int fail(parse_ctx *c, const char *key, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static int fail(parse_ctx *c, const char *key, const char *fmt, ...)
+{
+    if (c->failed)
+        return 0;
+    char msg[SW_ERROR_MAX / 2];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    sw_error_usage(c->err, "%s:%d: key '%s': %s", c->path, c->line, key, msg);
+    c->failed = 1;
+    return 0;
+}
+
+/* Splits a comma/space separated list into items; returns the count or -1. */
+static int split(parse_ctx *c, const char *key, const char *value, char items[][SW_MATRIX_NAME])
+{
+    int n = 0;
+    const char *p = value;
+    while (*p) {
+        while (*p == ',' || *p == ' ' || *p == '\t')
+            p++;
+        if (!*p)
+            break;
+        const char *q = p;
+        while (*q && *q != ',' && *q != ' ' && *q != '\t')
+            q++;
+        if (n == SW_MATRIX_MAX_LIST)
+            return fail(c, key, "more than %d values", SW_MATRIX_MAX_LIST), -1;
+        if ((size_t)(q - p) >= SW_MATRIX_NAME)
+            return fail(c, key, "value '%.40s...' too long", p), -1;
+        memcpy(items[n], p, (size_t)(q - p));
+        items[n][q - p] = '\0';
+        n++;
+        p = q;
+    }
+    if (n == 0)
+        return fail(c, key, "empty list"), -1;
+    return n;
+}
+
+static int parse_long(parse_ctx *c, const char *key, const char *s, long lo, long hi, int *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (end == s || *end || errno)
+        return fail(c, key, "'%s' is not an integer", s), -1;
+    if (v < lo || v > hi)
+        return fail(c, key, "%ld must be in %ld..%ld", v, lo, hi), -1;
+    *out = (int)v;
+    return 0;
+}
+
+static int parse_int_list(parse_ctx *c, const char *key, const char *value, int allow_auto, long lo,
+                          long hi, int *out, int *n_out)
+{
+    char (*list)[SW_MATRIX_NAME] = malloc(sizeof(char[SW_MATRIX_MAX_LIST][SW_MATRIX_NAME]));
+    if (!list)
+        return fail(c, key, "out of memory"), -1;
+    int n = split(c, key, value, list);
+    int rc = n < 0 ? -1 : 0;
+    for (int i = 0; i < n && rc == 0; i++) {
+        if (allow_auto && !strcmp(list[i], "auto"))
+            out[i] = 0;
+        else
+            rc = parse_long(c, key, list[i], lo, hi, &out[i]);
+    }
+    free(list);
+    if (rc == 0)
+        *n_out = n;
+    return rc;
+}
+
+static int check_dataset(parse_ctx *c, const char *key, const char *name)
+{
+    const sw_dataset_entry *e;
+    int dim[3];
+    sw_error e2 = { { 0 }, 0 };
+    int rc = sw_dataset_find(name, &e, dim, &e2);
+    if (rc < 0)
+        return fail(c, key, "%s", e2.msg), -1;
+    if (rc == 0 && access(name, R_OK) != 0)
+        return fail(c, key, "unknown dataset '%s' (not in the catalog, see `shearbench datasets`, "
+                            "and no such file)", name), -1;
+    return 0;
+}
+
+static int handler(void *user, const char *section, const char *name, const char *value)
+{
+    parse_ctx *c = user;
+    sw_matrix *m = c->m;
+    if (c->failed)
+        return 0;
+    if (strcmp(section, "matrix"))
+        return fail(c, name, "in unknown section [%s] (the file has one section, [matrix])", section);
+    int k = -1;
+    for (size_t i = 0; i < SW_ARRAY_LEN(keys); i++)
+        if (!strcmp(name, keys[i]))
+            k = (int)i;
+    if (k < 0 && !strcmp(name, "image_size"))
+        k = K_SIZE;
+    if (k < 0)
+        return fail(c, name, "unknown key (known: name, datasets, variants, threads, chunk, steal_chunk, "
+                             "frames, step, warmup, reps, size, view, counters, cell_budget)");
+    if (c->seen & (1u << k))
+        return fail(c, name, "given twice (first on line %d)", c->key_line[k]);
+    c->seen |= 1u << k;
+    c->key_line[k] = c->line;
+    char (*list)[SW_MATRIX_NAME] = NULL;
+    int rc = 0, n;
+    switch (k) {
+    case K_NAME:
+        if (!*value || strlen(value) >= sizeof m->name || strchr(value, '/'))
+            return fail(c, name, "'%s': must be 1..%zu characters without '/'", value, sizeof m->name - 1);
+        snprintf(m->name, sizeof m->name, "%s", value);
+        break;
+    case K_DATASETS:
+    case K_VARIANTS:
+        list = malloc(sizeof(char[SW_MATRIX_MAX_LIST][SW_MATRIX_NAME]));
+        if (!list)
+            return fail(c, name, "out of memory");
+        n = split(c, name, value, list);
+        for (int i = 0; i < n && rc == 0; i++) {
+            if (k == K_DATASETS) {
+                rc = check_dataset(c, name, list[i]);
+                snprintf(m->datasets[i], sizeof m->datasets[i], "%s", list[i]);
+            } else {
+                sw_variant_kind vk;
+                if (sw_variant_parse(list[i], &vk, NULL) != 0) {
+                    char known[256] = "";
+                    for (int v = 0; v < SW_VAR_COUNT; v++)
+                        snprintf(known + strlen(known), sizeof known - strlen(known), "%s%s", v ? ", " : "",
+                                 sw_variant_names[v]);
+                    fail(c, name, "unknown variant '%s' (known: %s)", list[i], known);
+                    rc = -1;
+                } else {
+                    snprintf(m->variants[i], sizeof m->variants[i], "%s", sw_variant_names[vk]);
+                }
+            }
+        }
+        free(list);
+        if (n < 0 || rc)
+            return 0;
+        if (k == K_DATASETS)
+            m->ndatasets = n;
+        else
+            m->nvariants = n;
+        break;
+    case K_THREADS: rc = parse_int_list(c, name, value, 0, 1, 1024, m->threads, &m->nthreads); break;
+    case K_CHUNK: rc = parse_int_list(c, name, value, 1, 1, 1 << 20, m->chunks, &m->nchunks); break;
+    case K_STEAL: rc = parse_int_list(c, name, value, 1, 1, 1 << 20, m->steals, &m->nsteals); break;
+    case K_FRAMES: rc = parse_long(c, name, value, 1, 100000, &m->frames); break;
+    case K_WARMUP: rc = parse_long(c, name, value, 0, 100000, &m->warmup); break;
+    case K_REPS: rc = parse_long(c, name, value, 1, 100000, &m->reps); break;
+    case K_STEP:
+    case K_BUDGET: {
+        char *end;
+        errno = 0;
+        double v = strtod(value, &end);
+        if (end == value || *end || errno || !isfinite(v))
+            return fail(c, name, "'%s' is not a number", value);
+        if (k == K_STEP && (v < -360 || v > 360))
+            return fail(c, name, "%g must be in [-360, 360]", v);
+        if (k == K_BUDGET && v <= 0)
+            return fail(c, name, "%g must be > 0 seconds", v);
+        if (k == K_STEP)
+            m->step = v;
+        else
+            m->cell_budget_s = v;
+        break;
+    }
+    case K_SIZE: {
+        int a, b;
+        char ch;
+        if (sscanf(value, "%d%c", &a, &ch) == 1)
+            b = a;
+        else if (sscanf(value, "%dx%d%c", &a, &b, &ch) != 2)
+            return fail(c, name, "'%s': expected N or WxH", value);
+        if (a < 1 || b < 1 || a > 16384 || b > 16384)
+            return fail(c, name, "'%s': each side must be 1..16384", value);
+        m->image_w = a;
+        m->image_h = b;
+        break;
+    }
+    case K_VIEW: {
+        sw_view v;
+        sw_error e2 = { { 0 }, 0 };
+        if (strlen(value) >= sizeof m->view || sw_view_parse(&v, value, &e2) != 0)
+            return fail(c, name, "'%s': %s", value, e2.msg[0] ? e2.msg : "too long");
+        snprintf(m->view, sizeof m->view, "%s", value);
+        break;
+    }
+    case K_COUNTERS:
+        if (!*value || strlen(value) >= sizeof m->counters)
+            return fail(c, name, "'%s': must be 1..%zu characters", value, sizeof m->counters - 1);
+        snprintf(m->counters, sizeof m->counters, "%s", value);
+        break;
+    }
+    return rc == 0 && !c->failed;
+}
+
+static int uses_chunk(const char *variant)
+{
+    return !strcmp(variant, "old") || !strcmp(variant, "old-nosteal");
+}
+
+static int uses_steal(const char *variant)
+{
+    return !strcmp(variant, "new") || !strcmp(variant, "new-noprofile");
+}
+
+static void cell_id(const sw_matrix *m, sw_matrix_cell *c)
+{
+    char ch[16] = "auto", st[16] = "auto";
+    if (c->chunk)
+        snprintf(ch, sizeof ch, "%d", c->chunk);
+    if (c->steal_chunk)
+        snprintf(st, sizeof st, "%d", c->steal_chunk);
+    snprintf(c->id, sizeof c->id, "%s/%s/P%d/chunk=%s/steal=%s/f%dx%d/step%g/w%d/%dx%d/view=%s", c->dataset,
+             c->variant, c->threads, ch, st, m->frames, m->reps, m->step, m->warmup, m->image_w, m->image_h,
+             m->view);
+}
+
+static int expand(sw_matrix *m, sw_error *err)
+{
+    size_t cap = (size_t)m->ndatasets * m->nvariants * m->nthreads * SW_MAX(m->nchunks, 1) * SW_MAX(m->nsteals, 1);
+    m->cells = sw_calloc(cap ? cap : 1, sizeof *m->cells, err);
+    if (!m->cells)
+        return -1;
+    m->ncells = 0;
+    for (int d = 0; d < m->ndatasets; d++)
+        for (int v = 0; v < m->nvariants; v++)
+            for (int t = 0; t < m->nthreads; t++) {
+                const char *var = m->variants[v];
+                /* serial has no threads to vary: P = 1 only (once, even when the
+                 * threads list lacks 1 or repeats it) */
+                if (!strcmp(var, "serial") && (m->threads[t] != 1))
+                    continue;
+                int nc = uses_chunk(var) ? m->nchunks : 1;
+                int ns = uses_steal(var) ? m->nsteals : 1;
+                for (int ci = 0; ci < nc; ci++)
+                    for (int si = 0; si < ns; si++) {
+                        sw_matrix_cell *c = &m->cells[m->ncells];
+                        memset(c, 0, sizeof *c);
+                        snprintf(c->dataset, sizeof c->dataset, "%s", m->datasets[d]);
+                        snprintf(c->variant, sizeof c->variant, "%s", var);
+                        c->threads = m->threads[t];
+                        c->chunk = uses_chunk(var) ? m->chunks[ci] : 0;
+                        c->steal_chunk = uses_steal(var) ? m->steals[si] : 0;
+                        cell_id(m, c);
+                        int dup = 0;
+                        for (int j = 0; j < m->ncells && !dup; j++)
+                            dup = !strcmp(m->cells[j].id, c->id);
+                        if (!dup)
+                            m->ncells++;
+                    }
+            }
+    if (m->ncells == 0)
+        return sw_error_usage(err, "%s: no cells: serial runs at threads = 1 only, and the threads list has no 1",
+                              m->path);
+    return 0;
+}
+
+static void defaults(sw_matrix *m, const char *path)
+{
+    memset(m, 0, sizeof *m);
+    snprintf(m->path, sizeof m->path, "%s", path);
+    const char *base = strrchr(path, '/');
+    base = base ? base + 1 : path;
+    snprintf(m->name, sizeof m->name, "%s", base);
+    char *dot = strstr(m->name, ".ini");
+    if (dot && dot != m->name)
+        *dot = '\0';
+    m->nchunks = m->nsteals = 1;   /* auto */
+    m->frames = 30;
+    m->step = 3.0;
+    m->warmup = 1;
+    m->reps = 3;
+    m->image_w = m->image_h = 256;
+    snprintf(m->view, sizeof m->view, "130,-15");
+    snprintf(m->counters, sizeof m->counters, "auto");
+    m->cell_budget_s = 600;
+}
+
+static int parse(sw_matrix *m, parse_ctx *c, sw_error *err)
+{
+    int rc = ini_parse_stream(reader, c, handler, c);
+    if (c->failed)
+        goto bad;
+    if (rc > 0) {
+        sw_error_usage(err, "%s:%d: syntax error (expected [matrix] or key = value)", c->path, rc);
+        goto bad;
+    }
+    if (rc < 0) {
+        sw_error_set(err, "cannot read '%s'", c->path);
+        goto bad;
+    }
+    static const int required[] = { K_DATASETS, K_VARIANTS, K_THREADS };
+    for (size_t i = 0; i < SW_ARRAY_LEN(required); i++)
+        if (!(c->seen & (1u << required[i]))) {
+            sw_error_usage(err, "%s: key '%s': missing in [matrix]", c->path, keys[required[i]]);
+            goto bad;
+        }
+    if (expand(m, err) != 0)
+        goto bad;
+    return 0;
+bad:
+    sw_matrix_free(m);
+    return -1;
+}
+
+int sw_matrix_parse_string(sw_matrix *m, const char *path, const char *text, sw_error *err)
+{
+    defaults(m, path);
+    parse_ctx c = { .m = m, .path = path, .text = text, .err = err };
+    return parse(m, &c, err);
+}
+
+int sw_matrix_load(sw_matrix *m, const char *path, sw_error *err)
+{
+    defaults(m, path);
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        int e = errno;
+        memset(m, 0, sizeof *m);
+        return sw_error_set(err, "cannot open matrix '%s': %s", path, strerror(e));
+    }
+    parse_ctx c = { .m = m, .path = path, .f = f, .err = err };
+    int rc = parse(m, &c, err);
+    fclose(f);
+    return rc;
+}
+
+void sw_matrix_free(sw_matrix *m)
+{
+    sw_free(m->cells);
+    memset(m, 0, sizeof *m);
+}
+
+int sw_matrix_cell_opts(const sw_matrix *m, const sw_matrix_cell *c, sw_opts *o, sw_error *err)
+{
+    sw_opts_default(o);
+    snprintf(o->dataset, sizeof o->dataset, "%s", c->dataset);
+    snprintf(o->variant, sizeof o->variant, "%s", c->variant);
+    o->threads = c->threads;
+    o->chunk = c->chunk;
+    o->steal_chunk = c->steal_chunk;
+    o->frames = m->frames;
+    o->step = m->step;
+    o->warmup = m->warmup;
+    o->reps = m->reps;
+    o->render.image_w = m->image_w;
+    o->render.image_h = m->image_h;
+    snprintf(o->view_spec, sizeof o->view_spec, "%s", m->view);
+    if (sw_view_parse(&o->view, m->view, err) != 0)
+        return -1;
+    snprintf(o->counters, sizeof o->counters, "%s", m->counters);
+    o->quiet = 1;
+    return 0;
+}
+
+/* ---- results file ------------------------------------------------------------ */
+
+int sw_matrix_read_done(const char *results, int repair, json_t **ids, sw_error *err)
+{
+    *ids = json_object();
+    FILE *f = fopen(results, "r");
+    if (!f) {
+        if (errno == ENOENT)
+            return 0;
+        return sw_error_set(err, "cannot open '%s': %s", results, strerror(errno));
+    }
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    long good_end = 0, pos = 0;
+    int n = 0;
+    while ((len = getline(&line, &cap, f)) > 0) {
+        pos += len;
+        if (line[len - 1] != '\n')
+            break;                          /* torn: written by nobody we trust */
+        good_end = pos;
+        json_t *rec = json_loadb(line, (size_t)len, 0, NULL);
+        const char *id = rec ? json_string_value(json_object_get(rec, "cell")) : NULL;
+        if (id && !json_object_get(*ids, id)) {
+            json_object_set_new(*ids, id, json_true());
+            n++;
+        }
+        json_decref(rec);
+    }
+    free(line);
+    fclose(f);
+    if (repair && pos != good_end && truncate(results, good_end) != 0)
+        return sw_error_set(err, "cannot cut the torn last line of '%s': %s", results, strerror(errno));
+    return n;
+}
+
+/* ---- the runner ----------------------------------------------------------------- */
+
+static double now_s(void)
+{
+    return sw_now_ns() / 1e9;
+}
+
+static json_t *cell_config(const sw_matrix *m, const sw_matrix_cell *c)
+{
+    return json_pack("{s:s, s:s, s:i, s:i, s:i, s:i, s:f, s:i, s:i, s:i, s:i, s:s}", "dataset", c->dataset,
+                     "variant", c->variant, "threads", c->threads, "chunk", c->chunk, "steal_chunk",
+                     c->steal_chunk, "frames", m->frames, "step_deg", m->step, "warmup", m->warmup, "reps",
+                     m->reps, "image_w", m->image_w, "image_h", m->image_h, "view", m->view);
+}
+
+static int write_failed(const char *results, const sw_matrix *m, const sw_matrix_cell *c, const char *reason,
+                        json_t *host, sw_error *err)
+{
+    char when[64];
+    time_t now = time(NULL);
+    struct tm tmv;
+    gmtime_r(&now, &tmv);
+    strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tmv);
+    json_t *rec = json_pack("{s:s, s:s, s:s, s:s, s:s, s:s, s:s, s:o}", "schema", SW_RECORD_SCHEMA, "kind",
+                            "native", "matrix", m->name, "cell", c->id, "status", "failed", "reason", reason,
+                            "time", when, "config", cell_config(m, c));
+    if (host)
+        json_object_set(rec, "host", host);
+    int rc = sw_record_write(results, rec, 1, err);
+    json_decref(rec);
+    return rc;
+}
+
+static void write_all(int fd, const char *s, size_t n)
+{
+    while (n > 0) {
+        ssize_t w = write(fd, s, n);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0)
+            return;
+        s += w;
+        n -= (size_t)w;
+    }
+}
+
+/* The child: measure one cell on the inherited renderer, send "R<json>" or
+ * "E<message>" down fd. Never returns. */
+static void child_run(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
+                      json_t *host, int fd)
+{
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+    sw_error err = { { 0 }, 0 };
+    sw_opts o;
+    sw_variant_config vc;
+    sw_run_result res;
+    sw_engine *eng = NULL;
+    if (sw_matrix_cell_opts(m, c, &o, &err) != 0 || sw_variant_config_from_opts(&vc, &o, &err) != 0 ||
+        !(eng = sw_engine_create(r, &vc, &err)) || sw_run_measure(eng, &o, &res, NULL, NULL, &err) != 0) {
+        write_all(fd, "E", 1);
+        write_all(fd, err.msg, strlen(err.msg));
+        _exit(1);
+    }
+    sw_image img = { r->opts.image_w, r->opts.image_h, r->final };
+    res.image_checksum = sw_image_checksum(&img);
+    json_t *rec = sw_record_build(&o, vi, &res, host);
+    json_object_set_new(rec, "matrix", json_string(m->name));
+    json_object_set_new(rec, "cell", json_string(c->id));
+    json_object_set_new(rec, "status", json_string("ok"));
+    char *s = json_dumps(rec, JSON_COMPACT | JSON_REAL_PRECISION(10));
+    write_all(fd, "R", 1);
+    if (s)
+        write_all(fd, s, strlen(s));
+    _exit(s ? 0 : 1);
+}
+
+typedef struct cell_outcome {
+    int stopped, ok;
+    char reason[SW_ERROR_MAX];
+    json_t *rec;
+} cell_outcome;
+
+static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
+                    json_t *host, volatile sig_atomic_t *stop, cell_outcome *out, sw_error *err)
+{
+    memset(out, 0, sizeof *out);
+    int pfd[2];
+    if (pipe2(pfd, O_CLOEXEC) != 0)
+        return sw_error_set(err, "cannot create a pipe: %s", strerror(errno));
+    fflush(stdout);
+    fflush(stderr);
+    pid_t pid = fork();
+    if (pid < 0) {
+        close(pfd[0]);
+        close(pfd[1]);
+        return sw_error_set(err, "cannot fork a cell process: %s", strerror(errno));
+    }
+    if (pid == 0) {
+        close(pfd[0]);
+        child_run(m, c, r, vi, host, pfd[1]);
+    }
+    close(pfd[1]);
+    size_t cap = 1 << 16, n = 0;
+    char *buf = malloc(cap);
+    double deadline = now_s() + m->cell_budget_s;
+    int timed_out = 0;
+    for (;;) {
+        if (stop && *stop) {
+            out->stopped = 1;
+            break;
+        }
+        double left = deadline - now_s();
+        if (left <= 0) {
+            timed_out = 1;
+            break;
+        }
+        struct pollfd p = { pfd[0], POLLIN, 0 };
+        int pr = poll(&p, 1, (int)SW_MIN(left * 1000 + 1, 200));
+        if (pr < 0 && errno != EINTR)
+            break;
+        if (pr <= 0)
+            continue;
+        if (buf && n + 4096 > cap) {
+            char *nb = realloc(buf, cap * 2);
+            if (!nb)
+                free(buf);
+            buf = nb;
+            cap *= 2;
+        }
+        if (!buf)
+            break;
+        ssize_t got = read(pfd[0], buf + n, cap - n - 1);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got <= 0)
+            break;
+        n += (size_t)got;
+    }
+    close(pfd[0]);
+    if (out->stopped || timed_out)
+        kill(pid, SIGKILL);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (out->stopped) {
+        free(buf);
+        return 0;
+    }
+    if (!buf) {
+        snprintf(out->reason, sizeof out->reason, "out of memory reading the cell's record");
+    } else if (timed_out) {
+        snprintf(out->reason, sizeof out->reason, "exceeded the cell budget of %g s (cell_budget)",
+                 m->cell_budget_s);
+    } else if (WIFSIGNALED(status)) {
+        snprintf(out->reason, sizeof out->reason, "crashed: signal %d (%s)", WTERMSIG(status),
+                 strsignal(WTERMSIG(status)));
+    } else {
+        buf[n] = '\0';
+        if (n > 0 && buf[0] == 'R' && WEXITSTATUS(status) == 0) {
+            json_error_t je;
+            out->rec = json_loadb(buf + 1, n - 1, 0, &je);
+            if (out->rec)
+                out->ok = 1;
+            else
+                snprintf(out->reason, sizeof out->reason, "the cell's record is not JSON: %s", je.text);
+        } else if (n > 0 && buf[0] == 'E') {
+            snprintf(out->reason, sizeof out->reason, "%s", buf + 1);
+        } else {
+            snprintf(out->reason, sizeof out->reason, "the cell process exited with status %d and no record",
+                     WEXITSTATUS(status));
+        }
+    }
+    free(buf);
+    return 0;
+}
+
+int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_run_stats *st, sw_error *err)
+{
+    memset(st, 0, sizeof *st);
+    char results[2048];
+    if (sw_mkdir_p(ro->out_dir, err) != 0)
+        return -1;
+    snprintf(results, sizeof results, "%s/results.jsonl", ro->out_dir);
+    json_t *done = NULL;
+    if (ro->resume) {
+        if (sw_matrix_read_done(results, 1, &done, err) < 0) {
+            json_decref(done);
+            return -1;
+        }
+    } else {
+        done = json_object();
+        struct stat sb;
+        if (stat(results, &sb) == 0) {
+            /* a fresh run keeps the previous results one generation back
+             * rather than mixing or silently losing them */
+            char prev[2100];
+            snprintf(prev, sizeof prev, "%s.prev", results);
+            if (rename(results, prev) != 0) {
+                json_decref(done);
+                return sw_error_set(err, "cannot move '%s' aside: %s", results, strerror(errno));
+            }
+        }
+    }
+    int total = 0;
+    for (int i = 0; i < m->ncells; i++)
+        if (!json_object_get(done, m->cells[i].id))
+            total++;
+    st->skipped = m->ncells - total;
+
+    json_t *host = NULL;
+    sw_host h;
+    if (sw_host_collect(&h, NULL) == 0)
+        host = sw_host_to_json(&h);
+
+    sw_renderer r;
+    memset(&r, 0, sizeof r);
+    sw_volume_info vi;
+    memset(&vi, 0, sizeof vi);
+    char loaded[SW_MATRIX_NAME] = "";
+    int have_r = 0;
+    char load_err[SW_ERROR_MAX] = "";
+    int rc = SW_MATRIX_OK, index = 0;
+    double t0 = now_s();
+    for (int i = 0; i < m->ncells; i++) {
+        const sw_matrix_cell *c = &m->cells[i];
+        if (json_object_get(done, c->id))
+            continue;
+        if ((ro->stop && *ro->stop) || (ro->max_cells > 0 && st->run >= ro->max_cells)) {
+            rc = SW_MATRIX_STOPPED;
+            break;
+        }
+        if (strcmp(loaded, c->dataset)) {
+            if (have_r)
+                sw_renderer_free(&r);
+            have_r = 0;
+            load_err[0] = '\0';
+            snprintf(loaded, sizeof loaded, "%s", c->dataset);
+            sw_volume vol;
+            sw_error e2 = { { 0 }, 0 };
+            sw_opts o;
+            sw_matrix_cell_opts(m, c, &o, NULL);
+            if (sw_dataset_load(c->dataset, &vol, &e2) == 0) {
+                sw_volume_info_from(&vi, &vol);
+                if (sw_renderer_init(&r, &vol, &o.render, &e2) == 0) {
+                    have_r = 1;
+                    vi.nonempty = r.rle.nonempty;
+                }
+            }
+            sw_volume_free(&vol);
+            if (!have_r)
+                snprintf(load_err, sizeof load_err, "%s", e2.msg);
+        }
+        index++;
+        sw_matrix_event ev = { .index = index, .total = total, .cell = c, .elapsed_s = now_s() - t0 };
+        if (ro->event)
+            ro->event(ro->ctx, &ev);
+        double c0 = now_s();
+        cell_outcome out;
+        if (!have_r) {
+            memset(&out, 0, sizeof out);
+            snprintf(out.reason, sizeof out.reason, "dataset: %s", load_err);
+        } else if (run_cell(m, c, &r, &vi, host, ro->stop, &out, err) != 0) {
+            rc = -1;
+            break;
+        }
+        if (out.stopped) {
+            rc = SW_MATRIX_STOPPED;
+            break;
+        }
+        int wrc;
+        if (out.ok) {
+            wrc = sw_record_write(results, out.rec, 1, err);
+            json_t *fm = json_object_get(json_object_get(out.rec, "result"), "frame_ms");
+            ev.median_ms = json_number_value(json_object_get(fm, "median"));
+            ev.p25_ms = json_number_value(json_object_get(fm, "p25"));
+            ev.p75_ms = json_number_value(json_object_get(fm, "p75"));
+            json_decref(out.rec);
+            st->ok++;
+        } else {
+            wrc = write_failed(results, m, c, out.reason, host, err);
+            st->failed++;
+            ev.reason = out.reason;
+        }
+        st->run++;
+        if (wrc != 0) {
+            rc = -1;
+            break;
+        }
+        ev.finished = 1;
+        ev.ok = out.ok;
+        ev.cell_s = now_s() - c0;
+        ev.elapsed_s = now_s() - t0;
+        if (ro->event)
+            ro->event(ro->ctx, &ev);
+    }
+    if (have_r)
+        sw_renderer_free(&r);
+    json_decref(host);
+    json_decref(done);
+    if (rc == SW_MATRIX_OK && st->failed)
+        rc = SW_MATRIX_FAILED_CELLS;
+    return rc;
+}

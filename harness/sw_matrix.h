@@ -1,0 +1,134 @@
+/*
+ * sw_matrix — benchmark matrices: an INI file (libinih) that lists datasets,
+ * variants, thread counts, chunk sizes and the measurement settings; its
+ * expansion into cells; and the runner that measures each cell and appends
+ * one JSON Lines record per finished cell to DIR/results.jsonl.
+ *
+ * File format (one section; lists are comma or space separated):
+ *
+ *   [matrix]
+ *   name        = quick                   ; default: the file name without .ini
+ *   datasets    = mri-brain-128, checker-16
+ *   variants    = serial, old, new        ; any of sw_variant_names
+ *   threads     = 1, 2
+ *   chunk       = auto | 4, 8, 16         ; old, old-nosteal only
+ *   steal_chunk = auto | 1, 2, 4          ; new, new-noprofile only
+ *   frames = 30   step = 3   warmup = 1   reps = 3
+ *   size        = 256 | 256x192           ; final image
+ *   view        = 130,-15
+ *   counters    = auto
+ *   cell_budget = 600                     ; seconds per cell before it is failed
+ *
+ * Errors name "FILE:LINE: key 'K': reason" (unknown section or key, bad
+ * number, empty list, unknown variant or dataset, duplicate key); a missing
+ * required key names the file and the key.
+ *
+ * Expansion order: dataset (outer), variant, threads, chunk, steal chunk.
+ * serial runs at P = 1 only; each variant takes only the chunk list it uses
+ * (the other is "auto"), so no two cells measure the same thing.
+ *
+ * Cell ids are stable strings built from the cell's parameters (dataset,
+ * variant, P, chunks, frames, step, warm-up, reps, image size, view), so a
+ * changed matrix re-measures exactly the cells whose parameters changed.
+ *
+ * The runner (DESIGN): the parent process loads each dataset and builds its
+ * renderer once, then forks one child per cell. The child inherits the
+ * classified volume copy-on-write, creates the engine and its thread team,
+ * measures, and sends the finished record back through a pipe; the parent
+ * alone writes results (one write() per record, O_APPEND), so an interrupted
+ * matrix never leaves half a record. A child that crashes, fails or exceeds
+ * cell_budget becomes a {"status":"failed","reason":...} record and the
+ * matrix goes on. A stop request (SIGINT/SIGTERM through `stop`) kills the
+ * running child, records nothing for it, and returns SW_MATRIX_STOPPED.
+ */
+#ifndef SW_MATRIX_H
+#define SW_MATRIX_H
+
+#include <signal.h>
+
+#include <jansson.h>
+
+#include "sw_opts.h"
+#include "sw_util.h"
+
+#define SW_MATRIX_MAX_LIST 64
+#define SW_MATRIX_NAME 256
+
+typedef struct sw_matrix_cell {
+    char id[512];
+    char dataset[SW_MATRIX_NAME];
+    char variant[32];
+    int threads;
+    int chunk;          /* 0 = auto (model default) */
+    int steal_chunk;    /* 0 = auto */
+} sw_matrix_cell;
+
+typedef struct sw_matrix {
+    char path[1024];
+    char name[SW_MATRIX_NAME];
+    int ndatasets, nvariants, nthreads, nchunks, nsteals;
+    char datasets[SW_MATRIX_MAX_LIST][SW_MATRIX_NAME];
+    char variants[SW_MATRIX_MAX_LIST][32];
+    int threads[SW_MATRIX_MAX_LIST];
+    int chunks[SW_MATRIX_MAX_LIST];       /* 0 = auto */
+    int steals[SW_MATRIX_MAX_LIST];
+    int frames, warmup, reps;
+    double step;
+    int image_w, image_h;
+    char view[64];
+    char counters[256];
+    double cell_budget_s;
+    sw_matrix_cell *cells;                /* after sw_matrix_expand */
+    int ncells;
+} sw_matrix;
+
+/* Parses a matrix file (or, for tests, text with `path` used in messages).
+ * Validates every key, then expands the cells. On failure m is empty and
+ * err says "path:line: key 'k': reason". */
+int  sw_matrix_load(sw_matrix *m, const char *path, sw_error *err);
+int  sw_matrix_parse_string(sw_matrix *m, const char *path, const char *text, sw_error *err);
+void sw_matrix_free(sw_matrix *m);
+
+/* The run options of one cell (sw_opts_default plus the matrix settings). */
+int  sw_matrix_cell_opts(const sw_matrix *m, const sw_matrix_cell *c, sw_opts *o, sw_error *err);
+
+/* Ids of the records already in a results file; a torn last line (no
+ * newline) is ignored, and with `repair` the file is truncated to its last
+ * complete line so appends start on a fresh line. Returns the number of ids
+ * (ids is a JSON object used as a set; caller decrefs), -1 with err. A
+ * missing file gives 0 ids. */
+int  sw_matrix_read_done(const char *results, int repair, json_t **ids, sw_error *err);
+
+enum { SW_MATRIX_OK = 0, SW_MATRIX_FAILED_CELLS = 1, SW_MATRIX_STOPPED = 2 };
+
+typedef struct sw_matrix_event {
+    int index, total;          /* 1-based cell number among the cells to run */
+    const sw_matrix_cell *cell;
+    int finished;              /* 0: starting, 1: done */
+    int ok;                    /* when finished */
+    double median_ms, p25_ms, p75_ms;
+    double cell_s;             /* wall seconds of the cell (finished) */
+    double elapsed_s;          /* since the matrix started */
+    const char *reason;        /* failed cells */
+} sw_matrix_event;
+
+typedef struct sw_matrix_run_opts {
+    const char *out_dir;       /* results.jsonl goes here (created) */
+    int resume;                /* skip cells with a record */
+    int max_cells;             /* test hook: stop (as if interrupted) after N cells; 0 = no limit */
+    volatile sig_atomic_t *stop;  /* set by a signal handler; may be NULL */
+    void (*event)(void *ctx, const sw_matrix_event *ev);  /* progress; may be NULL */
+    void *ctx;
+} sw_matrix_run_opts;
+
+typedef struct sw_matrix_run_stats {
+    int run, ok, failed, skipped;
+} sw_matrix_run_stats;
+
+/* Runs the cells. Returns SW_MATRIX_OK, SW_MATRIX_FAILED_CELLS (all cells
+ * were tried, some failed), SW_MATRIX_STOPPED, or -1 with err when the
+ * matrix itself cannot go on (results file not writable, dataset missing). */
+int  sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_run_stats *st,
+                   sw_error *err);
+
+#endif
