@@ -41,6 +41,8 @@ WARN     := -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes \
             -Wvla -Wformat=2 -Wpointer-arith -Wcast-align -Wundef
 CPPFLAGS += -D_GNU_SOURCE -Ikernels -Iharness -Idatasets -Imachines -Ireports \
             -I/usr/include/nifti
+GIT_COMMIT := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
+CPPFLAGS += -DSW_GIT_COMMIT='"$(GIT_COMMIT)"' -DSW_BUILD_FLAGS='"$(OPT) $(SANFLAGS)"'
 CFLAGS   += -std=c11 $(OPT) -g $(WARN) $(SANFLAGS) -pthread
 CXXFLAGS += -std=c++17 $(OPT) -g -Wall -Wextra $(SANFLAGS) -pthread \
             $(shell pkg-config --cflags OpenImageIO 2>/dev/null)
@@ -99,6 +101,12 @@ $(BUILD)/tests/%: tests/%.c $(BUILD)/libshearbench.a tests/sw_test.h | $(STAMP)
 
 test: $(BIN) $(TESTS)
 	@BUILD=$(BUILD) tests/run.sh $(TESTS)
+
+# The thread team under ThreadSanitizer: the determinism matrix of the
+# variants (tests/test_variants.c) in a TSan build of its own.
+check-tsan:
+	$(MAKE) SANITIZE=thread build-tsan/tests/test_variants
+	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" tests/run.sh build-tsan/tests/test_variants
 
 run: $(BIN)
 	$(BIN) matrix harness/matrices/quick.ini --out results/quick

@@ -9,10 +9,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 #include <volpack.h>
 
 #include "sw_commands.h"
+#include "sw_compare.h"
 #include "sw_dataset.h"
 #include "sw_image.h"
 #include "sw_opts.h"
@@ -167,7 +169,15 @@ typedef struct cmp_row {
     char name[128];
     int dim[3], w, h, frames;
     double vp_ms, sw_ms, psnr_min, psnr_med;
+    double vp_cpu_ms, sw_cpu_ms;   /* thread CPU time: less disturbed by other load */
 } cmp_row;
+
+static uint64_t thread_cpu_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
+}
 
 static int compare_one(const char *dataset, const sw_opts *o, int image_auto, int save_images, cmp_row *row,
                        sw_error *err)
@@ -207,8 +217,9 @@ static int compare_one(const char *dataset, const sw_opts *o, int image_auto, in
         goto out;
     double *tv = calloc((size_t)o->frames, sizeof *tv), *ts = calloc((size_t)o->frames, sizeof *ts);
     double *ps = calloc((size_t)o->frames, sizeof *ps);
-    if (!tv || !ts || !ps) {
-        free(tv); free(ts); free(ps);
+    double *cv = calloc((size_t)o->frames, sizeof *cv), *cs = calloc((size_t)o->frames, sizeof *cs);
+    if (!tv || !ts || !ps || !cv || !cs) {
+        free(tv); free(ts); free(ps); free(cv); free(cs);
         sw_error_set(err, "out of memory");
         goto out;
     }
@@ -219,16 +230,18 @@ static int compare_one(const char *dataset, const sw_opts *o, int image_auto, in
     sw_render_frame_serial(&r, &s);
     for (int n = 0; n < o->frames; n++) {
         sw_view_for_frame(&o->view, o->step, n, &view);
-        uint64_t t0 = sw_now_ns();
+        uint64_t c0 = thread_cpu_ns(), t0 = sw_now_ns();
         if (vp_render(&vp, &view, err))
             goto out_free;
-        uint64_t t1 = sw_now_ns();
+        uint64_t c1 = thread_cpu_ns(), t1 = sw_now_ns();
         if (sw_render_begin_frame(&r, &view, err))
             goto out_free;
         sw_render_frame_serial(&r, &s);
-        uint64_t t2 = sw_now_ns();
+        uint64_t c2 = thread_cpu_ns(), t2 = sw_now_ns();
         tv[n] = (t1 - t0) / 1e6;
         ts[n] = (t2 - t1) / 1e6;
+        cv[n] = (c1 - c0) / 1e6;
+        cs[n] = (c2 - c1) / 1e6;
         vp_to_image(&vp, &a);
         ours_to_image(&r, &b);
         sw_image_diff d;
@@ -247,9 +260,11 @@ static int compare_one(const char *dataset, const sw_opts *o, int image_auto, in
     row->sw_ms = sw_median(ts, o->frames);
     row->psnr_min = sw_quantile(ps, o->frames, 0);
     row->psnr_med = sw_median(ps, o->frames);
+    row->vp_cpu_ms = sw_median(cv, o->frames);
+    row->sw_cpu_ms = sw_median(cs, o->frames);
     rc = 0;
 out_free:
-    free(tv); free(ts); free(ps);
+    free(tv); free(ts); free(ps); free(cv); free(cs);
 out:
     sw_image_free(&a);
     sw_image_free(&b);
@@ -318,8 +333,9 @@ int sw_cmd_compare(int argc, char **argv)
         return sw_cmd_fail("compare", &err);
     if (nds == 0)
         datasets[nds++] = o.dataset;
-    printf("%-16s %-13s %-9s %6s %12s %14s %7s %10s %10s\n", "dataset", "dims", "image", "frames",
-           "volpack ms", "shearbench ms", "ratio", "PSNR min", "PSNR med");
+    printf("%-16s %-13s %-9s %6s %12s %14s %7s | %9s %9s %7s | %8s %8s\n", "dataset", "dims", "image",
+           "frames", "volpack ms", "shearbench ms", "ratio", "vp cpu", "sb cpu", "ratio", "PSNR min",
+           "PSNR med");
     int status = 0;
     for (int d = 0; d < nds; d++) {
         cmp_row row;
@@ -330,12 +346,51 @@ int sw_cmd_compare(int argc, char **argv)
         char dims[32], img[32];
         snprintf(dims, sizeof dims, "%dx%dx%d", row.dim[0], row.dim[1], row.dim[2]);
         snprintf(img, sizeof img, "%dx%d", row.w, row.h);
-        printf("%-16s %-13s %-9s %6d %12.3f %14.3f %7.3f %10.2f %10.2f\n", row.name, dims, img, row.frames,
-               row.vp_ms, row.sw_ms, row.sw_ms / row.vp_ms, row.psnr_min, row.psnr_med);
+        printf("%-16s %-13s %-9s %6d %12.3f %14.3f %7.3f | %9.3f %9.3f %7.3f | %8.2f %8.2f\n", row.name, dims,
+               img, row.frames, row.vp_ms, row.sw_ms, row.sw_ms / row.vp_ms, row.vp_cpu_ms, row.sw_cpu_ms,
+               row.sw_cpu_ms / row.vp_cpu_ms, row.psnr_min, row.psnr_med);
         fflush(stdout);
     }
     if (bench && !status)
-        printf("(ratio = shearbench / VolPack, medians of per-frame times measured side by side; "
-               "target <= 0.67 with PSNR >= 30 dB)\n");
+        printf("(ratio = shearbench / VolPack, medians of per-frame wall and thread-CPU times measured\n"
+               " side by side, one warm-up frame each; target <= 0.67 with PSNR >= 30 dB)\n");
     return status;
+}
+
+/* ---- VolPack for other commands (sw_compare.h) ---- */
+
+struct sw_compare_vp {
+    vp_ctx c;
+};
+
+sw_compare_vp *sw_compare_vp_new(const sw_volume *vol, const sw_render_opts *ro, sw_error *err)
+{
+    sw_compare_vp *vp = calloc(1, sizeof *vp);
+    if (!vp) {
+        sw_error_set(err, "out of memory setting up VolPack");
+        return NULL;
+    }
+    if (vp_setup(&vp->c, vol, ro, err) != 0) {
+        vp_free(&vp->c);
+        free(vp);
+        return NULL;
+    }
+    return vp;
+}
+
+int sw_compare_vp_render(sw_compare_vp *vp, const sw_view *view, sw_image *img, sw_error *err)
+{
+    if (vp_render(&vp->c, view, err) != 0)
+        return -1;
+    if (img)
+        vp_to_image(&vp->c, img);
+    return 0;
+}
+
+void sw_compare_vp_free(sw_compare_vp *vp)
+{
+    if (!vp)
+        return;
+    vp_free(&vp->c);
+    free(vp);
 }

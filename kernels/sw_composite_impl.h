@@ -29,38 +29,24 @@
 #ifndef SW_COMPOSITE_COMMON
 #define SW_COMPOSITE_COMMON
 
-/* A voxel scanline being walked: position in its runs and how far its
- * voxels are decoded into buf (voxel i at a[i + 1]; a[0] = 0 pads i = -1). */
+/* A voxel scanline being walked: its next non-transparent run and how far
+ * its voxels are decoded into buf (voxel i at a[i + 1]; a[0] = 0 pads
+ * i = -1). Runs are (start, length) pairs. */
 typedef struct sw_cursor {
     const uint16_t *run, *run_end;
-    const sw_voxel *vox;          /* first voxel of the current run if non-transparent */
-    int pos, end;                 /* current run [pos, end) */
-    int opaque;                   /* current run is non-transparent */
+    const sw_voxel *vox;          /* first voxel of the current run */
+    int pos, end;                 /* current run [pos, end); pos = end = ni past the last */
     int dec, dec_lo;              /* voxels [dec_lo, dec) are valid in the buffer */
     float *a, *c;
     float dcb;                    /* depth-cue factor of the scanline (i = 0) */
     uint32_t runs, nvox;
 } sw_cursor;
 
-/* Builds the X intervals [x, x_end) touched by a scanline's non-transparent
- * runs (a run [p, q) touches X in [p, q + 1)). Returns the count. */
-static inline int sw_scan_intervals(const uint16_t *run, const uint16_t *run_end, int32_t *out)
+/* Same as floor() for finite values in int range, without a libm call. */
+static inline int sw_ifloor(double x)
 {
-    int n = 0, pos = 0, opaque = 0;
-    for (; run < run_end; run++, opaque = !opaque) {
-        int len = *run;
-        if (opaque && len > 0) {
-            if (n > 0 && out[2 * n - 1] >= pos)
-                out[2 * n - 1] = pos + len + 1;
-            else {
-                out[2 * n] = pos;
-                out[2 * n + 1] = pos + len + 1;
-                n++;
-            }
-        }
-        pos += len;
-    }
-    return n;
+    int i = (int)x;
+    return i - (x < (double)i);
 }
 
 static inline int32_t sw_skip_find(int32_t *lk, int32_t u)
@@ -81,47 +67,48 @@ static inline int32_t sw_skip_find(int32_t *lk, int32_t u)
 #define SW_PSTRIDE (SW_NCH + 1)
 
 /* Decodes voxels [max(dec, X - 1), min(X + 16, ni)) of cursor cu. */
-
 static void SW_DECODE(const sw_renderer *r, sw_scratch *s, sw_cursor *cu, int X, int ni)
 {
     (void)s;                            /* used by the traced build's hooks */
     int p = cu->dec > X - 1 ? cu->dec : X - 1;
     if (p < 0)
         p = 0;
-    int t = X + 16 < ni ? X + 16 : ni;
+    int t = X + 8 < ni ? X + 8 : ni;
     if (cu->dec_lo > p)
         cu->dec_lo = p;
     while (p < t) {
-        while (cu->end <= p) {          /* advance to the run holding p */
-            if (cu->opaque)
-                cu->vox += cu->end - cu->pos;
-            cu->run++;
-            cu->pos = cu->end;
-            cu->end = cu->pos + *cu->run;
-            cu->opaque = !cu->opaque;
-            SW_TRACE_R(cu->run, sizeof *cu->run);
+        while (cu->end <= p) {          /* advance to the run ending after p */
+            cu->vox += cu->end - cu->pos;
+            cu->run += 2;
+            if (cu->run >= cu->run_end) {
+                cu->pos = cu->end = ni;
+                break;
+            }
+            cu->pos = cu->run[0];
+            cu->end = cu->pos + cu->run[1];
         }
+        if (cu->pos >= t)
+            break;
+        int q0 = p > cu->pos ? p : cu->pos;
         int q = cu->end < t ? cu->end : t;
-        if (cu->opaque) {
-            const sw_voxel *vx = cu->vox + (p - cu->pos);
-            SW_TRACE_R(vx, (size_t)(q - p) * sizeof *vx);
-            cu->nvox += (uint32_t)(q - p);
-            for (int i = p; i < q; i++, vx++) {
-                float al = r->opac[vx->opacity];
+        const sw_voxel *vx = cu->vox + (q0 - cu->pos);
+        SW_TRACE_R(vx, (size_t)(q - q0) * sizeof *vx);
+        cu->nvox += (uint32_t)(q - q0);
+        for (int i = q0; i < q; i++, vx++) {
+            float al = r->opac[vx->opacity];
 #if SW_SHADED
-                const float *col = r->shade + 3 * vx->normal;
+            const float *col = r->shade + 3 * vx->normal;
 #else
-                const float *col = r->ctab + 3 * vx->scalar;
+            const float *col = r->ctab + 3 * vx->scalar;
 #endif
 #if SW_DEPTHCUE
-                float w = al * cu->dcb * r->dc_i[i];
+            float w = al * cu->dcb * r->dc_i[i];
 #else
-                float w = al;
+            float w = al;
 #endif
-                cu->a[i + 1] = al;
-                for (int ch = 0; ch < SW_NCH; ch++)
-                    cu->c[(i + 1) * SW_NCH + ch] = w * col[ch];
-            }
+            cu->a[i + 1] = al;
+            for (int ch = 0; ch < SW_NCH; ch++)
+                cu->c[(i + 1) * SW_NCH + ch] = w * col[ch];
         }
         p = q;
     }
@@ -134,7 +121,6 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
     const sw_rle_axis *ax = r->ax;
     const int iw = f->iw, ni = f->ni, nj = f->nj;
     const float maxop = (float)r->opts.max_ray_opacity;
-    int32_t *ia = s->iv[0], *ib = s->iv[1];
     for (int v = v0; v < v1; v++) {
         float *row = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
         int32_t *lk = r->links + (size_t)v * (size_t)(iw + 1);
@@ -176,7 +162,6 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
             }
             const float *w = r->slice_w + 4 * k;
             sw_cursor cu[2];                /* 0: scanline j0, 1: scanline j1 */
-            int na = 0, nb = 0;
             for (int h = 0; h < 2; h++) {
                 int j = h ? j1 : j0;
                 sw_cursor *c = &cu[h];
@@ -184,52 +169,52 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 c->c = s->color[h];
                 c->runs = 0;
                 c->nvox = 0;
+                c->dec_lo = ni + 2;
                 if (!(h ? has1 : has0)) {
+                    c->run = c->run_end = NULL;
                     c->dec = ni + 2;        /* never decoded: reads the zero buffer */
-                    c->dec_lo = ni + 2;
                     continue;
                 }
                 size_t scan = (size_t)k * (size_t)nj + (size_t)j;
-                c->run = ax->runs + ax->run_off[scan];
-                c->run_end = ax->runs + ax->run_off[scan + 1];
+                c->run = ax->runs + 2 * ax->run_off[scan];
+                c->run_end = ax->runs + 2 * ax->run_off[scan + 1];
                 c->vox = ax->vox + ax->vox_off[scan];
-                c->pos = 0;
-                c->end = *c->run;
-                c->opaque = 0;
                 c->dec = 0;
-                c->dec_lo = ni + 2;
-                c->runs = (uint32_t)(c->run_end - c->run);
+                c->runs = (uint32_t)((c->run_end - c->run) / 2);
                 SW_TRACE_R(&ax->run_off[scan], 2 * sizeof(uint64_t));
                 SW_TRACE_R(&ax->vox_off[scan], sizeof(uint64_t));
                 SW_TRACE_R(c->run, (size_t)(c->run_end - c->run) * sizeof *c->run);
+                if (c->run < c->run_end) {
+                    c->pos = c->run[0];
+                    c->end = c->pos + c->run[1];
+                } else {
+                    c->pos = c->end = ni;
+                }
 #if SW_DEPTHCUE
                 c->dcb = r->dc_base * r->dc_k[k] * r->dc_j[j];
 #else
                 c->dcb = 1.0f;
 #endif
-                if (h)
-                    nb = sw_scan_intervals(c->run, c->run_end, ib);
-                else
-                    na = sw_scan_intervals(c->run, c->run_end, ia);
             }
             const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
             const float *A = cu[0].a, *B = cu[1].a, *CA = cu[0].c, *CB = cu[1].c;
-            int pa = 0, pb = 0;
-            while (pa < na || pb < nb) {
-                /* next interval of the union of the two sorted lists */
+            /* walk the union of the two scanlines' runs, each widened by one
+             * voxel (a run [p, p+n) touches X in [p, p+n+1)) */
+            const uint16_t *ra = cu[0].run, *rae = cu[0].run_end, *rb = cu[1].run, *rbe = cu[1].run_end;
+            while (ra < rae || rb < rbe) {
                 int xa, xb;
-                if (pb >= nb || (pa < na && ia[2 * pa] <= ib[2 * pb])) {
-                    xa = ia[2 * pa]; xb = ia[2 * pa + 1]; pa++;
+                if (rb >= rbe || (ra < rae && ra[0] <= rb[0])) {
+                    xa = ra[0]; xb = ra[0] + ra[1] + 1; ra += 2;
                 } else {
-                    xa = ib[2 * pb]; xb = ib[2 * pb + 1]; pb++;
+                    xa = rb[0]; xb = rb[0] + rb[1] + 1; rb += 2;
                 }
                 for (;;) {
-                    if (pa < na && ia[2 * pa] <= xb) {
-                        if (ia[2 * pa + 1] > xb) xb = ia[2 * pa + 1];
-                        pa++;
-                    } else if (pb < nb && ib[2 * pb] <= xb) {
-                        if (ib[2 * pb + 1] > xb) xb = ib[2 * pb + 1];
-                        pb++;
+                    if (ra < rae && ra[0] <= xb) {
+                        if (ra[0] + ra[1] + 1 > xb) xb = ra[0] + ra[1] + 1;
+                        ra += 2;
+                    } else if (rb < rbe && rb[0] <= xb) {
+                        if (rb[0] + rb[1] + 1 > xb) xb = rb[0] + rb[1] + 1;
+                        rb += 2;
                     } else
                         break;
                 }

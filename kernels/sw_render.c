@@ -149,8 +149,7 @@ int sw_scratch_init(sw_scratch *s, const sw_renderer *r, sw_error *err)
     for (int h = 0; h < 2; h++) {
         s->alpha[h] = sw_calloc((size_t)n, sizeof(float), err);
         s->color[h] = sw_calloc((size_t)n * 3, sizeof(float), err);
-        s->iv[h] = sw_malloc((size_t)n * 2, sizeof(int32_t), err);
-        if (!s->alpha[h] || !s->color[h] || !s->iv[h]) {
+        if (!s->alpha[h] || !s->color[h]) {
             sw_scratch_free(s);
             return -1;
         }
@@ -164,7 +163,6 @@ void sw_scratch_free(sw_scratch *s)
     for (int h = 0; h < 2; h++) {
         sw_free(s->alpha[h]);
         sw_free(s->color[h]);
-        sw_free(s->iv[h]);
     }
     memset(s, 0, sizeof *s);
 }
@@ -181,7 +179,8 @@ static inline void warp_pixel(const sw_renderer *r, int X, int Y, float *out)
         out[0] = out[1] = out[2] = out[3] = 0.0f;
         return;
     }
-    const int u0 = (int)floor(u), v0 = (int)floor(v);
+    /* floor without a libm call: u, v > -1 here */
+    const int u0 = (int)(u + 1.0) - 1, v0 = (int)(v + 1.0) - 1;
     const float fu = (float)(u - u0), fv = (float)(v - v0);
     const float w00 = (1 - fu) * (1 - fv), w10 = fu * (1 - fv), w01 = (1 - fu) * fv, w11 = fu * fv;
     const int iw = r->f.iw;
@@ -248,12 +247,12 @@ static void warp_row_span(const sw_renderer *r, int Y, int *xa, int *xb)
 static inline int band_of(const sw_renderer *r, int X, int Y)
 {
     const double *inv = r->f.inv;
-    double v = floor(inv[3] * X + inv[4] * Y + inv[5]);
-    if (!(v > 0))
+    double v = inv[3] * X + inv[4] * Y + inv[5];
+    if (!(v >= 1.0))
         return 0;
     if (v >= r->f.ih - 1)
         return r->f.ih - 1;
-    return (int)v;
+    return (int)v;                     /* v >= 1: truncation is floor */
 }
 
 void sw_warp_band(sw_renderer *r, int b0, int b1)

@@ -47,7 +47,6 @@ static inline uint64_t sw_row_cost(const sw_row_work *w)
 /* Per-thread scratch for compositing (decoded scanlines, run cursors). */
 typedef struct sw_scratch {
     float *alpha[2], *color[2];   /* per voxel scanline: (ni + 2) and (ni + 2) * 3 */
-    int32_t *iv[2];               /* interval lists: 2 * (ni + 2) each */
     int cap;                      /* ni the buffers hold */
     void *trace;                  /* the simulator's per-processor context in
                                      its traced build of the kernels; unused natively */

@@ -15,23 +15,6 @@ static void axis_free(sw_rle_axis *a)
     memset(a, 0, sizeof *a);
 }
 
-/* Appends a run length, splitting lengths over 65535 with zero-length runs
- * of the other kind so the alternation is kept. */
-static uint64_t put_run(uint16_t *runs, uint64_t n, uint64_t len)
-{
-    while (len > 65535) {
-        if (runs) {
-            runs[n] = 65535;
-            runs[n + 1] = 0;
-        }
-        n += 2;
-        len -= 65535;
-    }
-    if (runs)
-        runs[n] = (uint16_t)len;
-    return n + 1;
-}
-
 /* Two passes over the scanlines: count runs and voxels, then fill. */
 static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int dim[3], sw_error *err)
 {
@@ -67,26 +50,28 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
                     a->run_off[scan] = nr;
                     a->vox_off[scan] = nv;
                 }
-                uint16_t *runs = pass == 1 ? a->runs : NULL;
-                int i = 0, opaque = 0;
                 uint64_t v0 = nv;
+                int i = 0;
                 while (i < ni) {
+                    while (i < ni && p[(size_t)i * si].opacity == 0)
+                        i++;
+                    if (i >= ni)
+                        break;
                     int start = i;
-                    while (i < ni && (p[(size_t)i * si].opacity != 0) == opaque) {
-                        if (opaque) {
-                            if (pass == 1) {
-                                if (nv == v0)
-                                    a->scan_lo[scan] = (uint16_t)i;
-                                a->scan_hi[scan] = (uint16_t)(i + 1);
-                            }
-                            if (pass == 1)
-                                a->vox[nv] = p[(size_t)i * si];
-                            nv++;
-                        }
+                    while (i < ni && p[(size_t)i * si].opacity != 0) {
+                        if (pass == 1)
+                            a->vox[nv] = p[(size_t)i * si];
+                        nv++;
                         i++;
                     }
-                    nr = put_run(runs, nr, (uint64_t)(i - start));
-                    opaque = !opaque;
+                    if (pass == 1) {
+                        a->runs[2 * nr] = (uint16_t)start;
+                        a->runs[2 * nr + 1] = (uint16_t)(i - start);
+                        if (nv - (uint64_t)(i - start) == v0)
+                            a->scan_lo[scan] = (uint16_t)start;
+                        a->scan_hi[scan] = (uint16_t)i;
+                    }
+                    nr++;
                 }
                 if (pass == 1 && nv > v0) {
                     if (j < a->slice_jmin[k]) a->slice_jmin[k] = j;
@@ -95,7 +80,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
             }
         }
         if (pass == 0) {
-            a->runs = sw_malloc(nr ? nr : 1, sizeof *a->runs, err);
+            a->runs = sw_malloc(nr ? 2 * nr : 1, sizeof *a->runs, err);
             a->vox = sw_malloc(nv ? nv : 1, sizeof *a->vox, err);
             if (!a->runs || !a->vox)
                 goto fail;
@@ -144,7 +129,7 @@ size_t sw_rle_bytes(const sw_rle_volume *r)
     for (int c = 0; c < 3; c++) {
         const sw_rle_axis *a = &r->axis[c];
         size_t nscan = (size_t)a->nj * (size_t)a->nk + 1;
-        b += nscan * 16 + a->nruns * 2 + a->nvox * sizeof(sw_voxel);
+        b += nscan * 20 + a->nruns * 4 + a->nvox * sizeof(sw_voxel);
     }
     return b;
 }

@@ -5,10 +5,11 @@
  * For principal axis c the slices are perpendicular to c; within a slice the
  * scanlines run along axis i = (c+1)%3 and are stacked along j = (c+2)%3
  * (cyclic, so each copy is a right-handed frame). Scanline (j, k) is stored
- * as alternating run lengths — transparent, non-transparent, transparent, …
- * (the first may be 0; a run longer than 65535 is split by a zero-length run
- * of the other kind) — summing to ni, followed by the voxel data of its
- * non-transparent voxels only, in order.
+ * as its runs of non-transparent voxels, each a (start, length) pair of
+ * 16-bit numbers in increasing order — the transparent runs are the gaps
+ * between them — and the voxel data of its non-transparent voxels only, in
+ * order. (Start/length rather than alternating lengths: the compositing loop
+ * needs run positions, and this way it never walks the transparent runs.)
  */
 #ifndef SW_RLE_H
 #define SW_RLE_H
@@ -21,13 +22,13 @@
 typedef struct sw_rle_axis {
     int axis;                 /* c: the slice axis */
     int ni, nj, nk;
-    uint64_t *run_off;        /* nj*nk + 1: first run length of scanline k*nj + j */
+    uint64_t *run_off;        /* nj*nk + 1: first run of scanline k*nj + j (index into runs / 2) */
     uint64_t *vox_off;        /* nj*nk + 1: first voxel of scanline k*nj + j */
-    uint16_t *runs;
+    uint16_t *runs;           /* 2 per run: start, length */
     sw_voxel *vox;
     int *slice_jmin, *slice_jmax; /* per slice: non-empty scanline range (jmin > jmax: empty) */
     uint16_t *scan_lo, *scan_hi;  /* per scanline: first non-transparent voxel, last + 1 (0, 0: none) */
-    uint64_t nruns, nvox;
+    uint64_t nruns, nvox;     /* non-transparent runs, voxels */
 } sw_rle_axis;
 
 typedef struct sw_rle_volume {

@@ -264,6 +264,47 @@ static int old_frame(sw_engine *e, int tid)
 
 /* ---- new ---- */
 
+int sw_partition_boundary(const uint64_t *cum, int n, uint64_t total, int t, int P)
+{
+    if (n <= 0)
+        return 0;
+    if (total == 0)
+        return (int)((int64_t)n * t / P);       /* nothing to weigh: equal rows */
+    /* target share; 128-bit product so totals beyond 2^64 / P stay exact */
+    uint64_t target = (uint64_t)(((unsigned __int128)total * (unsigned)t) / (unsigned)P);
+    int a = 0, z = n - 1;                       /* first row with cum >= target */
+    while (a < z) {
+        int m = a + (z - a) / 2;
+        if (cum[m] >= target) z = m; else a = m + 1;
+    }
+    /* boundary after row a or before it, whichever cumulative cost is closer */
+    uint64_t before = a > 0 ? cum[a - 1] : 0;
+    return (cum[a] - target < target - before) ? a + 1 : a;
+}
+
+int sw_partition_equal_cost(const uint64_t *cost, int n, int P, int *bounds)
+{
+    if (n < 0 || P < 1)
+        return -1;
+    uint64_t *cum = malloc((size_t)(n > 0 ? n : 1) * sizeof *cum);
+    if (!cum)
+        return -1;
+    uint64_t acc = 0;
+    for (int v = 0; v < n; v++) {
+        acc += cost[v];
+        cum[v] = acc;
+    }
+    bounds[0] = 0;
+    bounds[P] = n;
+    for (int t = 1; t < P; t++) {
+        bounds[t] = sw_partition_boundary(cum, n, acc, t, P);
+        if (bounds[t] < bounds[t - 1])
+            bounds[t] = bounds[t - 1];
+    }
+    free(cum);
+    return 0;
+}
+
 /* Parallel prefix sum of the profile into cum[], then each thread finds its
  * own boundary by binary search: the row whose cumulative cost is closest to
  * total * t / P. Three barriers; only on frames after a profiled frame. */
@@ -294,20 +335,8 @@ static int new_partition(sw_engine *e, int tid)
     if (tid == 0) {
         e->raw_bounds[0] = lo;
         e->raw_bounds[P] = lo + n;
-    } else if (total == 0) {
-        e->raw_bounds[tid] = lo + (int)((int64_t)n * tid / P);   /* nothing to weigh: equal rows */
     } else {
-        /* target share; 128-bit product so totals beyond 2^64 / P stay exact */
-        uint64_t target = (uint64_t)(((unsigned __int128)total * (unsigned)tid) / (unsigned)P);
-        int a = lo, z = lo + n - 1;           /* first row with cum >= target */
-        while (a < z) {
-            int m = a + (z - a) / 2;
-            if (e->cum[m] >= target) z = m; else a = m + 1;
-        }
-        /* boundary after row a or before it, whichever is closer */
-        uint64_t before = a > lo ? e->cum[a - 1] : 0;
-        int b = (e->cum[a] - target < target - before) ? a + 1 : a;
-        e->raw_bounds[tid] = b;
+        e->raw_bounds[tid] = lo + sw_partition_boundary(e->cum + lo, n, total, tid, P);
     }
     if (ops->barrier(be, tid))
         return -1;

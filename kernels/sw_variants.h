@@ -63,6 +63,15 @@ void sw_variant_config_default(sw_variant_config *c);
 int sw_model_chunk_old(int rows, int threads);
 int sw_model_steal_chunk(int rows, int threads);
 
+/* The new variant's partition of a cost profile into P contiguous ranges
+ * of equal cost: bounds[0] = 0, bounds[P] = n, bounds[t] the row whose
+ * cumulative cost is closest to total * t / P (ties to the earlier row);
+ * all-zero profiles give equal row counts. The engine runs the same search
+ * per thread over a parallel prefix sum; this is the serial form.
+ * sw_partition_boundary: boundary t over a cumulative profile cum[0..n). */
+int sw_partition_boundary(const uint64_t *cum, int n, uint64_t total, int t, int P);
+int sw_partition_equal_cost(const uint64_t *cost, int n, int P, int *bounds);
+
 /* Per thread per frame: what the engine saw besides the backend's timers. */
 typedef struct sw_thread_work {
     uint64_t rows, steals, steal_rows, tiles;
