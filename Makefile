@@ -60,7 +60,7 @@ TESTS    := $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
 BIN      := $(BUILD)/shearbench
 STAMP    := $(BUILD)/.deps-ok
 
-.PHONY: all deps run test check-tsan bench-serial bench-parallel bench-sim clean
+.PHONY: all deps run test check-tsan bench-serial bench-parallel bench-sim bench-effects check-fp clean
 all: $(BIN)
 
 # Dependencies: install what is missing (root), or say the one line to run.
@@ -118,6 +118,38 @@ bench-serial: $(BIN)
 bench-parallel: $(BIN)
 	$(BIN) matrix harness/matrices/bench-parallel.ini --out results/bench-parallel
 	$(BIN) report results/bench-parallel/results.jsonl --out results/bench-parallel/report
+
+# Effects cost nothing unless asked for: unshaded vs shaded vs shaded + depth
+# cue, interleaved frame by frame in one run, medians (harness/sw_accuracy_cmd.c).
+bench-effects: $(BIN)
+	$(BIN) accuracy --effects --scene brain-volpack --frames 60 --step 3 --reps 3
+
+# The same images at -O0, -O2 and -O2 -ffast-math: three builds of the
+# library in their own folders, the shipped scenes rendered by each, then
+# compared (max abs difference per image; bounds stated in the output).
+FP_SCENES := brain-volpack phantom-rgb checker-hard brain-unshaded
+FP_O0_BOUND ?= 0
+FP_FAST_BOUND ?= 1e-4
+check-fp:
+	$(MAKE) --no-print-directory BUILD=$(BUILD)-fp-O0 OPT=-O0 $(BUILD)-fp-O0/shearbench
+	$(MAKE) --no-print-directory BUILD=$(BUILD)-fp-O2 OPT=-O2 $(BUILD)-fp-O2/shearbench
+	$(MAKE) --no-print-directory BUILD=$(BUILD)-fp-fast OPT='-O2 -ffast-math' $(BUILD)-fp-fast/shearbench
+	@set -e; d=$$(mktemp -d); trap 'rm -rf "$$d"' EXIT; status=0; \
+	for b in O0 O2 fast; do for s in $(FP_SCENES); do \
+	  $(BUILD)-fp-$$b/shearbench render --scene $$s --frames 3 --step 40 -o "$$d/$$s-$$b-%d.exr" >/dev/null; \
+	done; done; \
+	for s in $(FP_SCENES); do for n in 0 1 2; do \
+	  $(BUILD)-fp-O2/shearbench accuracy --diff "$$d/$$s-O0-$$n.exr" "$$d/$$s-O2-$$n.exr" --bound $(FP_O0_BOUND) || status=1; \
+	  $(BUILD)-fp-O2/shearbench accuracy --diff "$$d/$$s-O2-$$n.exr" "$$d/$$s-fast-$$n.exr" --bound $(FP_FAST_BOUND) || status=1; \
+	done; done; \
+	echo "check-fp: -O0 vs -O2 bound $(FP_O0_BOUND), -O2 vs -O2 -ffast-math bound $(FP_FAST_BOUND) (max abs)"; \
+	exit $$status
+
+# Simulator speed: synthetic references/s at P = 1 and 32 (full
+# classification), then one mri-brain-256 frame at P = 32 on sim-dsm.
+bench-sim: $(BIN)
+	$(BIN) sim --bench --machine sim-dsm
+	$(BIN) sim --machine sim-dsm --procs 32 --dataset mri-brain-256 --variant new --frames 1
 
 clean:
 	rm -rf build build-asan build-ubsan build-tsan build-*

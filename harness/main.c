@@ -11,6 +11,12 @@ static const sw_command commands[] = {
     { "compare",  "compare against VolPack: time and PSNR side by side", sw_cmd_compare },
     { "probe",    "measure caches, latency, bandwidth and which counters work", sw_cmd_probe },
     { "datasets", "list the dataset catalog or describe a volume", sw_cmd_datasets },
+    { "sim",      "simulate P processors of a machine: misses by class, simulated time", sw_cmd_sim },
+    { "matrix",   "run a benchmark matrix file into JSON Lines records", sw_cmd_matrix },
+    { "report",   "speedup and breakdown tables, plots, HTML from results", sw_cmd_report },
+    { "calibrate", "measure the busy-time model (ns per work unit, CPI_ideal) for this host", sw_cmd_calibrate },
+    { "tune",     "find the best chunk size on this host and store it", sw_cmd_tune },
+    { "accuracy", "error vs time: ray caster reference, thresholds, VolPack, profiling", sw_cmd_accuracy },
 };
 
 static void usage(FILE *f)

@@ -16,6 +16,7 @@
 #include "sw_dataset.h"
 #include "sw_host.h"
 #include "sw_image.h"
+#include "sw_probe.h"
 #include "sw_record.h"
 #include "sw_run.h"
 #include "sw_variants.h"
@@ -514,8 +515,70 @@ static void write_all(int fd, const char *s, size_t n)
 
 /* The child: measure one cell on the inherited renderer, send "R<json>" or
  * "E<message>" down fd. Never returns. */
+/* The last frame as a PNG, once per distinct image: every variant must give
+ * the bit-identical frame, so cells of one dataset normally share a file. */
+static void save_image(const char *out_dir, const sw_matrix_cell *c, const sw_image *img, json_t *rec)
+{
+    char name[SW_MATRIX_NAME], rel[SW_MATRIX_NAME + 64], path[4096];
+    size_t k = 0;
+    for (const char *p = c->dataset; *p && k + 1 < sizeof name; p++)
+        name[k++] = ((*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') || (*p >= '0' && *p <= '9') || *p == '-')
+                        ? *p : '_';
+    name[k] = '\0';
+    snprintf(rel, sizeof rel, "images/%s-%016llx.png", name, (unsigned long long)sw_image_checksum(img));
+    snprintf(path, sizeof path, "%s/images", out_dir);
+    sw_error err = { { 0 }, 0 };
+    if (sw_mkdir_p(path, &err) == 0) {
+        snprintf(path, sizeof path, "%s/%s", out_dir, rel);
+        if (access(path, R_OK) == 0 || sw_image_write(path, img, &err) == 0) {
+            json_object_set_new(rec, "image", json_string(rel));
+            return;
+        }
+    }
+    json_object_set_new(rec, "image_error", json_string(err.msg));
+}
+
+/* What a frame must move at least, for the report's memory-bandwidth lower
+ * bound: the run-length encoded copy of the last frame's principal axis read
+ * once (scanline offsets, runs, non-transparent voxels), the intermediate
+ * image written once and the final image written once. Caches can only make
+ * the real traffic larger than this (misses, write-allocate), never smaller
+ * when the volume does not fit in them. */
+static json_t *stream_json(const sw_renderer *r, int threads)
+{
+    const sw_rle_axis *a = r->ax;
+    json_t *o = json_object();
+    if (!a) {
+        json_object_set_new(o, "bytes_per_frame", json_string("unavailable:no-frame"));
+        return o;
+    }
+    double vol = ((double)a->nj * a->nk + 1) * 2 * sizeof(uint64_t) + (double)a->nj * a->nk * 2 * sizeof(uint16_t) +
+                 (double)a->nruns * 2 * sizeof(uint16_t) + (double)a->nvox * sizeof(sw_voxel);
+    double inter = (double)r->f.iw * r->f.ih * r->pstride * sizeof(float);
+    double fin = (double)r->opts.image_w * r->opts.image_h * 4 * sizeof(float);
+    json_object_set_new(o, "bytes_per_frame", json_real(vol + inter + fin));
+    json_object_set_new(o, "volume_bytes", json_real(vol));
+    json_object_set_new(o, "image_bytes", json_real(inter + fin));
+    sw_host_probe *hp = malloc(sizeof *hp);
+    double gbps;
+    sw_error err = { { 0 }, 0 };
+    if (!hp) {
+        json_object_set_new(o, "bandwidth_gbps", json_string("unavailable:out-of-memory"));
+    } else if (sw_probe_load_saved(hp, &err) != 0) {
+        json_object_set_new(o, "bandwidth_gbps", json_string("unavailable:no-probe (run shearbench probe)"));
+    } else if (sw_probe_bandwidth_gbps(hp, "copy", threads, &gbps) == 0 ||
+               sw_probe_bandwidth_gbps(hp, "copy", 0, &gbps) == 0) {
+        json_object_set_new(o, "bandwidth_gbps", json_real(gbps));
+        json_object_set_new(o, "bandwidth_source", json_string("probe: copy"));
+    } else {
+        json_object_set_new(o, "bandwidth_gbps", json_string("unavailable:probe-without-bandwidth"));
+    }
+    free(hp);
+    return o;
+}
+
 static void child_run(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
-                      json_t *host, int fd)
+                      json_t *host, const char *out_dir, int fd)
 {
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
@@ -536,6 +599,8 @@ static void child_run(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *
     json_object_set_new(rec, "matrix", json_string(m->name));
     json_object_set_new(rec, "cell", json_string(c->id));
     json_object_set_new(rec, "status", json_string("ok"));
+    save_image(out_dir, c, &img, rec);
+    json_object_set_new(rec, "stream", stream_json(r, c->threads));
     char *s = json_dumps(rec, JSON_COMPACT | JSON_REAL_PRECISION(10));
     write_all(fd, "R", 1);
     if (s)
@@ -550,7 +615,8 @@ typedef struct cell_outcome {
 } cell_outcome;
 
 static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
-                    json_t *host, volatile sig_atomic_t *stop, cell_outcome *out, sw_error *err)
+                    json_t *host, const char *out_dir, volatile sig_atomic_t *stop, cell_outcome *out,
+                    sw_error *err)
 {
     memset(out, 0, sizeof *out);
     int pfd[2];
@@ -566,7 +632,7 @@ static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r,
     }
     if (pid == 0) {
         close(pfd[0]);
-        child_run(m, c, r, vi, host, pfd[1]);
+        child_run(m, c, r, vi, host, out_dir, pfd[1]);
     }
     close(pfd[1]);
     size_t cap = 1 << 16, n = 0;
@@ -611,6 +677,12 @@ static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r,
     int status = 0;
     while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
+    /* Ctrl-C reaches the whole process group: a child killed by SIGINT or
+     * SIGTERM is a stop, not a failed cell, even if our own flag has not
+     * been seen yet */
+    if ((stop && *stop) ||
+        (WIFSIGNALED(status) && (WTERMSIG(status) == SIGINT || WTERMSIG(status) == SIGTERM)))
+        out->stopped = 1;
     if (out->stopped) {
         free(buf);
         return 0;
@@ -728,7 +800,7 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
         if (!have_r) {
             memset(&out, 0, sizeof out);
             snprintf(out.reason, sizeof out.reason, "dataset: %s", load_err);
-        } else if (run_cell(m, c, &r, &vi, host, ro->stop, &out, err) != 0) {
+        } else if (run_cell(m, c, &r, &vi, host, ro->out_dir, ro->stop, &out, err) != 0) {
             rc = -1;
             break;
         }

@@ -38,7 +38,9 @@
  * alone writes results (one write() per record, O_APPEND), so an interrupted
  * matrix never leaves half a record. A child that crashes, fails or exceeds
  * cell_budget becomes a {"status":"failed","reason":...} record and the
- * matrix goes on. A stop request (SIGINT/SIGTERM through `stop`) kills the
+ * matrix goes on. Each cell's last frame is saved as DIR/images/DATASET-
+ * CHECKSUM.png (shared by the cells that render the same image) and named
+ * in the record's "image" (relative to DIR). A stop request (SIGINT/SIGTERM through `stop`) kills the
  * running child, records nothing for it, and returns SW_MATRIX_STOPPED.
  */
 #ifndef SW_MATRIX_H

@@ -1,4 +1,7 @@
 #include "sw_opts.h"
+#include "sw_tune.h"     /* SW_TUNE_AUTO */
+
+#include "sw_scene.h"
 
 #include <errno.h>
 #include <getopt.h>
@@ -76,14 +79,32 @@ static int parse_size(const char *s, int *w, int *h, sw_error *err)
     return 0;
 }
 
+/* A scene replaces dataset, render options, view, step, frames and size;
+ * options given after --scene then override it (getopt order). */
+static int apply_scene(sw_opts *o, const char *spec, sw_error *err)
+{
+    sw_scene sc;
+    if (sw_scene_load(spec, &sc, err) != 0)
+        return -1;
+    snprintf(o->scene, sizeof o->scene, "%s", sc.path);
+    snprintf(o->dataset, sizeof o->dataset, "%s", sc.dataset);
+    snprintf(o->view_spec, sizeof o->view_spec, "%s", sc.view_spec);
+    o->view = sc.view;
+    o->step = sc.step;
+    o->frames = sc.frames;
+    o->render = sc.render;
+    return 0;
+}
+
 enum {
     O_DATASET = 256, O_VIEW, O_FRAMES, O_STEP, O_SIZE, O_SHADING, O_NOSHADING, O_DEPTHCUE,
     O_NODEPTHCUE, O_RGB, O_MAXOP, O_MINOP, O_NOSPEC, O_VARIANT, O_THREADS, O_CHUNK,
     O_STEAL, O_TILE, O_PROFILE_EVERY, O_PLACEMENT, O_MEMPOL, O_WARMUP, O_REPS, O_JSON,
-    O_COUNTERS, O_DUMP_PROFILE, O_QUIET,
+    O_COUNTERS, O_DUMP_PROFILE, O_QUIET, O_SCENE,
 };
 
 static const struct { int id, group, has_arg; const char *name, *arg, *help; } table[] = {
+    { O_SCENE, SW_OPT_RENDER, 1, "scene", "FILE|NAME", "scene file (datasets/scenes/NAME.scene): dataset, look, view path, size; options after it override" },
     { O_DATASET, SW_OPT_RENDER, 1, "dataset", "NAME|PATH", "catalog name or volume file (default mri-brain-128)" },
     { O_VIEW, SW_OPT_RENDER, 1, "view", "Y,X|AXIS", "start view: degrees about y then x, or +x,-x,+y,-y,+z,-z (default 130,-15)" },
     { O_FRAMES, SW_OPT_RENDER, 1, "frames", "N", "frames of the animation (default 1)" },
@@ -99,8 +120,8 @@ static const struct { int id, group, has_arg; const char *name, *arg, *help; } t
     { O_MINOP, SW_OPT_RENDER, 1, "min-voxel-opacity", "A", "voxels below are transparent (default 0.05)" },
     { O_VARIANT, SW_OPT_PARALLEL, 1, "variant", "V", "serial|old|new|new-noprofile|new-nosteal|old-nosteal" },
     { O_THREADS, SW_OPT_PARALLEL, 1, "threads", "P", "worker threads (default 1)" },
-    { O_CHUNK, SW_OPT_PARALLEL, 1, "chunk", "N", "old: scanlines per task chunk (default: model)" },
-    { O_STEAL, SW_OPT_PARALLEL, 1, "steal-chunk", "N", "new: scanlines per steal (default: model)" },
+    { O_CHUNK, SW_OPT_PARALLEL, 1, "chunk", "N", "old: scanlines per task chunk, or auto = tuned (default: model)" },
+    { O_STEAL, SW_OPT_PARALLEL, 1, "steal-chunk", "N", "new: scanlines per steal, or auto = tuned (default: model)" },
     { O_TILE, SW_OPT_PARALLEL, 1, "tile", "N", "old: warp tile side in pixels (default 32)" },
     { O_PROFILE_EVERY, SW_OPT_PARALLEL, 1, "profile-every", "DEG", "new: profile every DEG degrees of rotation (default 15; 0 = every frame)" },
     { O_PLACEMENT, SW_OPT_PARALLEL, 1, "placement", "P", "thread placement: compact|scatter|none (default none)" },
@@ -150,6 +171,7 @@ int sw_opts_parse(sw_opts *o, int groups, int argc, char **argv, int *optind_out
         switch (c) {
         case 'h': return 1;
         case 'o': rc = copy_str("-o", o->output, sizeof o->output, optarg, err); break;
+        case O_SCENE: rc = apply_scene(o, optarg, err); break;
         case O_DATASET: rc = copy_str("--dataset", o->dataset, sizeof o->dataset, optarg, err); break;
         case O_VIEW:
             rc = copy_str("--view", o->view_spec, sizeof o->view_spec, optarg, err);
@@ -170,11 +192,12 @@ int sw_opts_parse(sw_opts *o, int groups, int argc, char **argv, int *optind_out
         case O_VARIANT: rc = copy_str("--variant", o->variant, sizeof o->variant, optarg, err); break;
         case O_THREADS: rc = sw_parse_int("--threads", optarg, 1, 1024, &o->threads, err); break;
         case O_CHUNK:
-            if (!strcmp(optarg, "auto")) o->chunk = 0;
+            /* auto: the tuned value for this host, resolved in sw_engine_create (sw_tune) */
+            if (!strcmp(optarg, "auto")) o->chunk = SW_TUNE_AUTO;
             else rc = sw_parse_int("--chunk", optarg, 1, 1 << 20, &o->chunk, err);
             break;
         case O_STEAL:
-            if (!strcmp(optarg, "auto")) o->steal_chunk = 0;
+            if (!strcmp(optarg, "auto")) o->steal_chunk = SW_TUNE_AUTO;
             else rc = sw_parse_int("--steal-chunk", optarg, 1, 1 << 20, &o->steal_chunk, err);
             break;
         case O_TILE: rc = sw_parse_int("--tile", optarg, 1, 16384, &o->tile, err); break;

@@ -20,8 +20,8 @@ typedef struct sw_opts {
     double step;                 /* degrees per frame about the vertical axis */
     char variant[32];
     int threads;
-    int chunk;                   /* old: task chunk (scanlines); 0 = model default */
-    int steal_chunk;             /* new: steal chunk (scanlines); 0 = model default */
+    int chunk;                   /* old: task chunk (scanlines); 0 = model default, SW_TUNE_AUTO = tuned */
+    int steal_chunk;             /* new: steal chunk (scanlines); 0 = model default, SW_TUNE_AUTO = tuned */
     int tile;                    /* old: warp tile side */
     double profile_every;        /* new: degrees of rotation between profiles */
     int warmup, reps;
@@ -33,6 +33,7 @@ typedef struct sw_opts {
     char counters[256];
     sw_render_opts render;
     int quiet;
+    char scene[1024];            /* scene file applied (--scene), or "" */
 } sw_opts;
 
 void sw_opts_default(sw_opts *o);

@@ -36,7 +36,7 @@ json_t *sw_record_build(const sw_opts *o, const sw_volume_info *vi, const sw_run
         "view", o->view_spec, "warmup", o->warmup, "reps", o->reps, "image_w", ro->image_w,
         "image_h", ro->image_h, "placement", o->placement, "mem_policy", o->mem_policy,
         "oversubscribed", res->oversubscribed);
-    json_object_set_new(cfg, "chunk_source", json_string(o->chunk || o->steal_chunk ? "given" : "model"));
+    json_object_set_new(cfg, "chunk_source", json_string(sw_chunk_source_names[res->chunk_source]));
     json_object_set_new(cfg, "effects", json_pack("{s:b, s:b, s:b, s:b, s:f, s:f}", "shading", ro->shading,
                                                   "specular", ro->specular, "depth_cue", ro->depth_cue,
                                                   "rgb", ro->rgb, "max_ray_opacity", ro->max_ray_opacity,
@@ -86,6 +86,7 @@ json_t *sw_record_build(const sw_opts *o, const sw_volume_info *vi, const sw_run
     }
     if (host)
         json_object_set_new(rec, "host", host);
+    sw_breakdown_record_add(rec, res);   /* issue 4: `breakdown` and `counters` objects */
     return rec;
 }
 

@@ -1,5 +1,8 @@
 #include "sw_run.h"
 
+#include <math.h>
+#include "sw_tune.h"
+
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,7 +17,8 @@ int sw_variant_config_from_opts(sw_variant_config *vc, const sw_opts *o, sw_erro
         return sw_error_usage(err, "--variant serial runs on one thread (got --threads %d)", o->threads);
     vc->chunk = o->chunk;
     vc->steal_chunk = o->steal_chunk;
-    vc->chunk_source = (o->chunk || o->steal_chunk) ? SW_CHUNK_GIVEN : SW_CHUNK_MODEL;
+    /* from the variant's own field; SW_TUNE_AUTO is resolved in sw_engine_create */
+    vc->chunk_source = sw_tune_config_source(vc);
     vc->tile = o->tile;
     vc->profile_every = o->profile_every;
     vc->step = o->step;
@@ -27,8 +31,14 @@ static void team_free(void *p)
     sw_team_destroy(p);
 }
 
-sw_engine *sw_engine_create(sw_renderer *r, const sw_variant_config *vc, sw_error *err)
+sw_engine *sw_engine_create(sw_renderer *r, const sw_variant_config *vc_in, sw_error *err)
 {
+    /* --chunk auto / --steal-chunk auto: the host's tuned value for these
+     * dims and P, else the model default; sets chunk_source either way */
+    sw_variant_config rv = *vc_in;
+    const sw_variant_config *vc = &rv;
+    if (sw_tune_resolve(&rv, r->dim, err) != 0)
+        return NULL;
     sw_team *t = sw_team_create(vc->threads, "none", err);
     if (!t)
         return NULL;
@@ -73,6 +83,70 @@ double sw_median(const double *v, int n)
     return sw_quantile(v, n, 0.5);
 }
 
+/* Final pixels each thread warped in the frame just rendered: the warp
+ * kernels' own count through the team; on another backend, estimated from
+ * the tile deal (serial, old) or the warp blocks (new). */
+static void warp_pixels(sw_engine *e, sw_team *team, const sw_opts *o, sw_run_result *res)
+{
+    const sw_variant_config *vc = sw_engine_config(e);
+    const int P = res->threads, W = o->render.image_w, H = o->render.image_h;
+    if (team) {
+        for (int t = 0; t < P; t++)
+            res->thread[t].warp_pixels += sw_team_warped(team, t);
+    } else if (vc->kind == SW_VAR_SERIAL) {
+        res->thread[0].warp_pixels += (uint64_t)W * (uint64_t)H;
+    } else if (vc->kind == SW_VAR_OLD || vc->kind == SW_VAR_OLD_NOSTEAL) {
+        const int T = vc->tile, ntx = (W + T - 1) / T, nty = (H + T - 1) / T;
+        for (int id = 0; id < ntx * nty; id++) {
+            int x0 = (id % ntx) * T, y0 = (id / ntx) * T;
+            res->thread[id % P].warp_pixels += (uint64_t)(SW_MIN(W, x0 + T) - x0) * (uint64_t)(SW_MIN(H, y0 + T) - y0);
+        }
+    } else {
+        uint64_t blocks = 0, given = 0;
+        for (int t = 0; t < P; t++)
+            blocks += sw_engine_work(e, t)->tiles;
+        for (int t = 0; t < P && blocks; t++) {
+            uint64_t px = t == P - 1 ? (uint64_t)W * (uint64_t)H - given
+                                     : (uint64_t)W * (uint64_t)H * sw_engine_work(e, t)->tiles / blocks;
+            res->thread[t].warp_pixels += px;
+            given += px;
+        }
+    }
+}
+
+/* The breakdown of the timed frames, with the host's calibration. */
+static int run_breakdown(sw_run_result *res, sw_error *err)
+{
+    int measured_now = 0;
+    sw_error cerr = { { 0 }, 0 };
+    res->have_calib = sw_calib_get(&res->calib, &measured_now, &cerr) == 0;
+    if (!res->have_calib)
+        snprintf(res->calib_error, sizeof res->calib_error, "%s", cerr.msg);
+    sw_bd_thread_input *in = sw_calloc((size_t)res->threads, sizeof *in, err);
+    if (!in)
+        return -1;
+    for (int t = 0; t < res->threads; t++) {
+        const sw_run_thread *rt = &res->thread[t];
+        for (int p = 0; p < SW_PH_COUNT; p++) {
+            sw_bd_input *x = &in[t].phase[p];
+            x->total_s = rt->phase_s[p];
+            for (int k = 0; k < SW_W_COUNT; k++)
+                x->wait_s[k] = rt->wait_s[p][k];
+            x->work_units = p == SW_PH_COMPOSITE ? (double)rt->work_units
+                          : p == SW_PH_WARP      ? (double)rt->warp_pixels : NAN;
+            x->ns_per_unit = !res->have_calib      ? NAN
+                           : p == SW_PH_COMPOSITE ? res->calib.ns_per_unit : res->calib.ns_per_warp_pixel;
+            x->cpi_ideal = res->have_calib ? res->calib.cpi_ideal : sw_value_unavailable(SW_UNAVAIL_UNDEFINED);
+            sw_bd_input_counters(x, res->counters, res->counted ? &rt->counts.work[p] : NULL);
+        }
+        in[t].idle_s = rt->idle_s;
+    }
+    int rc = sw_breakdown_compute(&res->breakdown, in, res->threads, err);
+    sw_free(in);
+    res->have_breakdown = rc == 0;
+    return rc;
+}
+
 int sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
                    void (*progress)(void *ctx, int done, int total), void *ctx, sw_error *err)
 {
@@ -83,6 +157,7 @@ int sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
     res->frames = o->frames;
     res->reps = o->reps;
     res->threads = P;
+    res->chunk_source = sw_engine_config(e)->chunk_source;  /* set by sw_engine_create (sw_tune_resolve) */
     res->frame_ms = calloc((size_t)total, sizeof *res->frame_ms);
     res->thread = calloc((size_t)P, sizeof *res->thread);
     double *setup = calloc((size_t)total, sizeof *setup);
@@ -90,6 +165,16 @@ int sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
         free(setup);
         sw_run_result_free(res);
         return sw_error_set(err, "out of memory for %d frame times", total);
+    }
+    /* counters: one group per worker, opened in its thread (sw_breakdown.h) */
+    sw_team *team = sw_team_of_sync(sy);
+    res->counters = sw_calloc(1, sizeof *res->counters, err);
+    if (!res->counters ||
+        sw_counters_setup(res->counters, o->counters[0] ? o->counters : "auto", NULL, err) != 0 ||
+        (team && sw_team_counters_attach(team, res->counters, err) != 0)) {
+        free(setup);
+        sw_run_result_free(res);
+        return -1;
     }
     sw_view view;
     for (int n = 0; n < o->warmup; n++) {
@@ -126,9 +211,14 @@ int sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
                 rt->steal_rows += w->steal_rows;
                 rt->tiles += w->tiles;
                 rt->work_units += w->work_units;
+                const sw_bd_counts *c = team ? sw_team_counts(team, t) : NULL;
+                if (c)
+                    sw_bd_counts_add(&rt->counts, c);
+                res->counted = c != NULL;
                 res->profile_ms_total += (tt->phase_ns[SW_PH_PROFILE] + tt->phase_ns[SW_PH_PARTITION]) / 1e6;
                 res->composite_s_total += tt->phase_ns[SW_PH_COMPOSITE] / 1e9;
             }
+            warp_pixels(e, team, o, res);
             if (progress)
                 progress(ctx, done + 1, total);
         }
@@ -144,9 +234,16 @@ int sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
     res->mean_ms = sum / total;
     res->setup_ms_median = sw_median(setup, total);
     free(setup);
+    setup = NULL;
     res->oversubscribed = P > sw_team_online_cpus();
+    if (team)
+        sw_team_counters_detach(team);
+    if (run_breakdown(res, err) != 0)
+        goto fail;
     return 0;
 fail:
+    if (team)
+        sw_team_counters_detach(team);
     free(setup);
     sw_run_result_free(res);
     return -1;
@@ -156,6 +253,9 @@ void sw_run_result_free(sw_run_result *res)
 {
     free(res->frame_ms);
     free(res->thread);
+    sw_free(res->counters);
+    sw_breakdown_free(&res->breakdown);
+    res->counters = NULL;
     res->frame_ms = NULL;
     res->thread = NULL;
 }

@@ -6,6 +6,8 @@
 #ifndef SW_RUN_H
 #define SW_RUN_H
 
+#include "sw_breakdown.h"
+#include "sw_calib.h"
 #include "sw_opts.h"
 #include "sw_team.h"
 #include "sw_variants.h"
@@ -23,6 +25,10 @@ typedef struct sw_run_thread {
     double wait_s[SW_PH_COUNT][SW_W_COUNT];
     double idle_s;
     uint64_t rows, steals, steal_rows, tiles, work_units;
+    /* time breakdown (sw_breakdown.h): final pixels warped, and counter
+     * deltas of work and wait intervals, summed over the timed frames */
+    uint64_t warp_pixels;
+    sw_bd_counts counts;
 } sw_run_thread;
 
 typedef struct sw_run_result {
@@ -33,15 +39,28 @@ typedef struct sw_run_result {
     double profile_ms_total;      /* profile + partition phases summed over threads, plus serial copy */
     double composite_s_total;     /* composite phase summed over threads */
     int profiled_frames, partitioned_frames;
-    int chunk, steal_chunk;
+    int chunk, steal_chunk;       /* values used (last frame) */
+    sw_chunk_source chunk_source; /* where the variant's own chunk came from: given, model, tuned */
     sw_run_thread *thread;        /* threads entries */
     uint64_t image_checksum;      /* of the last frame */
     int oversubscribed;
     char placement[64];
+    /* time breakdown and counters (sw_breakdown.h, sw_calib.h) */
+    sw_counters *counters;        /* the --counters setup (owned) */
+    int counted;                  /* per-thread groups were open */
+    sw_breakdown breakdown;
+    int have_breakdown;
+    sw_calib calib;
+    int have_calib;
+    char calib_error[SW_ERROR_MAX];
 } sw_run_result;
 
 /* Renders `o->warmup` untimed frames, then o->reps passes over o->frames
- * frames, timing each. progress (may be NULL) is called after each frame. */
+ * frames, timing each. progress (may be NULL) is called after each frame.
+ * Counters from o->counters are read in every worker around its phases and
+ * waits; at the end the time breakdown is computed with the host's
+ * calibration (loaded, or measured and saved on first need; a failure
+ * there leaves calib_error and the busy figures unavailable). */
 int  sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
                     void (*progress)(void *ctx, int done, int total), void *ctx, sw_error *err);
 void sw_run_result_free(sw_run_result *res);

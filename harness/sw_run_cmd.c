@@ -1,4 +1,5 @@
 /* shearbench run: time a variant over an animation, with the sync breakdown. */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
@@ -43,6 +44,67 @@ void sw_run_print(FILE *f, const sw_opts *o, const sw_run_result *res)
     }
     if (res->oversubscribed)
         fprintf(f, "note: %d threads on %d online CPUs: oversubscribed\n", res->threads, sw_team_online_cpus());
+}
+
+/* issue 4: the busy / memory / sync breakdown, cumulative and per thread. */
+static void print_value(FILE *f, const sw_value *v, int width)
+{
+    char lab[64];
+    sw_value_label(v, lab, sizeof lab);
+    if (v->prov == SW_PROV_UNAVAILABLE)
+        fprintf(f, " %9s %-*s", "-", width, lab);
+    else
+        fprintf(f, " %9.4f %-*s", v->v, width, lab);
+}
+
+static void print_cell(FILE *f, const char *who, const sw_bd_cell *c)
+{
+    fprintf(f, "  %-6s %9.4f", who, c->total_s);
+    print_value(f, &c->busy, 9);
+    print_value(f, &c->memory, 9);
+    for (int k = 0; k < SW_W_COUNT; k++) {
+        if (c->sync[k].prov == SW_PROV_UNAVAILABLE)
+            fprintf(f, " %8s", "-");
+        else
+            fprintf(f, " %8.4f", c->sync[k].v);
+    }
+    if (c->clamped)
+        fprintf(f, "  clamped (residual %.4f)", c->residual_s);
+    fputc('\n', f);
+}
+
+static void print_breakdown(FILE *f, const sw_run_result *res)
+{
+    if (!res->have_breakdown)
+        return;
+    const sw_breakdown *bd = &res->breakdown;
+    fprintf(f, "time breakdown, seconds over all timed frames (method %s; sync from the timers, measured):\n",
+            bd->method);
+    fprintf(f, "  %-6s %9s %9s %-9s %9s %-9s %8s %8s %8s %8s\n", "", "total", "busy", "", "memory", "", "barrier",
+            "lock", "flag", "idle");
+    print_cell(f, "all", &bd->cumulative);
+    for (int t = 0; t < bd->threads; t++) {
+        char who[16];
+        snprintf(who, sizeof who, "tid %d", t);
+        print_cell(f, who, &bd->thread[t].sum);
+    }
+    fprintf(f, "  load imbalance (max/mean over threads): busy ");
+    if (isfinite(bd->busy_imbalance))
+        fprintf(f, "%.3f", bd->busy_imbalance);
+    else
+        fprintf(f, "unavailable");
+    fprintf(f, ", total - sync %.3f\n", bd->work_imbalance);
+    if (res->have_calib) {
+        char lab[64];
+        sw_value_label(&res->calib.cpi_ideal, lab, sizeof lab);
+        fprintf(f, "  calibration: %.3f ns/work unit, %.3f ns/warped pixel, CPI_ideal %s (%s, %s; %s)\n",
+                res->calib.ns_per_unit, res->calib.ns_per_warp_pixel, lab, res->calib.dataset, res->calib.when,
+                res->calib.path);
+    } else {
+        fprintf(f, "  calibration: unavailable: %s\n", res->calib_error);
+    }
+    if (res->counters)
+        fprintf(f, "  counters: %s\n", res->counters->choice);
 }
 
 int sw_cmd_run(int argc, char **argv)
@@ -92,6 +154,7 @@ int sw_cmd_run(int argc, char **argv)
         sw_image img = { r.opts.image_w, r.opts.image_h, r.final };
         res.image_checksum = sw_image_checksum(&img);
         sw_run_print(stdout, &o, &res);
+        print_breakdown(stdout, &res);
         if (o.json[0]) {
             json_t *rec = sw_record_build(&o, &vi, &res, NULL);
             if (sw_record_write(o.json, rec, 0, &err) != 0)

@@ -1,4 +1,5 @@
 #include "sw_team.h"
+#include "sw_breakdown.h"   /* counters around phases and waits (sw_team_counters_*) */
 
 #include <errno.h>
 #include <hwloc.h>
@@ -26,6 +27,16 @@ typedef struct team_worker {
     uint64_t phase_start;
     uint64_t done_ns;
     sw_thread_times times;
+    /* Counters (sw_breakdown.h): grp is NULL while counting is off, so each
+     * phase change and wait pays one branch. last is the previous reading;
+     * every reading charges the counts since then to work or to a wait. */
+    sw_counter_group *grp;
+    sw_counter_group group;
+    sw_counter_sample last;
+    sw_bd_counts counts;
+    int ctr_failed;
+    sw_error ctr_err;
+    uint64_t warped;            /* final pixels warped this frame (sw_sync work op) */
 } team_worker;
 
 struct sw_team {
@@ -50,6 +61,7 @@ struct sw_team {
     _Atomic uint32_t *flags;
     int nflags;
     char placement[256];
+    const sw_counters *ctr;     /* counters to open in each worker, or NULL */
 };
 
 static inline void cpu_relax(void)
@@ -69,8 +81,30 @@ static inline void spin_wait(int *spins)
         sched_yield();
 }
 
+/* Charges the counts since the last reading to the current phase's work
+ * (kind < 0) or to wait `kind`. A failed read drops that interval. */
+static void ctr_mark(team_worker *w, int kind)
+{
+    sw_counter_sample now, d;
+    if (sw_counters_read(w->grp, &now, NULL) != 0)
+        return;
+    sw_counter_sample_delta(&now, &w->last, &d);
+    sw_counter_sample_add(kind < 0 ? &w->counts.work[w->phase] : &w->counts.wait[w->phase][kind], &d);
+    w->last = now;
+}
+
+/* A wait that really waits begins: close the work interval (counters). */
+static inline uint64_t wait_begin(team_worker *w)
+{
+    if (w->grp)
+        ctr_mark(w, -1);
+    return sw_now_ns();
+}
+
 static void phase_close(team_worker *w, uint64_t now)
 {
+    if (w->grp)
+        ctr_mark(w, -1);
     w->times.phase_ns[w->phase] += now - w->phase_start;
     w->phase_start = now;
 }
@@ -78,12 +112,31 @@ static void phase_close(team_worker *w, uint64_t now)
 static void charge_wait(team_worker *w, sw_wait_kind k, uint64_t t0)
 {
     w->times.wait_ns[w->phase][k] += sw_now_ns() - t0;
+    if (w->grp)
+        ctr_mark(w, (int)k);
+}
+
+/* Opens the worker's group in its own thread (perf counts the caller). */
+static void ctr_open(team_worker *w, const sw_counters *ctx)
+{
+    if (sw_counters_open(ctx, &w->group, &w->ctr_err) != 0 || sw_counters_enable(&w->group, &w->ctr_err) != 0) {
+        w->ctr_failed = 1;
+        return;
+    }
+    w->grp = &w->group;
 }
 
 static int run_worker(team_worker *w)
 {
     sw_team *t = w->team;
     memset(&w->times, 0, sizeof w->times);
+    w->warped = 0;
+    if (t->ctr && !w->grp && !w->ctr_failed)
+        ctr_open(w, t->ctr);
+    if (w->grp) {
+        memset(&w->counts, 0, sizeof w->counts);
+        sw_counters_read(w->grp, &w->last, NULL);
+    }
     w->phase = SW_PH_COMPOSITE;
     w->phase_start = sw_now_ns();
     int rc = t->fn(t->arg, w->tid);
@@ -152,7 +205,7 @@ static int team_barrier(void *be, int tid)
 {
     sw_team *t = be;
     team_worker *w = &t->w[tid];
-    uint64_t t0 = sw_now_ns();
+    uint64_t t0 = wait_begin(w);
     unsigned sense = atomic_load_explicit(&t->bar_sense, memory_order_acquire);
     if (atomic_fetch_add_explicit(&t->bar_count, 1, memory_order_acq_rel) == t->n - 1) {
         atomic_store_explicit(&t->bar_count, 0, memory_order_relaxed);
@@ -178,7 +231,7 @@ static int team_lock_fn(void *be, int tid, int id)
     int zero = 0;
     if (atomic_compare_exchange_strong_explicit(l, &zero, 1, memory_order_acquire, memory_order_relaxed))
         return 0;
-    uint64_t t0 = sw_now_ns();
+    uint64_t t0 = wait_begin(&t->w[tid]);
     int spins = 0;
     for (;;) {
         while (atomic_load_explicit(l, memory_order_relaxed)) {
@@ -222,7 +275,7 @@ static int team_flag_wait(void *be, int tid, int idx, uint32_t value)
     sw_team *t = be;
     if (atomic_load_explicit(&t->flags[idx], memory_order_acquire) == value)
         return 0;
-    uint64_t t0 = sw_now_ns();
+    uint64_t t0 = wait_begin(&t->w[tid]);
     int spins = 0;
     while (atomic_load_explicit(&t->flags[idx], memory_order_acquire) != value) {
         if (atomic_load_explicit(&t->aborted, memory_order_relaxed)) {
@@ -239,7 +292,7 @@ static void team_phase(void *be, int tid, sw_phase ph)
 {
     sw_team *t = be;
     team_worker *w = &t->w[tid];
-    phase_close(w, sw_now_ns());
+    phase_close(w, sw_now_ns());     /* reads the counters first when on */
     w->phase = ph;
 }
 
@@ -283,6 +336,13 @@ static int team_nthreads(void *be)
     return ((sw_team *)be)->n;
 }
 
+/* The kernels' work counts: the breakdown's busy model needs each thread's
+ * warped pixels (composite work units come from sw_thread_work). */
+static void team_work(void *be, int tid, const sw_work_count *wc)
+{
+    ((sw_team *)be)->w[tid].warped += wc->warped;
+}
+
 static const sw_sync_ops team_ops = {
     .run = team_run,
     .barrier = team_barrier,
@@ -296,6 +356,7 @@ static const sw_sync_ops team_ops = {
     .ensure = team_ensure,
     .times = team_times,
     .nthreads = team_nthreads,
+    .work = team_work,
 };
 
 int sw_team_online_cpus(void)
@@ -393,6 +454,7 @@ void sw_team_destroy(sw_team *t)
 {
     if (!t)
         return;
+    sw_team_counters_detach(t);
     pthread_mutex_lock(&t->mu);
     atomic_store(&t->quit, 1);
     pthread_cond_broadcast(&t->cv);
@@ -436,4 +498,58 @@ int sw_mem_place(void *p, size_t n, const char *policy)
         return 0;
     numa_interleave_memory(p, n, numa_all_nodes_ptr);
     return 1;
+}
+
+/* ---- counters (declared in sw_breakdown.h) ---- */
+
+static int open_only(void *arg, int tid)
+{
+    (void)arg;
+    (void)tid;
+    return 0;
+}
+
+int sw_team_counters_attach(sw_team *t, const sw_counters *ctx, sw_error *err)
+{
+    sw_team_counters_detach(t);
+    if (!ctx || ctx->backend == &sw_counters_backend_none)
+        return 0;
+    t->ctr = ctx;
+    for (int i = 0; i < t->n; i++)
+        t->w[i].ctr_failed = 0;
+    team_run(t, open_only, NULL);    /* each worker opens its group in run_worker */
+    for (int i = 0; i < t->n; i++)
+        if (t->w[i].ctr_failed) {
+            sw_error_set(err, "counters of worker %d: %s", i, t->w[i].ctr_err.msg);
+            sw_team_counters_detach(t);
+            return -1;
+        }
+    return 0;
+}
+
+void sw_team_counters_detach(sw_team *t)
+{
+    t->ctr = NULL;
+    for (int i = 0; i < t->n; i++) {
+        team_worker *w = &t->w[i];
+        if (w->grp)
+            sw_counters_close(w->grp);
+        w->grp = NULL;
+        w->ctr_failed = 0;
+    }
+}
+
+const sw_bd_counts *sw_team_counts(const sw_team *t, int tid)
+{
+    return t->w[tid].grp ? &t->w[tid].counts : NULL;
+}
+
+uint64_t sw_team_warped(const sw_team *t, int tid)
+{
+    return t->w[tid].warped;
+}
+
+sw_team *sw_team_of_sync(sw_sync s)
+{
+    return s.ops == &team_ops ? s.be : NULL;
 }

@@ -154,6 +154,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 SW_TRACE_R(&ax->scan_hi[has0 ? s0 : s1], 2 * sizeof(uint16_t));
                 if (xlo >= xhi)
                     continue;
+                SW_TRACE_R(&lk[xlo + ix], sizeof(int32_t));
                 int32_t u0 = sw_skip_find(lk, xlo + ix);
                 if (u0 >= xhi + ix) {
                     wk.skipped += (uint32_t)(xhi - xlo);
@@ -218,6 +219,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     } else
                         break;
                 }
+                SW_TRACE_R(&lk[xa + ix], sizeof(int32_t));
                 int32_t u = sw_skip_find(lk, xa + ix);
                 wk.skipped += (uint32_t)(u - (xa + ix));
                 const int32_t ue = xb + ix;
@@ -230,6 +232,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     const float al = wb1 * B[X + 1] + wb0 * B[X] + wa1 * A[X + 1] + wa0 * A[X];
                     if (al > 0.0f) {
                         float *px = row + (size_t)u * SW_PSTRIDE;
+                        SW_TRACE_W(px, SW_PSTRIDE * sizeof(float));
                         const float t = 1.0f - px[SW_NCH];
                         for (int ch = 0; ch < SW_NCH; ch++) {
                             float cl = wb1 * CB[(X + 1) * SW_NCH + ch] + wb0 * CB[X * SW_NCH + ch] +
@@ -244,6 +247,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                         if (na_ >= maxop)
                             lk[u] = u + 1;
                     }
+                    SW_TRACE_R(&lk[u + 1], sizeof(int32_t));
                     int32_t nu = sw_skip_find(lk, u + 1);
                     wk.skipped += (uint32_t)(nu - u - 1);
                     u = nu;

@@ -3,6 +3,14 @@
 #include <math.h>
 #include <string.h>
 
+/* The native warp: the per-pixel code with empty memory hooks. */
+#define SW_WARP_BAND_FN warp_band_native
+#define SW_WARP_RECT_FN warp_rect_native
+#include "sw_warp_impl.h"
+#undef SW_WARP_BAND_FN
+#undef SW_WARP_RECT_FN
+
+
 int sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts *opts, sw_error *err)
 {
     memset(r, 0, sizeof *r);
@@ -42,6 +50,8 @@ int sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts 
         return -1;
     }
     r->composite = sw_composite_select(opts->rgb, opts->shading, opts->depth_cue);
+    r->warp_band = warp_band_native;
+    r->warp_rect = warp_rect_native;
     return 0;
 }
 
@@ -167,139 +177,14 @@ void sw_scratch_free(sw_scratch *s)
     memset(s, 0, sizeof *s);
 }
 
-/* One final pixel: bilinear from the intermediate image, zero outside the
- * composited rows. The same expression whatever the traversal, so bands,
- * tiles and rectangles give identical pixels. */
-static inline void warp_pixel(const sw_renderer *r, int X, int Y, float *out)
-{
-    const double *inv = r->f.inv;
-    const double u = inv[0] * X + inv[1] * Y + inv[2];
-    const double v = inv[3] * X + inv[4] * Y + inv[5];
-    if (!(u > -1.0 && v > -1.0 && u < r->f.iw && v < r->row_hi)) {
-        out[0] = out[1] = out[2] = out[3] = 0.0f;
-        return;
-    }
-    /* floor without a libm call: u, v > -1 here */
-    const int u0 = (int)(u + 1.0) - 1, v0 = (int)(v + 1.0) - 1;
-    const float fu = (float)(u - u0), fv = (float)(v - v0);
-    const float w00 = (1 - fu) * (1 - fv), w10 = fu * (1 - fv), w01 = (1 - fu) * fv, w11 = fu * fv;
-    const int iw = r->f.iw;
-    const float *base = r->inter;
-    if (r->nch == 1) {
-        if (u0 >= 0 && u0 + 1 < iw && v0 >= r->row_lo && v0 + 1 < r->row_hi) {
-            const float *p = base + ((size_t)v0 * (size_t)iw + (size_t)u0) * 2, *q = p + (size_t)iw * 2;
-            float c = w00 * p[0] + w10 * p[2] + w01 * q[0] + w11 * q[2];
-            float a = w00 * p[1] + w10 * p[3] + w01 * q[1] + w11 * q[3];
-            out[0] = out[1] = out[2] = c;
-            out[3] = a;
-            return;
-        }
-        float c = 0, a = 0;
-        const float w[4] = { w00, w10, w01, w11 };
-        for (int k = 0; k < 4; k++) {
-            int x = u0 + (k & 1), y = v0 + (k >> 1);
-            if (x < 0 || x >= iw || y < r->row_lo || y >= r->row_hi)
-                continue;
-            const float *p = base + ((size_t)y * (size_t)iw + (size_t)x) * 2;
-            c += w[k] * p[0];
-            a += w[k] * p[1];
-        }
-        out[0] = out[1] = out[2] = c;
-        out[3] = a;
-        return;
-    }
-    float acc[4] = { 0, 0, 0, 0 };
-    const float w[4] = { w00, w10, w01, w11 };
-    for (int k = 0; k < 4; k++) {
-        int x = u0 + (k & 1), y = v0 + (k >> 1);
-        if (x < 0 || x >= iw || y < r->row_lo || y >= r->row_hi)
-            continue;
-        const float *p = base + ((size_t)y * (size_t)iw + (size_t)x) * 4;
-        for (int c = 0; c < 4; c++)
-            acc[c] += w[k] * p[c];
-    }
-    memcpy(out, acc, sizeof acc);
-}
-
-/* The range of X in row Y whose source lies inside the intermediate image
- * (a superset by two pixels; pixels outside are zero). */
-static void warp_row_span(const sw_renderer *r, int Y, int *xa, int *xb)
-{
-    const double *inv = r->f.inv;
-    double lo = 0, hi = r->opts.image_w;
-    const double bounds[2][2] = { { -1.0, (double)r->f.iw }, { -1.0, (double)r->row_hi } };
-    for (int d = 0; d < 2; d++) {
-        double a = inv[3 * d], c = inv[3 * d + 1] * Y + inv[3 * d + 2];
-        if (a == 0) {
-            if (!(c > bounds[d][0] && c < bounds[d][1])) { *xa = *xb = 0; return; }
-            continue;
-        }
-        double x1 = (bounds[d][0] - c) / a, x2 = (bounds[d][1] - c) / a;
-        lo = fmax(lo, fmin(x1, x2) - 2.0);
-        hi = fmin(hi, fmax(x1, x2) + 2.0);
-    }
-    if (!(lo < hi)) { *xa = *xb = 0; return; }
-    *xa = (int)lo;
-    *xb = (int)ceil(hi);
-    if (*xb > r->opts.image_w) *xb = r->opts.image_w;
-}
-
-static inline int band_of(const sw_renderer *r, int X, int Y)
-{
-    const double *inv = r->f.inv;
-    double v = inv[3] * X + inv[4] * Y + inv[5];
-    if (!(v >= 1.0))
-        return 0;
-    if (v >= r->f.ih - 1)
-        return r->f.ih - 1;
-    return (int)v;                     /* v >= 1: truncation is floor */
-}
-
 void sw_warp_band(sw_renderer *r, int b0, int b1)
 {
-    const int W = r->opts.image_w, H = r->opts.image_h, ih = r->f.ih;
-    const double *inv = r->f.inv;
-    if (b0 >= b1)
-        return;
-    for (int Y = 0; Y < H; Y++) {
-        double c = inv[4] * Y + inv[5];
-        double xlo = 0, xhi = W;
-        if (inv[3] != 0) {
-            /* v(X) = inv[3] X + c; keep b0 <= v < b1 (open ends at the image edges) */
-            double lo_v = b0 > 0 ? (double)b0 : -INFINITY, hi_v = b1 < ih ? (double)b1 : INFINITY;
-            double x1 = (lo_v - c) / inv[3], x2 = (hi_v - c) / inv[3];
-            xlo = fmax(0.0, fmin(x1, x2) - 2.0);
-            xhi = fmin((double)W, fmax(x1, x2) + 2.0);
-            if (!(xlo < xhi))
-                continue;
-        }
-        float *out = r->final + (size_t)Y * (size_t)W * 4;
-        for (int X = (int)xlo; X < (int)ceil(xhi); X++) {
-            int b = band_of(r, X, Y);
-            if (b >= b0 && b < b1)
-                warp_pixel(r, X, Y, out + 4 * (size_t)X);
-        }
-    }
+    warp_band_native(r, NULL, b0, b1);
 }
 
 void sw_warp_rect(sw_renderer *r, int x0, int y0, int x1, int y1)
 {
-    const int W = r->opts.image_w;
-    for (int Y = y0; Y < y1; Y++) {
-        float *out = r->final + (size_t)Y * (size_t)W * 4;
-        int xa, xb;
-        warp_row_span(r, Y, &xa, &xb);
-        xa = SW_MAX(xa, x0);
-        xb = SW_MIN(xb, x1);
-        if (xa >= xb) {
-            memset(out + 4 * (size_t)x0, 0, (size_t)(x1 - x0) * 4 * sizeof(float));
-            continue;
-        }
-        memset(out + 4 * (size_t)x0, 0, (size_t)(xa - x0) * 4 * sizeof(float));
-        for (int X = xa; X < xb; X++)
-            warp_pixel(r, X, Y, out + 4 * (size_t)X);
-        memset(out + 4 * (size_t)xb, 0, (size_t)(x1 - xb) * 4 * sizeof(float));
-    }
+    warp_rect_native(r, NULL, x0, y0, x1, y1);
 }
 
 void sw_render_frame_serial(sw_renderer *r, sw_scratch *s)

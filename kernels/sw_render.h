@@ -59,6 +59,11 @@ typedef struct sw_frame_stats {
 
 struct sw_renderer;
 typedef void (*sw_composite_fn)(struct sw_renderer *r, sw_scratch *s, int v0, int v1);
+/* Warps as called by the variants (sw_warp_impl.h): the caller's scratch
+ * carries the simulator's trace context; they return the final pixels
+ * computed from the intermediate image (the warp's work count). */
+typedef uint64_t (*sw_warp_band_fn)(struct sw_renderer *r, sw_scratch *s, int b0, int b1);
+typedef uint64_t (*sw_warp_rect_fn)(struct sw_renderer *r, sw_scratch *s, int x0, int y0, int x1, int y1);
 
 typedef struct sw_renderer {
     sw_render_opts opts;
@@ -85,6 +90,8 @@ typedef struct sw_renderer {
     sw_row_work *work;            /* ih rows */
     size_t inter_cap, links_cap, rows_cap, slices_cap, idx_cap;
     sw_composite_fn composite;
+    sw_warp_band_fn warp_band;    /* native unless the simulator installs its traced build */
+    sw_warp_rect_fn warp_rect;
     float *final;                 /* image_w * image_h RGBA (premultiplied) */
     uint64_t frame;               /* frames begun */
 } sw_renderer;
@@ -114,6 +121,17 @@ static inline void sw_composite_rows(sw_renderer *r, sw_scratch *s, int v0, int 
 void sw_warp_band(sw_renderer *r, int b0, int b1);
 /* Warps the final pixels of the rectangle [x0, x1) x [y0, y1). */
 void sw_warp_rect(sw_renderer *r, int x0, int y0, int x1, int y1);
+
+/* The same two through r's warp functions on the caller's scratch (what
+ * the variants call, so the simulator can substitute its traced build). */
+static inline uint64_t sw_warp_band_on(sw_renderer *r, sw_scratch *s, int b0, int b1)
+{
+    return r->warp_band(r, s, b0, b1);
+}
+static inline uint64_t sw_warp_rect_on(sw_renderer *r, sw_scratch *s, int x0, int y0, int x1, int y1)
+{
+    return r->warp_rect(r, s, x0, y0, x1, y1);
+}
 
 /* The whole frame on one thread: composite the covered rows, warp all. */
 void sw_render_frame_serial(sw_renderer *r, sw_scratch *s);

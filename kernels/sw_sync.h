@@ -43,6 +43,13 @@ typedef struct sw_thread_times {
 
 typedef int (*sw_team_fn)(void *arg, int tid);
 
+/* Work a thread just did, as the kernels count it (sw_row_work, warped
+ * pixels): what a simulated backend turns into busy time. */
+typedef struct sw_work_count {
+    uint64_t runs, voxels, pixels, skipped;    /* compositing */
+    uint64_t warped;                           /* final pixels warped */
+} sw_work_count;
+
 typedef struct sw_sync_ops {
     /* Runs fn(arg, tid) on every worker (tid 0..P-1) and returns when all
      * are done: 0, or the first non-zero status a worker returned. */
@@ -63,6 +70,9 @@ typedef struct sw_sync_ops {
     /* Per-thread times of the last run(). */
     const sw_thread_times *(*times)(void *be, int tid);
     int  (*nthreads)(void *be);
+    /* Optional (NULL: not called; the native backend measures time
+     * instead): reports work tid did since its last call. */
+    void (*work)(void *be, int tid, const sw_work_count *w);
 } sw_sync_ops;
 
 typedef struct sw_sync {

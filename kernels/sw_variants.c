@@ -160,6 +160,7 @@ const sw_thread_work *sw_engine_work(const sw_engine *e, int tid) { return &e->w
 const sw_variant_config *sw_engine_config(const sw_engine *e) { return &e->cfg; }
 sw_sync sw_engine_sync(const sw_engine *e) { return e->sync; }
 const int *sw_engine_bounds(const sw_engine *e) { return e->bounds; }
+sw_scratch *sw_engine_scratch(sw_engine *e, int tid) { return &e->scratch[tid]; }
 
 static int injected_failure(sw_engine *e, int tid)
 {
@@ -177,10 +178,30 @@ static void do_rows(sw_engine *e, int tid, int v0, int v1, int set_flags)
     sw_composite_rows(r, &e->scratch[tid], v0, v1);
     sw_thread_work *w = &e->work[tid];
     w->rows += (uint64_t)(v1 - v0);
+    if (e->sync.ops->work) {
+        /* a simulated backend's busy time, before the flags publish the rows */
+        sw_work_count wc = { 0, 0, 0, 0, 0 };
+        for (int v = v0; v < v1; v++) {
+            wc.runs += r->work[v].runs;
+            wc.voxels += r->work[v].voxels;
+            wc.pixels += r->work[v].pixels;
+            wc.skipped += r->work[v].skipped;
+        }
+        e->sync.ops->work(e->sync.be, tid, &wc);
+    }
     for (int v = v0; v < v1; v++) {
         w->work_units += sw_row_cost(&r->work[v]);
         if (set_flags)
             e->sync.ops->flag_set(e->sync.be, tid, v, e->frame_no);
+    }
+}
+
+/* Reports a warp step's pixels to a backend that turns work into time. */
+static void warp_work(sw_engine *e, int tid, uint64_t pixels)
+{
+    if (e->sync.ops->work) {
+        sw_work_count wc = { 0, 0, 0, 0, pixels };
+        e->sync.ops->work(e->sync.be, tid, &wc);
     }
 }
 
@@ -195,7 +216,7 @@ static int serial_frame(sw_engine *e, int tid)
     e->sync.ops->phase(e->sync.be, tid, SW_PH_COMPOSITE);
     do_rows(e, tid, r->row_lo, r->row_hi, 0);
     e->sync.ops->phase(e->sync.be, tid, SW_PH_WARP);
-    sw_warp_rect(r, 0, 0, r->opts.image_w, r->opts.image_h);
+    warp_work(e, tid, sw_warp_rect_on(r, &e->scratch[tid], 0, 0, r->opts.image_w, r->opts.image_h));
     e->work[tid].tiles = 1;
     return 0;
 }
@@ -256,7 +277,7 @@ static int old_frame(sw_engine *e, int tid)
     const int ntx = (W + T - 1) / T, nty = (H + T - 1) / T;
     for (int id = tid; id < ntx * nty; id += P) {
         int x0 = (id % ntx) * T, y0 = (id / ntx) * T;
-        sw_warp_rect(r, x0, y0, SW_MIN(W, x0 + T), SW_MIN(H, y0 + T));
+        warp_work(e, tid, sw_warp_rect_on(r, &e->scratch[tid], x0, y0, SW_MIN(W, x0 + T), SW_MIN(H, y0 + T)));
         e->work[tid].tiles++;
     }
     return 0;
@@ -441,7 +462,7 @@ static int new_frame(sw_engine *e, int tid)
         for (int v = n0; v < n1; v++)
             if (ops->flag_wait(be, tid, v, e->frame_no))
                 return -1;
-        sw_warp_band(r, c0, c1);
+        warp_work(e, tid, sw_warp_band_on(r, &e->scratch[tid], c0, c1));
         e->work[tid].tiles++;
     }
     return 0;

@@ -104,5 +104,7 @@ const sw_variant_config *sw_engine_config(const sw_engine *e);
 sw_sync    sw_engine_sync(const sw_engine *e);
 /* Partition of the last frame: P + 1 row bounds (new variants). */
 const int *sw_engine_bounds(const sw_engine *e);
+/* Thread tid's compositing scratch (the simulator sets its trace context). */
+sw_scratch *sw_engine_scratch(sw_engine *e, int tid);
 
 #endif

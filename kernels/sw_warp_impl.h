@@ -72,7 +72,8 @@ static inline void SW_WARP_PIXEL(const sw_renderer *r, sw_scratch *s, int X, int
         out[0] = out[1] = out[2] = out[3] = 0.0f;
         return;
     }
-    const int u0 = (int)floor(u), v0 = (int)floor(v);
+    /* floor without a libm call: u, v > -1 here */
+    const int u0 = (int)(u + 1.0) - 1, v0 = (int)(v + 1.0) - 1;
     const float fu = (float)(u - u0), fv = (float)(v - v0);
     const float w00 = (1 - fu) * (1 - fv), w10 = fu * (1 - fv), w01 = (1 - fu) * fv, w11 = fu * fv;
     const int iw = r->f.iw;
@@ -85,7 +86,7 @@ static inline void SW_WARP_PIXEL(const sw_renderer *r, sw_scratch *s, int X, int
             float c = w00 * p[0] + w10 * p[2] + w01 * q[0] + w11 * q[2];
             float a = w00 * p[1] + w10 * p[3] + w01 * q[1] + w11 * q[3];
             out[0] = out[1] = out[2] = c;
-            out[3] = a;
+            out[3] = a > 1.0f ? 1.0f : a;   /* weights may sum to 1 + 1 ulp */
             return;
         }
         float c = 0, a = 0;
@@ -100,7 +101,7 @@ static inline void SW_WARP_PIXEL(const sw_renderer *r, sw_scratch *s, int X, int
             a += w[k] * p[1];
         }
         out[0] = out[1] = out[2] = c;
-        out[3] = a;
+        out[3] = a > 1.0f ? 1.0f : a;
         return;
     }
     float acc[4] = { 0, 0, 0, 0 };
@@ -114,6 +115,8 @@ static inline void SW_WARP_PIXEL(const sw_renderer *r, sw_scratch *s, int X, int
         for (int c = 0; c < 4; c++)
             acc[c] += w[k] * p[c];
     }
+    if (acc[3] > 1.0f)
+        acc[3] = 1.0f;
     memcpy(out, acc, sizeof acc);
 }
 
@@ -125,25 +128,40 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
     if (b0 >= b1)
         return 0;
     for (int Y = 0; Y < H; Y++) {
-        double c = inv[4] * Y + inv[5];
-        double xlo = 0, xhi = W;
+        /* the pixels of row Y whose band lies in [b0, b1) form an interval
+         * (v is linear in X): estimated, then made exact at its two ends, so
+         * the interior needs no per-pixel band test */
+        int x0 = 0, x1 = W;
         if (inv[3] != 0) {
-            /* v(X) = inv[3] X + c; keep b0 <= v < b1 (open ends at the image edges) */
+            double c = inv[4] * Y + inv[5];
             double lo_v = b0 > 0 ? (double)b0 : -INFINITY, hi_v = b1 < ih ? (double)b1 : INFINITY;
-            double x1 = (lo_v - c) / inv[3], x2 = (hi_v - c) / inv[3];
-            xlo = fmax(0.0, fmin(x1, x2) - 2.0);
-            xhi = fmin((double)W, fmax(x1, x2) + 2.0);
-            if (!(xlo < xhi))
+            double e1 = (lo_v - c) / inv[3], e2 = (hi_v - c) / inv[3];
+            double lo = fmax(0.0, fmin(e1, e2) - 2.0), hi = fmin((double)W, fmax(e1, e2) + 2.0);
+            if (!(lo < hi))
                 continue;
+            x0 = (int)lo;
+            x1 = (int)ceil(hi);
         }
+        while (x0 < x1 && !(sw_warp_band_of(r, x0, Y) >= b0 && sw_warp_band_of(r, x0, Y) < b1))
+            x0++;
+        while (x1 > x0 && !(sw_warp_band_of(r, x1 - 1, Y) >= b0 && sw_warp_band_of(r, x1 - 1, Y) < b1))
+            x1--;
+        if (x0 >= x1)
+            continue;
+        /* inside the band: pixels whose source is outside the intermediate
+         * image are zero, the others are sampled */
+        int xa, xb;
+        sw_warp_row_span(r, Y, &xa, &xb);
+        xa = SW_MIN(SW_MAX(xa, x0), x1);
+        xb = SW_MAX(SW_MIN(xb, x1), xa);
         float *out = r->final + (size_t)Y * (size_t)W * 4;
-        for (int X = (int)xlo; X < (int)ceil(xhi); X++) {
-            int b = sw_warp_band_of(r, X, Y);
-            if (b >= b0 && b < b1) {
-                SW_WARP_PIXEL(r, s, X, Y, out + 4 * (size_t)X);
-                n++;
-            }
-        }
+        memset(out + 4 * (size_t)x0, 0, (size_t)(xa - x0) * 4 * sizeof(float));
+        SW_TRACE_W(out + 4 * (size_t)x0, (size_t)(xa - x0) * 4 * sizeof(float));
+        for (int X = xa; X < xb; X++)
+            SW_WARP_PIXEL(r, s, X, Y, out + 4 * (size_t)X);
+        memset(out + 4 * (size_t)xb, 0, (size_t)(x1 - xb) * 4 * sizeof(float));
+        SW_TRACE_W(out + 4 * (size_t)xb, (size_t)(x1 - xb) * 4 * sizeof(float));
+        n += (uint64_t)(x1 - x0);
     }
     return n;
 }

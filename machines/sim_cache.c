@@ -859,6 +859,12 @@ void sim_set_phase(sim_ctx *s, int proc, sim_phase phase)
 
 sim_phase sim_get_phase(const sim_ctx *s, int proc) { return (sim_phase)s->phase[proc]; }
 void sim_bind_clocks(sim_ctx *s, const uint64_t *clocks) { s->clocks = clocks; }
+
+void sim_contention_reset(sim_ctx *s)
+{
+    s->bus_free = 0;
+    memset(s->mem_free, 0, sizeof s->mem_free);
+}
 const char *sim_error(const sim_ctx *s) { return s->failed ? s->errmsg : NULL; }
 int sim_nviews(const sim_ctx *s) { return s->nviews; }
 int sim_nprocs(const sim_ctx *s) { return s->nprocs; }

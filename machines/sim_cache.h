@@ -128,6 +128,9 @@ uint32_t sim_access(sim_ctx *s, int proc, uintptr_t addr, uint32_t bytes, int is
 /* Simulated clocks (one per processor) used as arrival times by the
  * contention model; without it contention is computed at time 0. */
 void sim_bind_clocks(sim_ctx *s, const uint64_t *clocks);
+/* Frees the bus and memories (the contention model's reservations): for a
+ * new run whose clocks start again from 0 (sim_sched_run resets them). */
+void sim_contention_reset(sim_ctx *s);
 
 /* Non-NULL after the metadata table could not grow (out of memory): the
  * simulation stopped counting; the message says why. */

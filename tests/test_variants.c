@@ -212,7 +212,7 @@ static void matrix(const char *dataset, int visible_grad)
 static void test_matrix_brain(void **state) { (void)state; matrix("mri-brain-128", 0); }
 static void test_matrix_phantom(void **state) { (void)state; matrix("phantom-ct-128", 0); }
 static void test_matrix_checker(void **state) { (void)state; matrix("checker-32", 0); }
-static void test_matrix_slab(void **state) { (void)state; matrix("slab-64x64x3", 0); }
+static void test_matrix_slab(void **state) { (void)state; matrix("slab-64x64x8", 0); }
 
 /* Every variant at P = 16 and all chunk sizes against serial on `dataset`. */
 static void all_variants_p(refset *rs, int P)

@@ -1,0 +1,170 @@
+/* shearbench matrix: run a benchmark matrix file into DIR/results.jsonl. */
+#include <getopt.h>
+#include <signal.h>
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "sw_commands.h"
+#include "sw_matrix.h"
+
+typedef struct progress_ctx {
+    int tty;
+    int done_cells;
+    double done_s;
+} progress_ctx;
+
+static void cell_label(const sw_matrix_cell *c, char *out, size_t n)
+{
+    char ch[48] = "";
+    if (c->chunk)
+        snprintf(ch, sizeof ch, " chunk=%d", c->chunk);
+    else if (c->steal_chunk)
+        snprintf(ch, sizeof ch, " steal=%d", c->steal_chunk);
+    snprintf(out, n, "%s %s P=%d%s", c->dataset, c->variant, c->threads, ch);
+}
+
+static void on_event(void *vctx, const sw_matrix_event *ev)
+{
+    progress_ctx *p = vctx;
+    char label[400];
+    cell_label(ev->cell, label, sizeof label);
+    if (!ev->finished) {
+        if (p->tty) {
+            /* ETA from the mean time of the cells run so far: crude, but cells
+             * of one matrix are of the same order */
+            int width = 30, fill = (ev->index - 1) * width / (ev->total ? ev->total : 1);
+            char bar[64];
+            for (int i = 0; i < width; i++)
+                bar[i] = i < fill ? '#' : '.';
+            bar[width] = '\0';
+            char eta[32] = "ETA --";
+            if (p->done_cells > 0) {
+                double left = p->done_s / p->done_cells * (ev->total - ev->index + 1);
+                snprintf(eta, sizeof eta, "ETA %dm%02ds", (int)left / 60, (int)left % 60);
+            }
+            fprintf(stderr, "\r\033[K[%s] %d/%d %s  %s", bar, ev->index - 1, ev->total, eta, label);
+            fflush(stderr);
+        }
+        return;
+    }
+    p->done_cells++;
+    p->done_s += ev->cell_s;
+    if (p->tty)
+        fprintf(stderr, "\r\033[K");
+    if (ev->ok)
+        printf("[%d/%d] %-40s median %9.3f ms (p25 %.3f, p75 %.3f)  %.1f s\n", ev->index, ev->total, label,
+               ev->median_ms, ev->p25_ms, ev->p75_ms, ev->cell_s);
+    else
+        printf("[%d/%d] %-40s FAILED: %s\n", ev->index, ev->total, label, ev->reason ? ev->reason : "?");
+    fflush(stdout);
+}
+
+/* The one piece of state a signal handler may touch: a flag the runner polls.
+ * It lives in sw_cmd_matrix's frame; the handler reaches it through this
+ * pointer, set once before the handlers are installed. */
+static volatile sig_atomic_t *stop_flag;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    if (stop_flag)
+        *stop_flag = 1;
+}
+
+static void usage(void)
+{
+    printf("usage: shearbench matrix FILE [--out DIR] [--resume] [--dry-run]\n\n"
+           "Runs every cell of a benchmark matrix (harness/matrices/*.ini) and appends one\n"
+           "JSON Lines record per finished cell to DIR/results.jsonl (default\n"
+           "results/NAME). A cell that fails or exceeds its time budget is recorded as\n"
+           "failed and the matrix goes on. Ctrl-C stops after killing the running cell,\n"
+           "leaving only whole records; --resume then runs only the cells without one.\n"
+           "Without --resume an existing results.jsonl is moved to results.jsonl.prev.\n\n"
+           "options:\n"
+           "      --out DIR        results folder\n"
+           "      --resume         skip cells that already have a record\n"
+           "      --dry-run        list the cells and exit\n"
+           "  -h, --help           this text\n");
+}
+
+int sw_cmd_matrix(int argc, char **argv)
+{
+    static const struct option lo[] = {
+        { "out", required_argument, NULL, 'O' }, { "resume", no_argument, NULL, 'R' },
+        { "dry-run", no_argument, NULL, 'D' },   { "help", no_argument, NULL, 'h' },
+        { NULL, 0, NULL, 0 },
+    };
+    sw_error err = { { 0 }, 0 };
+    const char *out = NULL;
+    int resume = 0, dry = 0, c;
+    optind = 1;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, ":h", lo, NULL)) != -1) {
+        switch (c) {
+        case 'O': out = optarg; break;
+        case 'R': resume = 1; break;
+        case 'D': dry = 1; break;
+        case 'h': usage(); return 0;
+        case ':':
+            sw_error_usage(&err, "option '%s' needs a value", argv[optind - 1]);
+            return sw_cmd_fail("matrix", &err);
+        default:
+            sw_error_usage(&err, "unknown option '%s' (see --help)", argv[optind - 1]);
+            return sw_cmd_fail("matrix", &err);
+        }
+    }
+    if (optind != argc - 1) {
+        sw_error_usage(&err, optind >= argc ? "missing the matrix FILE" : "one matrix FILE only");
+        return sw_cmd_fail("matrix", &err);
+    }
+    sw_matrix m;
+    if (sw_matrix_load(&m, argv[optind], &err) != 0)
+        return sw_cmd_fail("matrix", &err);
+    char dir[1200];
+    if (out)
+        snprintf(dir, sizeof dir, "%s", out);
+    else
+        snprintf(dir, sizeof dir, "results/%s", m.name);
+    if (dry) {
+        printf("matrix %s: %d cells (%d frames x %d reps, warm-up %d, image %dx%d) -> %s/results.jsonl\n",
+               m.name, m.ncells, m.frames, m.reps, m.warmup, m.image_w, m.image_h, dir);
+        for (int i = 0; i < m.ncells; i++)
+            printf("  %s\n", m.cells[i].id);
+        sw_matrix_free(&m);
+        return 0;
+    }
+    printf("matrix %s: %d cells, %d frames x %d reps each -> %s/results.jsonl\n", m.name, m.ncells, m.frames,
+           m.reps, dir);
+    volatile sig_atomic_t stop = 0;
+    stop_flag = &stop;
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    progress_ctx pc = { .tty = isatty(STDERR_FILENO) };
+    sw_matrix_run_opts ro = { .out_dir = dir, .resume = resume, .stop = &stop, .event = on_event, .ctx = &pc };
+    sw_matrix_run_stats st;
+    int rc = sw_matrix_run(&m, &ro, &st, &err);
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+    stop_flag = NULL;
+    if (pc.tty)
+        fprintf(stderr, "\r\033[K");
+    sw_matrix_free(&m);
+    if (rc < 0)
+        return sw_cmd_fail("matrix", &err);
+    printf("matrix: %d cells run (%d ok, %d failed), %d already recorded; results in %s/results.jsonl\n",
+           st.run, st.ok, st.failed, st.skipped, dir);
+    if (rc == SW_MATRIX_STOPPED) {
+        fprintf(stderr, "shearbench matrix: stopped; every finished cell is recorded, "
+                        "run again with --resume to finish\n");
+        return 1;   /* the matrix is incomplete */
+    }
+    if (rc == SW_MATRIX_FAILED_CELLS)
+        fprintf(stderr, "shearbench matrix: %d cell%s failed (see their records' \"reason\")\n", st.failed,
+                st.failed > 1 ? "s" : "");
+    return 0;
+}

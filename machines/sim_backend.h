@@ -1,0 +1,60 @@
+/*
+ * sim_backend — the simulated backend of sw_sync (kernels/sw_sync.h): the
+ * variants run unchanged on P virtual processors of a machine
+ * (sim_machine.h), scheduled deterministically by simulated clock
+ * (sim_sched.h), with their shared-data references through the cache engine
+ * (sim_cache.h) from the traced kernels (sim_kernels.h).
+ *
+ *   run         one sim_sched_run of P virtual processors (a frame)
+ *   barrier     one sim_barrier; lock i: sim_lock i
+ *   flag        a sim_flag per row plus the value it holds (the frame
+ *               number); flags are cleared at the start of each run
+ *   phase       composite / warp / profile / partition = the sim phases
+ *   work        busy cycles: the machine's [busy] costs per unit (below)
+ *   times       simulated cycles as nanoseconds at the machine's clock
+ *
+ * Busy cycles per unit of the kernels' work counts, from the machine's
+ * [busy] section: `voxel` per composited pixel sample (resample + over of
+ * one pixel in one slice: the paper's per-voxel compositing work), `run`
+ * per run length walked, `pixel_skipped` per pixel jumped over through skip
+ * links, `pixel_warped` per final pixel warped. Decoded voxels (table look
+ * ups feeding the samples) are part of a sample's cost, not charged apart.
+ * Busy time is charged after each batch of rows (or warp step) the engine
+ * reports, so within a row a processor's clock moves by its stalls only.
+ */
+#ifndef SIM_BACKEND_H
+#define SIM_BACKEND_H
+
+#include "sim_cache.h"
+#include "sim_kernels.h"
+#include "sim_sched.h"
+#include "sw_sync.h"
+#include "sw_variants.h"
+
+typedef struct sim_backend sim_backend;
+
+/* views: as sim_create (NULL: the machine's configuration); cfg may be NULL. */
+sim_backend *sim_backend_create(const sim_machine *m, int nprocs, const sim_view_spec *views, int nviews,
+                                const sim_sched_config *cfg, sw_error *err);
+void         sim_backend_destroy(sim_backend *b);
+sw_sync      sim_backend_sync(sim_backend *b);
+
+/* Installs the traced kernels in the engine's renderer and the processors'
+ * trace contexts in the engine's scratch. Call once after sw_engine_new. */
+void sim_backend_attach(sim_backend *b, sw_engine *e, sw_renderer *r);
+
+sim_ctx   *sim_backend_cache(sim_backend *b);
+sim_sched *sim_backend_sched(sim_backend *b);
+const sim_machine *sim_backend_machine(const sim_backend *b);
+int        sim_backend_nprocs(const sim_backend *b);
+
+/* Accumulated over every run since creation, per processor (cycles). */
+void     sim_backend_totals(const sim_backend *b, int proc, sim_sched_times *out);
+uint64_t sim_backend_cycles(const sim_backend *b);      /* makespans summed */
+uint64_t sim_backend_last_cycles(const sim_backend *b); /* makespan of the last run */
+int      sim_backend_runs(const sim_backend *b);
+/* The scheduler's message when the last run failed (deadlock), or "". */
+const char *sim_backend_error(const sim_backend *b);
+double   sim_cycles_to_s(const sim_machine *m, uint64_t cycles);
+
+#endif

@@ -1,0 +1,154 @@
+/* The traced build of the kernels (see sim_kernels.h). */
+#include "sim_kernels.h"
+
+#include <math.h>
+#include <string.h>
+
+/* A hooked reference of the processor whose scratch is `s`. The scheduler
+ * knows which processor runs; trace->proc is kept for checks and debugging. */
+static inline void sim_trace_ref(const sw_scratch *s, const void *p, size_t n, int is_write)
+{
+    const sim_trace *t = s->trace;
+    sim_sched_access(t->sched, sim_addr_map_translate(t->map, (uintptr_t)p), (uint32_t)n, is_write);
+}
+
+static void add_region(sim_addr_map *m, const void *p, size_t bytes)
+{
+    if (!p || !bytes || m->n >= SIM_MAX_REGIONS)
+        return;
+    sim_region *g = &m->r[m->n];
+    g->lo = (uintptr_t)p;
+    g->len = bytes;
+    g->base = (uintptr_t)(m->n + 1) << 36;
+    m->n++;
+}
+
+void sim_addr_map_renderer(sim_addr_map *m, const sw_renderer *r)
+{
+    m->n = 0;
+    for (int a = 0; a < 3; a++) {
+        const sw_rle_axis *ax = &r->rle.axis[a];
+        size_t ns = (size_t)ax->nj * (size_t)ax->nk;
+        if (!ax->run_off)
+            continue;
+        add_region(m, ax->run_off, (ns + 1) * sizeof *ax->run_off);
+        add_region(m, ax->vox_off, (ns + 1) * sizeof *ax->vox_off);
+        add_region(m, ax->runs, ax->run_off[ns] * sizeof *ax->runs);
+        add_region(m, ax->vox, ax->vox_off[ns] * sizeof *ax->vox);
+        add_region(m, ax->scan_lo, ns * sizeof *ax->scan_lo);
+        add_region(m, ax->scan_hi, ns * sizeof *ax->scan_hi);
+    }
+    add_region(m, r->inter, r->inter_cap * sizeof *r->inter);
+    add_region(m, r->links, r->links_cap * sizeof *r->links);
+    add_region(m, r->final, (size_t)r->opts.image_w * (size_t)r->opts.image_h * 4 * sizeof *r->final);
+}
+
+#define SW_TRACE_R(p, n) sim_trace_ref(s, (p), (n), 0)
+#define SW_TRACE_W(p, n) sim_trace_ref(s, (p), (n), 1)
+
+#define SW_FN sim_composite_g_flat
+#define SW_NCH 1
+#define SW_SHADED 0
+#define SW_DEPTHCUE 0
+#include "sw_composite_impl.h"
+#undef SW_FN
+#undef SW_NCH
+#undef SW_SHADED
+#undef SW_DEPTHCUE
+
+#define SW_FN sim_composite_g_flat_dc
+#define SW_NCH 1
+#define SW_SHADED 0
+#define SW_DEPTHCUE 1
+#include "sw_composite_impl.h"
+#undef SW_FN
+#undef SW_NCH
+#undef SW_SHADED
+#undef SW_DEPTHCUE
+
+#define SW_FN sim_composite_g_shade
+#define SW_NCH 1
+#define SW_SHADED 1
+#define SW_DEPTHCUE 0
+#include "sw_composite_impl.h"
+#undef SW_FN
+#undef SW_NCH
+#undef SW_SHADED
+#undef SW_DEPTHCUE
+
+#define SW_FN sim_composite_g_shade_dc
+#define SW_NCH 1
+#define SW_SHADED 1
+#define SW_DEPTHCUE 1
+#include "sw_composite_impl.h"
+#undef SW_FN
+#undef SW_NCH
+#undef SW_SHADED
+#undef SW_DEPTHCUE
+
+#define SW_FN sim_composite_rgb_flat
+#define SW_NCH 3
+#define SW_SHADED 0
+#define SW_DEPTHCUE 0
+#include "sw_composite_impl.h"
+#undef SW_FN
+#undef SW_NCH
+#undef SW_SHADED
+#undef SW_DEPTHCUE
+
+#define SW_FN sim_composite_rgb_flat_dc
+#define SW_NCH 3
+#define SW_SHADED 0
+#define SW_DEPTHCUE 1
+#include "sw_composite_impl.h"
+#undef SW_FN
+#undef SW_NCH
+#undef SW_SHADED
+#undef SW_DEPTHCUE
+
+#define SW_FN sim_composite_rgb_shade
+#define SW_NCH 3
+#define SW_SHADED 1
+#define SW_DEPTHCUE 0
+#include "sw_composite_impl.h"
+#undef SW_FN
+#undef SW_NCH
+#undef SW_SHADED
+#undef SW_DEPTHCUE
+
+#define SW_FN sim_composite_rgb_shade_dc
+#define SW_NCH 3
+#define SW_SHADED 1
+#define SW_DEPTHCUE 1
+#include "sw_composite_impl.h"
+#undef SW_FN
+#undef SW_NCH
+#undef SW_SHADED
+#undef SW_DEPTHCUE
+
+#define SW_WARP_BAND_FN sim_warp_band
+#define SW_WARP_RECT_FN sim_warp_rect
+#include "sw_warp_impl.h"
+#undef SW_WARP_BAND_FN
+#undef SW_WARP_RECT_FN
+
+/* Indexed by [rgb][shaded][depth_cue], as sw_composite_select. */
+static const sw_composite_fn sim_composite_table[2][2][2] = {
+    { { sim_composite_g_flat, sim_composite_g_flat_dc }, { sim_composite_g_shade, sim_composite_g_shade_dc } },
+    { { sim_composite_rgb_flat, sim_composite_rgb_flat_dc }, { sim_composite_rgb_shade, sim_composite_rgb_shade_dc } },
+};
+
+sw_composite_fn sim_composite_select(int rgb, int shaded, int depth_cue)
+{
+    return sim_composite_table[!!rgb][!!shaded][!!depth_cue];
+}
+
+sw_warp_band_fn sim_warp_band_fn(void) { return sim_warp_band; }
+sw_warp_rect_fn sim_warp_rect_fn(void) { return sim_warp_rect; }
+
+void sim_kernels_install(sw_renderer *r)
+{
+    r->composite = sim_composite_select(r->opts.rgb, r->opts.shading, r->opts.depth_cue);
+    r->warp_band = sim_warp_band;
+    r->warp_rect = sim_warp_rect;
+}

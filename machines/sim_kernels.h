@@ -1,0 +1,60 @@
+/*
+ * sim_kernels — the renderer's kernels compiled a second time with their
+ * memory hooks on (kernels/sw_composite_impl.h, kernels/sw_warp_impl.h):
+ * every hooked reference is a sim_sched_access of the calling virtual
+ * processor, found through sw_scratch.trace.
+ *
+ * Hooked: the classified volume (run lengths, voxels, scanline offsets and
+ * extents), the intermediate image and its skip links as the compositing
+ * loop clears them, the intermediate image as the warp reads it, and the
+ * final image. Not hooked: shading and opacity tables, slice tables and the
+ * per-thread decode buffers (small, private, always cached), and the
+ * engine's own bookkeeping (queues are represented by the simulated locks).
+ */
+#ifndef SIM_KERNELS_H
+#define SIM_KERNELS_H
+
+#include "sim_sched.h"
+#include "sw_render.h"
+
+/* Host buffers seen by the hooks, each moved to a fixed simulated address
+ * (region i at (i + 1) << 36): the simulated layout - cache sets, page
+ * homes - then does not depend on where the host's allocator put them, so
+ * two simulations of the same run give the same numbers. */
+#define SIM_MAX_REGIONS 24
+typedef struct sim_region {
+    uintptr_t lo, len, base;
+} sim_region;
+typedef struct sim_addr_map {
+    int n;
+    sim_region r[SIM_MAX_REGIONS];
+} sim_addr_map;
+
+/* The renderer's traced buffers (volume encodings of the three axes, the
+ * intermediate image, skip links, final image), as they are now: rebuild
+ * after buffers may have grown (every frame). */
+void sim_addr_map_renderer(sim_addr_map *m, const sw_renderer *r);
+
+static inline uintptr_t sim_addr_map_translate(const sim_addr_map *m, uintptr_t a)
+{
+    for (int i = 0; i < m->n; i++)
+        if (a - m->r[i].lo < m->r[i].len)
+            return m->r[i].base + (a - m->r[i].lo);
+    return a;
+}
+
+/* What sw_scratch.trace points to in the traced build. */
+typedef struct sim_trace {
+    sim_sched *sched;
+    const sim_addr_map *map;
+    int proc;
+} sim_trace;
+
+sw_composite_fn sim_composite_select(int rgb, int shaded, int depth_cue);
+sw_warp_band_fn sim_warp_band_fn(void);
+sw_warp_rect_fn sim_warp_rect_fn(void);
+
+/* Installs the traced kernels in r (for r's effects). */
+void sim_kernels_install(sw_renderer *r);
+
+#endif

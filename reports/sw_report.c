@@ -1,0 +1,1466 @@
+#include "sw_report.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <jansson.h>
+#include <math.h>
+#include <spawn.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "sw_image.h"
+#include "sw_record.h"
+#include "sw_variants.h"
+
+extern char **environ;
+
+/* ---- growing text buffer ----------------------------------------------------- */
+
+typedef struct rbuf {
+    char *s;
+    size_t n, cap;
+    int oom;
+} rbuf;
+
+static void rb_put(rbuf *b, const char *s, size_t len)
+{
+    if (b->oom)
+        return;
+    if (b->n + len + 1 > b->cap) {
+        size_t cap = b->cap ? b->cap : 4096;
+        while (b->n + len + 1 > cap)
+            cap *= 2;
+        char *ns = realloc(b->s, cap);
+        if (!ns) {
+            b->oom = 1;
+            return;
+        }
+        b->s = ns;
+        b->cap = cap;
+    }
+    memcpy(b->s + b->n, s, len);
+    b->n += len;
+    b->s[b->n] = '\0';
+}
+
+static void rb_printf(rbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void rb_printf(rbuf *b, const char *fmt, ...)
+{
+    char tmp[4096];
+    va_list ap;
+    va_start(ap, fmt);
+    int len = vsnprintf(tmp, sizeof tmp, fmt, ap);
+    va_end(ap);
+    if (len < 0)
+        return;
+    if ((size_t)len < sizeof tmp) {
+        rb_put(b, tmp, (size_t)len);
+        return;
+    }
+    char *big = malloc((size_t)len + 1);
+    if (!big) {
+        b->oom = 1;
+        return;
+    }
+    va_start(ap, fmt);
+    vsnprintf(big, (size_t)len + 1, fmt, ap);
+    va_end(ap);
+    rb_put(b, big, (size_t)len);
+    free(big);
+}
+
+static void rb_html(rbuf *b, const char *s)
+{
+    for (; *s; s++) {
+        switch (*s) {
+        case '&': rb_put(b, "&amp;", 5); break;
+        case '<': rb_put(b, "&lt;", 4); break;
+        case '>': rb_put(b, "&gt;", 4); break;
+        case '"': rb_put(b, "&quot;", 6); break;
+        case '\'': rb_put(b, "&#39;", 5); break;
+        default: rb_put(b, s, 1);
+        }
+    }
+}
+
+/* Markdown table cells: a '|' would split the cell. */
+static void rb_md(rbuf *b, const char *s)
+{
+    for (; *s; s++) {
+        if (*s == '|')
+            rb_put(b, "\\|", 2);
+        else if (*s == '\n')
+            rb_put(b, " ", 1);
+        else
+            rb_put(b, s, 1);
+    }
+}
+
+/* CSV field, quoted when it needs to be (RFC 4180). */
+static void rb_csv(rbuf *b, const char *s)
+{
+    if (!strpbrk(s, ",\"\n\r")) {
+        rb_put(b, s, strlen(s));
+        return;
+    }
+    rb_put(b, "\"", 1);
+    for (; *s; s++) {
+        if (*s == '"')
+            rb_put(b, "\"", 1);
+        rb_put(b, s, 1);
+    }
+    rb_put(b, "\"", 1);
+}
+
+void sw_report_html_escape(const char *s, char *out, size_t n)
+{
+    rbuf b = { 0 };
+    rb_html(&b, s);
+    snprintf(out, n, "%s", b.s ? b.s : "");
+    free(b.s);
+}
+
+/* ---- records ------------------------------------------------------------------- */
+
+enum { K_BARRIER, K_LOCK, K_FLAG, K_IDLE, K_COUNT };
+static const char *const kind_names[K_COUNT] = { "barrier", "lock", "flag", "idle" };
+
+typedef struct rp_val {
+    int have;
+    double v;
+    char prov[96];           /* provenance, or the unavailable:<reason> text */
+} rp_val;
+
+typedef struct rp_rec {
+    char cell[512], dataset[256], variant[32], label[96], reason[512];
+    char image[1400], checksum[32];    /* last frame file (resolved), its checksum */
+    int ok, vindex, threads, chunk, steal, oversub, frames_timed;
+    double med, p25, p75;
+    double total_s, sync_s[K_COUNT], imbalance;
+    double stream_bytes, bw_gbps;       /* NAN when the record lacks them */
+    char bw_reason[128];
+    rp_val busy, memory;
+} rp_rec;
+
+typedef struct rp_set {
+    rp_rec *r;
+    int n, cap;
+    char host[512];
+} rp_set;
+
+static double num(json_t *o, const char *k)
+{
+    json_t *v = json_object_get(o, k);
+    return json_is_number(v) ? json_number_value(v) : NAN;
+}
+
+static const char *str(json_t *o, const char *k)
+{
+    const char *s = json_string_value(json_object_get(o, k));
+    return s ? s : "";
+}
+
+/* A breakdown figure: a number with a sibling "<key>_provenance", an object
+ * {"s"|"value"|"seconds": x, "provenance": p}, or an "unavailable:..." string. */
+static void read_val(json_t *bd, const char *key, rp_val *out)
+{
+    memset(out, 0, sizeof *out);
+    snprintf(out->prov, sizeof out->prov, "unavailable:no-calibration");
+    if (!json_is_object(bd))
+        return;
+    /* harness/sw_breakdown.h writes {"cumulative": {"busy": {"s", "prov"}, ...}, "per_thread": ...} */
+    if (json_is_object(json_object_get(bd, "cumulative")))
+        bd = json_object_get(bd, "cumulative");
+    char k_s[64], k_p[64];
+    snprintf(k_s, sizeof k_s, "%s_s", key);
+    snprintf(k_p, sizeof k_p, "%s_provenance", key);
+    json_t *v = json_object_get(bd, key);
+    if (!v)
+        v = json_object_get(bd, k_s);
+    if (json_is_number(v)) {
+        out->have = 1;
+        out->v = json_number_value(v);
+        const char *p = str(bd, k_p);
+        snprintf(out->prov, sizeof out->prov, "%s", *p ? p : (*str(bd, "provenance") ? str(bd, "provenance") : "measured"));
+    } else if (json_is_object(v)) {
+        json_t *x = json_object_get(v, "s");
+        if (!x)
+            x = json_object_get(v, "value");
+        if (!x)
+            x = json_object_get(v, "seconds");
+        const char *p = str(v, "prov");
+        if (!*p)
+            p = str(v, "provenance");
+        if (json_is_number(x)) {
+            out->have = 1;
+            out->v = json_number_value(x);
+            snprintf(out->prov, sizeof out->prov, "%s%s", *p ? p : "measured",
+                     json_is_true(json_object_get(v, "clamped")) ? " (clamped at 0)" : "");
+        } else if (*p) {
+            snprintf(out->prov, sizeof out->prov, "%s", p);
+        }
+    } else if (json_is_string(v)) {
+        snprintf(out->prov, sizeof out->prov, "%s", json_string_value(v));
+    }
+    if (out->have && !isfinite(out->v)) {
+        out->have = 0;
+        snprintf(out->prov, sizeof out->prov, "unavailable:not-finite");
+    }
+}
+
+static int variant_index(const char *v)
+{
+    for (int i = 0; i < SW_VAR_COUNT; i++)
+        if (!strcmp(v, sw_variant_names[i]))
+            return i;
+    return SW_VAR_COUNT;
+}
+
+static int uses_chunk(const char *v)
+{
+    return !strcmp(v, "old") || !strcmp(v, "old-nosteal");
+}
+
+static int uses_steal(const char *v)
+{
+    return !strcmp(v, "new") || !strcmp(v, "new-noprofile");
+}
+
+static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t nwhy)
+{
+    memset(r, 0, sizeof *r);
+    const char *img = str(j, "image");
+    if (*img)
+        snprintf(r->image, sizeof r->image, "%s%s%s", img[0] == '/' ? "" : dir, img[0] == '/' ? "" : "/", img);
+    snprintf(r->checksum, sizeof r->checksum, "%s", str(json_object_get(j, "result"), "image_checksum"));
+    json_t *cfg = json_object_get(j, "config");
+    if (!json_is_object(cfg)) {
+        snprintf(why, nwhy, "no \"config\" object");
+        return -1;
+    }
+    snprintf(r->cell, sizeof r->cell, "%s", str(j, "cell"));
+    snprintf(r->dataset, sizeof r->dataset, "%s", str(cfg, "dataset"));
+    snprintf(r->variant, sizeof r->variant, "%s", str(cfg, "variant"));
+    r->threads = (int)json_integer_value(json_object_get(cfg, "threads"));
+    r->chunk = (int)json_integer_value(json_object_get(cfg, "chunk"));
+    r->steal = (int)json_integer_value(json_object_get(cfg, "steal_chunk"));
+    r->oversub = json_is_true(json_object_get(cfg, "oversubscribed"));
+    r->vindex = variant_index(r->variant);
+    if (!r->dataset[0] || !r->variant[0] || r->threads < 1) {
+        snprintf(why, nwhy, "config lacks dataset, variant or threads");
+        return -1;
+    }
+    int given = !strcmp(str(cfg, "chunk_source"), "given");
+    if (given && uses_chunk(r->variant))
+        snprintf(r->label, sizeof r->label, "%s chunk=%d", r->variant, r->chunk);
+    else if (given && uses_steal(r->variant))
+        snprintf(r->label, sizeof r->label, "%s steal=%d", r->variant, r->steal);
+    else
+        snprintf(r->label, sizeof r->label, "%s", r->variant);
+    const char *status = str(j, "status");
+    if (!strcmp(status, "failed")) {
+        snprintf(r->reason, sizeof r->reason, "%s", str(j, "reason"));
+        return 0;
+    }
+    json_t *fm = json_object_get(json_object_get(j, "result"), "frame_ms");
+    r->med = num(fm, "median");
+    r->p25 = num(fm, "p25");
+    r->p75 = num(fm, "p75");
+    r->frames_timed = (int)json_integer_value(json_object_get(fm, "n"));
+    if (!isfinite(r->med)) {
+        snprintf(why, nwhy, "no result.frame_ms.median");
+        return -1;
+    }
+    r->ok = 1;
+    json_t *stream = json_object_get(j, "stream");
+    r->stream_bytes = num(stream, "bytes_per_frame");
+    r->bw_gbps = num(stream, "bandwidth_gbps");
+    if (!stream)
+        snprintf(r->bw_reason, sizeof r->bw_reason, "unavailable:no-stream-record");
+    else if (!isfinite(r->bw_gbps) || r->bw_gbps <= 0)
+        snprintf(r->bw_reason, sizeof r->bw_reason, "%s",
+                 *str(stream, "bandwidth_gbps") ? str(stream, "bandwidth_gbps") : "unavailable:no-bandwidth");
+    json_t *th = json_object_get(j, "threads");
+    size_t i;
+    json_t *t;
+    double sum_c = 0, max_c = 0;
+    int nt = 0;
+    json_array_foreach(th, i, t) {
+        json_t *ph = json_object_get(t, "phases");
+        const char *pk;
+        json_t *pv;
+        json_object_foreach(ph, pk, pv) {
+            double tot = num(pv, "total_s");
+            if (isfinite(tot))
+                r->total_s += tot;
+            json_t *w = json_object_get(pv, "wait_s");
+            for (int k = 0; k < K_IDLE; k++) {
+                double x = num(w, kind_names[k]);
+                if (isfinite(x))
+                    r->sync_s[k] += x;
+            }
+        }
+        double idle = num(t, "idle_s");
+        if (isfinite(idle)) {
+            r->sync_s[K_IDLE] += idle;
+            r->total_s += idle;
+        }
+        double c = num(json_object_get(ph, "composite"), "total_s");
+        if (isfinite(c)) {
+            sum_c += c;
+            max_c = SW_MAX(max_c, c);
+            nt++;
+        }
+    }
+    r->imbalance = nt && sum_c > 0 ? max_c / (sum_c / nt) : NAN;
+    json_t *bd = json_object_get(j, "breakdown");
+    read_val(bd, "busy", &r->busy);
+    read_val(bd, "memory", &r->memory);
+    return 0;
+}
+
+static int same_key(const rp_rec *a, const rp_rec *b)
+{
+    if (a->cell[0] && b->cell[0])
+        return !strcmp(a->cell, b->cell);
+    return !strcmp(a->dataset, b->dataset) && !strcmp(a->label, b->label) && a->threads == b->threads;
+}
+
+static void warn(sw_report_summary *s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void warn(sw_report_summary *s, const char *fmt, ...)
+{
+    size_t len = strlen(s->warnings);
+    if (len + 2 >= sizeof s->warnings)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(s->warnings + len, sizeof s->warnings - len - 1, fmt, ap);
+    va_end(ap);
+    len = strlen(s->warnings);
+    s->warnings[len] = '\n';
+    s->warnings[len + 1] = '\0';
+}
+
+static int load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_error *err)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return sw_error_set(err, "cannot open '%s': %s", path, strerror(errno));
+    char dir[1024];
+    const char *slash = strrchr(path, '/');
+    if (slash)
+        snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+    else
+        snprintf(dir, sizeof dir, ".");
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    int lineno = 0;
+    while ((len = getline(&line, &cap, f)) > 0) {
+        lineno++;
+        int torn = line[len - 1] != '\n';
+        if (strspn(line, " \t\r\n") == (size_t)len)
+            continue;
+        json_error_t je;
+        json_t *j = json_loadb(line, (size_t)len, 0, &je);
+        char why[256] = "";
+        if (!j) {
+            snprintf(why, sizeof why, "%s", torn ? "torn last line (no newline)" : je.text);
+        } else if (strcmp(str(j, "schema"), SW_RECORD_SCHEMA)) {
+            snprintf(why, sizeof why, "schema '%s', expected '%s'", str(j, "schema"), SW_RECORD_SCHEMA);
+        } else {
+            rp_rec r;
+            if (parse_record(j, dir, &r, why, sizeof why) == 0) {
+                int k;
+                for (k = 0; k < set->n && !same_key(&set->r[k], &r); k++) {
+                }
+                if (k == set->n) {
+                    if (set->n == set->cap) {
+                        int ncap = set->cap ? set->cap * 2 : 64;
+                        rp_rec *nr = realloc(set->r, (size_t)ncap * sizeof *nr);
+                        if (!nr) {
+                            json_decref(j);
+                            free(line);
+                            fclose(f);
+                            return sw_error_set(err, "out of memory reading '%s'", path);
+                        }
+                        set->r = nr;
+                        set->cap = ncap;
+                    }
+                    set->n++;
+                }
+                set->r[k] = r;   /* a later record of the same cell wins */
+                sum->records++;
+                if (!set->host[0]) {
+                    json_t *h = json_object_get(j, "host");
+                    if (h)
+                        snprintf(set->host, sizeof set->host, "%s, %d logical CPUs, %s", str(h, "cpu_model"),
+                                 (int)json_integer_value(json_object_get(h, "logical_cpus")), str(h, "kernel"));
+                }
+            }
+        }
+        if (why[0]) {
+            sum->skipped_lines++;
+            warn(sum, "%s:%d: skipped: %s", path, lineno, why);
+        }
+        json_decref(j);
+    }
+    free(line);
+    fclose(f);
+    return 0;
+}
+
+/* ---- the tables ------------------------------------------------------------------ */
+
+typedef struct ds_view {
+    const char *name;
+    int threads[64], nthreads;
+    const char *labels[128];
+    int lvindex[128], nlabels;
+    double best_serial;
+} ds_view;
+
+static const rp_rec *find(const rp_set *s, const char *ds, const char *label, int P)
+{
+    for (int i = 0; i < s->n; i++)
+        if (s->r[i].ok && s->r[i].threads == P && !strcmp(s->r[i].dataset, ds) && !strcmp(s->r[i].label, label))
+            return &s->r[i];
+    return NULL;
+}
+
+static int cmp_int(const void *a, const void *b)
+{
+    return *(const int *)a - *(const int *)b;
+}
+
+static int label_order(const rp_set *s, const char *a, int va, const char *b, int vb)
+{
+    (void)s;
+    if (va != vb)
+        return va - vb;
+    /* "old chunk=8" before "old chunk=16": compare the number after '=' */
+    const char *ea = strchr(a, '='), *eb = strchr(b, '=');
+    if (ea && eb)
+        return atoi(ea + 1) - atoi(eb + 1);
+    return (ea != NULL) - (eb != NULL);
+}
+
+/* Datasets in order of first appearance, each with its thread counts and
+ * row labels. */
+static int build_views(const rp_set *s, ds_view **out)
+{
+    ds_view *v = calloc((size_t)s->n + 1, sizeof *v);
+    int nv = 0;
+    if (!v)
+        return -1;
+    for (int i = 0; i < s->n; i++) {
+        const rp_rec *r = &s->r[i];
+        if (!r->ok)
+            continue;
+        int d;
+        for (d = 0; d < nv && strcmp(v[d].name, r->dataset); d++) {
+        }
+        if (d == nv) {
+            v[nv].name = r->dataset;
+            v[nv].best_serial = NAN;
+            nv++;
+        }
+        ds_view *dv = &v[d];
+        int k;
+        for (k = 0; k < dv->nthreads && dv->threads[k] != r->threads; k++) {
+        }
+        if (k == dv->nthreads && k < 64)
+            dv->threads[dv->nthreads++] = r->threads;
+        for (k = 0; k < dv->nlabels && strcmp(dv->labels[k], r->label); k++) {
+        }
+        if (k == dv->nlabels && k < 128) {
+            dv->labels[k] = r->label;
+            dv->lvindex[k] = r->vindex;
+            dv->nlabels++;
+        }
+        if (r->vindex == SW_VAR_SERIAL && (!isfinite(dv->best_serial) || r->med < dv->best_serial))
+            dv->best_serial = r->med;
+    }
+    for (int d = 0; d < nv; d++) {
+        ds_view *dv = &v[d];
+        qsort(dv->threads, (size_t)dv->nthreads, sizeof(int), cmp_int);
+        for (int a = 1; a < dv->nlabels; a++)   /* insertion sort: few labels */
+            for (int b = a; b > 0 && label_order(s, dv->labels[b - 1], dv->lvindex[b - 1], dv->labels[b],
+                                                 dv->lvindex[b]) > 0; b--) {
+                const char *tl = dv->labels[b];
+                int tv = dv->lvindex[b];
+                dv->labels[b] = dv->labels[b - 1];
+                dv->lvindex[b] = dv->lvindex[b - 1];
+                dv->labels[b - 1] = tl;
+                dv->lvindex[b - 1] = tv;
+            }
+    }
+    *out = v;
+    return nv;
+}
+
+static int oversub_col(const rp_set *s, const char *ds, int P)
+{
+    for (int i = 0; i < s->n; i++)
+        if (s->r[i].ok && s->r[i].threads == P && s->r[i].oversub && !strcmp(s->r[i].dataset, ds))
+            return 1;
+    return 0;
+}
+
+/* Best (lowest) median of a variant's rows at P, over its chunk labels. */
+static double best_of(const rp_set *s, const char *ds, const char *variant, int P)
+{
+    double best = NAN;
+    for (int i = 0; i < s->n; i++) {
+        const rp_rec *r = &s->r[i];
+        if (r->ok && r->threads == P && !strcmp(r->dataset, ds) && !strcmp(r->variant, variant) &&
+            (!isfinite(best) || r->med < best))
+            best = r->med;
+    }
+    return best;
+}
+
+/* A table as strings, rendered three ways (terminal, Markdown, HTML). */
+typedef struct table {
+    int rows, cols;
+    char **cell;     /* rows x cols; row 0 is the header */
+} table;
+
+static int table_init(table *t, int rows, int cols)
+{
+    t->rows = rows;
+    t->cols = cols;
+    t->cell = calloc((size_t)rows * cols, sizeof *t->cell);
+    return t->cell ? 0 : -1;
+}
+
+static void table_set(table *t, int r, int c, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
+static void table_set(table *t, int r, int c, const char *fmt, ...)
+{
+    char tmp[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(tmp, sizeof tmp, fmt, ap);
+    va_end(ap);
+    free(t->cell[r * t->cols + c]);
+    t->cell[r * t->cols + c] = strdup(tmp);
+}
+
+static const char *table_get(const table *t, int r, int c)
+{
+    const char *s = t->cell[r * t->cols + c];
+    return s ? s : "";
+}
+
+static void table_free(table *t)
+{
+    for (int i = 0; t->cell && i < t->rows * t->cols; i++)
+        free(t->cell[i]);
+    free(t->cell);
+    t->cell = NULL;
+}
+
+/* Display width of UTF-8 text: count non-continuation bytes. */
+static int uwidth(const char *s)
+{
+    int w = 0;
+    for (; *s; s++)
+        w += ((unsigned char)*s & 0xC0) != 0x80;
+    return w;
+}
+
+static void table_text(rbuf *b, const table *t)
+{
+    int w[64] = { 0 };
+    for (int c = 0; c < t->cols && c < 64; c++)
+        for (int r = 0; r < t->rows; r++)
+            w[c] = SW_MAX(w[c], uwidth(table_get(t, r, c)));
+    for (int r = 0; r < t->rows; r++) {
+        rb_printf(b, " ");
+        for (int c = 0; c < t->cols && c < 64; c++) {
+            const char *s = table_get(t, r, c);
+            int pad = w[c] - uwidth(s);
+            if (c == 0)
+                rb_printf(b, " %s%*s", s, pad, "");
+            else
+                rb_printf(b, "  %*s%s", pad, "", s);
+        }
+        rb_printf(b, "\n");
+        if (r == 0) {
+            rb_printf(b, " ");
+            for (int c = 0; c < t->cols && c < 64; c++) {
+                rb_printf(b, c ? "  " : " ");
+                for (int k = 0; k < w[c]; k++)
+                    rb_put(b, "-", 1);
+            }
+            rb_printf(b, "\n");
+        }
+    }
+}
+
+static void table_md(rbuf *b, const table *t)
+{
+    for (int r = 0; r < t->rows; r++) {
+        rb_printf(b, "|");
+        for (int c = 0; c < t->cols; c++) {
+            rb_printf(b, " ");
+            rb_md(b, table_get(t, r, c));
+            rb_printf(b, " |");
+        }
+        rb_printf(b, "\n");
+        if (r == 0) {
+            rb_printf(b, "|");
+            for (int c = 0; c < t->cols; c++)
+                rb_printf(b, c ? "---:|" : ":---|");
+            rb_printf(b, "\n");
+        }
+    }
+    rb_printf(b, "\n");
+}
+
+static void table_html(rbuf *b, const table *t)
+{
+    rb_printf(b, "<table>\n");
+    for (int r = 0; r < t->rows; r++) {
+        rb_printf(b, "<tr>");
+        for (int c = 0; c < t->cols; c++) {
+            const char *tag = r == 0 ? "th" : "td";
+            rb_printf(b, "<%s>", tag);
+            rb_html(b, table_get(t, r, c));
+            rb_printf(b, "</%s>", tag);
+        }
+        rb_printf(b, "</tr>\n");
+    }
+    rb_printf(b, "</table>\n");
+}
+
+typedef struct outputs {
+    rbuf term, md, html, csv_speed, csv_bd;
+} outputs;
+
+/* Emits one titled table in all three formats. */
+static void emit(outputs *o, const char *title, const table *t, const char *note)
+{
+    rb_printf(&o->term, "\n%s\n", title);
+    table_text(&o->term, t);
+    rb_printf(&o->md, "### ");
+    rb_md(&o->md, title);
+    rb_printf(&o->md, "\n\n");
+    table_md(&o->md, t);
+    rb_printf(&o->html, "<h3>");
+    rb_html(&o->html, title);
+    rb_printf(&o->html, "</h3>\n");
+    table_html(&o->html, t);
+    if (note && *note) {
+        rb_printf(&o->term, "  %s\n", note);
+        rb_printf(&o->md, "%s\n\n", note);
+        rb_printf(&o->html, "<p class=\"note\">");
+        rb_html(&o->html, note);
+        rb_printf(&o->html, "</p>\n");
+    }
+}
+
+static void fmt_num(char *out, size_t n, double v, int prec, const char *missing)
+{
+    if (isfinite(v))
+        snprintf(out, n, "%.*f", prec, v);
+    else
+        snprintf(out, n, "%s", missing);
+}
+
+static int speedup_tables(outputs *o, const rp_set *s, const ds_view *dv)
+{
+    table t, u;
+    int rows = dv->nlabels + 1, cols = dv->nthreads + 1;
+    int has_new = 0, has_old = 0, any_over = 0;
+    for (int i = 0; i < dv->nlabels; i++) {
+        has_new |= dv->lvindex[i] == SW_VAR_NEW;
+        has_old |= dv->lvindex[i] == SW_VAR_OLD;
+    }
+    int ratio_row = has_new && has_old ? rows : -1, bw_row = rows + (has_new && has_old);
+    if (table_init(&t, bw_row + 1, cols) || table_init(&u, rows, cols))
+        return -1;
+    table_set(&t, 0, 0, "variant \\ P");
+    table_set(&u, 0, 0, "variant \\ P");
+    for (int c = 0; c < dv->nthreads; c++) {
+        int ov = oversub_col(s, dv->name, dv->threads[c]);
+        any_over |= ov;
+        table_set(&t, 0, c + 1, "P=%d%s", dv->threads[c], ov ? "*" : "");
+        table_set(&u, 0, c + 1, "P=%d%s", dv->threads[c], ov ? "*" : "");
+    }
+    for (int l = 0; l < dv->nlabels; l++) {
+        const char *lab = dv->labels[l];
+        table_set(&t, l + 1, 0, "%s", lab);
+        table_set(&u, l + 1, 0, "%s", lab);
+        const rp_rec *one = find(s, dv->name, lab, 1);
+        for (int c = 0; c < dv->nthreads; c++) {
+            int P = dv->threads[c];
+            const rp_rec *r = find(s, dv->name, lab, P);
+            if (!r) {
+                table_set(&t, l + 1, c + 1, "-");
+                table_set(&u, l + 1, c + 1, "-");
+                continue;
+            }
+            table_set(&t, l + 1, c + 1, "%.2f (%.2f–%.2f)", r->med, r->p25, r->p75);
+            char a[32], b2[32];
+            fmt_num(a, sizeof a, one ? one->med / r->med : NAN, 2, "n/a");
+            fmt_num(b2, sizeof b2, dv->best_serial / r->med, 2, "n/a");
+            table_set(&u, l + 1, c + 1, "%s / %s", a, b2);
+            rb_csv(&o->csv_speed, dv->name);
+            rb_printf(&o->csv_speed, ",");
+            rb_csv(&o->csv_speed, lab);
+            rb_printf(&o->csv_speed, ",%s,%d,%d,%d,%s,%.6f,%.6f,%.6f,%s,%s,", r->variant, P, r->chunk, r->steal,
+                      r->oversub ? "yes" : "no", r->med, r->p25, r->p75,
+                      one ? a : "unavailable:no-P1-record",
+                      isfinite(dv->best_serial) ? b2 : "unavailable:no-serial-record");
+            rb_csv(&o->csv_speed, r->cell);
+            rb_printf(&o->csv_speed, "\n");
+        }
+    }
+    if (ratio_row > 0) {
+        table_set(&t, ratio_row, 0, "new/old");
+        for (int c = 0; c < dv->nthreads; c++) {
+            double ratio = best_of(s, dv->name, "new", dv->threads[c]) / best_of(s, dv->name, "old", dv->threads[c]);
+            char x[32];
+            fmt_num(x, sizeof x, ratio, 3, "-");
+            table_set(&t, ratio_row, c + 1, "%s", x);
+        }
+    }
+    /* memory-bandwidth lower bound: the bytes a frame must stream over the
+     * probe's measured bandwidth (the smallest bound among the P's records) */
+    char bw_why[128] = "";
+    table_set(&t, bw_row, 0, "bandwidth bound");
+    for (int c = 0; c < dv->nthreads; c++) {
+        double best = NAN, bytes = NAN, gbps = NAN;
+        for (int i = 0; i < s->n; i++) {
+            const rp_rec *r = &s->r[i];
+            if (!r->ok || r->threads != dv->threads[c] || strcmp(r->dataset, dv->name))
+                continue;
+            double ms = r->stream_bytes / (r->bw_gbps * 1e9) * 1e3;
+            if (isfinite(ms) && ms > 0 && (!isfinite(best) || ms < best)) {
+                best = ms;
+                bytes = r->stream_bytes;
+                gbps = r->bw_gbps;
+            } else if (!bw_why[0] && r->bw_reason[0]) {
+                snprintf(bw_why, sizeof bw_why, "%s", r->bw_reason);
+            }
+        }
+        if (isfinite(best))
+            table_set(&t, bw_row, c + 1, "%.3f (%.1f MB @ %.1f GB/s)", best, bytes / 1e6, gbps);
+        else
+            table_set(&t, bw_row, c + 1, "unavailable");
+    }
+    if (!bw_why[0])
+        snprintf(bw_why, sizeof bw_why, "measured");
+    char title[512], note[768], bw_note[160];
+    snprintf(title, sizeof title, "Frame time, %s: median ms (p25–p75)", dv->name);
+    snprintf(note, sizeof note, "%s%s%s%s", has_new && has_old ? "new/old: best new over best old median (< 1: new is faster). " : "",
+             "bandwidth bound: ms a frame needs at least to stream its RLE volume axis and images at the probe's "
+             "copy bandwidth",
+             strcmp(bw_why, "measured") ? (snprintf(bw_note, sizeof bw_note, " (%s). ", bw_why), bw_note) : ". ",
+             any_over ? "* oversubscribed: more threads than online CPUs." : "");
+    emit(o, title, &t, note);
+    snprintf(title, sizeof title, "Speedup, %s: self-relative / over the best serial", dv->name);
+    if (isfinite(dv->best_serial))
+        snprintf(note, sizeof note, "self-relative: T(P=1)/T(P) of the same row; best serial median %.3f ms.",
+                 dv->best_serial);
+    else
+        snprintf(note, sizeof note, "no serial record for this dataset: speedup over serial is n/a.");
+    emit(o, title, &u, note);
+    table_free(&t);
+    table_free(&u);
+    return 0;
+}
+
+static void val_cell(char *out, size_t n, const rp_val *v, double total)
+{
+    if (v->have)
+        snprintf(out, n, "%.4g %.1f%% [%s]", v->v, total > 0 ? 100 * v->v / total : NAN, v->prov);
+    else
+        snprintf(out, n, "%s", v->prov);
+}
+
+static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
+{
+    table t;
+    int nrows = 0;
+    for (int l = 0; l < dv->nlabels; l++)
+        for (int c = 0; c < dv->nthreads; c++)
+            nrows += find(s, dv->name, dv->labels[l], dv->threads[c]) != NULL;
+    if (table_init(&t, nrows + 1, 10))
+        return -1;
+    const char *head[] = { "variant", "P", "total s", "busy", "memory stall", "barrier [measured]",
+                           "lock [measured]", "flag [measured]", "idle [measured]", "imbalance" };
+    for (int c = 0; c < 10; c++)
+        table_set(&t, 0, c, "%s", head[c]);
+    int row = 1;
+    for (int l = 0; l < dv->nlabels; l++)
+        for (int c = 0; c < dv->nthreads; c++) {
+            const rp_rec *r = find(s, dv->name, dv->labels[l], dv->threads[c]);
+            if (!r)
+                continue;
+            char b[160], m[160];
+            val_cell(b, sizeof b, &r->busy, r->total_s);
+            val_cell(m, sizeof m, &r->memory, r->total_s);
+            table_set(&t, row, 0, "%s", r->label);
+            table_set(&t, row, 1, "%d%s", r->threads, r->oversub ? "*" : "");
+            table_set(&t, row, 2, "%.4g", r->total_s);
+            table_set(&t, row, 3, "%s", b);
+            table_set(&t, row, 4, "%s", m);
+            for (int k = 0; k < K_COUNT; k++)
+                table_set(&t, row, 5 + k, "%.4g %.1f%%", r->sync_s[k],
+                          r->total_s > 0 ? 100 * r->sync_s[k] / r->total_s : 0.0);
+            char im[32];
+            fmt_num(im, sizeof im, r->imbalance, 2, "n/a");
+            table_set(&t, row, 9, "%s", im);
+            row++;
+            rb_csv(&o->csv_bd, dv->name);
+            rb_printf(&o->csv_bd, ",");
+            rb_csv(&o->csv_bd, r->label);
+            rb_printf(&o->csv_bd, ",%d,%.6f,", r->threads, r->total_s);
+            const rp_val *vals[2] = { &r->busy, &r->memory };
+            for (int q = 0; q < 2; q++) {
+                if (vals[q]->have)
+                    rb_printf(&o->csv_bd, "%.6f,%.2f,", vals[q]->v, 100 * vals[q]->v / r->total_s);
+                else
+                    rb_printf(&o->csv_bd, "%s,%s,", vals[q]->prov, vals[q]->prov);
+                rb_csv(&o->csv_bd, vals[q]->prov);
+                rb_printf(&o->csv_bd, ",");
+            }
+            double sync = 0;
+            for (int k = 0; k < K_COUNT; k++) {
+                sync += r->sync_s[k];
+                rb_printf(&o->csv_bd, "%.6f,%.2f,", r->sync_s[k], r->total_s > 0 ? 100 * r->sync_s[k] / r->total_s : 0.0);
+            }
+            rb_printf(&o->csv_bd, "%.6f,measured,%s\n", sync, im);
+        }
+    char title[512];
+    snprintf(title, sizeof title, "Time breakdown, %s: seconds summed over threads and timed frames", dv->name);
+    emit(o, title, &t,
+         "Percentages of the total (all phases plus idle, summed over threads). Sync is measured by the "
+         "instrumented waits; busy and memory stall carry their provenance, unavailable:<reason> where the "
+         "record has none. Imbalance: max/mean per-thread composite time.");
+    table_free(&t);
+    return 0;
+}
+
+/* ---- plots ------------------------------------------------------------------------ */
+
+typedef struct plotter {
+    const char *gnuplot;
+    char templates[1300];
+    char reason[512];       /* why plots are skipped, or "" */
+    char dir[1200];
+    int written;
+} plotter;
+
+static int on_path(const char *prog)
+{
+    if (strchr(prog, '/'))
+        return access(prog, X_OK) == 0;
+    const char *path = getenv("PATH");
+    if (!path)
+        return 0;
+    char buf[2048];
+    while (*path) {
+        const char *e = strchr(path, ':');
+        size_t len = e ? (size_t)(e - path) : strlen(path);
+        snprintf(buf, sizeof buf, "%.*s/%s", (int)len, path, prog);
+        if (access(buf, X_OK) == 0)
+            return 1;
+        path += len + (e != NULL);
+    }
+    return 0;
+}
+
+static int has_templates(const char *dir)
+{
+    char p[1400];
+    snprintf(p, sizeof p, "%s/speedup.gp", dir);
+    return access(p, R_OK) == 0;
+}
+
+static void find_templates(plotter *pl, const char *given)
+{
+    char exe[1024], cand[1200];
+    ssize_t n;
+    if (given) {
+        if (has_templates(given))
+            snprintf(pl->templates, sizeof pl->templates, "%s", given);
+        else
+            snprintf(pl->reason, sizeof pl->reason, "no gnuplot templates (speedup.gp) in '%s'", given);
+        return;
+    }
+    const char *env = getenv("SHEARBENCH_REPORTS");
+    if (env && has_templates(env)) {
+        snprintf(pl->templates, sizeof pl->templates, "%s", env);
+        return;
+    }
+    if (has_templates("reports")) {
+        snprintf(pl->templates, sizeof pl->templates, "reports");
+        return;
+    }
+    if ((n = readlink("/proc/self/exe", exe, sizeof exe - 1)) > 0) {
+        exe[n] = '\0';
+        char *slash = strrchr(exe, '/');
+        if (slash)
+            *slash = '\0';
+        static const char *const up[] = { "/../reports", "/../../reports", "/../share/shearbench/reports" };
+        for (size_t i = 0; i < SW_ARRAY_LEN(up); i++) {
+            snprintf(cand, sizeof cand, "%s%s", exe, up[i]);
+            if (has_templates(cand)) {
+                snprintf(pl->templates, sizeof pl->templates, "%s", cand);
+                return;
+            }
+        }
+    }
+    snprintf(pl->reason, sizeof pl->reason,
+             "gnuplot templates not found (reports/speedup.gp; set SHEARBENCH_REPORTS)");
+}
+
+/* gnuplot string literal content: no quotes or backslashes can break out. */
+static void gp_clean(char *out, size_t n, const char *s)
+{
+    size_t k = 0;
+    for (; *s && k + 1 < n; s++)
+        out[k++] = (*s == '\'' || *s == '"' || *s == '\\' || *s == '\n') ? '_' : *s;
+    out[k] = '\0';
+}
+
+/* Runs one template for one terminal, output to a temporary then renamed. */
+static int gp_run(plotter *pl, const char *tmpl, const char *vars, const char *out_base, const char *ext)
+{
+    char out[1400], tmp[1500], script[1400], errf[1400], expr[4096];
+    snprintf(out, sizeof out, "%s/%s.%s", pl->dir, out_base, ext);
+    snprintf(tmp, sizeof tmp, "%s.tmp%ld", out, (long)getpid());
+    snprintf(script, sizeof script, "%s/%s", pl->templates, tmpl);
+    snprintf(errf, sizeof errf, "%s/.gnuplot-errors", pl->dir);
+    const char *term = !strcmp(ext, "svg") ? "svg size 800,480 dynamic enhanced font 'sans,12'"
+                                           : "pngcairo size 1000,600 font 'sans,11'";
+    snprintf(expr, sizeof expr, "set terminal %s; set output '%s'; %s", term, tmp, vars);
+    char *argv[] = { (char *)pl->gnuplot, "-e", expr, script, NULL };
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 2, errf, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t pid;
+    int rc = posix_spawnp(&pid, pl->gnuplot, &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    int status = 0;
+    if (rc == 0)
+        while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+        }
+    struct stat sb;
+    if (rc != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || stat(tmp, &sb) != 0 || sb.st_size == 0) {
+        unlink(tmp);
+        char first[256] = "";
+        FILE *f = fopen(errf, "r");
+        if (f) {
+            if (!fgets(first, sizeof first, f))
+                first[0] = '\0';
+            fclose(f);
+            first[strcspn(first, "\n")] = '\0';
+        }
+        if (!pl->reason[0])
+            snprintf(pl->reason, sizeof pl->reason, "gnuplot failed on %s: %s", tmpl,
+                     first[0] ? first : "no output");
+        unlink(errf);
+        return -1;
+    }
+    unlink(errf);
+    if (rename(tmp, out) != 0) {
+        unlink(tmp);
+        return -1;
+    }
+    pl->written++;
+    return 0;
+}
+
+static void gp_plot(plotter *pl, const char *tmpl, const char *vars, const char *base)
+{
+    if (pl->reason[0] && !pl->templates[0])
+        return;
+    gp_run(pl, tmpl, vars, base, "svg");
+    gp_run(pl, tmpl, vars, base, "png");
+}
+
+static int write_text(const char *path, const rbuf *b, sw_error *err)
+{
+    if (b->oom)
+        return sw_error_set(err, "out of memory building '%s'", path);
+    return sw_write_file_atomic(path, b->s ? b->s : "", b->n, err);
+}
+
+static void plot_speedup(plotter *pl, const rp_set *s, const ds_view *dv, int index, sw_error *err)
+{
+    rbuf d = { 0 };
+    int series = 0;
+    for (int l = 0; l < dv->nlabels; l++) {
+        if (dv->lvindex[l] == SW_VAR_SERIAL)
+            continue;
+        const rp_rec *one = find(s, dv->name, dv->labels[l], 1);
+        double base = isfinite(dv->best_serial) ? dv->best_serial : one ? one->med : NAN;
+        if (!isfinite(base))
+            continue;
+        char lab[128];
+        gp_clean(lab, sizeof lab, dv->labels[l]);
+        rb_printf(&d, "%s\"%s\" x\n", series ? "\n\n" : "", lab);
+        for (int c = 0; c < dv->nthreads; c++) {
+            const rp_rec *r = find(s, dv->name, dv->labels[l], dv->threads[c]);
+            if (r)
+                rb_printf(&d, "%d %.6f\n", r->threads, base / r->med);
+        }
+        series++;
+    }
+    if (!series) {
+        free(d.s);
+        return;
+    }
+    char dat[1600], base[300], vars[2048], title[300], name[256];
+    snprintf(base, sizeof base, "speedup-%d", index);
+    snprintf(dat, sizeof dat, "%s/%s.dat", pl->dir, base);
+    if (write_text(dat, &d, err) == 0) {
+        gp_clean(name, sizeof name, dv->name);
+        snprintf(title, sizeof title, "Speedup over %s, %s", isfinite(dv->best_serial) ? "the best serial" : "P=1",
+                 name);
+        snprintf(vars, sizeof vars, "datafile='%s'; nseries=%d; plottitle='%s'; maxp=%d", dat, series, title,
+                 dv->threads[dv->nthreads - 1]);
+        gp_plot(pl, "speedup.gp", vars, base);
+    }
+    free(d.s);
+}
+
+static void plot_breakdown(plotter *pl, const rp_set *s, const ds_view *dv, int index, sw_error *err)
+{
+    int split = 1, rows = 0;
+    for (int i = 0; i < s->n; i++)
+        if (s->r[i].ok && !strcmp(s->r[i].dataset, dv->name) && (!s->r[i].busy.have || !s->r[i].memory.have))
+            split = 0;
+    rbuf d = { 0 };
+    if (split)
+        rb_printf(&d, "label busy memory barrier lock flag idle\n");
+    else
+        rb_printf(&d, "label \"busy+memory (not split: derived total-sync)\" barrier lock flag idle\n");
+    for (int l = 0; l < dv->nlabels; l++)
+        for (int c = 0; c < dv->nthreads; c++) {
+            const rp_rec *r = find(s, dv->name, dv->labels[l], dv->threads[c]);
+            if (!r)
+                continue;
+            char lab[128];
+            gp_clean(lab, sizeof lab, r->label);
+            double sync = 0;
+            for (int k = 0; k < K_COUNT; k++)
+                sync += r->sync_s[k];
+            rb_printf(&d, "\"%s P=%d\"", lab, r->threads);
+            if (split)
+                rb_printf(&d, " %.6f %.6f", r->busy.v, r->memory.v);
+            else
+                rb_printf(&d, " %.6f", SW_MAX(0.0, r->total_s - sync));
+            for (int k = 0; k < K_COUNT; k++)
+                rb_printf(&d, " %.6f", r->sync_s[k]);
+            rb_printf(&d, "\n");
+            rows++;
+        }
+    char dat[1600], base[300], vars[2048], title[300], name[256];
+    snprintf(base, sizeof base, "breakdown-%d", index);
+    snprintf(dat, sizeof dat, "%s/%s.dat", pl->dir, base);
+    if (rows && write_text(dat, &d, err) == 0) {
+        gp_clean(name, sizeof name, dv->name);
+        snprintf(title, sizeof title, "Cumulative time over threads, %s", name);
+        snprintf(vars, sizeof vars, "datafile='%s'; ncols=%d; plottitle='%s'", dat, split ? 7 : 6, title);
+        gp_plot(pl, "breakdown.gp", vars, base);
+    }
+    free(d.s);
+}
+
+/* The --dump-profile CSV: row,cost,cumulative,thread. Boundaries are the
+ * rows where the owning thread changes. */
+static int plot_profile(plotter *pl, const char *csv, sw_error *err)
+{
+    FILE *f = fopen(csv, "r");
+    if (!f)
+        return sw_error_set(err, "--profile: cannot open '%s': %s", csv, strerror(errno));
+    char line[256];
+    rbuf d = { 0 };
+    char bounds[2048] = "";
+    int lineno = 0, prev_t = -1, rows = 0, rc = 0;
+    while (fgets(line, sizeof line, f)) {
+        lineno++;
+        if (lineno == 1) {
+            if (strncmp(line, "row,cost,cumulative,thread", 26)) {
+                rc = sw_error_set(err, "--profile '%s':1: expected the header row,cost,cumulative,thread", csv);
+                break;
+            }
+            continue;
+        }
+        int v, t;
+        unsigned long long cost, cum;
+        if (sscanf(line, "%d,%llu,%llu,%d", &v, &cost, &cum, &t) != 4) {
+            rc = sw_error_set(err, "--profile '%s':%d: expected row,cost,cumulative,thread", csv, lineno);
+            break;
+        }
+        if (prev_t >= 0 && t != prev_t && strlen(bounds) + 16 < sizeof bounds)
+            snprintf(bounds + strlen(bounds), sizeof bounds - strlen(bounds), "%s%d", bounds[0] ? " " : "", v);
+        prev_t = t;
+        rb_printf(&d, "%d %llu %llu %d\n", v, cost, cum, t);
+        rows++;
+    }
+    fclose(f);
+    if (rc == 0 && rows == 0)
+        rc = sw_error_set(err, "--profile '%s': no rows", csv);
+    if (rc == 0) {
+        char dat[1400], vars[4096];
+        snprintf(dat, sizeof dat, "%s/profile.dat", pl->dir);
+        if (write_text(dat, &d, err) == 0) {
+            snprintf(vars, sizeof vars, "datafile='%s'; bounds='%s'; plottitle='Per-row profile and cumulative profile'",
+                     dat, bounds);
+            gp_plot(pl, "profile.gp", vars, "profile");
+        } else {
+            rc = -1;
+        }
+    }
+    free(d.s);
+    return rc;
+}
+
+/* Rendered frames of a dataset: whether every cell's last frame has the same
+ * checksum (the variants must agree bit for bit), and a contact sheet of the
+ * distinct images the records name. Returns the sheet's base name or NULL. */
+static const char *frames_section(outputs *o, plotter *pl, const rp_set *s, const ds_view *dv, int index,
+                                  char *base, size_t nbase)
+{
+    const char *first = NULL;
+    int cells = 0, differ = 0;
+    const char *paths[16];
+    int npaths = 0;
+    for (int i = 0; i < s->n; i++) {
+        const rp_rec *r = &s->r[i];
+        if (!r->ok || strcmp(r->dataset, dv->name) || !r->checksum[0])
+            continue;
+        cells++;
+        if (!first)
+            first = r->checksum;
+        else if (strcmp(first, r->checksum))
+            differ++;
+        if (r->image[0] && npaths < 16) {
+            int seen = 0;
+            for (int k = 0; k < npaths; k++)
+                seen |= !strcmp(paths[k], r->image);
+            if (!seen && access(r->image, R_OK) == 0)
+                paths[npaths++] = r->image;
+        }
+    }
+    if (!cells)
+        return NULL;
+    char note[600];
+    if (differ)
+        snprintf(note, sizeof note, "Last frame, %s: %d of %d cells differ from the first cell's checksum %s "
+                 "(the variants should agree bit for bit).", dv->name, differ, cells, first);
+    else
+        snprintf(note, sizeof note, "Last frame, %s: all %d cells rendered the bit-identical image (checksum %s).",
+                 dv->name, cells, first);
+    rb_printf(&o->term, "\n%s\n", note);
+    rb_md(&o->md, note);
+    rb_printf(&o->md, "\n\n");
+    rb_printf(&o->html, "<p>");
+    rb_html(&o->html, note);
+    rb_printf(&o->html, "</p>\n");
+    if (!npaths || sw_mkdir_p(pl->dir, NULL) != 0)
+        return NULL;
+    sw_image imgs[16];
+    const sw_image *ptrs[16];
+    int n = 0;
+    for (int k = 0; k < npaths; k++) {
+        sw_image im = SW_IMAGE_INIT;
+        if (sw_image_read(paths[k], &im, NULL) == 0) {
+            imgs[n] = im;
+            ptrs[n] = &imgs[n];
+            n++;
+        }
+    }
+    const char *ret = NULL;
+    if (n) {
+        char path[1600];
+        snprintf(base, nbase, "frames-%d", index);
+        snprintf(path, sizeof path, "%s/%s.png", pl->dir, base);
+        if (sw_image_contact_sheet(path, ptrs, n, 4, 256, NULL) == 0)
+            ret = base;
+    }
+    for (int k = 0; k < n; k++)
+        sw_image_free(&imgs[k]);
+    return ret;
+}
+
+static void html_embed(rbuf *h, const plotter *pl, const char *base, const char *caption)
+{
+    char path[1500];
+    snprintf(path, sizeof path, "%s/%s.svg", pl->dir, base);
+    FILE *f = fopen(path, "rb");
+    const char *mime = "svg";
+    if (!f) {
+        snprintf(path, sizeof path, "%s/%s.png", pl->dir, base);
+        f = fopen(path, "rb");
+        mime = "png";
+    }
+    if (!f)
+        return;
+    rbuf raw = { 0 };
+    char buf[8192];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, f)) > 0)
+        rb_put(&raw, buf, n);
+    fclose(f);
+    if (!raw.s) {
+        free(raw.s);
+        return;
+    }
+    rb_printf(h, "<figure>\n");
+    if (!strcmp(mime, "svg")) {
+        /* inline: drop the XML prolog and DOCTYPE before <svg */
+        const char *start = strstr(raw.s, "<svg");
+        if (start)
+            rb_put(h, start, strlen(start));
+    } else {
+        static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        rb_printf(h, "<img alt=\"");
+        rb_html(h, caption);
+        rb_printf(h, "\" src=\"data:image/png;base64,");
+        const unsigned char *p = (const unsigned char *)raw.s;
+        for (size_t i = 0; i < raw.n; i += 3) {
+            unsigned v = (unsigned)p[i] << 16 | (i + 1 < raw.n ? (unsigned)p[i + 1] << 8 : 0) |
+                         (i + 2 < raw.n ? p[i + 2] : 0);
+            char q[4] = { b64[v >> 18 & 63], b64[v >> 12 & 63], i + 1 < raw.n ? b64[v >> 6 & 63] : '=',
+                          i + 2 < raw.n ? b64[v & 63] : '=' };
+            rb_put(h, q, 4);
+        }
+        rb_printf(h, "\">\n");
+    }
+    rb_printf(h, "<figcaption>");
+    rb_html(h, caption);
+    rb_printf(h, "</figcaption>\n</figure>\n");
+    free(raw.s);
+}
+
+/* ---- the whole report ----------------------------------------------------------- */
+
+int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, sw_report_summary *sum,
+                    sw_error *err)
+{
+    memset(sum, 0, sizeof *sum);
+    rp_set set = { 0 };
+    ds_view *views = NULL;
+    outputs o = { 0 };
+    int rc = -1, nv = 0;
+    for (int i = 0; i < n; i++)
+        if (load_file(inputs[i], &set, sum, err) != 0)
+            goto out;
+    if (set.n == 0) {
+        sw_error_set(err, "no result records in %s%s", inputs[0], n > 1 ? " and the other inputs" : "");
+        goto out;
+    }
+    for (int i = 0; i < set.n; i++) {
+        if (set.r[i].ok)
+            sum->ok++;
+        else
+            sum->failed++;
+    }
+    if (sw_mkdir_p(ro->out_dir, err) != 0)
+        goto out;
+    nv = build_views(&set, &views);
+    if (nv < 0) {
+        sw_error_set(err, "out of memory");
+        goto out;
+    }
+
+    rb_printf(&o.md, "# shearbench report\n\n");
+    rb_printf(&o.md, "%d records (%d ok, %d failed) from", sum->records, sum->ok, sum->failed);
+    for (int i = 0; i < n; i++) {
+        rb_printf(&o.md, " `");
+        rb_md(&o.md, inputs[i]);
+        rb_printf(&o.md, "`");
+    }
+    rb_printf(&o.md, ".%s%s\n\n", set.host[0] ? " Host: " : "", set.host);
+    rb_printf(&o.html, "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
+                       "<title>shearbench report</title>\n<style>\n"
+                       "body{font-family:sans-serif;margin:2em;max-width:1200px}\n"
+                       "table{border-collapse:collapse;margin:0.5em 0 1em}\n"
+                       "td,th{border:1px solid #bbb;padding:0.2em 0.6em;text-align:right}\n"
+                       "td:first-child,th:first-child{text-align:left}\n"
+                       "th{background:#eee}.note{color:#555;font-size:90%%}\n"
+                       "figure{margin:1em 0}svg{max-width:100%%;height:auto}img{max-width:100%%}\n"
+                       "</style></head><body>\n<h1>shearbench report</h1>\n<p>");
+    rb_printf(&o.html, "%d records (%d ok, %d failed) from ", sum->records, sum->ok, sum->failed);
+    for (int i = 0; i < n; i++) {
+        rb_printf(&o.html, "%s<code>", i ? ", " : "");
+        rb_html(&o.html, inputs[i]);
+        rb_printf(&o.html, "</code>");
+    }
+    if (set.host[0]) {
+        rb_printf(&o.html, ". Host: ");
+        rb_html(&o.html, set.host);
+    }
+    rb_printf(&o.html, ".</p>\n");
+    rb_printf(&o.csv_speed, "dataset,row,variant,threads,chunk,steal_chunk,oversubscribed,median_ms,p25_ms,p75_ms,"
+                            "self_speedup,serial_speedup,cell\n");
+    rb_printf(&o.csv_bd, "dataset,row,threads,total_s,busy_s,busy_pct,busy_provenance,memory_s,memory_pct,"
+                         "memory_provenance,barrier_s,barrier_pct,lock_s,lock_pct,flag_s,flag_pct,idle_s,idle_pct,"
+                         "sync_s,sync_provenance,imbalance\n");
+
+    rb_printf(&o.md, "## Speedup\n\n");
+    rb_printf(&o.html, "<h2>Speedup</h2>\n");
+    for (int d = 0; d < nv; d++)
+        if (speedup_tables(&o, &set, &views[d]) != 0) {
+            sw_error_set(err, "out of memory");
+            goto out;
+        }
+    rb_printf(&o.md, "## Time breakdown\n\n");
+    rb_printf(&o.html, "<h2>Time breakdown</h2>\n");
+    for (int d = 0; d < nv; d++)
+        if (breakdown_table(&o, &set, &views[d]) != 0) {
+            sw_error_set(err, "out of memory");
+            goto out;
+        }
+
+    /* plots */
+    plotter pl = { 0 };
+    snprintf(pl.dir, sizeof pl.dir, "%s/plots", ro->out_dir);
+    pl.gnuplot = ro->gnuplot ? ro->gnuplot : "gnuplot";
+    if (ro->no_plots)
+        snprintf(pl.reason, sizeof pl.reason, "plots not asked for (--no-plots)");
+    else if (!on_path(pl.gnuplot))
+        snprintf(pl.reason, sizeof pl.reason, "gnuplot not found ('%s' is not on PATH); install gnuplot-nox",
+                 pl.gnuplot);
+    else
+        find_templates(&pl, ro->templates_dir);
+    if (!pl.reason[0] && sw_mkdir_p(pl.dir, err) != 0)
+        goto out;
+    if (!pl.reason[0]) {
+        for (int d = 0; d < nv; d++) {
+            plot_speedup(&pl, &set, &views[d], d, err);
+            plot_breakdown(&pl, &set, &views[d], d, err);
+        }
+    }
+    if (ro->profile_csv) {
+        if (pl.reason[0]) {
+            /* still validate the file so a wrong path is an error, not silence */
+            FILE *f = fopen(ro->profile_csv, "r");
+            if (!f) {
+                sw_error_set(err, "--profile: cannot open '%s': %s", ro->profile_csv, strerror(errno));
+                goto out;
+            }
+            fclose(f);
+        } else if (plot_profile(&pl, ro->profile_csv, err) != 0) {
+            goto out;
+        }
+    }
+    sum->plots = pl.written;
+    snprintf(sum->plots_skipped, sizeof sum->plots_skipped, "%s", pl.reason);
+
+    rb_printf(&o.md, "## Plots\n\n");
+    rb_printf(&o.html, "<h2>Plots</h2>\n");
+    if (pl.reason[0]) {
+        rb_printf(&o.md, "Plots skipped: %s.\n\n", pl.reason);
+        rb_printf(&o.html, "<p class=\"note\">Plots skipped: ");
+        rb_html(&o.html, pl.reason);
+        rb_printf(&o.html, ".</p>\n");
+    }
+    for (int d = 0; d < nv && !pl.reason[0]; d++) {
+        char base[64], cap[600];
+        const char *kinds[2] = { "speedup", "breakdown" };
+        for (int k = 0; k < 2; k++) {
+            snprintf(base, sizeof base, "%s-%d", kinds[k], d);
+            snprintf(cap, sizeof cap, "%s: %s", k ? "Cumulative time breakdown" : "Speedup", views[d].name);
+            char p[1500];
+            snprintf(p, sizeof p, "%s/%s.svg", pl.dir, base);
+            if (access(p, R_OK) != 0)
+                continue;
+            rb_printf(&o.md, "![");
+            rb_md(&o.md, cap);
+            rb_printf(&o.md, "](plots/%s.svg)\n\n", base);
+            html_embed(&o.html, &pl, base, cap);
+        }
+    }
+    if (ro->profile_csv && !pl.reason[0]) {
+        rb_printf(&o.md, "![Per-row profile](plots/profile.svg)\n\n");
+        html_embed(&o.html, &pl, "profile", "Per-row profile, cumulative profile and partition boundaries");
+    }
+
+    rb_printf(&o.md, "## Rendered frames\n\n");
+    rb_printf(&o.html, "<h2>Rendered frames</h2>\n");
+    for (int d = 0; d < nv; d++) {
+        char base[64], cap[600];
+        if (frames_section(&o, &pl, &set, &views[d], d, base, sizeof base)) {
+            snprintf(cap, sizeof cap, "Last frame: %s", views[d].name);
+            rb_printf(&o.md, "![");
+            rb_md(&o.md, cap);
+            rb_printf(&o.md, "](plots/%s.png)\n\n", base);
+            html_embed(&o.html, &pl, base, cap);
+        }
+    }
+    if (sum->failed) {
+        rb_printf(&o.md, "## Failed cells\n\n| cell | reason |\n|:---|:---|\n");
+        rb_printf(&o.html, "<h2>Failed cells</h2>\n<table><tr><th>cell</th><th>reason</th></tr>\n");
+        rb_printf(&o.term, "\nFailed cells\n");
+        for (int i = 0; i < set.n; i++) {
+            const rp_rec *r = &set.r[i];
+            if (r->ok)
+                continue;
+            const char *id = r->cell[0] ? r->cell : r->label;
+            rb_printf(&o.md, "| ");
+            rb_md(&o.md, id);
+            rb_printf(&o.md, " | ");
+            rb_md(&o.md, r->reason);
+            rb_printf(&o.md, " |\n");
+            rb_printf(&o.html, "<tr><td>");
+            rb_html(&o.html, id);
+            rb_printf(&o.html, "</td><td>");
+            rb_html(&o.html, r->reason);
+            rb_printf(&o.html, "</td></tr>\n");
+            rb_printf(&o.term, "  %s: %s\n", id, r->reason);
+        }
+        rb_printf(&o.md, "\n");
+        rb_printf(&o.html, "</table>\n");
+    }
+    rb_printf(&o.html, "</body></html>\n");
+
+    char path[1400];
+    snprintf(path, sizeof path, "%s/report.md", ro->out_dir);
+    if (write_text(path, &o.md, err) != 0)
+        goto out;
+    snprintf(path, sizeof path, "%s/speedup.csv", ro->out_dir);
+    if (write_text(path, &o.csv_speed, err) != 0)
+        goto out;
+    snprintf(path, sizeof path, "%s/breakdown.csv", ro->out_dir);
+    if (write_text(path, &o.csv_bd, err) != 0)
+        goto out;
+    snprintf(sum->html, sizeof sum->html, "%s/report.html", ro->out_dir);
+    if (write_text(sum->html, &o.html, err) != 0)
+        goto out;
+    if (o.term.oom) {
+        sw_error_set(err, "out of memory");
+        goto out;
+    }
+    sum->terminal = o.term.s;
+    o.term.s = NULL;
+    rc = 0;
+out:
+    free(o.term.s);
+    free(o.md.s);
+    free(o.html.s);
+    free(o.csv_speed.s);
+    free(o.csv_bd.s);
+    free(views);
+    free(set.r);
+    return rc;
+}
+
+void sw_report_summary_free(sw_report_summary *s)
+{
+    free(s->terminal);
+    s->terminal = NULL;
+}

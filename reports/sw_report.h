@@ -1,0 +1,80 @@
+/*
+ * sw_report — tables, plots and pages rebuilt from result records alone
+ * (JSON Lines, schema "shearbench.result/1", as `shearbench run --json` and
+ * `shearbench matrix` write them).
+ *
+ * What it writes into out_dir (each file atomically: temporary + rename):
+ *   report.md       speedup and breakdown tables, failed cells (Markdown)
+ *   speedup.csv     one row per dataset x variant x threads
+ *   breakdown.csv   one row per dataset x variant x threads
+ *   report.html     one self-contained page: the tables, the SVG plots
+ *                   inlined (PNG as data: URIs where there is no SVG), all
+ *                   text HTML-escaped; no scripts, no external references
+ *   plots/NAME.svg, plots/NAME.png and the NAME.dat files behind them (gnuplot)
+ *
+ * Tables:
+ *   speedup   per dataset: rows = variant (plus its chunk when the record
+ *             says the chunk was given), columns = thread counts; a cell is
+ *             "median ms (p25-p75)"; a second table gives self-relative
+ *             speedup T(P=1)/T(P) and speedup over the best serial median;
+ *             a new/old row (best new over best old median per P), and
+ *             the memory-bandwidth lower bound per frame: the record's
+ *             stream.bytes_per_frame over stream.bandwidth_gbps (the probe's
+ *             copy bandwidth), or "unavailable" with the reason.
+ *             Oversubscribed thread counts (config.oversubscribed) carry '*'.
+ *   breakdown per dataset x variant x threads: cumulative seconds summed
+ *             over threads and over all timed frames (the paper's Figure 5)
+ *             of busy, memory stall and sync by kind (barrier, lock, flag,
+ *             idle), with percentages of the total, and the per-thread
+ *             imbalance max/mean of composite time. Sync is `measured`
+ *             (the instrumented waits). Busy and memory come from the
+ *             record's "breakdown" object with its provenance; a record
+ *             without one shows "unavailable:no-calibration", never 0.
+ *
+ * Rendered frames: per dataset, whether every cell's last-frame checksum
+ * agrees (variants must be bit-identical), and a contact sheet of the PNGs
+ * the records name ("image", relative to the results file), inlined in the
+ * page as a data: URI.
+ *
+ * Plots need gnuplot and the templates reports/{speedup,breakdown,profile}.gp
+ * (searched in templates_dir, $SHEARBENCH_REPORTS, ./reports, and next to the
+ * executable); when either is missing the plots are skipped, the reason is
+ * in the summary, and the tables are still written.
+ *
+ * Library code: nothing is printed; the terminal tables come back as text.
+ */
+#ifndef SW_REPORT_H
+#define SW_REPORT_H
+
+#include "sw_util.h"
+
+typedef struct sw_report_opts {
+    const char *out_dir;        /* created when missing */
+    const char *profile_csv;    /* a --dump-profile CSV to plot, or NULL */
+    const char *gnuplot;        /* program; NULL = "gnuplot" on PATH */
+    const char *templates_dir;  /* NULL = search (see above) */
+    int no_plots;
+} sw_report_opts;
+
+typedef struct sw_report_summary {
+    int records;                /* records read (ok + failed) */
+    int ok, failed;
+    int skipped_lines;          /* not JSON, torn, or another schema */
+    int plots;                  /* plot files written */
+    char plots_skipped[512];    /* why plots were skipped, or "" */
+    char warnings[2048];        /* skipped lines etc., one per line */
+    char html[2048];            /* path of report.html */
+    char *terminal;             /* the speedup and breakdown tables as text (owned) */
+} sw_report_summary;
+
+/* Reads the records of n files, writes everything listed above. -1 with err
+ * when an input cannot be read, holds no record, or an output cannot be
+ * written. */
+int  sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, sw_report_summary *out,
+                     sw_error *err);
+void sw_report_summary_free(sw_report_summary *s);
+
+/* Appends s to out with &, <, >, ", ' escaped; for callers building pages. */
+void sw_report_html_escape(const char *s, char *out, size_t n);
+
+#endif

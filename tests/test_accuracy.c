@@ -1,0 +1,260 @@
+/* The reference ray caster against the shear-warp renderer, and the
+ * accuracy command end to end. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "sw_test.h"
+
+#include "sw_commands.h"
+#include "sw_dataset.h"
+#include "sw_image.h"
+#include "sw_raycast.h"
+#include "sw_render.h"
+
+static double max_abs_diff(const float *a, const float *b, size_t n)
+{
+    double m = 0;
+    for (size_t i = 0; i < n; i++)
+        m = fmax(m, fabs((double)a[i] - (double)b[i]));
+    return m;
+}
+
+static double rmse_rgb(const float *a, const float *b, size_t npx)
+{
+    double s = 0;
+    for (size_t i = 0; i < npx; i++)
+        for (int c = 0; c < 3; c++) {
+            double d = (double)a[4 * i + c] - b[4 * i + c];
+            s += d * d;
+        }
+    return sqrt(s / (3.0 * (double)npx));
+}
+
+/* Shear-warp's image of `view` and the ray caster's at `step`. */
+static void render_both(const sw_volume *vol, const sw_render_opts *ro, const sw_view *view, double step,
+                        float *sw_out, float *rc_out)
+{
+    sw_renderer r;
+    sw_scratch s;
+    sw_raycast rc;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_renderer_init(&r, vol, ro, &err), 0);
+    assert_int_equal(sw_scratch_init(&s, &r, &err), 0);
+    assert_int_equal(sw_render_begin_frame(&r, view, &err), 0);
+    sw_render_frame_serial(&r, &s);
+    memcpy(sw_out, r.final, (size_t)ro->image_w * (size_t)ro->image_h * 4 * sizeof(float));
+    assert_int_equal(sw_raycast_init(&rc, vol, ro, &err), 0);
+    assert_int_equal(sw_raycast_render(&rc, view, step, rc_out, &err), 0);
+    sw_raycast_free(&rc);
+    sw_scratch_free(&s);
+    sw_renderer_free(&r);
+}
+
+/* Axis-aligned views with one pixel per voxel: both renderers sample every
+ * voxel centre exactly (no shear, no warp resampling, step = slice
+ * spacing), so they differ only by float vs double arithmetic. Shaded and
+ * depth cued (the defaults), no early termination. */
+static void test_axis_aligned_agree(void **state)
+{
+    (void)state;
+    sw_volume vol;
+    sw_error err = { { 0 }, 0 };
+    const int dim[3] = { 40, 40, 40 };
+    assert_int_equal(sw_gen_phantom(&vol, dim, &err), 0);
+    sw_render_opts ro;
+    sw_render_opts_default(&ro);
+    ro.max_ray_opacity = 1.0;
+    ro.image_w = ro.image_h = 40;
+    const size_t n = 40 * 40 * 4;
+    float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b);
+    static const char *const views[] = { "0,0", "+x", "-x", "+y", "-y", "+z", "-z", "90,0" };
+    for (size_t v = 0; v < SW_ARRAY_LEN(views); v++) {
+        sw_view view;
+        assert_int_equal(sw_view_parse(&view, views[v], &err), 0);
+        render_both(&vol, &ro, &view, 1.0, a, b);
+        double m = max_abs_diff(a, b, n);
+        double cover = 0;
+        for (size_t i = 0; i < n; i += 4)
+            cover += b[i + 3] > 0.5;
+        if (m > 2e-5)
+            fail_msg("view %s: shear-warp and ray caster differ by %g (bound 2e-5)", views[v], m);
+        assert_true(cover > 100);   /* the phantom is actually there */
+    }
+    free(a);
+    free(b);
+    sw_volume_free(&vol);
+}
+
+/* Oblique views: the two renderers agree to a PSNR a wrong orientation,
+ * slice order or opacity correction could not reach. */
+static void test_oblique_close(void **state)
+{
+    (void)state;
+    sw_volume vol;
+    sw_error err = { { 0 }, 0 };
+    const int dim[3] = { 48, 48, 48 };
+    assert_int_equal(sw_gen_phantom(&vol, dim, &err), 0);
+    sw_render_opts ro;
+    sw_render_opts_default(&ro);
+    ro.max_ray_opacity = 1.0;
+    ro.min_voxel_opacity = 0;
+    ro.image_w = ro.image_h = 96;
+    const size_t npx = 96 * 96;
+    float *a = malloc(npx * 4 * sizeof *a), *b = malloc(npx * 4 * sizeof *b);
+    static const char *const views[] = { "130,-15", "30,40", "-70,10" };
+    for (size_t v = 0; v < SW_ARRAY_LEN(views); v++) {
+        sw_view view;
+        assert_int_equal(sw_view_parse(&view, views[v], &err), 0);
+        render_both(&vol, &ro, &view, 0.25, a, b);
+        double e = rmse_rgb(a, b, npx);
+        if (!(e < 0.05))
+            fail_msg("view %s: RMSE shear-warp vs ray caster %g (bound 0.05)", views[v], e);
+        /* flipping the slice order must be far worse: the test can fail */
+        sw_view flipped = view;
+        sw_view_rotate(&flipped, 1, 180);
+        sw_raycast rc;
+        assert_int_equal(sw_raycast_init(&rc, &vol, &ro, &err), 0);
+        assert_int_equal(sw_raycast_render(&rc, &flipped, 0.25, b, &err), 0);
+        sw_raycast_free(&rc);
+        double ef = rmse_rgb(a, b, npx);
+        printf("view %s: RMSE %g, flipped %g\n", views[v], e, ef);
+        assert_true(ef > 2 * e);
+    }
+    free(a);
+    free(b);
+    sw_volume_free(&vol);
+}
+
+/* Opacity correction: halving the step with alpha' = 1 - (1 - alpha)^(step/unit)
+ * keeps a homogeneous slab's opacity; without correction it would be
+ * 1 - (1 - a)^(2n) instead of 1 - (1 - a)^n. */
+static void test_step_correction(void **state)
+{
+    (void)state;
+    sw_volume vol;
+    sw_error err = { { 0 }, 0 };
+    const int dim[3] = { 8, 8, 64 };
+    assert_int_equal(sw_volume_alloc(&vol, dim, SW_VOX_U8, &err), 0);
+    memset(vol.data, 255, 8 * 8 * 64);
+    vol.range[0] = 0;
+    vol.range[1] = 255;
+    vol.grad_scale = 1;
+    vol.spacing[2] = 8.0 / 64.0;   /* extent 8 on every axis: one pixel per voxel in x, y */
+    sw_render_opts ro;
+    sw_render_opts_default(&ro);
+    ro.scalar_ramp.n = 2;
+    ro.scalar_ramp.x[0] = 0; ro.scalar_ramp.y[0] = 0;
+    ro.scalar_ramp.x[1] = 255; ro.scalar_ramp.y[1] = 10.0f / 255.0f;
+    ro.grad_ramp.n = 1;
+    ro.grad_ramp.x[0] = 0; ro.grad_ramp.y[0] = 1;
+    ro.shading = 0;
+    ro.depth_cue = 0;
+    ro.min_voxel_opacity = 0;
+    ro.image_w = ro.image_h = 8;
+    sw_raycast rc;
+    assert_int_equal(sw_raycast_init(&rc, &vol, &ro, &err), 0);
+    sw_view view;
+    sw_view_identity(&view);
+    assert_true(fabs(sw_raycast_unit(&rc, &view, &err) - 1.0) < 1e-12);
+    float img[8 * 8 * 4];
+    const double a = 10.0 / 255.0;
+    /* interior pixel (4, 4): 64 voxels plus the interpolated ramps at the ends */
+    assert_int_equal(sw_raycast_render(&rc, &view, 1.0, img, &err), 0);
+    const double a1 = img[(4 * 8 + 4) * 4 + 3];
+    assert_true(fabs(a1 - (1 - pow(1 - a, 64))) < 1e-6);
+    assert_int_equal(sw_raycast_render(&rc, &view, 0.5, img, &err), 0);
+    const double a2 = img[(4 * 8 + 4) * 4 + 3];
+    /* half steps add the half-way samples to the slab's faces (interpolated
+     * opacity a/2 on the way in and out): the same optical depth within
+     * one voxel's worth of opacity */
+    assert_true(fabs(a2 - a1) < a);
+    assert_true(fabs(a2 - (1 - pow(1 - a, 128))) > 0.05);
+    sw_raycast_free(&rc);
+    sw_volume_free(&vol);
+}
+
+static int rm_tree(const char *dir)
+{
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    return system(cmd);
+}
+
+/* The command: a small table with every row kind, JSON and the gnuplot
+ * script next to it; bad usage is exit status 2. */
+static void test_command(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw-acc-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char json[128], gp[160];
+    snprintf(json, sizeof json, "%s/acc.json", dir);
+    snprintf(gp, sizeof gp, "%s/acc.json.gp", dir);
+    char *argv[] = { "accuracy", "--dataset", "phantom-ct-24", "--size", "32", "--reps", "1", "--frames", "3",
+                     "--views", "130,-15;+z", "--quiet", "--json", json, NULL };
+    int rc = sw_cmd_accuracy((int)SW_ARRAY_LEN(argv) - 1, argv);
+    assert_int_equal(rc, 0);
+    FILE *f = fopen(json, "r");
+    assert_non_null(f);
+    char buf[1 << 16];
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    buf[n] = 0;
+    fclose(f);
+    assert_non_null(strstr(buf, "raycast step 0.25 (reference)"));
+    assert_non_null(strstr(buf, "shear-warp max-ray 0.90 min-voxel 0.10"));
+    assert_non_null(strstr(buf, "new P=2 profile every 45 deg"));
+    assert_non_null(strstr(buf, "load_imbalance"));
+    int rows = 0;
+    for (const char *p = buf; (p = strstr(p, "\"ms_per_frame\"")); p++)
+        rows++;
+    assert_int_equal(rows, 3 + 12 + 1 + 4);   /* raycast, shear-warp grid, VolPack, new */
+    struct stat st;
+    assert_int_equal(stat(gp, &st), 0);
+    char *bad[] = { "accuracy", "--dataset", "phantom-ct-24", "--views", "12;xyz", NULL };
+    assert_int_equal(sw_cmd_accuracy(5, bad), 2);
+    char *bad2[] = { "accuracy", "--bogus", NULL };
+    assert_int_equal(sw_cmd_accuracy(2, bad2), 2);
+    assert_int_equal(rm_tree(dir), 0);
+}
+
+/* --diff: 0 within the bound, 1 beyond it. */
+static void test_diff(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw-accd-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    sw_image a = SW_IMAGE_INIT;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_image_alloc(&a, 4, 4, &err), 0);
+    for (int i = 0; i < 64; i++)
+        a.rgba[i] = 0.25f;
+    char pa[128], pb[128];
+    snprintf(pa, sizeof pa, "%s/a.exr", dir);
+    snprintf(pb, sizeof pb, "%s/b.exr", dir);
+    assert_int_equal(sw_image_write(pa, &a, &err), 0);
+    a.rgba[0] += 0.001f;
+    assert_int_equal(sw_image_write(pb, &a, &err), 0);
+    char *ok[] = { "accuracy", "--diff", pa, pa, NULL };
+    assert_int_equal(sw_cmd_accuracy(4, ok), 0);
+    char *loose[] = { "accuracy", "--diff", pa, pb, "--bound", "0.01", NULL };
+    assert_int_equal(sw_cmd_accuracy(6, loose), 0);
+    char *tight[] = { "accuracy", "--diff", pa, pb, "--bound", "1e-4", NULL };
+    assert_int_equal(sw_cmd_accuracy(6, tight), 1);
+    sw_image_free(&a);
+    assert_int_equal(rm_tree(dir), 0);
+}
+
+
+static const struct CMUnitTest tests[] = {
+    cmocka_unit_test(test_axis_aligned_agree),
+    cmocka_unit_test(test_oblique_close),
+    cmocka_unit_test(test_step_correction),
+    cmocka_unit_test(test_command),
+    cmocka_unit_test(test_diff),
+};
+
+SW_TEST_MAIN("accuracy", tests)

@@ -1,0 +1,286 @@
+/* Matrix files: errors with file:line:key, expansion, running, resume. */
+#include <ftw.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <jansson.h>
+
+#include "sw_matrix.h"
+#include "sw_test.h"
+
+static int rm_one(const char *p, const struct stat *sb, int flag, struct FTW *ftw)
+{
+    (void)sb;
+    (void)flag;
+    (void)ftw;
+    return remove(p);
+}
+
+static void rm_rf(const char *dir)
+{
+    nftw(dir, rm_one, 16, FTW_DEPTH | FTW_PHYS);
+}
+
+static void expect_error(const char *text, const char *want1, const char *want2)
+{
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    int rc = sw_matrix_parse_string(&m, "bad.ini", text, &err);
+    if (rc == 0 || !strstr(err.msg, want1) || (want2 && !strstr(err.msg, want2)))
+        fail_msg("for\n%s\nexpected an error with '%s' and '%s', got rc %d: '%s'", text, want1, want2 ? want2 : "",
+                 rc, err.msg);
+    assert_int_equal(err.usage, 1);
+    assert_null(m.cells);
+}
+
+#define HEAD "[matrix]\ndatasets = checker-16\nvariants = serial, new\n"
+
+static void test_bad_files(void **state)
+{
+    (void)state;
+    expect_error(HEAD "threads = 1\nfoo = 3\n", "bad.ini:5: key 'foo':", "unknown key");
+    expect_error(HEAD "threads = 1, x\n", "bad.ini:4: key 'threads':", "'x' is not an integer");
+    expect_error(HEAD "threads = 1\nframes = 0\n", "bad.ini:5: key 'frames':", "must be in 1..");
+    expect_error(HEAD "threads = 1\nstep = fast\n", "bad.ini:5: key 'step':", "not a number");
+    expect_error("[matrix]\ndatasets = checker-16\nvariants =\nthreads = 1\n", "bad.ini:3: key 'variants':",
+                 "empty list");
+    expect_error("[matrix]\ndatasets = checker-16\nvariants = serial, fast\nthreads = 1\n",
+                 "bad.ini:3: key 'variants':", "unknown variant 'fast'");
+    expect_error("[matrix]\n; a comment\ndatasets = checker-16, no-such-volume\nvariants = new\nthreads = 1\n",
+                 "bad.ini:3: key 'datasets':", "unknown dataset 'no-such-volume'");
+    expect_error(HEAD "threads = 1\nchunk = 4, -2\n", "bad.ini:5: key 'chunk':", "must be in 1..");
+    expect_error(HEAD "threads = 1\nthreads = 2\n", "bad.ini:5: key 'threads':", "given twice (first on line 4)");
+    expect_error(HEAD "threads = 1\n[other]\nframes = 3\n", "bad.ini:6: key 'frames':", "unknown section [other]");
+    expect_error(HEAD "threads = 1\nsize = 12by4\n", "bad.ini:5: key 'size':", "expected N or WxH");
+    expect_error(HEAD "threads = 1\nthis line has no equals sign\n", "bad.ini:5:", "syntax error");
+    expect_error(HEAD "frames = 3\n", "bad.ini: key 'threads':", "missing");
+    /* serial only runs at P = 1: a threads list without 1 leaves no cell */
+    expect_error("[matrix]\ndatasets = checker-16\nvariants = serial\nthreads = 2, 4\n", "bad.ini:", "no cells");
+
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_matrix_load(&m, "/nonexistent/dir/x.ini", &err), -1);
+    assert_non_null(strstr(err.msg, "cannot open matrix '/nonexistent/dir/x.ini'"));
+}
+
+static void test_expand(void **state)
+{
+    (void)state;
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    const char *text = "[matrix]\nname = exp\ndatasets = checker-16 checker-8\n"
+                       "variants = serial, old, new, new-nosteal\nthreads = 1, 2, 4\n"
+                       "chunk = 4, 8\nsteal_chunk = 1, 2, 3\nframes = 5\n";
+    assert_int_equal(sw_matrix_parse_string(&m, "exp.ini", text, &err), 0);
+    /* per dataset: serial 1 + old 3 x 2 chunks + new 3 x 3 steal chunks + new-nosteal 3 */
+    assert_int_equal(m.ncells, 2 * (1 + 6 + 9 + 3));
+    assert_string_equal(m.name, "exp");
+    int serial = 0;
+    for (int i = 0; i < m.ncells; i++) {
+        const sw_matrix_cell *c = &m.cells[i];
+        if (!strcmp(c->variant, "serial")) {
+            serial++;
+            assert_int_equal(c->threads, 1);
+        }
+        if (strcmp(c->variant, "old"))
+            assert_int_equal(c->chunk, 0);
+        if (strcmp(c->variant, "new"))
+            assert_int_equal(c->steal_chunk, 0);
+        for (int j = 0; j < i; j++)
+            assert_string_not_equal(m.cells[j].id, c->id);
+        /* datasets are the outer loop, so a dataset is loaded once */
+        assert_string_equal(c->dataset, i < m.ncells / 2 ? "checker-16" : "checker-8");
+    }
+    assert_int_equal(serial, 2);
+    sw_opts o;
+    assert_int_equal(sw_matrix_cell_opts(&m, &m.cells[3], &o, &err), 0);
+    assert_int_equal(o.frames, 5);
+    assert_string_equal(o.variant, m.cells[3].variant);
+    assert_int_equal(o.threads, m.cells[3].threads);
+    sw_matrix_free(&m);
+
+    /* the name defaults to the file name */
+    assert_int_equal(sw_matrix_parse_string(&m, "dir/quick.ini", "[matrix]\ndatasets=checker-8\nvariants=new\nthreads=2\n",
+                                            &err), 0);
+    assert_string_equal(m.name, "quick");
+    assert_int_equal(m.ncells, 1);
+    sw_matrix_free(&m);
+}
+
+#define TINY "[matrix]\nname = tiny\ndatasets = checker-16\nvariants = serial, new\nthreads = 1, 2\n" \
+             "frames = 2\nwarmup = 0\nreps = 1\nsize = 48\n"
+
+/* Reads results.jsonl: every line must be complete, valid JSON with a cell id;
+ * returns the number of lines and checks there are no duplicate ids. */
+static int check_results(const char *path, json_t *ids)
+{
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    int n = 0;
+    while ((len = getline(&line, &cap, f)) > 0) {
+        assert_int_equal(line[len - 1], '\n');
+        json_error_t je;
+        json_t *j = json_loads(line, 0, &je);
+        if (!j)
+            fail_msg("line %d of %s is not JSON: %s", n + 1, path, je.text);
+        const char *id = json_string_value(json_object_get(j, "cell"));
+        assert_non_null(id);
+        assert_string_equal(json_string_value(json_object_get(j, "matrix")), "tiny");
+        assert_string_equal(json_string_value(json_object_get(j, "schema")), "shearbench.result/1");
+        assert_null(json_object_get(ids, id));
+        json_object_set_new(ids, id, json_true());
+        n++;
+        json_decref(j);
+    }
+    free(line);
+    fclose(f);
+    return n;
+}
+
+static void test_run_and_resume(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_matrix_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_matrix_parse_string(&m, "tiny.ini", TINY, &err), 0);
+    assert_int_equal(m.ncells, 3);
+    char results[256];
+    snprintf(results, sizeof results, "%s/results.jsonl", dir);
+
+    /* full run: one valid line per cell */
+    sw_matrix_run_opts ro = { .out_dir = dir };
+    sw_matrix_run_stats st;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_OK);
+    assert_int_equal(st.ok, 3);
+    json_t *ids = json_object();
+    assert_int_equal(check_results(results, ids), 3);
+    for (int i = 0; i < m.ncells; i++)
+        assert_non_null(json_object_get(ids, m.cells[i].id));
+    json_decref(ids);
+    FILE *f = fopen(results, "r");
+    char line[65536];
+    assert_non_null(fgets(line, sizeof line, f));
+    fclose(f);
+    json_t *rec = json_loads(line, 0, NULL);
+    assert_string_equal(json_string_value(json_object_get(rec, "status")), "ok");
+    assert_non_null(json_object_get(rec, "host"));
+    /* the last frame is saved once and named relative to the results folder */
+    const char *img = json_string_value(json_object_get(rec, "image"));
+    assert_non_null(img);
+    char imgpath[512];
+    snprintf(imgpath, sizeof imgpath, "%s/%s", dir, img);
+    assert_int_equal(access(imgpath, R_OK), 0);
+    json_t *stream = json_object_get(rec, "stream");
+    assert_true(json_number_value(json_object_get(stream, "bytes_per_frame")) > 0);
+    assert_non_null(json_object_get(stream, "bandwidth_gbps"));   /* a number, or unavailable:<reason> */
+    assert_true(json_number_value(json_object_get(json_object_get(json_object_get(rec, "result"), "frame_ms"),
+                                                  "median")) > 0);
+    json_decref(rec);
+
+    /* interrupted after one cell (the stop hook), then a torn half record as
+     * a kill -9 in the middle of a write would leave */
+    ro.max_cells = 1;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_STOPPED);
+    assert_int_equal(st.run, 1);
+    char prev[300];
+    snprintf(prev, sizeof prev, "%s.prev", results);
+    assert_int_equal(access(prev, R_OK), 0);   /* the earlier run moved aside, not mixed in */
+    f = fopen(results, "a");
+    fputs("{\"schema\":\"shearbench.result/1\",\"cell\":\"checker-16/new", f);
+    fclose(f);
+    json_t *done;
+    assert_int_equal(sw_matrix_read_done(results, 0, &done, &err), 1);
+    json_decref(done);
+
+    ro.max_cells = 0;
+    ro.resume = 1;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_OK);
+    assert_int_equal(st.skipped, 1);
+    assert_int_equal(st.run, 2);
+    ids = json_object();
+    assert_int_equal(check_results(results, ids), 3);
+    for (int i = 0; i < m.ncells; i++)
+        assert_non_null(json_object_get(ids, m.cells[i].id));
+    json_decref(ids);
+
+    /* resuming a complete matrix runs nothing */
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_OK);
+    assert_int_equal(st.run, 0);
+    assert_int_equal(st.skipped, 3);
+
+    /* a stop request before the first cell records nothing */
+    volatile sig_atomic_t stop = 1;
+    sw_matrix_run_opts ro2 = { .out_dir = dir, .stop = &stop };
+    assert_int_equal(sw_matrix_run(&m, &ro2, &st, &err), SW_MATRIX_STOPPED);
+    assert_int_equal(st.run, 0);
+    sw_matrix_free(&m);
+    rm_rf(dir);
+}
+
+static void test_failed_cells(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_matrix_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    /* a budget far below what 64 frames of a 96^3 phantom take: every cell times out */
+    const char *text = "[matrix]\nname = tiny\ndatasets = phantom-ct-96\nvariants = serial, old\nthreads = 1\n"
+                       "frames = 64\nreps = 2\ncell_budget = 0.001\n";
+    assert_int_equal(sw_matrix_parse_string(&m, "slow.ini", text, &err), 0);
+    sw_matrix_run_opts ro = { .out_dir = dir };
+    sw_matrix_run_stats st;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_FAILED_CELLS);
+    assert_int_equal(st.failed, 2);   /* the matrix went on after the first */
+    char results[256];
+    snprintf(results, sizeof results, "%s/results.jsonl", dir);
+    json_t *ids = json_object();
+    assert_int_equal(check_results(results, ids), 2);
+    json_decref(ids);
+    FILE *f = fopen(results, "r");
+    char line[65536];
+    assert_non_null(fgets(line, sizeof line, f));
+    fclose(f);
+    json_t *rec = json_loads(line, 0, NULL);
+    assert_string_equal(json_string_value(json_object_get(rec, "status")), "failed");
+    assert_non_null(strstr(json_string_value(json_object_get(rec, "reason")), "exceeded the cell budget"));
+    json_decref(rec);
+    sw_matrix_free(&m);
+    rm_rf(dir);
+}
+
+static void test_shipped_matrices(void **state)
+{
+    (void)state;
+    static const struct { const char *path; int cells; } files[] = {
+        { "harness/matrices/quick.ini", 5 },           /* serial + old x 2 + new x 2 */
+        { "harness/matrices/speedup.ini", 3 * 11 },    /* per size: serial + 5 old + 5 new */
+        { "harness/matrices/chunks.ini", 14 },         /* 7 old chunks + 7 new steal chunks */
+        { "harness/matrices/bench-parallel.ini", 10 },
+    };
+    for (size_t i = 0; i < SW_ARRAY_LEN(files); i++) {
+        sw_matrix m;
+        sw_error err = { { 0 }, 0 };
+        if (sw_matrix_load(&m, files[i].path, &err) != 0)
+            fail_msg("%s: %s", files[i].path, err.msg);
+        assert_int_equal(m.ncells, files[i].cells);
+        sw_matrix_free(&m);
+    }
+}
+
+static const struct CMUnitTest tests[] = {
+    cmocka_unit_test(test_bad_files),
+    cmocka_unit_test(test_expand),
+    cmocka_unit_test(test_run_and_resume),
+    cmocka_unit_test(test_failed_cells),
+    cmocka_unit_test(test_shipped_matrices),
+};
+
+SW_TEST_MAIN("matrix", tests)

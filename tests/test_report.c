@@ -1,0 +1,303 @@
+/* Reports from records: tables, CSV, HTML escaping, plots, provenance. */
+#include <ftw.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "sw_matrix.h"
+#include "sw_report.h"
+#include "sw_test.h"
+
+static int rm_one(const char *p, const struct stat *sb, int flag, struct FTW *ftw)
+{
+    (void)sb;
+    (void)flag;
+    (void)ftw;
+    return remove(p);
+}
+
+static void rm_rf(const char *dir)
+{
+    nftw(dir, rm_one, 16, FTW_DEPTH | FTW_PHYS);
+}
+
+static char *slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        fail_msg("cannot open '%s'", path);
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *s = malloc((size_t)n + 1);
+    assert_non_null(s);
+    assert_int_equal(fread(s, 1, (size_t)n, f), (size_t)n);
+    s[n] = '\0';
+    fclose(f);
+    return s;
+}
+
+static int count(const char *hay, const char *needle)
+{
+    int n = 0;
+    for (const char *p = hay; (p = strstr(p, needle)); p += strlen(needle))
+        n++;
+    return n;
+}
+
+/* A record as the harness writes it, by hand: two threads, waits by kind. */
+static void put_record(FILE *f, const char *ds, const char *variant, int P, double med, int oversub,
+                       const char *extra)
+{
+    fprintf(f,
+            "{\"schema\":\"shearbench.result/1\",\"kind\":\"native\",\"matrix\":\"hand\",\"cell\":\"%s/%s/P%d\","
+            "\"status\":\"ok\",\"config\":{\"dataset\":\"%s\",\"variant\":\"%s\",\"threads\":%d,\"chunk\":4,"
+            "\"steal_chunk\":2,\"chunk_source\":\"model\",\"oversubscribed\":%s},"
+            "\"result\":{\"frame_ms\":{\"median\":%g,\"p25\":%g,\"p75\":%g,\"n\":10}},\"threads\":[",
+            ds, variant, P, ds, variant, P, oversub ? "true" : "false", med, med * 0.9, med * 1.1);
+    for (int t = 0; t < P; t++)
+        fprintf(f,
+                "%s{\"tid\":%d,\"phases\":{\"composite\":{\"total_s\":%g,\"wait_s\":{\"barrier\":0.01,\"lock\":0.002,"
+                "\"flag\":0.003}},\"warp\":{\"total_s\":0.1,\"wait_s\":{\"barrier\":0,\"lock\":0,\"flag\":0}}},"
+                "\"idle_s\":0.004}",
+                t ? "," : "", t, 0.5 + 0.1 * t);
+    fprintf(f, "]%s}\n", extra ? extra : "");   /* extra: more members, ",\"k\":v,..." */
+}
+
+static void test_hand_records(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_report_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char in[256], out[256], p[512];
+    snprintf(in, sizeof in, "%s/results.jsonl", dir);
+    snprintf(out, sizeof out, "%s/report", dir);
+    FILE *f = fopen(in, "w");
+    const char *evil = "vol<&>\\\"x";   /* JSON-escaped: the name is vol<&>"x */
+    put_record(f, evil, "serial", 1, 100, 0, NULL);
+    put_record(f, evil, "old", 1, 105, 0, NULL);
+    put_record(f, evil, "old", 2, 60, 0, NULL);
+    put_record(f, evil, "new", 1, 102, 0, NULL);
+    put_record(f, evil, "new", 2, 50, 0, ",\"stream\":{\"bytes_per_frame\":2e6,\"bandwidth_gbps\":10},\"breakdown\":{\"method\":\"work-model\",\"cumulative\":{\"busy\":{\"s\":0.4,\"prov\":\"modelled\"},"
+                                          "\"memory\":{\"s\":0.15,\"prov\":\"derived\",\"clamped\":false}}}");
+    put_record(f, evil, "new", 4, 40, 1, NULL);
+    fputs("{\"schema\":\"shearbench.result/1\",\"cell\":\"x/failed\",\"status\":\"failed\",\"reason\":\"crashed: <boom>\","
+          "\"config\":{\"dataset\":\"other\",\"variant\":\"old\",\"threads\":2}}\n", f);
+    fputs("{\"schema\":\"shearbench.result/1\",\"cell\":\"torn", f);   /* torn last line */
+    fclose(f);
+
+    sw_report_opts ro = { .out_dir = out };
+    sw_report_summary sum;
+    sw_error err = { { 0 }, 0 };
+    const char *inputs[] = { in };
+    if (sw_report_build(inputs, 1, &ro, &sum, &err) != 0)
+        fail_msg("report: %s", err.msg);
+    if (sum.ok != 6)
+        fail_msg("%d ok records, expected 6; warnings:\n%s", sum.ok, sum.warnings);
+    assert_int_equal(sum.failed, 1);
+    assert_int_equal(sum.skipped_lines, 1);
+    assert_non_null(strstr(sum.warnings, "torn"));
+
+    /* terminal: both table kinds, the ratio row, speedups, oversubscription mark */
+    const char *t = sum.terminal;
+    assert_non_null(strstr(t, "Frame time, vol<&>\"x"));
+    assert_non_null(strstr(t, "Time breakdown, vol<&>\"x"));
+    assert_non_null(strstr(t, "100.00 (90.00–110.00)"));
+    assert_non_null(strstr(t, "new/old"));
+    assert_non_null(strstr(t, "0.833"));                     /* 50 / 60 at P=2 */
+    assert_non_null(strstr(t, "2.04 / 2.00"));               /* new P=2: 102/50, 100/50 */
+    assert_non_null(strstr(t, "P=4*"));
+    assert_non_null(strstr(t, "unavailable:no-calibration"));
+    assert_non_null(strstr(t, "[modelled]"));
+    assert_non_null(strstr(t, "[derived]"));
+    assert_non_null(strstr(t, "0.200 (2.0 MB @ 10.0 GB/s)"));   /* 2 MB at 10 GB/s */
+    assert_non_null(strstr(t, "(unavailable:no-stream-record)"));
+
+    snprintf(p, sizeof p, "%s/report.md", out);
+    char *md = slurp(p);
+    assert_non_null(strstr(md, "| serial |"));
+    assert_non_null(strstr(md, "| new/old |"));
+    assert_non_null(strstr(md, "## Failed cells"));
+    assert_non_null(strstr(md, "crashed: <boom>"));
+    free(md);
+
+    snprintf(p, sizeof p, "%s/speedup.csv", out);
+    char *csv = slurp(p);
+    assert_int_equal(count(csv, "\n"), 1 + 6);
+    assert_non_null(strstr(csv, "\"vol<&>\"\"x\",new,new,2,4,2,no,50.000000"));
+    assert_non_null(strstr(csv, ",yes,40.000000"));
+    free(csv);
+    snprintf(p, sizeof p, "%s/breakdown.csv", out);
+    csv = slurp(p);
+    assert_int_equal(count(csv, "\n"), 1 + 6);
+    /* missing busy never reads 0: the unavailable reason stands in the value column */
+    assert_non_null(strstr(csv, ",serial,1,0.604000,unavailable:no-calibration,"));
+    assert_non_null(strstr(csv, ",new,2,1.308000,0.400000,30.58,modelled,0.150000,11.47,derived,"));
+    free(csv);
+
+    snprintf(p, sizeof p, "%s/report.html", out);
+    char *html = slurp(p);
+    assert_non_null(strstr(html, "vol&lt;&amp;&gt;&quot;x"));
+    assert_null(strstr(html, "vol<&>"));
+    assert_non_null(strstr(html, "crashed: &lt;boom&gt;"));
+    assert_null(strstr(html, "<script"));
+    assert_null(strstr(html, "src=\"http"));
+    if (!sum.plots_skipped[0]) {
+        /* plots inlined, none referenced from outside the page */
+        assert_true(sum.plots >= 4);
+        assert_true(count(html, "<svg") >= 2);
+        assert_null(strstr(html, "src=\"plots/"));
+        snprintf(p, sizeof p, "%s/plots/speedup-0.svg", out);
+        assert_int_equal(access(p, R_OK), 0);
+        snprintf(p, sizeof p, "%s/plots/breakdown-0.png", out);
+        assert_int_equal(access(p, R_OK), 0);
+    }
+    free(html);
+    sw_report_summary_free(&sum);
+    rm_rf(dir);
+}
+
+static void test_no_gnuplot_and_profile(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_report_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char in[256], out[256], prof[256], p[512];
+    snprintf(in, sizeof in, "%s/r.jsonl", dir);
+    snprintf(out, sizeof out, "%s/out", dir);
+    snprintf(prof, sizeof prof, "%s/profile.csv", dir);
+    FILE *f = fopen(in, "w");
+    put_record(f, "ds", "new", 1, 10, 0, NULL);
+    put_record(f, "ds", "new", 2, 6, 0, NULL);
+    fclose(f);
+    f = fopen(prof, "w");
+    fputs("row,cost,cumulative,thread\n", f);
+    for (int v = 10; v < 60; v++)
+        fprintf(f, "%d,%d,%d,%d\n", v, 5 + v % 7, (v - 9) * 8, v < 35 ? 0 : 1);
+    fclose(f);
+
+    const char *inputs[] = { in };
+    sw_report_summary sum;
+    sw_error err = { { 0 }, 0 };
+    sw_report_opts ro = { .out_dir = out, .gnuplot = "/nonexistent/gnuplot", .profile_csv = prof };
+    assert_int_equal(sw_report_build(inputs, 1, &ro, &sum, &err), 0);
+    assert_non_null(strstr(sum.plots_skipped, "gnuplot not found"));
+    assert_int_equal(sum.plots, 0);
+    snprintf(p, sizeof p, "%s/report.md", out);
+    char *md = slurp(p);
+    assert_non_null(strstr(md, "Plots skipped: gnuplot not found"));
+    assert_non_null(strstr(md, "| new |"));
+    free(md);
+    sw_report_summary_free(&sum);
+
+    if (access("/usr/bin/gnuplot", X_OK) == 0) {
+        ro.gnuplot = NULL;
+        assert_int_equal(sw_report_build(inputs, 1, &ro, &sum, &err), 0);
+        assert_string_equal(sum.plots_skipped, "");
+        snprintf(p, sizeof p, "%s/plots/profile.svg", out);
+        char *svg = slurp(p);
+        assert_non_null(strstr(svg, "partition boundaries"));
+        free(svg);
+        sw_report_summary_free(&sum);
+    } else {
+        print_message("skip: gnuplot is not installed, the profile plot is not drawn\n");
+    }
+
+    /* bad input: a missing file and a file with no records are errors */
+    const char *missing[] = { "/nonexistent/r.jsonl" };
+    assert_int_equal(sw_report_build(missing, 1, &ro, &sum, &err), -1);
+    assert_non_null(strstr(err.msg, "cannot open '/nonexistent/r.jsonl'"));
+    f = fopen(in, "w");
+    fputs("not json\n", f);
+    fclose(f);
+    assert_int_equal(sw_report_build(inputs, 1, &ro, &sum, &err), -1);
+    assert_non_null(strstr(err.msg, "no result records"));
+    rm_rf(dir);
+}
+
+/* A real (tiny) matrix run, then its report. */
+static void test_matrix_to_report(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_report_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_matrix_parse_string(&m, "tiny.ini",
+                                            "[matrix]\nname = tiny\ndatasets = checker-16\nvariants = serial, old, new\n"
+                                            "threads = 1, 2\nframes = 2\nwarmup = 0\nreps = 1\nsize = 48\n",
+                                            &err), 0);
+    sw_matrix_run_opts ro = { .out_dir = dir };
+    sw_matrix_run_stats st;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_OK);
+    assert_int_equal(st.ok, 5);
+    sw_matrix_free(&m);
+    char in[256], out[256], p[512];
+    snprintf(in, sizeof in, "%s/results.jsonl", dir);
+    snprintf(out, sizeof out, "%s/report", dir);
+    const char *inputs[] = { in };
+    sw_report_opts rro = { .out_dir = out, .no_plots = 1 };
+    sw_report_summary sum;
+    if (sw_report_build(inputs, 1, &rro, &sum, &err) != 0)
+        fail_msg("report: %s", err.msg);
+    assert_int_equal(sum.ok, 5);
+    snprintf(p, sizeof p, "%s/report.md", out);
+    char *md = slurp(p);
+    assert_non_null(strstr(md, "### Frame time, checker-16"));
+    assert_non_null(strstr(md, "| serial |"));
+    assert_non_null(strstr(md, "| old |"));
+    assert_non_null(strstr(md, "| new |"));
+    assert_non_null(strstr(md, "| new/old |"));
+    /* every variant renders the same frame, and the report says so */
+    assert_non_null(strstr(md, "all 5 cells rendered the bit-identical image"));
+    free(md);
+    snprintf(p, sizeof p, "%s/report.html", out);
+    char *html = slurp(p);
+    assert_int_equal(count(html, "src=\"data:image/png;base64,"), 1);
+    free(html);
+    snprintf(p, sizeof p, "%s/breakdown.csv", out);
+    char *csv = slurp(p);
+    assert_int_equal(count(csv, "\n"), 1 + 5);
+    /* busy and memory: a number with its provenance, or the unavailable
+     * reason in the number's place, never an empty or made-up 0 */
+    static const char *const provs[] = { "measured", "scaled", "derived", "modelled", "simulated", "unavailable:" };
+    char *save = NULL;
+    int rows = 0;
+    for (char *ln = strtok_r(csv, "\n", &save); ln; ln = strtok_r(NULL, "\n", &save)) {
+        if (!strncmp(ln, "dataset,", 8))
+            continue;
+        char *f[32];
+        int nf = 0;
+        for (char *q = ln, *c; nf < 32 && q; q = c ? c + 1 : NULL) {
+            c = strchr(q, ',');
+            if (c)
+                *c = '\0';
+            f[nf++] = q;
+        }
+        assert_int_equal(nf, 21);
+        for (int k = 4; k <= 7; k += 3) {
+            const char *val = f[k], *prov = f[k + 2];
+            int known = 0;
+            for (size_t i = 0; i < SW_ARRAY_LEN(provs); i++)
+                known |= !strncmp(prov, provs[i], strlen(provs[i]));
+            if (!known || !*val || (!strncmp(prov, "unavailable:", 12) && strcmp(val, prov)))
+                fail_msg("breakdown.csv row %d: value '%s' with provenance '%s'", rows + 1, val, prov);
+        }
+        assert_string_equal(f[19], "measured");
+        rows++;
+    }
+    assert_int_equal(rows, 5);
+    free(csv);
+    sw_report_summary_free(&sum);
+    rm_rf(dir);
+}
+
+static const struct CMUnitTest tests[] = {
+    cmocka_unit_test(test_hand_records),
+    cmocka_unit_test(test_no_gnuplot_and_profile),
+    cmocka_unit_test(test_matrix_to_report),
+};
+
+SW_TEST_MAIN("report", tests)

@@ -1,0 +1,203 @@
+/* The renderer on simulated processors (machines/sim_backend, sim_kernels):
+ * same images as the native build, deterministic counts, no sharing at
+ * P = 1, categories that add up. */
+#include "sw_test.h"
+
+#include <string.h>
+
+#include "sim_backend.h"
+#include "sim_selftest.h"
+#include "sw_dataset.h"
+#include "sw_image.h"
+#include "sw_run.h"
+
+#define FRAMES 2
+#define IMG 64
+
+typedef struct sim_result {
+    uint64_t checksum[FRAMES];
+    uint64_t cycles;
+    sim_counts total;
+    sim_counts phase[SIM_NPHASES];
+    int check_rc;
+    char check_msg[SW_ERROR_MAX];
+} sim_result;
+
+static void setup_renderer(sw_renderer *r, const char *dataset)
+{
+    sw_error err = { { 0 }, 0 };
+    sw_opts o;
+    sw_opts_default(&o);
+    o.render.image_w = o.render.image_h = IMG;
+    sw_volume vol;
+    if (sw_dataset_load(dataset, &vol, &err) != 0)
+        fail_msg("%s", err.msg);
+    if (sw_renderer_init(r, &vol, &o.render, &err) != 0)
+        fail_msg("%s", err.msg);
+    sw_volume_free(&vol);
+}
+
+static void frame_view(int n, sw_view *v)
+{
+    sw_opts o;
+    sw_opts_default(&o);
+    sw_view_for_frame(&o.view, 20.0, n, v);      /* large steps: different views */
+}
+
+static void native_serial(const char *dataset, uint64_t *sums)
+{
+    sw_error err = { { 0 }, 0 };
+    sw_renderer r;
+    setup_renderer(&r, dataset);
+    sw_variant_config vc;
+    sw_variant_config_default(&vc);
+    sw_engine *e = sw_engine_create(&r, &vc, &err);
+    if (!e)
+        fail_msg("%s", err.msg);
+    for (int n = 0; n < FRAMES; n++) {
+        sw_view v;
+        frame_view(n, &v);
+        assert_int_equal(sw_engine_render(e, &v, &err), 0);
+        sw_image img = { r.opts.image_w, r.opts.image_h, r.final };
+        sums[n] = sw_image_checksum(&img);
+    }
+    sw_engine_destroy(e);
+    sw_renderer_free(&r);
+}
+
+static void simulate(const char *dataset, sw_variant_kind kind, int P, const sim_machine *m, sim_result *out)
+{
+    sw_error err = { { 0 }, 0 };
+    memset(out, 0, sizeof *out);
+    sw_renderer r;
+    setup_renderer(&r, dataset);
+    sw_variant_config vc;
+    sw_variant_config_default(&vc);
+    vc.kind = kind;
+    vc.threads = P;
+    vc.step = 20.0;
+    sim_backend *b = sim_backend_create(m, P, NULL, 1, NULL, &err);
+    if (!b)
+        fail_msg("%s", err.msg);
+    sw_engine *e = sw_engine_new(&r, &vc, sim_backend_sync(b), &err);
+    if (!e)
+        fail_msg("%s", err.msg);
+    sim_backend_attach(b, e, &r);
+    for (int n = 0; n < FRAMES; n++) {
+        sw_view v;
+        frame_view(n, &v);
+        if (sw_engine_render(e, &v, &err) != 0)
+            fail_msg("frame %d: %s (%s)", n, err.msg, sim_backend_error(b));
+        sw_image img = { r.opts.image_w, r.opts.image_h, r.final };
+        out->checksum[n] = sw_image_checksum(&img);
+    }
+    assert_null(sim_error(sim_backend_cache(b)));
+    out->cycles = sim_backend_cycles(b);
+    static sim_stats st;
+    sim_stats_get(sim_backend_cache(b), 0, &st);
+    sim_stats_sum(&st, -1, &out->total);
+    for (int ph = 0; ph < SIM_NPHASES; ph++)
+        sim_stats_sum(&st, ph, &out->phase[ph]);
+    sw_error cerr = { { 0 }, 0 };
+    out->check_rc = sim_stats_check(&st, &cerr);
+    snprintf(out->check_msg, sizeof out->check_msg, "%s", cerr.msg);
+    sw_engine_free(e);
+    sim_backend_destroy(b);
+    sw_renderer_free(&r);
+}
+
+static void load_dsm(sim_machine *m)
+{
+    sw_error err = { { 0 }, 0 };
+    if (sim_machine_load("machines/sim-dsm.machine", m, &err) != 0)
+        fail_msg("%s", err.msg);
+}
+
+static void test_images_bit_identical(void **state)
+{
+    (void)state;
+    sim_machine m;
+    load_dsm(&m);
+    uint64_t ref[FRAMES];
+    native_serial("mri-brain-128", ref);
+    assert_true(ref[0] != ref[1]);                 /* the views differ */
+    const sw_variant_kind kinds[2] = { SW_VAR_OLD, SW_VAR_NEW };
+    for (int i = 0; i < 2; i++) {
+        sim_result s;
+        simulate("mri-brain-128", kinds[i], 4, &m, &s);
+        for (int n = 0; n < FRAMES; n++)
+            if (s.checksum[n] != ref[n])
+                fail_msg("%s at P = 4, frame %d: checksum %016llx, native serial %016llx",
+                         sw_variant_names[kinds[i]], n, (unsigned long long)s.checksum[n],
+                         (unsigned long long)ref[n]);
+        assert_true(s.total.refs > 0);
+        assert_true(s.phase[SIM_PHASE_COMPOSITE].refs > 0);
+        assert_true(s.phase[SIM_PHASE_WARP].refs > 0);
+        assert_true(s.cycles > 0);
+    }
+}
+
+static void test_deterministic(void **state)
+{
+    (void)state;
+    sim_machine m;
+    load_dsm(&m);
+    sim_result a, b;
+    simulate("mri-brain-128", SW_VAR_NEW, 4, &m, &a);
+    simulate("mri-brain-128", SW_VAR_NEW, 4, &m, &b);
+    assert_int_equal(a.cycles, b.cycles);
+    assert_memory_equal(&a.total, &b.total, sizeof a.total);
+    assert_memory_equal(a.phase, b.phase, sizeof a.phase);
+    assert_true(a.total.kind[SIM_TRUE_SHARING] + a.total.kind[SIM_FALSE_SHARING] > 0);   /* P = 4 shares */
+}
+
+static void test_p1_no_sharing(void **state)
+{
+    (void)state;
+    sim_machine m;
+    load_dsm(&m);
+    const sw_variant_kind kinds[2] = { SW_VAR_SERIAL, SW_VAR_NEW };
+    for (int i = 0; i < 2; i++) {
+        sim_result s;
+        simulate("mri-brain-128", kinds[i], 1, &m, &s);
+        assert_true(s.total.misses > 0);
+        assert_int_equal(s.total.kind[SIM_TRUE_SHARING], 0);
+        assert_int_equal(s.total.kind[SIM_FALSE_SHARING], 0);
+        assert_int_equal(s.total.upgrades, 0);
+        assert_int_equal(s.total.remote_3hop, 0);
+    }
+}
+
+static void test_categories_sum(void **state)
+{
+    (void)state;
+    sim_machine m;
+    sw_error err = { { 0 }, 0 };
+    /* a small cache so that capacity and conflict misses occur too */
+    if (sim_machine_synthetic(&m, 16 << 10, 64, 2, 1, &err) != 0)
+        fail_msg("%s", err.msg);
+    m.busy.voxel = 40;
+    m.busy.run = 12;
+    m.busy.pixel_skipped = 4;
+    m.busy.pixel_warped = 35;
+    sim_result s;
+    simulate("mri-brain-128", SW_VAR_OLD, 4, &m, &s);
+    if (s.check_rc != 0)
+        fail_msg("%s", s.check_msg);
+    uint64_t sum = 0;
+    for (int k = 0; k < SIM_NKINDS; k++)
+        sum += s.total.kind[k];
+    assert_int_equal(sum, s.total.misses);
+    assert_int_equal(s.total.local + s.total.remote_2hop + s.total.remote_3hop, s.total.misses);
+    assert_true(s.total.kind[SIM_CAPACITY] > 0);
+    assert_true(s.total.kind[SIM_COLD] > 0);
+}
+
+static const struct CMUnitTest tests[] = {
+    cmocka_unit_test(test_images_bit_identical),
+    cmocka_unit_test(test_deterministic),
+    cmocka_unit_test(test_p1_no_sharing),
+    cmocka_unit_test(test_categories_sum),
+};
+
+SW_TEST_MAIN("sim_render", tests)
