@@ -97,7 +97,10 @@ int sw_stack_write_slice(const char *path, int width, int height, sw_voxel_type 
 int sw_gen_phantom(sw_volume *out, const int dim[3], sw_error *err);
 /* All zero. */
 int sw_gen_empty(sw_volume *out, const int dim[3], sw_error *err);
-/* All SW_GEN_ON: gradient only at the volume's faces. */
+/* All SW_GEN_ON. It fills the whole grid, so central (one-sided at the
+ * faces) differences give zero gradient everywhere: with the default
+ * gradient ramp it classifies transparent; use a constant gradient ramp to
+ * get a fully opaque volume. */
 int sw_gen_solid(sw_volume *out, const int dim[3], sw_error *err);
 /* One SW_GEN_ON voxel at (dim/2); zero elsewhere. Under central
  * differences its own gradient is zero and its neighbours have density 0,

@@ -35,6 +35,7 @@ typedef struct vp_ctx {
     unsigned char *density;
     unsigned char *image;
     float shade[VP_NORM_MAX + 1];
+    float dtab[256], gtab[VP_GRAD_MAX + 1];   /* classifier tables VolPack keeps pointers to */
     int w, h;
 } vp_ctx;
 
@@ -81,7 +82,7 @@ static int vp_setup(vp_ctx *c, const sw_volume *vol, const sw_render_opts *ro, s
         return vp_fail(c, "volume layout", err);
     if (vpVolumeNormals(c->vpc, c->density, (unsigned)n, 1, 2, 0) != VP_OK)
         return vp_fail(c, "vpVolumeNormals", err);
-    static float dtab[256], gtab[VP_GRAD_MAX + 1];
+    float *dtab = c->dtab, *gtab = c->gtab;
     float full[SW_GRAD_MAX + 1];
     sw_ramp_eval(&ro->scalar_ramp, dtab, 255);
     sw_ramp_eval(&ro->grad_ramp, full, SW_GRAD_MAX);
@@ -91,8 +92,8 @@ static int vp_setup(vp_ctx *c, const sw_volume *vol, const sw_render_opts *ro, s
         int s = (int)lrint(g * (vol->grad_scale > 0 ? vol->grad_scale : 1.0));
         gtab[g] = full[s > SW_GRAD_MAX ? SW_GRAD_MAX : s];
     }
-    if (vpSetClassifierTable(c->vpc, 0, 1, dtab, sizeof dtab) != VP_OK ||
-        vpSetClassifierTable(c->vpc, 1, 2, gtab, sizeof gtab) != VP_OK ||
+    if (vpSetClassifierTable(c->vpc, 0, 1, dtab, sizeof c->dtab) != VP_OK ||
+        vpSetClassifierTable(c->vpc, 1, 2, gtab, sizeof c->gtab) != VP_OK ||
         vpSetd(c->vpc, VP_MIN_VOXEL_OPACITY, ro->min_voxel_opacity) != VP_OK)
         return vp_fail(c, "classifier", err);
     if (vpClassifyVolume(c->vpc) != VP_OK)

@@ -46,85 +46,8 @@ void sim_addr_map_renderer(sim_addr_map *m, const sw_renderer *r)
 #define SW_TRACE_R(p, n) sim_trace_ref(s, (p), (n), 0)
 #define SW_TRACE_W(p, n) sim_trace_ref(s, (p), (n), 1)
 
-#define SW_FN sim_composite_g_flat
-#define SW_NCH 1
-#define SW_SHADED 0
-#define SW_DEPTHCUE 0
-#include "sw_composite_impl.h"
-#undef SW_FN
-#undef SW_NCH
-#undef SW_SHADED
-#undef SW_DEPTHCUE
-
-#define SW_FN sim_composite_g_flat_dc
-#define SW_NCH 1
-#define SW_SHADED 0
-#define SW_DEPTHCUE 1
-#include "sw_composite_impl.h"
-#undef SW_FN
-#undef SW_NCH
-#undef SW_SHADED
-#undef SW_DEPTHCUE
-
-#define SW_FN sim_composite_g_shade
-#define SW_NCH 1
-#define SW_SHADED 1
-#define SW_DEPTHCUE 0
-#include "sw_composite_impl.h"
-#undef SW_FN
-#undef SW_NCH
-#undef SW_SHADED
-#undef SW_DEPTHCUE
-
-#define SW_FN sim_composite_g_shade_dc
-#define SW_NCH 1
-#define SW_SHADED 1
-#define SW_DEPTHCUE 1
-#include "sw_composite_impl.h"
-#undef SW_FN
-#undef SW_NCH
-#undef SW_SHADED
-#undef SW_DEPTHCUE
-
-#define SW_FN sim_composite_rgb_flat
-#define SW_NCH 3
-#define SW_SHADED 0
-#define SW_DEPTHCUE 0
-#include "sw_composite_impl.h"
-#undef SW_FN
-#undef SW_NCH
-#undef SW_SHADED
-#undef SW_DEPTHCUE
-
-#define SW_FN sim_composite_rgb_flat_dc
-#define SW_NCH 3
-#define SW_SHADED 0
-#define SW_DEPTHCUE 1
-#include "sw_composite_impl.h"
-#undef SW_FN
-#undef SW_NCH
-#undef SW_SHADED
-#undef SW_DEPTHCUE
-
-#define SW_FN sim_composite_rgb_shade
-#define SW_NCH 3
-#define SW_SHADED 1
-#define SW_DEPTHCUE 0
-#include "sw_composite_impl.h"
-#undef SW_FN
-#undef SW_NCH
-#undef SW_SHADED
-#undef SW_DEPTHCUE
-
-#define SW_FN sim_composite_rgb_shade_dc
-#define SW_NCH 3
-#define SW_SHADED 1
-#define SW_DEPTHCUE 1
-#include "sw_composite_impl.h"
-#undef SW_FN
-#undef SW_NCH
-#undef SW_SHADED
-#undef SW_DEPTHCUE
+#define SW_COMPOSITE_PREFIX sim_composite
+#include "sw_composite_all.h"
 
 #define SW_WARP_BAND_FN sim_warp_band
 #define SW_WARP_RECT_FN sim_warp_rect
@@ -132,11 +55,6 @@ void sim_addr_map_renderer(sim_addr_map *m, const sw_renderer *r)
 #undef SW_WARP_BAND_FN
 #undef SW_WARP_RECT_FN
 
-/* Indexed by [rgb][shaded][depth_cue], as sw_composite_select. */
-static const sw_composite_fn sim_composite_table[2][2][2] = {
-    { { sim_composite_g_flat, sim_composite_g_flat_dc }, { sim_composite_g_shade, sim_composite_g_shade_dc } },
-    { { sim_composite_rgb_flat, sim_composite_rgb_flat_dc }, { sim_composite_rgb_shade, sim_composite_rgb_shade_dc } },
-};
 
 sw_composite_fn sim_composite_select(int rgb, int shaded, int depth_cue)
 {
