@@ -19,11 +19,29 @@
  *   counters    = auto
  *   cell_budget = 600                     ; seconds per cell before it is failed
  *
+ * Simulated cells (`shearbench sim` in the cell process, through the sim
+ * backend, not an exec): a matrix with `machines` is a simulator matrix. Its
+ * keys may stand in [matrix] or in a [sim] section of their own:
+ *
+ *   machines    = sim-dsm, dash           ; names or paths of *.machine files
+ *   procs       = 1, 2, 4, 8, 16, 32      ; simulated processors (instead of threads)
+ *   cache_size  = default | 64K, 1M       ; coherent cache overrides (lists)
+ *   line        = default | 16, 32, 64
+ *   assoc       = default | 1, 4
+ *   sweep_cache = 1K, 2K, ..., 1M         ; extra cache sizes counted in the same
+ *                                         ; pass (the working-set curve; at most 15)
+ *
+ * Every machine is loaded and every override combination validated while
+ * parsing, so a bad value names FILE:LINE: key 'K' and the simulator's reason.
+ * warmup, reps and counters do not apply to simulated cells (a simulated
+ * frame is deterministic); frames, step, size and view do.
+ *
  * Errors name "FILE:LINE: key 'K': reason" (unknown section or key, bad
  * number, empty list, unknown variant or dataset, duplicate key); a missing
  * required key names the file and the key.
  *
- * Expansion order: dataset (outer), variant, threads, chunk, steal chunk.
+ * Expansion order: dataset (outer), variant, [machine, cache size, line,
+ * associativity,] threads/procs, chunk, steal chunk.
  * serial runs at P = 1 only; each variant takes only the chunk list it uses
  * (the other is "auto"), so no two cells measure the same thing.
  *
@@ -47,6 +65,7 @@
 #define SW_MATRIX_H
 
 #include <signal.h>
+#include <stdint.h>
 
 #include <jansson.h>
 
@@ -55,6 +74,7 @@
 
 #define SW_MATRIX_MAX_LIST 64
 #define SW_MATRIX_NAME 256
+#define SW_MATRIX_SWEEP_MAX 15   /* the simulator's extra views (SIM_MAX_VIEWS - 1) */
 
 typedef struct sw_matrix_cell {
     char id[512];
@@ -63,6 +83,10 @@ typedef struct sw_matrix_cell {
     int threads;
     int chunk;          /* 0 = auto (model default) */
     int steal_chunk;    /* 0 = auto */
+    int sim;            /* a simulated cell: the fields below apply */
+    char machine[SW_MATRIX_NAME];
+    uint64_t cache_size;           /* overrides, 0 = the machine's value */
+    uint32_t line, assoc;
 } sw_matrix_cell;
 
 typedef struct sw_matrix {
@@ -80,6 +104,12 @@ typedef struct sw_matrix {
     char view[64];
     char counters[256];
     double cell_budget_s;
+    int sim;                              /* `machines` given */
+    int nmachines, ncaches, nlines, nassocs, nsweep;
+    char machines[SW_MATRIX_MAX_LIST][SW_MATRIX_NAME];
+    uint64_t caches[SW_MATRIX_MAX_LIST];  /* 0 = default */
+    uint32_t lines[SW_MATRIX_MAX_LIST], assocs[SW_MATRIX_MAX_LIST];
+    uint64_t sweep[SW_MATRIX_SWEEP_MAX];
     sw_matrix_cell *cells;                /* after sw_matrix_expand */
     int ncells;
 } sw_matrix;
@@ -93,6 +123,15 @@ void sw_matrix_free(sw_matrix *m);
 
 /* The run options of one cell (sw_opts_default plus the matrix settings). */
 int  sw_matrix_cell_opts(const sw_matrix *m, const sw_matrix_cell *c, sw_opts *o, sw_error *err);
+
+/* One simulated cell on the renderer `r` (which gets the traced kernels:
+ * call it in a process of its own, as the runner does): the record
+ * `shearbench sim --json` would write, kind "simulated", plus
+ * sim.override. 0 with *rec (caller decrefs), -1 with err. */
+struct sw_renderer;
+struct sw_volume_info;
+int  sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, struct sw_renderer *r,
+                        const struct sw_volume_info *vi, json_t **rec, sw_error *err);
 
 /* Ids of the records already in a results file; a torn last line (no
  * newline) is ignored, and with `repair` the file is truncated to its last

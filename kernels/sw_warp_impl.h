@@ -72,8 +72,11 @@ static inline void SW_WARP_PIXEL(const sw_renderer *r, sw_scratch *s, int X, int
         out[0] = out[1] = out[2] = out[3] = 0.0f;
         return;
     }
-    /* floor without a libm call: u, v > -1 here */
-    const int u0 = (int)(u + 1.0) - 1, v0 = (int)(v + 1.0) - 1;
+    /* exact floor without a libm call (u, v > -1 here). It must agree with
+     * sw_warp_band_of to the last bit: the new variant waits only for the
+     * rows of a pixel's band, so a pixel must never read the row after. */
+    const int ut = (int)u, vt = (int)v;
+    const int u0 = ut - (u < ut), v0 = vt - (v < vt);
     const float fu = (float)(u - u0), fv = (float)(v - v0);
     const float w00 = (1 - fu) * (1 - fv), w10 = fu * (1 - fv), w01 = (1 - fu) * fv, w11 = fu * fv;
     const int iw = r->f.iw;
