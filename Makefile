@@ -14,7 +14,7 @@ CXX   ?= c++
 DEB_PACKAGES := build-essential pkg-config libvolpack1-dev mricron-data \
   libopenexr-dev libopenimageio-dev libpfm4-dev libhwloc-dev libniftiio-dev \
   libznz-dev libjansson-dev libinih-dev libcmocka-dev libnuma-dev zlib1g-dev \
-  gnuplot-nox
+  gnuplot-nox chromium
 
 SANITIZE ?=
 ifeq ($(SANITIZE),)

@@ -20,6 +20,7 @@
 #include "sw_record.h"
 #include "sw_run.h"
 #include "sw_variants.h"
+#include "sim_machine.h"
 
 /* ---- parsing ---------------------------------------------------------------- */
 
@@ -33,7 +34,7 @@ typedef struct parse_ctx {
     sw_error *err;
     int failed;
     unsigned seen;           /* bit per key: duplicates are errors */
-    int key_line[16];
+    int key_line[32];
 } parse_ctx;
 
 /* inih does not pass line numbers to handlers in Debian's build
@@ -64,9 +65,11 @@ static char *reader(char *str, int num, void *stream)
 
 static const char *const keys[] = { "name", "datasets", "variants", "threads", "chunk", "steal_chunk",
                                     "frames", "step", "warmup", "reps", "size", "view", "counters",
-                                    "cell_budget" };
+                                    "cell_budget", "machines", "procs", "cache_size", "line", "assoc",
+                                    "sweep_cache" };
 enum { K_NAME, K_DATASETS, K_VARIANTS, K_THREADS, K_CHUNK, K_STEAL, K_FRAMES, K_STEP, K_WARMUP,
-       K_REPS, K_SIZE, K_VIEW, K_COUNTERS, K_BUDGET };
+       K_REPS, K_SIZE, K_VIEW, K_COUNTERS, K_BUDGET, K_MACHINES, K_PROCS, K_CACHE, K_LINE, K_ASSOC,
+       K_SWEEP };
 
 static int fail(parse_ctx *c, const char *key, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static int fail(parse_ctx *c, const char *key, const char *fmt, ...)
@@ -163,17 +166,23 @@ static int handler(void *user, const char *section, const char *name, const char
     sw_matrix *m = c->m;
     if (c->failed)
         return 0;
-    if (strcmp(section, "matrix"))
-        return fail(c, name, "in unknown section [%s] (the file has one section, [matrix])", section);
+    int in_sim = !strcmp(section, "sim");
+    if (strcmp(section, "matrix") && !in_sim)
+        return fail(c, name, "in unknown section [%s] (known: [matrix], and [sim] for the simulator keys)",
+                    section);
     int k = -1;
     for (size_t i = 0; i < SW_ARRAY_LEN(keys); i++)
         if (!strcmp(name, keys[i]))
             k = (int)i;
     if (k < 0 && !strcmp(name, "image_size"))
         k = K_SIZE;
+    if (in_sim && k >= 0 && k < K_MACHINES)
+        return fail(c, name, "not a simulator key: put it in [matrix] ([sim] holds machines, procs, cache_size, "
+                             "line, assoc, sweep_cache)");
     if (k < 0)
         return fail(c, name, "unknown key (known: name, datasets, variants, threads, chunk, steal_chunk, "
-                             "frames, step, warmup, reps, size, view, counters, cell_budget)");
+                             "frames, step, warmup, reps, size, view, counters, cell_budget; simulator: "
+                             "machines, procs, cache_size, line, assoc, sweep_cache)");
     if (c->seen & (1u << k))
         return fail(c, name, "given twice (first on line %d)", c->key_line[k]);
     c->seen |= 1u << k;
@@ -267,6 +276,69 @@ static int handler(void *user, const char *section, const char *name, const char
             return fail(c, name, "'%s': must be 1..%zu characters", value, sizeof m->counters - 1);
         snprintf(m->counters, sizeof m->counters, "%s", value);
         break;
+    case K_MACHINES:
+        list = malloc(sizeof(char[SW_MATRIX_MAX_LIST][SW_MATRIX_NAME]));
+        if (!list)
+            return fail(c, name, "out of memory");
+        n = split(c, name, value, list);
+        for (int i = 0; i < n && rc == 0; i++) {
+            sim_machine mach;
+            sw_error e2 = { { 0 }, 0 };
+            if (sim_machine_load(list[i], &mach, &e2) != 0) {
+                fail(c, name, "%s", e2.msg);
+                rc = -1;
+            }
+            snprintf(m->machines[i], sizeof m->machines[i], "%s", list[i]);
+        }
+        free(list);
+        if (n < 0 || rc)
+            return 0;
+        m->nmachines = n;
+        m->sim = 1;
+        break;
+    case K_PROCS: rc = parse_int_list(c, name, value, 0, 1, SIM_MAX_PROCS, m->threads, &m->nthreads); break;
+    case K_CACHE:
+    case K_LINE:
+    case K_ASSOC:
+    case K_SWEEP:
+        list = malloc(sizeof(char[SW_MATRIX_MAX_LIST][SW_MATRIX_NAME]));
+        if (!list)
+            return fail(c, name, "out of memory");
+        n = split(c, name, value, list);
+        if (k == K_SWEEP && n > SW_MATRIX_SWEEP_MAX) {
+            fail(c, name, "%d sizes: one pass counts at most %d", n, SW_MATRIX_SWEEP_MAX);
+            n = -1;
+        }
+        for (int i = 0; i < n && rc == 0; i++) {
+            uint64_t x = 0;
+            if (k != K_SWEEP && !strcmp(list[i], "default"))
+                x = 0;
+            else if (sim_parse_size(list[i], &x) != 0 || x == 0 || (k != K_CACHE && k != K_SWEEP && x > (1u << 30))) {
+                fail(c, name, "'%s' is not a size like 64, 4K or 1M%s", list[i],
+                     k == K_SWEEP ? "" : " (or 'default': the machine's value)");
+                rc = -1;
+            }
+            if (k == K_CACHE)
+                m->caches[i] = x;
+            else if (k == K_LINE)
+                m->lines[i] = (uint32_t)x;
+            else if (k == K_ASSOC)
+                m->assocs[i] = (uint32_t)x;
+            else
+                m->sweep[i] = x;
+        }
+        free(list);
+        if (n < 0 || rc)
+            return 0;
+        if (k == K_CACHE)
+            m->ncaches = n;
+        else if (k == K_LINE)
+            m->nlines = n;
+        else if (k == K_ASSOC)
+            m->nassocs = n;
+        else
+            m->nsweep = n;
+        break;
     }
     return rc == 0 && !c->failed;
 }
@@ -288,20 +360,35 @@ static void cell_id(const sw_matrix *m, sw_matrix_cell *c)
         snprintf(ch, sizeof ch, "%d", c->chunk);
     if (c->steal_chunk)
         snprintf(st, sizeof st, "%d", c->steal_chunk);
-    snprintf(c->id, sizeof c->id, "%s/%s/P%d/chunk=%s/steal=%s/f%dx%d/step%g/w%d/%dx%d/view=%s", c->dataset,
-             c->variant, c->threads, ch, st, m->frames, m->reps, m->step, m->warmup, m->image_w, m->image_h,
-             m->view);
+    if (!c->sim) {
+        snprintf(c->id, sizeof c->id, "%s/%s/P%d/chunk=%s/steal=%s/f%dx%d/step%g/w%d/%dx%d/view=%s", c->dataset,
+                 c->variant, c->threads, ch, st, m->frames, m->reps, m->step, m->warmup, m->image_w, m->image_h,
+                 m->view);
+        return;
+    }
+    /* the sweep list is part of what a simulated cell measures */
+    char sw[16 * 24] = "none";
+    for (int i = 0; i < m->nsweep; i++)
+        snprintf(sw + (i ? strlen(sw) : 0), sizeof sw - (i ? strlen(sw) : 0), "%s%llu", i ? "," : "",
+                 (unsigned long long)m->sweep[i]);
+    snprintf(c->id, sizeof c->id, "sim:%.64s/cache=%llu/line=%u/assoc=%u/sweep=%s/%s/%s/P%d/chunk=%s/steal=%s/f%d/"
+             "step%g/%dx%d/view=%s", c->machine, (unsigned long long)c->cache_size, c->line, c->assoc, sw,
+             c->dataset, c->variant, c->threads, ch, st, m->frames, m->step, m->image_w, m->image_h, m->view);
 }
 
 static int expand(sw_matrix *m, sw_error *err)
 {
-    size_t cap = (size_t)m->ndatasets * m->nvariants * m->nthreads * SW_MAX(m->nchunks, 1) * SW_MAX(m->nsteals, 1);
+    size_t cap = (size_t)m->ndatasets * m->nvariants * m->nthreads * SW_MAX(m->nchunks, 1) * SW_MAX(m->nsteals, 1) *
+                 SW_MAX(m->nmachines, 1) * SW_MAX(m->ncaches, 1) * SW_MAX(m->nlines, 1) * SW_MAX(m->nassocs, 1);
     m->cells = sw_calloc(cap ? cap : 1, sizeof *m->cells, err);
     if (!m->cells)
         return -1;
     m->ncells = 0;
+    int nma = SW_MAX(m->nmachines, 1), nca = SW_MAX(m->ncaches, 1), nli = SW_MAX(m->nlines, 1),
+        nas = SW_MAX(m->nassocs, 1);
     for (int d = 0; d < m->ndatasets; d++)
         for (int v = 0; v < m->nvariants; v++)
+          for (int g = 0; g < nma * nca * nli * nas; g++)
             for (int t = 0; t < m->nthreads; t++) {
                 const char *var = m->variants[v];
                 /* serial has no threads to vary: P = 1 only (once, even when the
@@ -319,6 +406,14 @@ static int expand(sw_matrix *m, sw_error *err)
                         c->threads = m->threads[t];
                         c->chunk = uses_chunk(var) ? m->chunks[ci] : 0;
                         c->steal_chunk = uses_steal(var) ? m->steals[si] : 0;
+                        if (m->sim) {
+                            /* g walks machine (outer), cache size, line, associativity */
+                            c->sim = 1;
+                            snprintf(c->machine, sizeof c->machine, "%s", m->machines[g / (nca * nli * nas)]);
+                            c->cache_size = m->caches[g / (nli * nas) % nca];
+                            c->line = m->lines[g / nas % nli];
+                            c->assoc = m->assocs[g % nas];
+                        }
                         cell_id(m, c);
                         int dup = 0;
                         for (int j = 0; j < m->ncells && !dup; j++)
@@ -344,6 +439,7 @@ static void defaults(sw_matrix *m, const char *path)
     if (dot && dot != m->name)
         *dot = '\0';
     m->nchunks = m->nsteals = 1;   /* auto */
+    m->ncaches = m->nlines = m->nassocs = 1;   /* the machine's own values */
     m->frames = 30;
     m->step = 3.0;
     m->warmup = 1;
@@ -352,6 +448,46 @@ static void defaults(sw_matrix *m, const char *path)
     snprintf(m->view, sizeof m->view, "130,-15");
     snprintf(m->counters, sizeof m->counters, "auto");
     m->cell_budget_s = 600;
+}
+
+/* Keys that only make sense together, and every machine x override
+ * combination the cells will use (a 256 B line on a 128 B-page machine
+ * fails here, naming the override's line, not in the middle of a run). */
+static int sim_checks(sw_matrix *m, parse_ctx *c)
+{
+    static const int simkeys[] = { K_PROCS, K_CACHE, K_LINE, K_ASSOC, K_SWEEP };
+    if (!m->sim) {
+        for (size_t i = 0; i < SW_ARRAY_LEN(simkeys); i++)
+            if (c->seen & (1u << simkeys[i])) {
+                c->line = c->key_line[simkeys[i]];
+                return fail(c, keys[simkeys[i]], "a simulator key: give `machines` too"), -1;
+            }
+        return 0;
+    }
+    if (c->seen & (1u << K_THREADS)) {
+        c->line = c->key_line[K_THREADS];
+        return fail(c, "threads", "a simulator matrix (machines) takes procs, not threads"), -1;
+    }
+    for (int a = 0; a < m->nmachines; a++)
+        for (int i = 0; i < m->ncaches; i++)
+            for (int j = 0; j < m->nlines; j++)
+                for (int k = 0; k < m->nassocs; k++) {
+                    sim_machine mach;
+                    sw_error e2 = { { 0 }, 0 };
+                    if (sim_machine_load(m->machines[a], &mach, &e2) != 0 ||
+                        sim_machine_override(&mach, m->caches[i], m->lines[j], m->assocs[k], &e2) != 0) {
+                        int key = m->assocs[k] ? K_ASSOC : m->lines[j] ? K_LINE : K_CACHE;
+                        c->line = c->key_line[key];
+                        return fail(c, keys[key], "on machine '%s': %s", m->machines[a], e2.msg), -1;
+                    }
+                    for (int p = 0; p < m->nthreads; p++)
+                        if (m->threads[p] > mach.max_procs && mach.max_procs > 0) {
+                            c->line = c->key_line[K_PROCS];
+                            return fail(c, "procs", "%d: machine '%s' has at most %d processors", m->threads[p],
+                                        m->machines[a], mach.max_procs), -1;
+                        }
+                }
+    return 0;
 }
 
 static int parse(sw_matrix *m, parse_ctx *c, sw_error *err)
@@ -367,12 +503,18 @@ static int parse(sw_matrix *m, parse_ctx *c, sw_error *err)
         sw_error_set(err, "cannot read '%s'", c->path);
         goto bad;
     }
+    if (sim_checks(m, c) != 0)
+        goto bad;
     static const int required[] = { K_DATASETS, K_VARIANTS, K_THREADS };
-    for (size_t i = 0; i < SW_ARRAY_LEN(required); i++)
-        if (!(c->seen & (1u << required[i]))) {
-            sw_error_usage(err, "%s: key '%s': missing in [matrix]", c->path, keys[required[i]]);
+    for (size_t i = 0; i < SW_ARRAY_LEN(required); i++) {
+        int k = required[i];
+        if (k == K_THREADS && m->sim)
+            k = K_PROCS;
+        if (!(c->seen & (1u << k))) {
+            sw_error_usage(err, "%s: key '%s': missing in [matrix]", c->path, keys[k]);
             goto bad;
         }
+    }
     if (expand(m, err) != 0)
         goto bad;
     return 0;
@@ -476,6 +618,12 @@ static double now_s(void)
 
 static json_t *cell_config(const sw_matrix *m, const sw_matrix_cell *c)
 {
+    if (c->sim)
+        return json_pack("{s:s, s:s, s:i, s:i, s:i, s:i, s:f, s:i, s:i, s:s, s:s, s:I, s:i, s:i}", "dataset",
+                         c->dataset, "variant", c->variant, "threads", c->threads, "chunk", c->chunk,
+                         "steal_chunk", c->steal_chunk, "frames", m->frames, "step_deg", m->step, "image_w",
+                         m->image_w, "image_h", m->image_h, "view", m->view, "machine", c->machine, "cache_size",
+                         (json_int_t)c->cache_size, "line", (int)c->line, "assoc", (int)c->assoc);
     return json_pack("{s:s, s:s, s:i, s:i, s:i, s:i, s:f, s:i, s:i, s:i, s:i, s:s}", "dataset", c->dataset,
                      "variant", c->variant, "threads", c->threads, "chunk", c->chunk, "steal_chunk",
                      c->steal_chunk, "frames", m->frames, "step_deg", m->step, "warmup", m->warmup, "reps",
@@ -491,7 +639,7 @@ static int write_failed(const char *results, const sw_matrix *m, const sw_matrix
     gmtime_r(&now, &tmv);
     strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tmv);
     json_t *rec = json_pack("{s:s, s:s, s:s, s:s, s:s, s:s, s:s, s:o}", "schema", SW_RECORD_SCHEMA, "kind",
-                            "native", "matrix", m->name, "cell", c->id, "status", "failed", "reason", reason,
+                            c->sim ? "simulated" : "native", "matrix", m->name, "cell", c->id, "status", "failed", "reason", reason,
                             "time", when, "config", cell_config(m, c));
     if (host)
         json_object_set(rec, "host", host);
@@ -587,6 +735,26 @@ static void child_run(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *
     sw_variant_config vc;
     sw_run_result res;
     sw_engine *eng = NULL;
+    if (c->sim) {
+        json_t *rec = NULL;
+        if (sw_matrix_sim_cell(m, c, r, vi, &rec, &err) != 0) {
+            write_all(fd, "E", 1);
+            write_all(fd, err.msg, strlen(err.msg));
+            _exit(1);
+        }
+        if (host)
+            json_object_set(rec, "host", host);
+        json_object_set_new(rec, "matrix", json_string(m->name));
+        json_object_set_new(rec, "cell", json_string(c->id));
+        json_object_set_new(rec, "status", json_string("ok"));
+        sw_image simg = { r->opts.image_w, r->opts.image_h, r->final };
+        save_image(out_dir, c, &simg, rec);
+        char *s = json_dumps(rec, JSON_COMPACT | JSON_REAL_PRECISION(10));
+        write_all(fd, "R", 1);
+        if (s)
+            write_all(fd, s, strlen(s));
+        _exit(s ? 0 : 1);
+    }
     if (sw_matrix_cell_opts(m, c, &o, &err) != 0 || sw_variant_config_from_opts(&vc, &o, &err) != 0 ||
         !(eng = sw_engine_create(r, &vc, &err)) || sw_run_measure(eng, &o, &res, NULL, NULL, &err) != 0) {
         write_all(fd, "E", 1);

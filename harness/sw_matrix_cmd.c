@@ -21,6 +21,17 @@ static void cell_label(const sw_matrix_cell *c, char *out, size_t n)
         snprintf(ch, sizeof ch, " chunk=%d", c->chunk);
     else if (c->steal_chunk)
         snprintf(ch, sizeof ch, " steal=%d", c->steal_chunk);
+    if (c->sim) {
+        char geo[96] = "";
+        if (c->cache_size)
+            snprintf(geo + strlen(geo), sizeof geo - strlen(geo), " cache=%llu", (unsigned long long)c->cache_size);
+        if (c->line)
+            snprintf(geo + strlen(geo), sizeof geo - strlen(geo), " line=%u", c->line);
+        if (c->assoc)
+            snprintf(geo + strlen(geo), sizeof geo - strlen(geo), " assoc=%u", c->assoc);
+        snprintf(out, n, "%.100s %s P=%d on %.100s%s (sim)", c->dataset, c->variant, c->threads, c->machine, geo);
+        return;
+    }
     snprintf(out, n, "%s %s P=%d%s", c->dataset, c->variant, c->threads, ch);
 }
 
@@ -53,8 +64,8 @@ static void on_event(void *vctx, const sw_matrix_event *ev)
     if (p->tty)
         fprintf(stderr, "\r\033[K");
     if (ev->ok)
-        printf("[%d/%d] %-40s median %9.3f ms (p25 %.3f, p75 %.3f)  %.1f s\n", ev->index, ev->total, label,
-               ev->median_ms, ev->p25_ms, ev->p75_ms, ev->cell_s);
+        printf("[%d/%d] %-40s median %9.3f ms%s (p25 %.3f, p75 %.3f)  %.1f s\n", ev->index, ev->total, label,
+               ev->median_ms, ev->cell->sim ? " simulated" : "", ev->p25_ms, ev->p75_ms, ev->cell_s);
     else
         printf("[%d/%d] %-40s FAILED: %s\n", ev->index, ev->total, label, ev->reason ? ev->reason : "?");
     fflush(stdout);
@@ -127,15 +138,22 @@ int sw_cmd_matrix(int argc, char **argv)
     else
         snprintf(dir, sizeof dir, "results/%s", m.name);
     if (dry) {
-        printf("matrix %s: %d cells (%d frames x %d reps, warm-up %d, image %dx%d) -> %s/results.jsonl\n",
-               m.name, m.ncells, m.frames, m.reps, m.warmup, m.image_w, m.image_h, dir);
+        if (m.sim)
+            printf("matrix %s: %d simulated cells (%d frames each, image %dx%d) -> %s/results.jsonl\n", m.name,
+                   m.ncells, m.frames, m.image_w, m.image_h, dir);
+        else
+            printf("matrix %s: %d cells (%d frames x %d reps, warm-up %d, image %dx%d) -> %s/results.jsonl\n",
+                   m.name, m.ncells, m.frames, m.reps, m.warmup, m.image_w, m.image_h, dir);
         for (int i = 0; i < m.ncells; i++)
             printf("  %s\n", m.cells[i].id);
         sw_matrix_free(&m);
         return 0;
     }
-    printf("matrix %s: %d cells, %d frames x %d reps each -> %s/results.jsonl\n", m.name, m.ncells, m.frames,
-           m.reps, dir);
+    if (m.sim)
+        printf("matrix %s: %d simulated cells, %d frames each -> %s/results.jsonl\n", m.name, m.ncells, m.frames, dir);
+    else
+        printf("matrix %s: %d cells, %d frames x %d reps each -> %s/results.jsonl\n", m.name, m.ncells, m.frames,
+               m.reps, dir);
     volatile sig_atomic_t stop = 0;
     stop_flag = &stop;
     struct sigaction sa;

@@ -59,20 +59,29 @@ typedef struct vmeta {
     int32_t owner;      /* entity holding it modified, -1 none */
 } vmeta;
 
-/* Line-table slot: one host cache line holds what a miss needs. */
-typedef struct lmeta {
-    uint64_t key;       /* line number + 1; 0 = empty */
-    uint64_t ever;      /* entities that ever touched the line */
-    uint32_t home;      /* home node */
-    uint32_t pad;
-} lmeta;
+/* Line table: the address space is cut into chunks of CHUNK_LINES
+ * consecutive coherence units, allocated on first touch and numbered in
+ * order of allocation; a line's slot is (chunk number << CHUNK_SHIFT) |
+ * offset, stable for the whole run, so nothing is ever rehashed or copied
+ * and a slot indexes flat per-chunk arrays (direct-mapped over the address
+ * ranges the program really touches). */
+#define CHUNK_SHIFT 8
+#define CHUNK_LINES (1u << CHUNK_SHIFT)
+#define CHUNK_MASK (CHUNK_LINES - 1)
+#define MAX_CHUNKS (1u << (32 - CHUNK_SHIFT))
+
+typedef struct lchunk {
+    uint64_t ever[CHUNK_LINES];     /* entities that ever touched the line */
+    uint8_t home[CHUNK_LINES];      /* home node, fixed at the line's first touch */
+    uint8_t known[CHUNK_LINES];     /* home decided */
+} lchunk;
 
 typedef struct view {
     uint64_t size;
     uint32_t assoc, nlines;
     cache c[SIM_MAX_PROCS];     /* per coherence entity */
     shadow sh[SIM_MAX_PROCS];
-    vmeta *vm;                  /* parallel to the line table; NULL when nent == 1 */
+    vmeta **vm;                 /* per chunk, CHUNK_LINES entries; NULL when nent == 1 */
     uint64_t *nwpool;           /* wpl masks per written line */
     uint32_t nw_used, nw_cap;
     sim_stats st;
@@ -96,9 +105,13 @@ struct sim_ctx {
     uint32_t coh_hit;           /* cycles when the coherent level serves */
     int contention;
 
-    /* line table */
-    lmeta *tab;
-    uint32_t tcap, tcount;
+    /* line table: chunk number -> chunk index (open addressing, key + 1) */
+    uint64_t *ckey;
+    uint32_t *cidx;
+    uint32_t ccap, nchunks, chunks_cap;
+    lchunk **ch;                /* by chunk index */
+    uint64_t memo_key;          /* last chunk looked up (key + 1) */
+    uint32_t memo_idx;
     /* page -> node for first-touch placement on line machines */
     uint64_t *pkey;
     uint8_t *pnode;
@@ -282,71 +295,11 @@ static void shadow_drop(shadow *h, uint64_t key)
 
 /* ---- line table ---- */
 
-static uint32_t table_find(const sim_ctx *s, uint64_t line)
-{
-    uint64_t k = line + 1;
-    uint32_t mask = s->tcap - 1, i = (uint32_t)(mix(k) & mask);
-    while (s->tab[i].key) {
-        if (s->tab[i].key == k)
-            return i;
-        i = (i + 1) & mask;
-    }
-    return NIL;
-}
-
 static void fail(sim_ctx *s, const char *what)
 {
     if (!s->failed)
         snprintf(s->errmsg, sizeof s->errmsg, "simulator out of memory growing the %s; counts stopped", what);
     s->failed = 1;
-}
-
-static int table_grow(sim_ctx *s)
-{
-    uint32_t ncap = s->tcap * 2;
-    if (ncap < s->tcap)
-        return -1;
-    lmeta *ntab = sw_calloc(ncap, sizeof *ntab, NULL);
-    vmeta *nvm[SIM_MAX_VIEWS] = { 0 };
-    int ok = ntab != NULL;
-    for (int v = 0; ok && v < s->nviews; v++)
-        if (s->v[v]->vm && !(nvm[v] = sw_malloc(ncap, sizeof(vmeta), NULL)))
-            ok = 0;
-    if (!ok) {
-        sw_free(ntab);
-        for (int v = 0; v < s->nviews; v++) sw_free(nvm[v]);
-        return -1;
-    }
-    uint32_t mask = ncap - 1;
-    for (uint32_t i = 0; i < s->tcap; i++) {
-        if (!s->tab[i].key)
-            continue;
-        uint32_t j = (uint32_t)(mix(s->tab[i].key) & mask);
-        while (ntab[j].key)
-            j = (j + 1) & mask;
-        ntab[j] = s->tab[i];
-        for (int v = 0; v < s->nviews; v++)
-            if (nvm[v])
-                nvm[v][j] = s->v[v]->vm[i];
-    }
-    sw_free(s->tab);
-    s->tab = ntab;
-    s->tcap = ncap;
-    for (int v = 0; v < s->nviews; v++) {
-        view *V = s->v[v];
-        if (nvm[v]) {
-            sw_free(V->vm);
-            V->vm = nvm[v];
-        }
-        uint64_t nways = (uint64_t)V->nlines;
-        for (int e = 0; e < s->nent; e++)
-            for (uint64_t i = 0; i < nways; i++) {
-                way *w = &V->c[e].w[i];
-                if (w->state)
-                    w->slot = table_find(s, w->tag);
-            }
-    }
-    return 0;
 }
 
 static int page_node(sim_ctx *s, uint64_t page, int proc)
@@ -396,26 +349,110 @@ static int line_home(sim_ctx *s, uint64_t line, int proc)
     return page_node(s, page, proc);
 }
 
+static inline vmeta *vm_of(const view *V, uint32_t slot)
+{
+    return &V->vm[slot >> CHUNK_SHIFT][slot & CHUNK_MASK];
+}
+
+static inline lchunk *chunk_of(const sim_ctx *s, uint32_t slot) { return s->ch[slot >> CHUNK_SHIFT]; }
+
+/* Allocates chunk number key - 1 (all its lines empty); its index or NIL. */
+static uint32_t chunk_new(sim_ctx *s, uint64_t key)
+{
+    if (s->nchunks + 1 >= MAX_CHUNKS)
+        return NIL;
+    if ((uint64_t)(s->nchunks + 1) * 2 > s->ccap) {
+        uint32_t ncap = s->ccap * 2;
+        uint64_t *nk = sw_calloc(ncap, sizeof *nk, NULL);
+        uint32_t *ni = sw_malloc(ncap, sizeof *ni, NULL);
+        if (!nk || !ni) {
+            sw_free(nk); sw_free(ni);
+            return NIL;
+        }
+        for (uint32_t i = 0; i < s->ccap; i++)
+            if (s->ckey[i]) {
+                uint32_t j = (uint32_t)(mix(s->ckey[i]) & (ncap - 1));
+                while (nk[j]) j = (j + 1) & (ncap - 1);
+                nk[j] = s->ckey[i];
+                ni[j] = s->cidx[i];
+            }
+        sw_free(s->ckey); sw_free(s->cidx);
+        s->ckey = nk; s->cidx = ni; s->ccap = ncap;
+    }
+    if (s->nchunks == s->chunks_cap) {
+        uint32_t ncap = s->chunks_cap ? s->chunks_cap * 2 : 64;
+        lchunk **nc = realloc(s->ch, ncap * sizeof *nc);
+        if (!nc)
+            return NIL;
+        s->ch = nc;
+        for (int v = 0; v < s->nviews; v++) {
+            view *V = s->v[v];
+            if (!V->vm)
+                continue;
+            vmeta **nv = realloc(V->vm, ncap * sizeof *nv);
+            if (!nv)
+                return NIL;
+            V->vm = nv;
+        }
+        s->chunks_cap = ncap;
+    }
+    uint32_t id = s->nchunks;
+    lchunk *c = sw_calloc(1, sizeof *c, NULL);
+    if (!c)
+        return NIL;
+    for (int v = 0; v < s->nviews; v++) {
+        view *V = s->v[v];
+        if (!V->vm)
+            continue;
+        vmeta *m = sw_malloc(CHUNK_LINES, sizeof *m, NULL);
+        if (!m) {
+            for (int u = 0; u < v; u++)
+                if (s->v[u]->vm)
+                    sw_free(s->v[u]->vm[id]);
+            sw_free(c);
+            return NIL;
+        }
+        for (uint32_t k = 0; k < CHUNK_LINES; k++)
+            m[k] = (vmeta){ 0, 0, NIL, -1 };
+        V->vm[id] = m;
+    }
+    s->ch[id] = c;
+    uint32_t j = (uint32_t)(mix(key) & (s->ccap - 1));
+    while (s->ckey[j]) j = (j + 1) & (s->ccap - 1);
+    s->ckey[j] = key;
+    s->cidx[j] = id;
+    s->nchunks++;
+    return id;
+}
+
+/* The slot of a line, allocating its chunk on first touch; NIL when out of
+ * memory (the simulation then stops counting). */
 static uint32_t table_get(sim_ctx *s, uint64_t line, int proc)
 {
-    uint32_t i = table_find(s, line);
-    if (i != NIL)
-        return i;
-    if ((uint64_t)(s->tcount + 1) * 10 > (uint64_t)s->tcap * 7 && table_grow(s)) {
-        fail(s, "line table");
-        return NIL;
+    uint64_t key = (line >> CHUNK_SHIFT) + 1;
+    uint32_t id;
+    if (key == s->memo_key) {
+        id = s->memo_idx;
+    } else {
+        uint32_t mask = s->ccap - 1, j = (uint32_t)(mix(key) & mask);
+        while (s->ckey[j] && s->ckey[j] != key)
+            j = (j + 1) & mask;
+        if (s->ckey[j]) {
+            id = s->cidx[j];
+        } else if ((id = chunk_new(s, key)) == NIL) {
+            fail(s, "line table");
+            return NIL;
+        }
+        s->memo_key = key;
+        s->memo_idx = id;
     }
-    uint64_t k = line + 1;
-    uint32_t mask = s->tcap - 1;
-    i = (uint32_t)(mix(k) & mask);
-    while (s->tab[i].key)
-        i = (i + 1) & mask;
-    s->tab[i] = (lmeta){ k, 0, (uint32_t)line_home(s, line, proc), 0 };
-    for (int v = 0; v < s->nviews; v++)
-        if (s->v[v]->vm)
-            s->v[v]->vm[i] = (vmeta){ 0, 0, NIL, -1 };
-    s->tcount++;
-    return i;
+    uint32_t off = (uint32_t)(line & CHUNK_MASK);
+    lchunk *c = s->ch[id];
+    if (!c->known[off]) {
+        c->home[off] = (uint8_t)line_home(s, line, proc);
+        c->known[off] = 1;
+    }
+    return id << CHUNK_SHIFT | off;
 }
 
 /* ---- per-word masks ---- */
@@ -471,7 +508,7 @@ static void end_life(sim_ctx *s, view *V, int vi, int e, const way *w, int why)
     if (w->flags & F_PENDING)
         V->st.c[w->proc][w->phase].kind[(w->flags & F_ESSENTIAL) ? SIM_TRUE_SHARING : SIM_FALSE_SHARING]++;
     if (V->vm) {
-        vmeta *m = &V->vm[w->slot];
+        vmeta *m = vm_of(V, w->slot);
         uint64_t bit = 1ULL << e;
         if (why == WHY_INVALIDATED) m->lost |= bit; else m->lost &= ~bit;
         m->sharers &= ~bit;
@@ -484,7 +521,7 @@ static void end_life(sim_ctx *s, view *V, int vi, int e, const way *w, int why)
 
 static int locate(const sim_ctx *s, int proc, int e, uint32_t slot, const vmeta *m)
 {
-    int mynode = s->node_of_proc[proc], home = (int)s->tab[slot].home;
+    int mynode = s->node_of_proc[proc], home = chunk_of(s, slot)->home[slot & CHUNK_MASK];
     if (s->is_page)
         return home == mynode ? LOC_LOCAL : LOC_REMOTE2;
     if (m && m->owner >= 0 && m->owner != e) {
@@ -556,8 +593,6 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
              * them together. */
             __builtin_prefetch(&sh->bucket[mix(line) & sh->bmask]);
             __builtin_prefetch(set);
-            if (vi == 0)
-                __builtin_prefetch(&s->tab[mix(line + 1) & (s->tcap - 1)]);
             fa_hit = shadow_touch(sh, line);
         }
         way *w = cache_lookup(c, set, line);
@@ -569,7 +604,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 slot = table_get(s, line, proc);
                 if (slot == NIL)
                     return 0;
-                cold = !(s->tab[slot].ever & bit);
+                cold = !(chunk_of(s, slot)->ever[slot & CHUNK_MASK] & bit);
             }
             way *victim = &set[c->assoc - 1];
             if (victim->state)
@@ -578,7 +613,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
             w = set;
             *w = (way){ .tag = line, .slot = slot, .state = ST_S, .phase = (uint8_t)ph, .proc = (uint8_t)proc };
             cnt->misses++;
-            vmeta *m = V->vm ? &V->vm[slot] : NULL;
+            vmeta *m = V->vm ? vm_of(V, slot) : NULL;
             if (cold) {
                 cnt->kind[SIM_COLD]++;
                 if (m && m->nw != NIL)
@@ -605,7 +640,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
         if (s->nent > 1) {
             int judging = (w->flags & (F_PENDING | F_ESSENTIAL)) == F_PENDING;
             if (judging || wr) {
-                vmeta *m = &V->vm[w->slot];
+                vmeta *m = vm_of(V, w->slot);
                 if (judging && m->nw != NIL) {
                     const uint64_t *nw = V->nwpool + (size_t)m->nw * s->wpl;
                     for (uint32_t k = w0; k <= w1; k++)
@@ -651,7 +686,10 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
 
         if (vi == 0) {
             const sim_machine *mc = &s->m;
-            int home = (int)s->tab[w->slot].home, mynode = s->node_of_proc[proc];
+            /* The home node matters only for misses and upgrades: looked up
+             * only then, so a plain hit touches no line-table memory. */
+            int home = hit && !upg && !(s->contention && s->is_page) ? 0 : chunk_of(s, w->slot)->home[w->slot & CHUNK_MASK];
+            int mynode = s->node_of_proc[proc];
             uint32_t wait = 0;
             if (hit) {
                 lat = served < s->nfilt ? s->f[served]->hit : s->coh_hit;
@@ -688,7 +726,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
         }
     }
     if (cold)
-        s->tab[slot].ever |= bit;
+        chunk_of(s, slot)->ever[slot & CHUNK_MASK] |= bit;
     return lat;
 }
 
@@ -720,7 +758,10 @@ static void view_free(const sim_ctx *s, view *V)
         sw_free(V->sh[e].bucket);
         sw_free(V->sh[e].node);
     }
-    sw_free(V->vm);
+    if (V->vm)
+        for (uint32_t i = 0; i < s->nchunks; i++)
+            sw_free(V->vm[i]);
+    free(V->vm);
     free(V->nwpool);
     sw_free(V);
 }
@@ -738,7 +779,10 @@ void sim_destroy(sim_ctx *s)
             sw_free(s->f[l]->c[p].w);
         sw_free(s->f[l]);
     }
-    sw_free(s->tab);
+    for (uint32_t i = 0; i < s->nchunks; i++)
+        sw_free(s->ch[i]);
+    free(s->ch);
+    sw_free(s->ckey); sw_free(s->cidx);
     sw_free(s->pkey); sw_free(s->pnode);
     sw_free(s);
 }
@@ -806,9 +850,10 @@ sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views
                 goto fail;
     }
 
-    s->tcap = 1u << 16;
-    s->tab = sw_calloc(s->tcap, sizeof *s->tab, err);
-    if (!s->tab)
+    s->ccap = 1u << 8;
+    s->ckey = sw_calloc(s->ccap, sizeof *s->ckey, err);
+    s->cidx = sw_malloc(s->ccap, sizeof *s->cidx, err);
+    if (!s->ckey || !s->cidx)
         goto fail;
     if (!s->is_page && m->placement == SIM_PLACE_FIRST_TOUCH && s->nnodes > 1) {
         s->pcap = 1u << 12;
@@ -842,8 +887,10 @@ sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views
         for (int e = 0; e < s->nent; e++)
             if (cache_init(&V->c[e], size, cline, assoc, err) || shadow_init(&V->sh[e], V->nlines, err))
                 goto fail;
-        if (s->nent > 1 && !(V->vm = sw_malloc(s->tcap, sizeof(vmeta), err)))
+        if (s->nent > 1 && !(V->vm = calloc(1, sizeof *V->vm))) {
+            sw_error_set(err, "out of memory for the directory");
             goto fail;
+        }
     }
     return s;
 fail:
@@ -936,13 +983,14 @@ int sim_stats_check(const sim_stats *st, sw_error *err)
 
 uint64_t sim_memory_bytes(const sim_ctx *s)
 {
-    uint64_t b = sizeof *s + (uint64_t)s->tcap * sizeof(lmeta) + (uint64_t)s->pcap * 9;
+    uint64_t b = sizeof *s + (uint64_t)s->nchunks * sizeof(lchunk) + (uint64_t)s->ccap * 12 +
+                 (uint64_t)s->pcap * 9;
     for (int v = 0; v < s->nviews; v++) {
         const view *V = s->v[v];
         uint64_t per = (uint64_t)V->nlines * (sizeof(way) + sizeof(snode)) + (V->sh[0].bmask + 1) * 4;
         b += sizeof *V + per * (uint64_t)s->nent;
         if (V->vm)
-            b += (uint64_t)s->tcap * sizeof(vmeta);
+            b += (uint64_t)s->nchunks * CHUNK_LINES * sizeof(vmeta);
         b += (uint64_t)V->nw_cap * s->wpl * sizeof(uint64_t);
     }
     for (int l = 0; l < s->nfilt; l++)

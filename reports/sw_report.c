@@ -128,6 +128,12 @@ void sw_report_html_escape(const char *s, char *out, size_t n)
 /* ---- records ------------------------------------------------------------------- */
 
 enum { K_BARRIER, K_LOCK, K_FLAG, K_IDLE, K_COUNT };
+/* miss classes in the simulator's record (machines/sim_cache.h order) */
+enum { SW_RSIM_KINDS = 5, SW_RSIM_SWEEP = 16 };
+static const char *const sim_kinds[SW_RSIM_KINDS] = { "cold", "capacity", "conflict", "true_sharing",
+                                                      "false_sharing" };
+static const char *const sim_kind_titles[SW_RSIM_KINDS] = { "cold", "capacity", "conflict", "true sharing",
+                                                            "false sharing" };
 static const char *const kind_names[K_COUNT] = { "barrier", "lock", "flag", "idle" };
 
 typedef struct rp_val {
@@ -145,6 +151,15 @@ typedef struct rp_rec {
     double stream_bytes, bw_gbps;       /* NAN when the record lacks them */
     char bw_reason[128];
     rp_val busy, memory;
+    /* simulated records (kind "simulated"): the machine, the coherent
+     * cache, and the miss counts of all processors over all frames */
+    int sim, sim_frames;
+    char machine[64], base_dataset[256], matrix[128];
+    uint64_t cache;
+    unsigned line, assoc;
+    double refs, misses, kind[SW_RSIM_KINDS], upgrades;
+    int nsweep;
+    double sw_size[SW_RSIM_SWEEP], sw_rate[SW_RSIM_SWEEP];
 } rp_rec;
 
 typedef struct rp_set {
@@ -256,6 +271,53 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
         return -1;
     }
     int given = !strcmp(str(cfg, "chunk_source"), "given");
+    if (!strcmp(str(j, "kind"), "simulated")) {
+        /* the simulator reports the chunk it used as given; simulated rows
+         * are told apart by machine and geometry, which go in the dataset
+         * name so the native tables and plots draw them apart */
+        r->sim = 1;
+        given = 0;
+        snprintf(r->matrix, sizeof r->matrix, "%s", str(j, "matrix"));
+        json_t *sim = json_object_get(j, "sim");
+        snprintf(r->base_dataset, sizeof r->base_dataset, "%s", r->dataset);
+        snprintf(r->machine, sizeof r->machine, "%s", *str(sim, "machine") ? str(sim, "machine") : str(cfg, "machine"));
+        if (!r->machine[0]) {
+            snprintf(why, nwhy, "simulated record without sim.machine or config.machine");
+            return -1;
+        }
+        r->cache = (uint64_t)json_integer_value(json_object_get(sim, "cache_size"));
+        r->line = (unsigned)json_integer_value(json_object_get(sim, "line"));
+        r->assoc = (unsigned)json_integer_value(json_object_get(sim, "assoc"));
+        json_t *ov = json_object_get(sim, "override");
+        char geo[128] = "";
+        if (json_integer_value(json_object_get(ov, "cache_size")))
+            snprintf(geo + strlen(geo), sizeof geo - strlen(geo), ", %llu KB cache",
+                     (unsigned long long)(r->cache / 1024));
+        if (json_integer_value(json_object_get(ov, "line")))
+            snprintf(geo + strlen(geo), sizeof geo - strlen(geo), ", %u B lines", r->line);
+        if (json_integer_value(json_object_get(ov, "assoc")))
+            snprintf(geo + strlen(geo), sizeof geo - strlen(geo), ", %u-way", r->assoc);
+        snprintf(r->dataset, sizeof r->dataset, "%.120s on %.60s%s (simulated)", r->base_dataset, r->machine, geo);
+        r->sim_frames = (int)json_integer_value(json_object_get(cfg, "frames"));
+        if (r->sim_frames < 1)
+            r->sim_frames = 1;
+        json_t *tot = json_object_get(sim, "total");
+        r->refs = num(tot, "refs");
+        r->misses = num(tot, "misses");
+        r->upgrades = num(tot, "upgrades");
+        for (int k = 0; k < SW_RSIM_KINDS; k++)
+            r->kind[k] = num(tot, sim_kinds[k]);
+        size_t i;
+        json_t *v;
+        json_array_foreach(json_object_get(sim, "sweep"), i, v) {
+            if (r->nsweep == SW_RSIM_SWEEP)
+                break;
+            r->sw_size[r->nsweep] = num(v, "cache_size");
+            r->sw_rate[r->nsweep] = num(v, "miss_rate");
+            if (isfinite(r->sw_size[r->nsweep]) && isfinite(r->sw_rate[r->nsweep]))
+                r->nsweep++;
+        }
+    }
     if (given && uses_chunk(r->variant))
         snprintf(r->label, sizeof r->label, "%s chunk=%d", r->variant, r->chunk);
     else if (given && uses_steal(r->variant))
@@ -321,6 +383,18 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
     json_t *bd = json_object_get(j, "breakdown");
     read_val(bd, "busy", &r->busy);
     read_val(bd, "memory", &r->memory);
+    if (r->sim) {
+        json_t *ts = json_object_get(json_object_get(j, "sim"), "time_s");
+        double b = num(ts, "busy"), m = num(ts, "stall");
+        if (isfinite(b) && isfinite(m)) {
+            r->busy = (rp_val){ 1, b, "simulated" };
+            r->memory = (rp_val){ 1, m, "simulated" };
+        }
+        if (!isfinite(r->refs) || !isfinite(r->misses)) {
+            snprintf(why, nwhy, "simulated record without sim.total.refs and misses");
+            return -1;
+        }
+    }
     return 0;
 }
 
@@ -419,6 +493,7 @@ static int load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_e
 
 typedef struct ds_view {
     const char *name;
+    int simulated;
     int threads[64], nthreads;
     const char *labels[128];
     int lvindex[128], nlabels;
@@ -467,6 +542,7 @@ static int build_views(const rp_set *s, ds_view **out)
         }
         if (d == nv) {
             v[nv].name = r->dataset;
+            v[nv].simulated = r->sim;
             v[nv].best_serial = NAN;
             nv++;
         }
@@ -640,7 +716,7 @@ static void table_html(rbuf *b, const table *t)
 }
 
 typedef struct outputs {
-    rbuf term, md, html, csv_speed, csv_bd;
+    rbuf term, md, html, csv_speed, csv_bd, csv_sim;
 } outputs;
 
 /* Emits one titled table in all three formats. */
@@ -796,6 +872,10 @@ static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
         return -1;
     const char *head[] = { "variant", "P", "total s", "busy", "memory stall", "barrier [measured]",
                            "lock [measured]", "flag [measured]", "idle [measured]", "imbalance" };
+    const char *simhead[] = { "variant", "P", "total s", "busy", "memory stall", "barrier [simulated]",
+                              "lock [simulated]", "flag [simulated]", "idle [simulated]", "imbalance" };
+    if (dv->simulated)
+        memcpy(head, simhead, sizeof head);
     for (int c = 0; c < 10; c++)
         table_set(&t, 0, c, "%s", head[c]);
     int row = 1;
@@ -837,14 +917,18 @@ static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
                 sync += r->sync_s[k];
                 rb_printf(&o->csv_bd, "%.6f,%.2f,", r->sync_s[k], r->total_s > 0 ? 100 * r->sync_s[k] / r->total_s : 0.0);
             }
-            rb_printf(&o->csv_bd, "%.6f,measured,%s\n", sync, im);
+            rb_printf(&o->csv_bd, "%.6f,%s,%s\n", sync, r->sim ? "simulated" : "measured", im);
         }
     char title[512];
     snprintf(title, sizeof title, "Time breakdown, %s: seconds summed over threads and timed frames", dv->name);
     emit(o, title, &t,
-         "Percentages of the total (all phases plus idle, summed over threads). Sync is measured by the "
-         "instrumented waits; busy and memory stall carry their provenance, unavailable:<reason> where the "
-         "record has none. Imbalance: max/mean per-thread composite time.");
+         dv->simulated
+             ? "Simulated: busy cycles from the kernels' work counts at the machine's costs, memory stall from "
+               "its latencies (and contention), sync from the simulated waits; seconds at the machine's clock, "
+               "summed over simulated processors. Imbalance: max/mean per-processor composite time."
+             : "Percentages of the total (all phases plus idle, summed over threads). Sync is measured by the "
+               "instrumented waits; busy and memory stall carry their provenance, unavailable:<reason> where the "
+               "record has none. Imbalance: max/mean per-thread composite time.");
     table_free(&t);
     return 0;
 }
@@ -1246,6 +1330,497 @@ static void html_embed(rbuf *h, const plotter *pl, const char *base, const char 
     free(raw.s);
 }
 
+/* ---- simulated memory behaviour (the paper's Figures 7-9, 16-18) ------------------ */
+
+/* Misses per 1000 references of one class (k < SW_RSIM_KINDS), all misses
+ * (k == SW_RSIM_KINDS) or upgrades (k == SW_RSIM_KINDS + 1). */
+static double per_kref(const rp_rec *r, int k)
+{
+    double x = k < SW_RSIM_KINDS ? r->kind[k] : k == SW_RSIM_KINDS ? r->misses : r->upgrades;
+    return r->refs > 0 ? 1000.0 * x / r->refs : NAN;
+}
+
+static int cmp_dbl(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Which records make one table: same dataset and machine, and the same
+ * values of the geometry fields the table does not vary. */
+enum { SIM_BY_P, SIM_BY_LINE };
+
+static int same_group(const rp_rec *a, const rp_rec *b, int by)
+{
+    if (!a->sim || !b->sim || !a->ok || !b->ok || strcmp(a->base_dataset, b->base_dataset) ||
+        strcmp(a->machine, b->machine) || a->cache != b->cache || a->assoc != b->assoc)
+        return 0;
+    return by == SIM_BY_P ? a->line == b->line : a->threads == b->threads;
+}
+
+static int rec_order(const rp_rec *a, const rp_rec *b, int by)
+{
+    if (a->vindex != b->vindex)
+        return a->vindex - b->vindex;
+    if (by == SIM_BY_P)
+        return a->threads - b->threads;
+    return (int)a->line - (int)b->line;
+}
+
+static void plot_misses(plotter *pl, const rp_rec *const *rows, int n, int by, const char *title, int index,
+                        sw_error *err)
+{
+    if (pl->reason[0])
+        return;
+    rbuf d = { 0 };
+    rb_printf(&d, "label");
+    for (int k = 0; k < SW_RSIM_KINDS; k++)
+        rb_printf(&d, " \"%s\"", sim_kind_titles[k]);
+    rb_printf(&d, " upgrades\n");
+    for (int i = 0; i < n; i++) {
+        char lab[128];
+        gp_clean(lab, sizeof lab, rows[i]->variant);
+        if (by == SIM_BY_P)
+            rb_printf(&d, "\"%s P=%d\"", lab, rows[i]->threads);
+        else
+            rb_printf(&d, "\"%s %u B\"", lab, rows[i]->line);
+        for (int k = 0; k <= SW_RSIM_KINDS + 1; k++)
+            if (k != SW_RSIM_KINDS)
+                rb_printf(&d, " %.6f", per_kref(rows[i], k));
+        rb_printf(&d, "\n");
+    }
+    char dat[1600], base[64], vars[4096], t[400];
+    snprintf(base, sizeof base, "sim-misses-%d", index);
+    snprintf(dat, sizeof dat, "%s/%s.dat", pl->dir, base);
+    if (write_text(dat, &d, err) == 0) {
+        gp_clean(t, sizeof t, title);
+        snprintf(vars, sizeof vars, "datafile='%s'; ncols=%d; plottitle='%s'; ylab='misses per 1000 references'",
+                 dat, SW_RSIM_KINDS + 2, t);
+        gp_plot(pl, "misses.gp", vars, base);
+    }
+    free(d.s);
+}
+
+/* Miss breakdown tables: by P at each geometry (Figures 7, 16), and by line
+ * size at each P where the records vary the line (8, 17). */
+static int sim_miss_tables(outputs *o, plotter *pl, const rp_set *s, int by, int *index, sw_error *err)
+{
+    const rp_rec **rows = calloc((size_t)s->n + 1, sizeof *rows);
+    char *done = calloc((size_t)s->n + 1, 1);
+    if (!rows || !done) {
+        free(rows);
+        free(done);
+        return -1;
+    }
+    for (int i = 0; i < s->n; i++) {
+        if (done[i] || !s->r[i].sim || !s->r[i].ok)
+            continue;
+        int n = 0;
+        for (int j = i; j < s->n; j++)
+            if (!done[j] && same_group(&s->r[i], &s->r[j], by)) {
+                rows[n++] = &s->r[j];
+                done[j] = 1;
+            }
+        /* a table needs the dimension it is about to vary */
+        int distinct = 0;
+        for (int a = 0; a < n; a++) {
+            int seen = 0;
+            for (int b = 0; b < a; b++)
+                seen |= by == SIM_BY_P ? rows[b]->threads == rows[a]->threads : rows[b]->line == rows[a]->line;
+            distinct += !seen;
+        }
+        if (distinct < 2)
+            continue;
+        for (int a = 1; a < n; a++)
+            for (int b = a; b > 0 && rec_order(rows[b - 1], rows[b], by) > 0; b--) {
+                const rp_rec *t = rows[b];
+                rows[b] = rows[b - 1];
+                rows[b - 1] = t;
+            }
+        table t;
+        if (table_init(&t, n + 1, 11)) {
+            free(rows);
+            free(done);
+            return -1;
+        }
+        const char *head[11] = { "variant", by == SIM_BY_P ? "P" : "line B", "refs/frame", "miss rate",
+                                 "cold", "capacity", "conflict", "true sharing", "false sharing", "all misses",
+                                 "upgrades" };
+        for (int c = 0; c < 11; c++)
+            table_set(&t, 0, c, "%s", head[c]);
+        for (int a = 0; a < n; a++) {
+            const rp_rec *r = rows[a];
+            table_set(&t, a + 1, 0, "%s", r->variant);
+            if (by == SIM_BY_P)
+                table_set(&t, a + 1, 1, "%d", r->threads);
+            else
+                table_set(&t, a + 1, 1, "%u", r->line);
+            table_set(&t, a + 1, 2, "%.0f", r->refs / r->sim_frames);
+            table_set(&t, a + 1, 3, "%.3f%%", r->refs > 0 ? 100 * r->misses / r->refs : NAN);
+            for (int k = 0; k <= SW_RSIM_KINDS + 1; k++)
+                table_set(&t, a + 1, 4 + k, "%.3f", per_kref(r, k));
+        }
+        char title[600], note[600];
+        const rp_rec *r0 = rows[0];
+        if (by == SIM_BY_P)
+            snprintf(title, sizeof title, "Misses by type vs P, %s on %s (%llu KB, %u B lines, %u-way) [simulated]",
+                     r0->base_dataset, r0->machine, (unsigned long long)(r0->cache / 1024), r0->line, r0->assoc);
+        else
+            snprintf(title, sizeof title, "Misses by type vs line size, %s on %s at P=%d (%llu KB, %u-way) [simulated]",
+                     r0->base_dataset, r0->machine, r0->threads, (unsigned long long)(r0->cache / 1024), r0->assoc);
+        snprintf(note, sizeof note, "Misses per 1000 references at the coherent level, all simulated processors, "
+                 "over %d frame%s (the paper's Figures %s). Upgrades (write hits that invalidated other copies) "
+                 "are apart, not in 'all misses'.", r0->sim_frames, r0->sim_frames > 1 ? "s" : "",
+                 by == SIM_BY_P ? "7 and 16" : "8 and 17");
+        emit(o, title, &t, note);
+        table_free(&t);
+        plot_misses(pl, rows, n, by, title, *index, err);
+        char base[64], p[1500];
+        snprintf(base, sizeof base, "sim-misses-%d", *index);
+        snprintf(p, sizeof p, "%s/%s.svg", pl->dir, base);
+        if (!pl->reason[0] && access(p, R_OK) == 0) {
+            rb_printf(&o->md, "![");
+            rb_md(&o->md, title);
+            rb_printf(&o->md, "](plots/%s.svg)\n\n", base);
+            html_embed(&o->html, pl, base, title);
+        }
+        (*index)++;
+    }
+    free(rows);
+    free(done);
+    return 0;
+}
+
+/* A record's working set: the smallest swept cache size that removes 90% of
+ * the misses the sweep can remove (from its smallest to its largest size).
+ * Scale-free, so cold misses that grow with P do not move it. NAN without a
+ * sweep of at least two sizes. */
+static double working_set(const rp_rec *r)
+{
+    if (r->nsweep < 2)
+        return NAN;
+    double lo = INFINITY, hi = -INFINITY, at_lo = NAN, at_hi = NAN;
+    for (int i = 0; i < r->nsweep; i++) {
+        if (r->sw_size[i] < lo) {
+            lo = r->sw_size[i];
+            at_lo = r->sw_rate[i];
+        }
+        if (r->sw_size[i] > hi) {
+            hi = r->sw_size[i];
+            at_hi = r->sw_rate[i];
+        }
+    }
+    double limit = at_hi + 0.1 * (at_lo - at_hi), best = hi;
+    for (int i = 0; i < r->nsweep; i++)
+        if (r->sw_rate[i] <= limit && r->sw_size[i] < best)
+            best = r->sw_size[i];
+    return best;
+}
+
+static void fmt_size(char *out, size_t n, double bytes)
+{
+    if (!isfinite(bytes))
+        snprintf(out, n, "-");
+    else if (bytes >= 1048576 && fmod(bytes, 1048576) == 0)
+        snprintf(out, n, "%.0f MB", bytes / 1048576);
+    else if (bytes >= 1024)
+        snprintf(out, n, "%.4g KB", bytes / 1024);
+    else
+        snprintf(out, n, "%.0f B", bytes);
+}
+
+/* Working-set curves (Figures 9, 18): miss rate against cache size from the
+ * one-pass sweeps, one column per variant x P. */
+static int sim_workingset_tables(outputs *o, plotter *pl, const rp_set *s, int *index, sw_error *err)
+{
+    const rp_rec **cols = calloc((size_t)s->n + 1, sizeof *cols);
+    char *done = calloc((size_t)s->n + 1, 1);
+    if (!cols || !done) {
+        free(cols);
+        free(done);
+        return -1;
+    }
+    for (int i = 0; i < s->n; i++) {
+        const rp_rec *r0 = &s->r[i];
+        if (done[i] || !r0->sim || !r0->ok || r0->nsweep < 2)
+            continue;
+        int n = 0;
+        double sizes[SW_RSIM_SWEEP * 4];
+        int ns = 0;
+        for (int j = i; j < s->n; j++) {
+            const rp_rec *r = &s->r[j];
+            if (done[j] || !r->sim || !r->ok || r->nsweep < 2 || strcmp(r->base_dataset, r0->base_dataset) ||
+                strcmp(r->machine, r0->machine) || r->line != r0->line || r->assoc != r0->assoc)
+                continue;
+            done[j] = 1;
+            cols[n++] = r;
+            for (int k = 0; k < r->nsweep; k++) {
+                int seen = 0;
+                for (int q = 0; q < ns; q++)
+                    seen |= sizes[q] == r->sw_size[k];
+                if (!seen && ns < (int)SW_ARRAY_LEN(sizes))
+                    sizes[ns++] = r->sw_size[k];
+            }
+        }
+        qsort(sizes, (size_t)ns, sizeof *sizes, cmp_dbl);
+        for (int a = 1; a < n; a++)
+            for (int b = a; b > 0 && rec_order(cols[b - 1], cols[b], SIM_BY_P) > 0; b--) {
+                const rp_rec *t = cols[b];
+                cols[b] = cols[b - 1];
+                cols[b - 1] = t;
+            }
+        int nc = SW_MIN(n, 62);
+        table t;
+        if (table_init(&t, ns + 2, nc + 1)) {
+            free(cols);
+            free(done);
+            return -1;
+        }
+        table_set(&t, 0, 0, "cache size \\ variant, P");
+        for (int c = 0; c < nc; c++)
+            table_set(&t, 0, c + 1, "%s P=%d", cols[c]->variant, cols[c]->threads);
+        rbuf d = { 0 };
+        for (int c = 0; c < nc; c++) {
+            rb_printf(&d, "%s\"%s P=%d\" x\n", c ? "\n\n" : "", cols[c]->variant, cols[c]->threads);
+            for (int k = 0; k < cols[c]->nsweep; k++) {
+                /* sweep points come in the order given; the plot wants them sorted */
+                double best = INFINITY, rate = NAN, prev = k ? 0 : -1;
+                (void)prev;
+                for (int q = 0; q < cols[c]->nsweep; q++) {
+                    int rank = 0;
+                    for (int z = 0; z < cols[c]->nsweep; z++)
+                        rank += cols[c]->sw_size[z] < cols[c]->sw_size[q];
+                    if (rank == k) {
+                        best = cols[c]->sw_size[q];
+                        rate = cols[c]->sw_rate[q];
+                    }
+                }
+                if (isfinite(best))
+                    rb_printf(&d, "%.0f %.6f\n", best, 100 * rate);
+            }
+        }
+        for (int k = 0; k < ns; k++) {
+            char sz[32];
+            fmt_size(sz, sizeof sz, sizes[k]);
+            table_set(&t, k + 1, 0, "%s", sz);
+            for (int c = 0; c < nc; c++) {
+                table_set(&t, k + 1, c + 1, "-");
+                for (int q = 0; q < cols[c]->nsweep; q++)
+                    if (cols[c]->sw_size[q] == sizes[k])
+                        table_set(&t, k + 1, c + 1, "%.3f%%", 100 * cols[c]->sw_rate[q]);
+            }
+        }
+        table_set(&t, ns + 1, 0, "working set");
+        for (int c = 0; c < nc; c++) {
+            char sz[32];
+            fmt_size(sz, sizeof sz, working_set(cols[c]));
+            table_set(&t, ns + 1, c + 1, "%s", sz);
+        }
+        char title[600];
+        snprintf(title, sizeof title, "Miss rate vs cache size, %s on %s (%u B lines, %u-way) [simulated]",
+                 r0->base_dataset, r0->machine, r0->line, r0->assoc);
+        emit(o, title, &t,
+             "Misses over references at the coherent level, per-processor cache of the given size, from one "
+             "simulated execution counted for every size at once (the paper's Figures 9 and 18). Working set: "
+             "the smallest size that removes 90% of the misses removable between the smallest and the largest "
+             "size swept.");
+        table_free(&t);
+        char dat[1600], base[64], vars[2048], tt[400];
+        snprintf(base, sizeof base, "sim-workingset-%d", *index);
+        snprintf(dat, sizeof dat, "%s/%s.dat", pl->dir, base);
+        if (!pl->reason[0] && write_text(dat, &d, err) == 0) {
+            gp_clean(tt, sizeof tt, title);
+            snprintf(vars, sizeof vars, "datafile='%s'; nseries=%d; plottitle='%s'", dat, nc, tt);
+            gp_plot(pl, "workingset.gp", vars, base);
+            char p[1500];
+            snprintf(p, sizeof p, "%s/%s.svg", pl->dir, base);
+            if (access(p, R_OK) == 0) {
+                rb_printf(&o->md, "![");
+                rb_md(&o->md, title);
+                rb_printf(&o->md, "](plots/%s.svg)\n\n", base);
+                html_embed(&o->html, pl, base, title);
+            }
+        }
+        free(d.s);
+        (*index)++;
+    }
+    free(cols);
+    free(done);
+    return 0;
+}
+
+/* The paper's findings, judged on the records at hand (sections 3.4 and
+ * 5.2-5.4): (a) new has far fewer true-sharing misses than old at P >= 16,
+ * (b) new's working set shrinks with P, (c) old's does not. Thresholds are
+ * stated in the text; nothing here knows what the paper's numbers were. */
+static void sim_findings(rbuf *b, const rp_set *s)
+{
+    /* (a) */
+    int pairs = 0, below = 0, far = 0;
+    double worst = NAN, best = NAN;
+    rbuf detail = { 0 };
+    for (int i = 0; i < s->n; i++) {
+        const rp_rec *nw = &s->r[i];
+        if (!nw->sim || !nw->ok || nw->threads < 16 || strcmp(nw->variant, "new"))
+            continue;
+        for (int j = 0; j < s->n; j++) {
+            const rp_rec *od = &s->r[j];
+            /* the same run settings: same matrix and frame count, so two files
+             * loaded together are not compared across experiments */
+            if (!od->sim || !od->ok || strcmp(od->variant, "old") || od->threads != nw->threads ||
+                !same_group(nw, od, SIM_BY_P) || od->line != nw->line || od->sim_frames != nw->sim_frames ||
+                strcmp(od->matrix, nw->matrix))
+                continue;
+            /* per frame, so cells of different lengths compare */
+            double tn = nw->kind[3] / nw->sim_frames, to = od->kind[3] / od->sim_frames;
+            double ratio = to > 0 ? tn / to : (tn > 0 ? INFINITY : NAN);
+            pairs++;
+            below += ratio < 1;
+            far += ratio <= 0.5;
+            if (isfinite(ratio) || isinf(ratio)) {
+                worst = isfinite(worst) || isinf(worst) ? SW_MAX(worst, ratio) : ratio;
+                best = isfinite(best) ? SW_MIN(best, ratio) : ratio;
+            }
+            rb_printf(&detail, "%s%s on %s, %u B lines, P=%d%s%s: %.0f vs %.0f a frame (new/old %.3f)",
+                      detail.n ? "; " : "", nw->base_dataset, nw->machine, nw->line, nw->threads,
+                      nw->matrix[0] ? ", matrix " : "", nw->matrix, tn, to, ratio);
+            break;
+        }
+    }
+    rb_printf(b, "(a) True-sharing misses of new far below old at P ≥ 16 (taken as: new/old ratio of "
+                 "true-sharing misses per frame at most 0.5): ");
+    if (!pairs)
+        rb_printf(b, "cannot be judged here: no old and new simulated records at the same P ≥ 16, machine and "
+                     "cache geometry.\n\n");
+    else
+        rb_printf(b, "%s. %d comparison%s; new/old from %.3f to %.3f; %d of them below 1, %d at most 0.5. %s.\n\n",
+                  far == pairs ? "holds" : below == pairs ? "partly holds: new is below old, but not by half everywhere"
+                                                          : "does not hold",
+                  pairs, pairs > 1 ? "s" : "", best, worst, below, far, detail.s ? detail.s : "");
+    free(detail.s);
+    /* (b), (c) */
+    const char *vars[2] = { "new", "old" };
+    for (int v = 0; v < 2; v++) {
+        rbuf det = { 0 };
+        int groups = 0, shrink = 0, monotone = 0;
+        for (int i = 0; i < s->n; i++) {
+            const rp_rec *r0 = &s->r[i];
+            if (!r0->sim || !r0->ok || r0->nsweep < 2 || strcmp(r0->variant, vars[v]))
+                continue;
+            /* the first record of its group leads it */
+            int first = 1;
+            for (int j = 0; j < i && first; j++) {
+                const rp_rec *q = &s->r[j];
+                first = !(q->sim && q->ok && q->nsweep >= 2 && !strcmp(q->variant, vars[v]) &&
+                          !strcmp(q->base_dataset, r0->base_dataset) && !strcmp(q->machine, r0->machine) &&
+                          q->line == r0->line && q->assoc == r0->assoc);
+            }
+            if (!first)
+                continue;
+            int ps[64], np = 0;
+            double ws[64];
+            for (int j = i; j < s->n && np < 64; j++) {
+                const rp_rec *q = &s->r[j];
+                if (q->sim && q->ok && q->nsweep >= 2 && !strcmp(q->variant, vars[v]) &&
+                    !strcmp(q->base_dataset, r0->base_dataset) && !strcmp(q->machine, r0->machine) &&
+                    q->line == r0->line && q->assoc == r0->assoc) {
+                    ps[np] = q->threads;
+                    ws[np++] = working_set(q);
+                }
+            }
+            for (int a = 1; a < np; a++)
+                for (int c = a; c > 0 && ps[c - 1] > ps[c]; c--) {
+                    int tp = ps[c];
+                    double tw = ws[c];
+                    ps[c] = ps[c - 1];
+                    ws[c] = ws[c - 1];
+                    ps[c - 1] = tp;
+                    ws[c - 1] = tw;
+                }
+            if (np < 2 || ps[0] == ps[np - 1])
+                continue;
+            groups++;
+            int mono = 1;
+            for (int a = 1; a < np; a++)
+                mono &= ws[a] <= ws[a - 1];
+            shrink += ws[np - 1] < ws[0];
+            monotone += mono && ws[np - 1] < ws[0];
+            rb_printf(&det, "%s%s on %s:", det.n ? "; " : "", r0->base_dataset, r0->machine);
+            for (int a = 0; a < np; a++) {
+                char sz[32];
+                fmt_size(sz, sizeof sz, ws[a]);
+                rb_printf(&det, " P=%d %s", ps[a], sz);
+            }
+        }
+        if (v == 0)
+            rb_printf(b, "(b) New's working set shrinks with P (working set: the smallest swept size removing 90%% "
+                         "of the removable misses; shrinking: smaller at the largest P than at the smallest): ");
+        else
+            rb_printf(b, "(c) Old's working set does not shrink with P (same measure): ");
+        if (!groups)
+            rb_printf(b, "cannot be judged here: no %s records with a cache sweep at two or more P.\n\n", vars[v]);
+        else if (v == 0)
+            rb_printf(b, "%s (%d of %d sweep%s shrink, %d of them at every step). %s.\n\n",
+                      shrink == groups ? "holds" : shrink ? "partly holds" : "does not hold", shrink, groups,
+                      groups > 1 ? "s" : "", monotone, det.s ? det.s : "");
+        else
+            rb_printf(b, "%s (%d of %d sweep%s shrink). %s.\n\n",
+                      shrink == 0 ? "holds" : shrink == groups ? "does not hold: old's shrinks too" : "partly holds",
+                      shrink, groups, groups > 1 ? "s" : "", det.s ? det.s : "");
+        free(det.s);
+    }
+}
+
+static int sim_sections(outputs *o, plotter *pl, const rp_set *s, sw_error *err)
+{
+    int any = 0;
+    for (int i = 0; i < s->n; i++)
+        any |= s->r[i].sim && s->r[i].ok;
+    if (!any)
+        return 0;
+    rb_printf(&o->md, "## Simulated memory behaviour\n\n");
+    rb_printf(&o->html, "<h2>Simulated memory behaviour</h2>\n");
+    rb_printf(&o->term, "\nSimulated memory behaviour\n");
+    rbuf f = { 0 };
+    sim_findings(&f, s);
+    if (f.oom) {
+        free(f.s);
+        return -1;
+    }
+    rb_printf(&o->md, "### Do the paper's findings hold here? [simulated]\n\n");
+    rb_md(&o->md, f.s);
+    rb_printf(&o->html, "<h3>Do the paper's findings hold here? [simulated]</h3>\n<p>");
+    rb_html(&o->html, f.s);
+    rb_printf(&o->html, "</p>\n");
+    rb_printf(&o->term, "\nFindings [simulated]\n%s", f.s);
+    free(f.s);
+    int index = 0;
+    if (sim_miss_tables(o, pl, s, SIM_BY_P, &index, err) || sim_miss_tables(o, pl, s, SIM_BY_LINE, &index, err))
+        return -1;
+    index = 0;
+    if (sim_workingset_tables(o, pl, s, &index, err))
+        return -1;
+    /* one CSV row per simulated record, every count, for a spreadsheet */
+    for (int i = 0; i < s->n; i++) {
+        const rp_rec *r = &s->r[i];
+        if (!r->sim || !r->ok)
+            continue;
+        rb_csv(&o->csv_sim, r->base_dataset);
+        rb_printf(&o->csv_sim, ",");
+        rb_csv(&o->csv_sim, r->machine);
+        rb_printf(&o->csv_sim, ",%s,%d,%llu,%u,%u,%d,%.0f,%.0f", r->variant, r->threads, (unsigned long long)r->cache,
+                  r->line, r->assoc, r->sim_frames, r->refs, r->misses);
+        for (int k = 0; k < SW_RSIM_KINDS; k++)
+            rb_printf(&o->csv_sim, ",%.0f", r->kind[k]);
+        rb_printf(&o->csv_sim, ",%.0f,%.6f,", r->upgrades, r->med);
+        char ws[32];
+        fmt_size(ws, sizeof ws, working_set(r));
+        rb_csv(&o->csv_sim, ws);
+        rb_printf(&o->csv_sim, "\n");
+    }
+    return 0;
+}
+
 /* ---- the whole report ----------------------------------------------------------- */
 
 int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, sw_report_summary *sum,
@@ -1345,6 +1920,12 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
             plot_breakdown(&pl, &set, &views[d], d, err);
         }
     }
+    rb_printf(&o.csv_sim, "dataset,machine,variant,procs,cache_size,line,assoc,frames,refs,misses,cold,capacity,"
+                          "conflict,true_sharing,false_sharing,upgrades,frame_ms,working_set\n");
+    if (sim_sections(&o, &pl, &set, err) != 0) {
+        sw_error_set(err, "out of memory");
+        goto out;
+    }
     if (ro->profile_csv) {
         if (pl.reason[0]) {
             /* still validate the file so a wrong path is an error, not silence */
@@ -1438,6 +2019,13 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
     snprintf(path, sizeof path, "%s/breakdown.csv", ro->out_dir);
     if (write_text(path, &o.csv_bd, err) != 0)
         goto out;
+    for (int i = 0; i < set.n; i++)
+        if (set.r[i].sim && set.r[i].ok) {
+            snprintf(path, sizeof path, "%s/sim.csv", ro->out_dir);
+            if (write_text(path, &o.csv_sim, err) != 0)
+                goto out;
+            break;
+        }
     snprintf(sum->html, sizeof sum->html, "%s/report.html", ro->out_dir);
     if (write_text(sum->html, &o.html, err) != 0)
         goto out;
@@ -1454,6 +2042,7 @@ out:
     free(o.html.s);
     free(o.csv_speed.s);
     free(o.csv_bd.s);
+    free(o.csv_sim.s);
     free(views);
     free(set.r);
     return rc;

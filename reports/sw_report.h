@@ -31,12 +31,34 @@
  *             record's "breakdown" object with its provenance; a record
  *             without one shows "unavailable:no-calibration", never 0.
  *
+ * Simulated records (kind "simulated", from `shearbench sim --json` and
+ * simulated matrix cells) go through the same tables and plots under the
+ * dataset name "D on MACHINE[, geometry] (simulated)", with busy and memory
+ * stall from sim.time_s (provenance `simulated`) and sync columns headed
+ * [simulated]. They also get a section of their own:
+ *   findings  whether the paper's findings hold in the records at hand,
+ *             computed from them: (a) true-sharing misses per frame of new
+ *             at most half of old's at every P >= 16 with both; (b) new's
+ *             working set smaller at its largest P than at its smallest;
+ *             (c) old's not. Thresholds are in the text; a finding the
+ *             records cannot decide says so and why.
+ *   misses    per dataset x machine x geometry with >= 2 P: misses per 1000
+ *             references by class, upgrades apart, rows variant x P
+ *             (Figures 7, 16); per dataset x machine x P with >= 2 line
+ *             sizes: rows variant x line (8, 17). Stacked bars, misses.gp.
+ *   working   per dataset x machine x line x assoc with sweeps: miss rate
+ *   set       per swept cache size, one column per variant x P, and each
+ *             column's working set: the smallest size removing 90% of the
+ *             misses removable between the smallest and largest size
+ *             (9, 18). Curves, workingset.gp.
+ *   sim.csv   one row per simulated record with the raw counts.
+ *
  * Rendered frames: per dataset, whether every cell's last-frame checksum
  * agrees (variants must be bit-identical), and a contact sheet of the PNGs
  * the records name ("image", relative to the results file), inlined in the
  * page as a data: URI.
  *
- * Plots need gnuplot and the templates reports/{speedup,breakdown,profile}.gp
+ * Plots need gnuplot and the templates reports/{speedup,breakdown,profile,misses,workingset}.gp
  * (searched in templates_dir, $SHEARBENCH_REPORTS, ./reports, and next to the
  * executable); when either is missing the plots are skipped, the reason is
  * in the summary, and the tables are still written.

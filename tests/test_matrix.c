@@ -256,6 +256,132 @@ static void test_failed_cells(void **state)
     rm_rf(dir);
 }
 
+#define SIMHEAD "[matrix]\ndatasets = checker-16\nvariants = old, new\n"
+
+static void test_sim_bad_files(void **state)
+{
+    (void)state;
+    expect_error(SIMHEAD "[sim]\nmachines = sim-dsm\nprocs = 2\nline = 24\n", "bad.ini:7: key 'line':",
+                 "not a power of two");
+    expect_error(SIMHEAD "[sim]\nmachines = sim-dsm, no-such-machine\nprocs = 2\n", "bad.ini:5: key 'machines':",
+                 "unknown machine 'no-such-machine'");
+    expect_error(SIMHEAD "procs = 2\n", "bad.ini:4: key 'procs':", "give `machines` too");
+    expect_error(SIMHEAD "threads = 2\n[sim]\nmachines = sim-dsm\nprocs = 2\n", "bad.ini:4: key 'threads':",
+                 "takes procs, not threads");
+    expect_error(SIMHEAD "[sim]\nmachines = sim-dsm\n", "bad.ini: key 'procs':", "missing");
+    expect_error(SIMHEAD "[sim]\nmachines = sim-dsm\nprocs = 2, 65\n", "bad.ini:6: key 'procs':", "must be in 1..64");
+    expect_error(SIMHEAD "[sim]\nmachines = sim-dsm\nprocs = 2\nframes = 2\n", "bad.ini:7: key 'frames':",
+                 "not a simulator key");
+    expect_error(SIMHEAD "[sim]\nmachines = sim-dsm\nprocs = 2\ncache_size = 1M, big\n", "bad.ini:7: key 'cache_size':",
+                 "'big' is not a size");
+    expect_error(SIMHEAD "[sim]\nmachines = sim-dsm\nprocs = 2\nsweep_cache = 1K 2K 3K 4K 5K 6K 7K 8K 9K 10K 11K "
+                 "12K 13K 14K 15K 16K\n", "bad.ini:7: key 'sweep_cache':", "at most 15");
+}
+
+static void test_sim_expand(void **state)
+{
+    (void)state;
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    const char *text = SIMHEAD "frames = 1\n[sim]\nmachines = sim-dsm, dash\nprocs = 1, 2, 32\n"
+                       "line = default, 32\nsweep_cache = 1K, 4K\n";
+    assert_int_equal(sw_matrix_parse_string(&m, "s.ini", text, &err), 0);
+    assert_true(m.sim);
+    assert_int_equal(m.nsweep, 2);
+    /* 2 variants x 2 machines x 2 lines x 3 P */
+    assert_int_equal(m.ncells, 2 * 2 * 2 * 3);
+    int dash = 0, line32 = 0;
+    for (int i = 0; i < m.ncells; i++) {
+        const sw_matrix_cell *c = &m.cells[i];
+        assert_true(c->sim);
+        dash += !strcmp(c->machine, "dash");
+        line32 += c->line == 32;
+        assert_true(c->line == 0 || c->line == 32);
+        assert_int_equal(c->cache_size, 0);
+        assert_non_null(strstr(c->id, "sim:"));
+        for (int j = 0; j < i; j++)
+            assert_string_not_equal(m.cells[j].id, c->id);
+    }
+    assert_int_equal(dash, 12);
+    assert_int_equal(line32, 12);
+    sw_matrix_free(&m);
+}
+
+#define SIMTINY "[matrix]\nname = tiny\ndatasets = checker-16\nvariants = old, new\nframes = 1\nsize = 32\n" \
+                "[sim]\nmachines = sim-dsm\nprocs = 1, 2\nsweep_cache = 1K, 4K, 16K\n"
+
+static void test_sim_run_and_resume(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_matrix_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_matrix_parse_string(&m, "tiny.ini", SIMTINY, &err), 0);
+    assert_int_equal(m.ncells, 4);
+    char results[256];
+    snprintf(results, sizeof results, "%s/results.jsonl", dir);
+    sw_matrix_run_opts ro = { .out_dir = dir, .max_cells = 1 };
+    sw_matrix_run_stats st;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_STOPPED);
+    assert_int_equal(st.ok, 1);
+    ro.max_cells = 0;
+    ro.resume = 1;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_OK);
+    assert_int_equal(st.skipped, 1);
+    assert_int_equal(st.run, 3);
+    json_t *ids = json_object();
+    assert_int_equal(check_results(results, ids), 4);
+    for (int i = 0; i < m.ncells; i++)
+        assert_non_null(json_object_get(ids, m.cells[i].id));
+    json_decref(ids);
+
+    FILE *f = fopen(results, "r");
+    assert_non_null(f);
+    char *line = NULL;
+    size_t cap = 0;
+    int n = 0;
+    while (getline(&line, &cap, f) > 0) {
+        json_t *rec = json_loads(line, 0, NULL);
+        assert_non_null(rec);
+        assert_string_equal(json_string_value(json_object_get(rec, "kind")), "simulated");
+        assert_string_equal(json_string_value(json_object_get(rec, "status")), "ok");
+        json_t *sim = json_object_get(rec, "sim");
+        assert_string_equal(json_string_value(json_object_get(sim, "machine")), "sim-dsm");
+        json_t *tot = json_object_get(sim, "total");
+        json_int_t refs = json_integer_value(json_object_get(tot, "refs"));
+        json_int_t misses = json_integer_value(json_object_get(tot, "misses")), sum = 0;
+        static const char *const kinds[] = { "cold", "capacity", "conflict", "true_sharing", "false_sharing" };
+        for (int k = 0; k < 5; k++)
+            sum += json_integer_value(json_object_get(tot, kinds[k]));
+        assert_true(refs > 0 && misses > 0);
+        assert_int_equal(sum, misses);
+        int P = (int)json_integer_value(json_object_get(json_object_get(rec, "config"), "threads"));
+        if (P == 1)
+            assert_int_equal(json_integer_value(json_object_get(tot, "true_sharing")) +
+                                 json_integer_value(json_object_get(tot, "false_sharing")), 0);
+        /* the sweep: one entry per size, misses never rise with a bigger cache of the same ways */
+        json_t *sw = json_object_get(sim, "sweep");
+        assert_int_equal(json_array_size(sw), 3);
+        assert_int_equal(json_integer_value(json_object_get(json_array_get(sw, 0), "cache_size")), 1024);
+        assert_true(json_integer_value(json_object_get(json_array_get(sw, 0), "misses")) >=
+                    json_integer_value(json_object_get(json_array_get(sw, 2), "misses")));
+        assert_true(json_number_value(json_object_get(json_object_get(json_object_get(rec, "result"), "frame_ms"),
+                                                      "median")) > 0);
+        json_decref(rec);
+        n++;
+    }
+    free(line);
+    fclose(f);
+    assert_int_equal(n, 4);
+    /* resuming the complete matrix runs nothing */
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_OK);
+    assert_int_equal(st.run, 0);
+    assert_int_equal(st.skipped, 4);
+    sw_matrix_free(&m);
+    rm_rf(dir);
+}
+
 static void test_shipped_matrices(void **state)
 {
     (void)state;
@@ -264,6 +390,11 @@ static void test_shipped_matrices(void **state)
         { "harness/matrices/speedup.ini", 3 * 11 },    /* per size: serial + 5 old + 5 new */
         { "harness/matrices/chunks.ini", 14 },         /* 7 old chunks + 7 new steal chunks */
         { "harness/matrices/bench-parallel.ini", 10 },
+        { "harness/matrices/sim-misses.ini", 2 * 6 },       /* old, new x P = 1..32 */
+        { "harness/matrices/sim-lines.ini", 2 * 5 },        /* old, new x 5 line sizes at P = 32 */
+        { "harness/matrices/sim-workingset.ini", 2 * 4 },   /* old, new x 4 P, 11 sizes a pass */
+        { "harness/matrices/sim-svm.ini", 2 * 2 * 6 },      /* 2 sizes x old, new x 6 P */
+        { "harness/matrices/sim-machines.ini", 5 * 2 * 4 }, /* 5 machines x old, new x 4 P */
     };
     for (size_t i = 0; i < SW_ARRAY_LEN(files); i++) {
         sw_matrix m;
@@ -280,6 +411,9 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_expand),
     cmocka_unit_test(test_run_and_resume),
     cmocka_unit_test(test_failed_cells),
+    cmocka_unit_test(test_sim_bad_files),
+    cmocka_unit_test(test_sim_expand),
+    cmocka_unit_test(test_sim_run_and_resume),
     cmocka_unit_test(test_shipped_matrices),
 };
 

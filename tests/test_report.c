@@ -294,10 +294,167 @@ static void test_matrix_to_report(void **state)
     rm_rf(dir);
 }
 
+/* A simulated record by hand: total misses by class, an optional sweep
+ * (sizes in bytes, miss rates), on 2 frames. */
+static void put_sim(FILE *f, const char *variant, int P, unsigned line, double refs, const double kinds[5],
+                    int nsweep, const double *sizes, const double *rates)
+{
+    double misses = 0;
+    for (int k = 0; k < 5; k++)
+        misses += kinds[k];
+    fprintf(f,
+            "{\"schema\":\"shearbench.result/1\",\"kind\":\"simulated\",\"matrix\":\"hand\","
+            "\"cell\":\"sim/%s/P%d/line%u\",\"status\":\"ok\",\"config\":{\"dataset\":\"mri-x\",\"variant\":\"%s\","
+            "\"threads\":%d,\"frames\":2,\"chunk_source\":\"given\"},"
+            "\"result\":{\"frame_ms\":{\"median\":%g,\"p25\":1,\"p75\":2,\"n\":2}},\"threads\":[],"
+            "\"sim\":{\"machine\":\"sim-dsm\",\"procs\":%d,\"cache_size\":1048576,\"line\":%u,\"assoc\":4,"
+            "\"override\":{\"cache_size\":0,\"line\":%u,\"assoc\":0},"
+            "\"time_s\":{\"busy\":1.5,\"stall\":0.5,\"sync\":0.1,\"idle\":0},"
+            "\"total\":{\"refs\":%.0f,\"misses\":%.0f,\"upgrades\":7,\"cold\":%.0f,\"capacity\":%.0f,\"conflict\":%.0f,"
+            "\"true_sharing\":%.0f,\"false_sharing\":%.0f},\"sweep\":[",
+            variant, P, line, variant, P, 100.0 / P, P, line, line == 64 ? 0 : line, refs, misses, kinds[0], kinds[1],
+            kinds[2], kinds[3], kinds[4]);
+    for (int i = 0; i < nsweep; i++)
+        fprintf(f, "%s{\"cache_size\":%.0f,\"miss_rate\":%g}", i ? "," : "", sizes[i], rates[i]);
+    fprintf(f, "]}}\n");
+}
+
+static char *sim_report(const char *dir, int good, sw_report_summary *sum)
+{
+    char in[256], out[256], p[512];
+    snprintf(in, sizeof in, "%s/%s.jsonl", dir, good ? "good" : "bad");
+    snprintf(out, sizeof out, "%s/report-%s", dir, good ? "good" : "bad");
+    FILE *f = fopen(in, "w");
+    assert_non_null(f);
+    static const double sizes[4] = { 1024, 4096, 16384, 65536 };
+    /* a knee that moves: removes 90% of the removable misses at sizes[k] */
+    static const double knee[4][4] = { { 0.30, 0.10, 0.10, 0.10 }, { 0.30, 0.29, 0.10, 0.10 },
+                                       { 0.30, 0.29, 0.28, 0.10 }, { 0.30, 0.10, 0.10, 0.10 } };
+    const int Ps[2] = { 16, 32 };
+    for (int i = 0; i < 2; i++) {
+        int P = Ps[i];
+        /* true sharing: old 1000 a run; new 100 (good) or 3000 (bad) */
+        double old_k[5] = { 100, 20, 5, 1000, 3 }, new_k[5] = { 100, 20, 5, good ? 100 : 3000, 3 };
+        /* working sets: good: new shrinks (64K -> 16K), old stays (16K, 16K);
+         * bad: new grows (16K -> 64K), old shrinks (64K -> 4K) */
+        const double *nr = good ? knee[i == 0 ? 2 : 1] : knee[i == 0 ? 1 : 2];
+        const double *or = good ? knee[1] : knee[i == 0 ? 2 : 3];
+        put_sim(f, "old", P, 64, 10000, old_k, 4, sizes, or);
+        put_sim(f, "new", P, 64, 10000, new_k, 4, sizes, nr);
+    }
+    /* line sizes at P = 32: a table of its own */
+    double k2[5] = { 50, 10, 2, 500, 1 };
+    put_sim(f, "new", 32, 128, 10000, k2, 0, NULL, NULL);
+    fclose(f);
+    const char *inputs[] = { in };
+    sw_report_opts ro = { .out_dir = out, .no_plots = 1 };
+    sw_error err = { { 0 }, 0 };
+    if (sw_report_build(inputs, 1, &ro, sum, &err) != 0)
+        fail_msg("report: %s", err.msg);
+    snprintf(p, sizeof p, "%s/report.md", out);
+    return slurp(p);
+}
+
+static void test_sim_findings(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_report_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    sw_report_summary sum;
+    char *md = sim_report(dir, 1, &sum);
+    assert_int_equal(sum.ok, 5);
+    assert_non_null(strstr(md, "## Simulated memory behaviour"));
+    assert_non_null(strstr(md, "(a) True-sharing misses of new far below old at P ≥ 16"));
+    assert_non_null(strstr(md, "): holds. 2 comparisons; new/old from 0.100 to 0.100"));
+    assert_non_null(strstr(md, "P=32, matrix hand: 50 vs 500 a frame (new/old 0.100)"));   /* per frame: 2 frames */
+    assert_non_null(strstr(md, "(b) New's working set shrinks with P"));
+    assert_non_null(strstr(md, "P=16 64 KB P=32 16 KB"));
+    assert_non_null(strstr(md, "(c) Old's working set does not shrink with P (same measure): holds"));
+    /* the tables: misses per 1000 references, and the line-size table */
+    assert_non_null(strstr(md, "Misses by type vs P, mri-x on sim-dsm (1024 KB, 64 B lines, 4-way) [simulated]"));
+    assert_non_null(strstr(md, "| old | 32 | 5000 | 11.280% | 10.000 | 2.000 | 0.500 | 100.000 | 0.300 | 112.800 | 0.700 |"));
+    assert_non_null(strstr(md, "Misses by type vs line size, mri-x on sim-dsm at P=32"));
+    assert_non_null(strstr(md, "Miss rate vs cache size, mri-x on sim-dsm (64 B lines, 4-way) [simulated]"));
+    /* simulated time in the breakdown table, with its provenance */
+    assert_non_null(strstr(md, "mri-x on sim-dsm (simulated)"));
+    assert_non_null(strstr(md, "[simulated]"));
+    free(md);
+    sw_report_summary_free(&sum);
+
+    /* the same shapes with new worse than old: the text must turn */
+    md = sim_report(dir, 0, &sum);
+    assert_non_null(strstr(md, "at most 0.5): does not hold. 2 comparisons; new/old from 3.000 to 3.000"));
+    assert_non_null(strstr(md, "at the smallest): does not hold (0 of 1 sweep shrink"));
+    assert_non_null(strstr(md, "(same measure): does not hold: old's shrinks too"));
+    assert_null(strstr(md, "): holds."));
+    free(md);
+    sw_report_summary_free(&sum);
+    char p[512];
+    snprintf(p, sizeof p, "%s/report-bad/sim.csv", dir);
+    char *csv = slurp(p);
+    assert_int_equal(count(csv, "\n"), 1 + 5);
+    assert_non_null(strstr(csv, "mri-x,sim-dsm,new,32,1048576,64,4,2,10000,3128,100,20,5,3000,3,7,"));
+    free(csv);
+    rm_rf(dir);
+}
+
+/* A tiny simulated matrix, interrupted and resumed, then reported. */
+static void test_sim_matrix_to_report(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_report_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_matrix_parse_string(&m, "tinysim.ini",
+                                            "[matrix]\ndatasets = checker-16\nvariants = old, new\nframes = 1\n"
+                                            "size = 32\n[sim]\nmachines = sim-dsm\nprocs = 1, 2\n"
+                                            "sweep_cache = 1K, 2K, 4K, 8K\n",
+                                            &err), 0);
+    sw_matrix_run_opts ro = { .out_dir = dir, .max_cells = 2 };
+    sw_matrix_run_stats st;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_STOPPED);
+    ro.max_cells = 0;
+    ro.resume = 1;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_OK);
+    assert_int_equal(st.run, 2);
+    assert_int_equal(st.skipped, 2);
+    sw_matrix_free(&m);
+    char in[256], out[256], p[512];
+    snprintf(in, sizeof in, "%s/results.jsonl", dir);
+    snprintf(out, sizeof out, "%s/report", dir);
+    const char *inputs[] = { in };
+    sw_report_opts rro = { .out_dir = out, .no_plots = 1 };
+    sw_report_summary sum;
+    if (sw_report_build(inputs, 1, &rro, &sum, &err) != 0)
+        fail_msg("report: %s", err.msg);
+    assert_int_equal(sum.ok, 4);
+    snprintf(p, sizeof p, "%s/report.md", out);
+    char *md = slurp(p);
+    /* the findings are there and follow from these records: no P >= 16 here */
+    assert_non_null(strstr(md, "### Do the paper's findings hold here? [simulated]"));
+    assert_non_null(strstr(md, "at most 0.5): cannot be judged here: no old and new simulated records at the same P ≥ 16"));
+    assert_non_null(strstr(md, "(b) New's working set shrinks with P"));
+    assert_non_null(strstr(md, "checker-16 on sim-dsm: P=1 "));
+    assert_non_null(strstr(md, "Misses by type vs P, checker-16 on sim-dsm (1024 KB, 64 B lines, 4-way) [simulated]"));
+    assert_non_null(strstr(md, "Miss rate vs cache size, checker-16 on sim-dsm"));
+    assert_non_null(strstr(md, "| working set |"));
+    assert_non_null(strstr(md, "Frame time, checker-16 on sim-dsm (simulated)"));
+    free(md);
+    snprintf(p, sizeof p, "%s/sim.csv", out);
+    char *csv = slurp(p);
+    assert_int_equal(count(csv, "\n"), 1 + 4);
+    free(csv);
+    sw_report_summary_free(&sum);
+    rm_rf(dir);
+}
+
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_hand_records),
     cmocka_unit_test(test_no_gnuplot_and_profile),
     cmocka_unit_test(test_matrix_to_report),
+    cmocka_unit_test(test_sim_findings),
+    cmocka_unit_test(test_sim_matrix_to_report),
 };
 
 SW_TEST_MAIN("report", tests)

@@ -1,0 +1,191 @@
+/* Simulated matrix cells: what `shearbench sim --json` does for one
+ * configuration, run in the matrix's cell process on the renderer the parent
+ * built (the traced kernels are installed in the child's copy only). The
+ * record has the same fields as sim_cmd.c writes, plus sim.override (what
+ * the cell changed on the machine, 0 = the file's value) so a report can
+ * tell a machine's own geometry from a sweep point. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "sim_backend.h"
+#include "sw_image.h"
+#include "sw_matrix.h"
+#include "sw_record.h"
+#include "sw_render.h"
+#include "sw_run.h"
+#include "sw_volume.h"
+
+static json_t *counts_json(const sim_counts *c)
+{
+    json_t *o = json_pack("{s:I, s:I, s:I, s:f, s:I, s:I, s:I, s:I, s:I, s:I}", "refs", (json_int_t)c->refs,
+                          "writes", (json_int_t)c->writes, "misses", (json_int_t)c->misses, "miss_rate",
+                          c->refs ? (double)c->misses / (double)c->refs : 0.0, "upgrades", (json_int_t)c->upgrades,
+                          "local", (json_int_t)c->local, "remote_2hop", (json_int_t)c->remote_2hop,
+                          "remote_3hop", (json_int_t)c->remote_3hop, "stall_cycles", (json_int_t)c->stall_cycles,
+                          "contention_cycles", (json_int_t)c->contention_cycles);
+    for (int k = 0; k < SIM_NKINDS; k++)
+        json_object_set_new(o, sim_kind_name((sim_kind)k), json_integer((json_int_t)c->kind[k]));
+    return o;
+}
+
+int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
+                       json_t **out, sw_error *err)
+{
+    *out = NULL;
+    sw_opts o;
+    sw_variant_config vc;
+    sim_machine mach;
+    if (sw_matrix_cell_opts(m, c, &o, err) != 0 || sw_variant_config_from_opts(&vc, &o, err) != 0 ||
+        sim_machine_load(c->machine, &mach, err) != 0 ||
+        sim_machine_override(&mach, c->cache_size, c->line, c->assoc, err) != 0)
+        return -1;
+    sim_view_spec views[SIM_MAX_VIEWS];
+    int nviews = 1 + m->nsweep;
+    memset(views, 0, sizeof views);
+    for (int i = 0; i < m->nsweep; i++)
+        views[1 + i].size = m->sweep[i];
+    const int P = c->threads, N = m->frames;
+    sim_sched_config scfg = { 0, 0, 0 };
+    sim_backend *b = sim_backend_create(&mach, P, nviews > 1 ? views : NULL, nviews, &scfg, err);
+    if (!b)
+        return -1;
+    sw_engine *e = sw_engine_new(r, &vc, sim_backend_sync(b), err);
+    if (!e) {
+        sim_backend_destroy(b);
+        return -1;
+    }
+    sim_backend_attach(b, e, r);
+    int rc = -1;
+    sim_stats *st = NULL;
+    sw_run_result res;
+    memset(&res, 0, sizeof res);
+    res.frames = N;
+    res.reps = 1;
+    res.threads = P;
+    res.frame_ms = calloc((size_t)N, sizeof *res.frame_ms);
+    res.thread = calloc((size_t)P, sizeof *res.thread);
+    st = calloc(1, sizeof *st);
+    if (!res.frame_ms || !res.thread || !st) {
+        sw_error_set(err, "out of memory for %d frames on %d processors", N, P);
+        goto done;
+    }
+    uint64_t t0 = sw_now_ns();
+    for (int n = 0; n < N; n++) {
+        sw_view view;
+        sw_view_for_frame(&o.view, o.step, n, &view);
+        if (sw_engine_render(e, &view, err) != 0) {
+            if (sim_backend_error(b)[0])
+                sw_error_prefix(err, "%s", sim_backend_error(b));
+            goto done;
+        }
+        if (sim_error(sim_backend_cache(b))) {
+            sw_error_set(err, "%s", sim_error(sim_backend_cache(b)));
+            goto done;
+        }
+        res.frame_ms[n] = sim_cycles_to_s(&mach, sim_backend_last_cycles(b)) * 1e3;
+        const sw_frame_info *fi = sw_engine_frame(e);
+        res.profiled_frames += fi->profiled;
+        res.partitioned_frames += fi->partitioned;
+        res.chunk = fi->chunk;
+        res.steal_chunk = fi->steal_chunk;
+        for (int t = 0; t < P; t++) {
+            const sw_thread_work *w = sw_engine_work(e, t);
+            res.thread[t].rows += w->rows;
+            res.thread[t].steals += w->steals;
+            res.thread[t].steal_rows += w->steal_rows;
+            res.thread[t].tiles += w->tiles;
+            res.thread[t].work_units += w->work_units;
+        }
+    }
+    double host_s = (sw_now_ns() - t0) / 1e9;
+    uint64_t busy[SIM_NPHASES] = { 0 }, stall[SIM_NPHASES] = { 0 }, sync[SIM_NPHASES] = { 0 }, idle = 0;
+    for (int t = 0; t < P; t++) {
+        sim_sched_times tt;
+        sim_backend_totals(b, t, &tt);
+        sw_run_thread *rt = &res.thread[t];
+        for (int ph = 0; ph < SIM_NPHASES; ph++) {
+            busy[ph] += tt.busy[ph];
+            stall[ph] += tt.stall[ph];
+            uint64_t w = 0;
+            for (int k = 0; k < SIM_WAIT_IDLE; k++)
+                w += tt.wait[ph][k];
+            sync[ph] += w;
+            idle += tt.wait[ph][SIM_WAIT_IDLE];
+            int sp = ph < SW_PH_COUNT ? ph : SW_PH_COMPOSITE;
+            rt->phase_s[sp] += sim_cycles_to_s(&mach, tt.busy[ph] + tt.stall[ph] + w);
+            for (int k = 0; k < SIM_WAIT_IDLE; k++)
+                rt->wait_s[sp][k] += sim_cycles_to_s(&mach, tt.wait[ph][k]);
+            rt->idle_s += sim_cycles_to_s(&mach, tt.wait[ph][SIM_WAIT_IDLE]);
+        }
+    }
+    for (int t = 0; t < P; t++)
+        res.composite_s_total += res.thread[t].phase_s[SW_PH_COMPOSITE];
+    res.median_ms = sw_median(res.frame_ms, N);
+    res.p25_ms = sw_quantile(res.frame_ms, N, 0.25);
+    res.p75_ms = sw_quantile(res.frame_ms, N, 0.75);
+    res.min_ms = sw_quantile(res.frame_ms, N, 0);
+    res.max_ms = sw_quantile(res.frame_ms, N, 1);
+    sw_image img = { r->opts.image_w, r->opts.image_h, r->final };
+    res.image_checksum = sw_image_checksum(&img);
+    sim_stats_get(sim_backend_cache(b), 0, st);
+    if (sim_stats_check(st, err) != 0)
+        goto done;
+
+    json_t *rec = sw_record_build(&o, vi, &res, NULL);
+    json_object_set_new(rec, "kind", json_string("simulated"));
+    json_t *sim = json_object(), *phases = json_object(), *sweep = json_array();
+    uint64_t tb = 0, ts = 0, tw = 0;
+    for (int ph = 0; ph < SIM_NPHASES; ph++) {
+        sim_counts cc;
+        sim_stats_sum(st, ph, &cc);
+        json_t *jp = counts_json(&cc);
+        json_object_set_new(jp, "busy_s", json_real(sim_cycles_to_s(&mach, busy[ph])));
+        json_object_set_new(jp, "stall_s", json_real(sim_cycles_to_s(&mach, stall[ph])));
+        json_object_set_new(jp, "sync_s", json_real(sim_cycles_to_s(&mach, sync[ph])));
+        json_object_set_new(phases, sim_phase_name((sim_phase)ph), jp);
+        tb += busy[ph];
+        ts += stall[ph];
+        tw += sync[ph];
+    }
+    sim_counts tot;
+    sim_stats_sum(st, -1, &tot);
+    for (int v = 1; v < nviews; v++) {
+        sim_stats_get(sim_backend_cache(b), v, st);
+        sim_counts cc;
+        sim_stats_sum(st, -1, &cc);
+        json_t *jv = counts_json(&cc);
+        json_object_set_new(jv, "cache_size", json_integer((json_int_t)st->cache_size));
+        json_object_set_new(jv, "assoc", json_integer(st->assoc));
+        json_array_append_new(sweep, jv);
+    }
+    sim_stats_get(sim_backend_cache(b), 0, st);
+    json_object_set_new(sim, "machine", json_string(mach.name));
+    json_object_set_new(sim, "machine_file", json_string(mach.path));
+    json_object_set_new(sim, "procs", json_integer(P));
+    json_object_set_new(sim, "cache_size", json_integer((json_int_t)st->cache_size));
+    json_object_set_new(sim, "line", json_integer(st->line));
+    json_object_set_new(sim, "assoc", json_integer(st->assoc));
+    json_object_set_new(sim, "override", json_pack("{s:I, s:i, s:i}", "cache_size", (json_int_t)c->cache_size,
+                                                   "line", (int)c->line, "assoc", (int)c->assoc));
+    json_object_set_new(sim, "clock_mhz", json_real(mach.clock_mhz));
+    json_object_set_new(sim, "busy_cycles", json_pack("{s:f, s:f, s:f, s:f}", "sample", mach.busy.voxel, "run",
+                                                      mach.busy.run, "pixel_skipped", mach.busy.pixel_skipped,
+                                                      "pixel_warped", mach.busy.pixel_warped));
+    json_object_set_new(sim, "total", counts_json(&tot));
+    json_object_set_new(sim, "phases", phases);
+    json_object_set_new(sim, "time_s", json_pack("{s:f, s:f, s:f, s:f}", "busy", sim_cycles_to_s(&mach, tb),
+                                                 "stall", sim_cycles_to_s(&mach, ts), "sync",
+                                                 sim_cycles_to_s(&mach, tw), "idle", sim_cycles_to_s(&mach, idle)));
+    json_object_set_new(sim, "frame_s", json_real(sim_cycles_to_s(&mach, sim_backend_cycles(b)) / N));
+    json_object_set_new(sim, "host_s", json_real(host_s));
+    json_object_set_new(sim, "sweep", sweep);
+    json_object_set_new(rec, "sim", sim);
+    *out = rec;
+    rc = 0;
+done:
+    free(st);
+    sw_run_result_free(&res);
+    sw_engine_free(e);
+    sim_backend_destroy(b);
+    return rc;
+}
