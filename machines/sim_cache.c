@@ -32,6 +32,7 @@ enum { LOC_LOCAL, LOC_REMOTE2, LOC_REMOTE3 };
 typedef struct way {
     uint64_t tag;       /* line number */
     uint32_t slot;      /* line-table slot (coherent caches only) */
+    uint32_t shn;       /* shadow node last holding the line (a hint, checked) */
     uint8_t state, flags, phase, proc;  /* proc/phase of the miss that filled it */
 } way;
 
@@ -41,16 +42,26 @@ typedef struct cache {
     way *w;             /* (setmask + 1) * assoc ways */
 } cache;
 
+/* The shadow's LRU order is an access log instead of a linked list: a touch
+ * appends the node to the log and records where (its newest entry is the
+ * live one, older ones are stale), and the LRU line is the oldest live
+ * entry. A touch then writes one node and the log's tail instead of the
+ * three or four scattered nodes a list splice touches; the log is
+ * compacted in place when full (at most cap live entries of 2 cap + 64, so
+ * amortized ~2 sequential reads a touch). Same order as a list, exactly. */
 typedef struct snode {
     uint64_t key;
-    uint32_t prev, next, hnext;
+    uint32_t hnext;     /* hash chain; freelist link when free */
+    uint32_t pos;       /* index of its live log entry; NIL when free */
 } snode;
 
 typedef struct shadow {
-    uint32_t cap, used, head, tail, freelist;
+    uint32_t cap, used, freelist;
+    uint32_t lhead, ltail, lcap;    /* live entries lie in log[lhead, ltail) */
     uint64_t bmask;
     uint32_t *bucket;
     snode *node;
+    uint32_t *log;
 } shadow;
 
 typedef struct vmeta {
@@ -216,30 +227,51 @@ static int shadow_init(shadow *h, uint32_t cap, sw_error *err)
         nb <<= 1;
     h->cap = cap;
     h->used = 0;
-    h->head = h->tail = h->freelist = NIL;
+    h->freelist = NIL;
+    h->lhead = h->ltail = 0;
+    h->lcap = 2 * cap + 64;
     h->bmask = nb - 1;
     h->bucket = sw_malloc(nb, sizeof(uint32_t), err);
     h->node = sw_malloc(cap, sizeof(snode), err);
-    if (!h->bucket || !h->node)
+    h->log = sw_malloc(h->lcap, sizeof(uint32_t), err);
+    if (!h->bucket || !h->node || !h->log)
         return -1;
     memset(h->bucket, 0xff, nb * sizeof(uint32_t));
     return 0;
 }
 
-static inline void lru_unlink(shadow *h, uint32_t i)
+static void log_compact(shadow *h)
 {
-    snode *n = &h->node[i];
-    if (n->prev != NIL) h->node[n->prev].next = n->next; else h->head = n->next;
-    if (n->next != NIL) h->node[n->next].prev = n->prev; else h->tail = n->prev;
+    uint32_t n = 0;
+    for (uint32_t j = h->lhead; j < h->ltail; j++) {
+        uint32_t i = h->log[j];
+        if (h->node[i].pos == j) {
+            h->log[n] = i;
+            h->node[i].pos = n++;
+        }
+    }
+    h->lhead = 0;
+    h->ltail = n;
 }
 
-static inline void lru_push_front(shadow *h, uint32_t i)
+/* Makes node i the most recently used. */
+static inline void log_push(shadow *h, uint32_t i)
 {
-    snode *n = &h->node[i];
-    n->prev = NIL;
-    n->next = h->head;
-    if (h->head != NIL) h->node[h->head].prev = i; else h->tail = i;
-    h->head = i;
+    if (h->ltail == h->lcap)
+        log_compact(h);
+    h->log[h->ltail] = i;
+    h->node[i].pos = h->ltail++;
+}
+
+/* The least recently used node (the shadow is not empty). */
+static inline uint32_t log_lru(shadow *h)
+{
+    for (;;) {
+        uint32_t i = h->log[h->lhead];
+        if (h->node[i].pos == h->lhead)
+            return i;
+        h->lhead++;
+    }
 }
 
 static void hash_unlink(shadow *h, uint32_t i)
@@ -250,34 +282,40 @@ static void hash_unlink(shadow *h, uint32_t i)
     *pp = h->node[i].hnext;
 }
 
-/* Touches key; 1 when the fully associative cache held it. */
-static int shadow_touch(shadow *h, uint64_t key)
+/* Touches key; *fa_hit = 1 when the fully associative cache held it.
+ * hint: a node that may hold key (NIL: none). Returns key's node. */
+static inline uint32_t shadow_touch(shadow *h, uint64_t key, uint32_t hint, int *fa_hit)
 {
+    if (hint != NIL && hint < h->used && h->node[hint].key == key && h->node[hint].pos != NIL) {
+        if (h->node[hint].pos != h->ltail - 1)
+            log_push(h, hint);
+        *fa_hit = 1;
+        return hint;
+    }
     uint32_t b = (uint32_t)(mix(key) & h->bmask);
     for (uint32_t i = h->bucket[b]; i != NIL; i = h->node[i].hnext)
         if (h->node[i].key == key) {
-            if (h->head != i) {
-                lru_unlink(h, i);
-                lru_push_front(h, i);
-            }
-            return 1;
+            if (h->node[i].pos != h->ltail - 1)
+                log_push(h, i);
+            *fa_hit = 1;
+            return i;
         }
     uint32_t i;
     if (h->freelist != NIL) {
         i = h->freelist;
-        h->freelist = h->node[i].next;
+        h->freelist = h->node[i].hnext;
     } else if (h->used < h->cap) {
         i = h->used++;
     } else {
-        i = h->tail;
-        lru_unlink(h, i);
+        i = log_lru(h);
         hash_unlink(h, i);
     }
     h->node[i].key = key;
     h->node[i].hnext = h->bucket[b];
     h->bucket[b] = i;
-    lru_push_front(h, i);
-    return 0;
+    log_push(h, i);
+    *fa_hit = 0;
+    return i;
 }
 
 static void shadow_drop(shadow *h, uint64_t key)
@@ -285,9 +323,9 @@ static void shadow_drop(shadow *h, uint64_t key)
     uint32_t b = (uint32_t)(mix(key) & h->bmask);
     for (uint32_t i = h->bucket[b]; i != NIL; i = h->node[i].hnext)
         if (h->node[i].key == key) {
-            lru_unlink(h, i);
             hash_unlink(h, i);
-            h->node[i].next = h->freelist;
+            h->node[i].pos = NIL;
+            h->node[i].hnext = h->freelist;
             h->freelist = i;
             return;
         }
@@ -586,17 +624,14 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
         shadow *sh = &V->sh[e];
         cache *c = &V->c[e];
         way *set = cache_set(c, line);
-        int fa_hit = 1;
-        if (sh->head == NIL || sh->node[sh->head].key != line) {
-            /* Not the line touched last: the shadow bucket, the set and the
-             * line table are three independent host cache misses; start
-             * them together. */
-            __builtin_prefetch(&sh->bucket[mix(line) & sh->bmask]);
-            __builtin_prefetch(set);
-            fa_hit = shadow_touch(sh, line);
-        }
+        /* The set first: on a hit its way names the shadow node, so the
+         * shadow's hash is not probed. */
         way *w = cache_lookup(c, set, line);
         const int hit = w != NULL;
+        int fa_hit;
+        uint32_t shn = shadow_touch(sh, line, hit ? w->shn : NIL, &fa_hit);
+        if (hit)
+            w->shn = shn;
         int loc = LOC_LOCAL, upg = 0;
         uint64_t upg_others = 0;
         if (!hit) {
@@ -611,7 +646,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 end_life(s, V, vi, e, victim, WHY_REPLACED);
             memmove(set + 1, set, (c->assoc - 1) * sizeof *set);
             w = set;
-            *w = (way){ .tag = line, .slot = slot, .state = ST_S, .phase = (uint8_t)ph, .proc = (uint8_t)proc };
+            *w = (way){ .tag = line, .slot = slot, .shn = shn, .state = ST_S, .phase = (uint8_t)ph, .proc = (uint8_t)proc };
             cnt->misses++;
             vmeta *m = V->vm ? vm_of(V, slot) : NULL;
             if (cold) {
@@ -757,6 +792,7 @@ static void view_free(const sim_ctx *s, view *V)
         sw_free(V->c[e].w);
         sw_free(V->sh[e].bucket);
         sw_free(V->sh[e].node);
+        sw_free(V->sh[e].log);
     }
     if (V->vm)
         for (uint32_t i = 0; i < s->nchunks; i++)
@@ -987,7 +1023,8 @@ uint64_t sim_memory_bytes(const sim_ctx *s)
                  (uint64_t)s->pcap * 9;
     for (int v = 0; v < s->nviews; v++) {
         const view *V = s->v[v];
-        uint64_t per = (uint64_t)V->nlines * (sizeof(way) + sizeof(snode)) + (V->sh[0].bmask + 1) * 4;
+        uint64_t per = (uint64_t)V->nlines * (sizeof(way) + sizeof(snode)) + (V->sh[0].bmask + 1) * 4 +
+                       (uint64_t)V->sh[0].lcap * 4;
         b += sizeof *V + per * (uint64_t)s->nent;
         if (V->vm)
             b += (uint64_t)s->nchunks * CHUNK_LINES * sizeof(vmeta);

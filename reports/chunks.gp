@@ -13,7 +13,7 @@ set yrange [0:*]
 set key top center noenhanced
 set grid
 plot datafile using 1:2:3:4 with yerrorlines pointtype 7 pointsize 1.2 linewidth 2 linecolor rgb '#1f77b4' title 'median, p25-p75', \
-     datafile using 1:($7 ? $2 : NaN) with points pointtype 9 pointsize 2.2 linecolor rgb '#2ca02c' title 'fastest', \
-     datafile using 1:($6 ? $2 : NaN) with points pointtype 12 pointsize 3.2 linewidth 2 linecolor rgb '#ff7f0e' title (nmodel ? 'model default' : ''), \
-     datafile using 1:($5 ? $2 : NaN) with points pointtype 6 pointsize 4 linewidth 3 linecolor rgb '#d62728' title (nchosen ? chosenname : ''), \
-     datafile using 1:($5 ? $4 : NaN):(sprintf('%d', int($1))) with labels offset 0,1.2 textcolor rgb '#d62728' notitle
+     datafile using 1:($7 > 0 ? $2 : NaN) with points pointtype 9 pointsize 2.2 linecolor rgb '#2ca02c' title 'fastest', \
+     datafile using 1:($6 > 0 ? $2 : NaN) with points pointtype 12 pointsize 3.2 linewidth 2 linecolor rgb '#ff7f0e' title (nmodel ? 'model default' : ''), \
+     datafile using 1:($5 > 0 ? $2 : NaN) with points pointtype 6 pointsize 4 linewidth 3 linecolor rgb '#d62728' title (nchosen ? chosenname : ''), \
+     datafile using 1:($5 > 0 ? $4 : NaN):(sprintf('%d', int($1))) with labels offset 0,1.2 textcolor rgb '#d62728' notitle

@@ -15,6 +15,7 @@
 
 #include "sw_image.h"
 #include "sw_record.h"
+#include "sw_report_extra.h"
 #include "sw_variants.h"
 
 extern char **environ;
@@ -1832,9 +1833,9 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
     outputs o = { 0 };
     int rc = -1, nv = 0;
     for (int i = 0; i < n; i++)
-        if (load_file(inputs[i], &set, sum, err) != 0)
+        if (!sw_report_accuracy_detect(inputs[i]) && load_file(inputs[i], &set, sum, err) != 0)
             goto out;
-    if (set.n == 0) {
+    if (set.n == 0 && !sw_report_accuracy_inputs(inputs, n)) {
         sw_error_set(err, "no result records in %s%s", inputs[0], n > 1 ? " and the other inputs" : "");
         goto out;
     }
@@ -1865,7 +1866,7 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
                        "body{font-family:sans-serif;margin:2em;max-width:1200px}\n"
                        "table{border-collapse:collapse;margin:0.5em 0 1em}\n"
                        "td,th{border:1px solid #bbb;padding:0.2em 0.6em;text-align:right}\n"
-                       "td:first-child,th:first-child{text-align:left}\n"
+                       "td:first-child,th:first-child,.t{text-align:left}\n"
                        "th{background:#eee}.note{color:#555;font-size:90%%}\n"
                        "figure{margin:1em 0}svg{max-width:100%%;height:auto}img{max-width:100%%}\n"
                        "</style></head><body>\n<h1>shearbench report</h1>\n<p>");
@@ -1983,9 +1984,22 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
             html_embed(&o.html, &pl, base, cap);
         }
     }
+    /* chunk tuning curves, accuracy Pareto plots: sw_report_extra.h */
+    sw_report_extra_opts xo = { ro->out_dir, pl.reason[0] ? NULL : pl.dir, pl.gnuplot, pl.templates };
+    sw_report_extra ex;
+    int xrc = sw_report_extra_build(inputs, n, &xo, &ex, err);
+    if (xrc == 0) {
+        rb_put(&o.md, ex.md, strlen(ex.md));
+        rb_put(&o.html, ex.html, strlen(ex.html));
+        rb_put(&o.term, ex.term, strlen(ex.term));
+        sum->plots += ex.plots;
+    }
+    sw_report_extra_free(&ex);
+    if (xrc != 0)
+        goto out;
     if (sum->failed) {
         rb_printf(&o.md, "## Failed cells\n\n| cell | reason |\n|:---|:---|\n");
-        rb_printf(&o.html, "<h2>Failed cells</h2>\n<table><tr><th>cell</th><th>reason</th></tr>\n");
+        rb_printf(&o.html, "<h2>Failed cells</h2>\n<table><tr><th>cell</th><th class=\"t\">reason</th></tr>\n");
         rb_printf(&o.term, "\nFailed cells\n");
         for (int i = 0; i < set.n; i++) {
             const rp_rec *r = &set.r[i];
@@ -1999,7 +2013,7 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
             rb_printf(&o.md, " |\n");
             rb_printf(&o.html, "<tr><td>");
             rb_html(&o.html, id);
-            rb_printf(&o.html, "</td><td>");
+            rb_printf(&o.html, "</td><td class=\"t\">");
             rb_html(&o.html, r->reason);
             rb_printf(&o.html, "</td></tr>\n");
             rb_printf(&o.term, "  %s: %s\n", id, r->reason);

@@ -258,7 +258,7 @@ static int one_file(sw_rx_ctx *cx, const char *path, int index, sw_rx_buf *csv, 
         for (int k = 0; k < nk; k++)
             snprintf(kindnames + strlen(kindnames), sizeof kindnames - strlen(kindnames), "%s%s", k ? " " : "",
                      kinds[k]);
-        sw_rx_printf(&dat, "# ms rmse(plotted) kind front label\n");
+        sw_rx_printf(&dat, "# ms rmse(plotted) kind front label row\n");
         for (int i = 0; i < n; i++) {
             if (!isfinite(ms[i]) || !isfinite(e[i]))
                 continue;
@@ -270,7 +270,8 @@ static int one_file(sw_rx_ctx *cx, const char *path, int index, sw_rx_buf *csv, 
             int k;
             for (k = 0; k < nk && strcmp(kinds[k], kc); k++) {
             }
-            sw_rx_printf(&dat, "%.6g %.6g %d %d \"%s\"\n", ms[i], e[i] > 0 ? e[i] : floor_v, k, front[i], r[i].label);
+            sw_rx_printf(&dat, "%.6g %.6g %d %d \"%s\" %d\n", ms[i], e[i] > 0 ? e[i] : floor_v, k, front[i], r[i].label,
+                         i + 1);
         }
         /* the front, fastest first, as its own block for the staircase */
         int nf = 0;
