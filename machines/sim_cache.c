@@ -2,19 +2,20 @@
  * sim_cache — coherent caches, directory and miss classification.
  *
  * Layout (see sim_cache.h for the modelling choices):
- *  - A line table (open addressing, linear probing, keyed by line number + 1
- *    so that 0 marks an empty slot) holds what does not depend on the cache
- *    configuration: the `ever` mask (who has touched the line) and the home
- *    node. Each view keeps a parallel array of directory entries (sharers,
+ *  - A chunked line table (see lchunk) holds what does not depend on the
+ *    cache configuration: the `ever` mask (who has touched the line) and the
+ *    home node. Each view keeps a parallel array of directory entries (sharers,
  *    lost_by_inval, owner, index of the per-word masks), present only when
  *    there is more than one coherence entity.
  *  - Caches are arrays of ways per set kept in MRU-first order, valid ways
  *    packed at the front; a set scan is at most `assoc` (<= 64) entries and
  *    the MRU way is checked first, which is where streaming hits land.
  *  - The fully associative LRU shadow (capacity vs conflict) is a chained
- *    hash over a node pool plus a doubly linked LRU list: O(1) per touch.
- *  - Cached ways remember their line-table slot so hits never probe the
- *    table; when the table grows, every resident way's slot is re-found.
+ *    hash over a node pool plus an access log for the LRU order: O(1)
+ *    amortized per touch.
+ *  - Cached ways remember their line-table slot (stable: chunks never move)
+ *    and their shadow node, so a hit probes neither the table nor the
+ *    shadow's hash, and the home node is read only for misses and upgrades.
  */
 #include "sim_cache.h"
 

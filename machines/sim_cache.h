@@ -55,12 +55,15 @@
  *    Because processors run up to a quantum apart, arrival order is
  *    approximate within a quantum (as in Tango-Lite-style simulators).
  *
- * Per-line metadata lives in an open-addressing hash table keyed by line
- * address (no registration of address ranges needed); the per-word
+ * Per-line metadata lives in chunks of 256 consecutive coherence units,
+ * allocated on first touch and found through a small hash of chunk numbers
+ * (no registration of address ranges needed; never rehashed); the per-word
  * "written by another since my last essential miss" masks (one 64-bit mask
  * per word) are allocated only for lines that are written while P > 1, so
- * read-only data (the classified volume) costs ~16 bytes a line plus 24
- * bytes a line per view. Nothing of the directory exists when P = 1.
+ * read-only data (the classified volume) costs ~10 bytes a line plus 24
+ * bytes a line per view (per touched chunk: dense data is cheap, data
+ * scattered one line per chunk costs the whole chunk). Nothing of the
+ * directory exists when P = 1.
  */
 #ifndef SIM_CACHE_H
 #define SIM_CACHE_H
