@@ -10,6 +10,7 @@
 #include "sw_commands.h"
 #include "sw_counters.h"
 #include "sw_probe.h"
+#include "sw_probe_machine.h"
 
 static void usage(FILE *f)
 {
@@ -316,6 +317,11 @@ int sw_cmd_probe(int argc, char **argv)
             return sw_cmd_fail("probe", &err);
         }
         fprintf(to_stdout ? stderr : stdout, "host description saved to %s\n", path);
+        /* the simulator's `host` machine, as a machine file */
+        if (sw_probe_machine_save(p, path, sizeof path, &err) != 0)
+            fprintf(stderr, "shearbench probe: no host machine for the simulator: %s\n", err.msg);
+        else
+            fprintf(to_stdout ? stderr : stdout, "simulator machine 'host' saved to %s\n", path);
     }
     free(p);
     return 0;

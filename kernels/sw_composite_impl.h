@@ -66,52 +66,80 @@ static inline int32_t sw_skip_find(int32_t *lk, int32_t u)
 #define SW_DECODE SW_CAT(SW_FN, _decode)
 #define SW_PSTRIDE (SW_NCH + 1)
 
-/* Decodes voxels [max(dec, X - 1), min(X + 16, ni)) of cursor cu. */
-static void SW_DECODE(const sw_renderer *r, sw_scratch *s, sw_cursor *cu, int X, int ni)
+/* Decodes voxels [max(dec, X - 1), min(X + 8, ni)) of cursor cu. The
+ * cursor is copied into locals (the buffer stores could otherwise alias it
+ * and force reloads); the grey shaded build reads the compact grey table. */
+static inline void SW_DECODE(const sw_renderer *r, sw_scratch *s, sw_cursor *cu, int X, int ni)
 {
     (void)s;                            /* used by the traced build's hooks */
     int p = cu->dec > X - 1 ? cu->dec : X - 1;
     if (p < 0)
         p = 0;
-    int t = X + 8 < ni ? X + 8 : ni;
+    const int t = X + 8 < ni ? X + 8 : ni;
     if (cu->dec_lo > p)
         cu->dec_lo = p;
-    while (p < t) {
-        while (cu->end <= p) {          /* advance to the run ending after p */
-            cu->vox += cu->end - cu->pos;
-            cu->run += 2;
-            if (cu->run >= cu->run_end) {
-                cu->pos = cu->end = ni;
-                break;
-            }
-            cu->pos = cu->run[0];
-            cu->end = cu->pos + cu->run[1];
-        }
-        if (cu->pos >= t)
-            break;
-        int q0 = p > cu->pos ? p : cu->pos;
-        int q = cu->end < t ? cu->end : t;
-        const sw_voxel *vx = cu->vox + (q0 - cu->pos);
-        SW_TRACE_R(vx, (size_t)(q - q0) * sizeof *vx);
-        cu->nvox += (uint32_t)(q - q0);
-        for (int i = q0; i < q; i++, vx++) {
-            float al = r->opac[vx->opacity];
+    const uint16_t *run = cu->run, *const run_end = cu->run_end;
+    const sw_voxel *vox = cu->vox;
+    int pos = cu->pos, end = cu->end;
+    float *const ca = cu->a, *const cc = cu->c;
+    const float *const opac = r->opac;
 #if SW_SHADED
-            const float *col = r->shade + 3 * vx->normal;
+#if SW_NCH == 1
+    const float *const ctab = r->shade + 3 * SW_NORMAL_COUNT;   /* grey copy, stride 1 */
 #else
-            const float *col = r->ctab + 3 * vx->scalar;
+    const float *const ctab = r->shade;
+#endif
+#else
+    const float *const ctab = r->ctab;
 #endif
 #if SW_DEPTHCUE
-            float w = al * cu->dcb * r->dc_i[i];
-#else
-            float w = al;
+    const float dcb = cu->dcb;
+    const float *const dci = r->dc_i;
 #endif
-            cu->a[i + 1] = al;
+    uint32_t nvox = 0;
+    while (p < t) {
+        while (end <= p) {              /* advance to the run ending after p */
+            vox += end - pos;
+            run += 2;
+            if (run >= run_end) {
+                pos = end = ni;
+                break;
+            }
+            pos = run[0];
+            end = pos + run[1];
+        }
+        if (pos >= t)
+            break;
+        const int q0 = p > pos ? p : pos;
+        const int q = end < t ? end : t;
+        const sw_voxel *vx = vox + (q0 - pos);
+        SW_TRACE_R(vx, (size_t)(q - q0) * sizeof *vx);
+        nvox += (uint32_t)(q - q0);
+        for (int i = q0; i < q; i++, vx++) {
+            const float al = opac[vx->opacity];
+#if SW_SHADED && SW_NCH == 1
+            const float *col = ctab + vx->normal;
+#elif SW_SHADED
+            const float *col = ctab + 3 * vx->normal;
+#else
+            const float *col = ctab + 3 * vx->scalar;
+#endif
+#if SW_DEPTHCUE
+            const float w = al * dcb * dci[i];
+#else
+            const float w = al;
+#endif
+            ca[i + 1] = al;
             for (int ch = 0; ch < SW_NCH; ch++)
-                cu->c[(i + 1) * SW_NCH + ch] = w * col[ch];
+                cc[(i + 1) * SW_NCH + ch] = w * col[ch];
         }
         p = q;
     }
+    cu->run = run;
+    cu->vox = vox;
+    cu->pos = pos;
+    cu->end = end;
+    cu->nvox += nvox;
     cu->dec = t;
 }
 

@@ -43,7 +43,9 @@ int sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts 
     sw_free(dense);
     if (rc != 0)
         return -1;
-    r->shade = sw_malloc(SW_NORMAL_COUNT * 3, sizeof(float), err);
+    /* the shade table, then a compact copy of its first channel: the grey
+     * compositing loop reads 4 bytes a normal instead of a 12-byte stride */
+    r->shade = sw_malloc(SW_NORMAL_COUNT * 4, sizeof(float), err);
     r->final = sw_calloc((size_t)opts->image_w * (size_t)opts->image_h * 4, sizeof(float), err);
     if (!r->shade || !r->final) {
         sw_renderer_free(r);
@@ -133,8 +135,12 @@ int sw_render_begin_frame(sw_renderer *r, const sw_view *view, sw_error *err)
     }
     r->row_lo = lo < hi ? lo : 0;
     r->row_hi = lo < hi ? SW_MIN(hi, f->ih) : 0;
-    if (r->opts.shading)
+    if (r->opts.shading) {
         sw_shade_table(&r->opts, view->rot, r->shade);
+        float *grey = r->shade + 3 * SW_NORMAL_COUNT;
+        for (int q = 0; q < SW_NORMAL_COUNT; q++)
+            grey[q] = r->shade[3 * q];
+    }
     if (r->opts.depth_cue) {
         /* T = front * exp(-density * depth), depth = z_eye + 0.5 (the viewer
          * is on the -z side, sw_view.c), factored into per-axis tables so a

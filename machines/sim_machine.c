@@ -440,6 +440,9 @@ int sim_machine_load(const char *name_or_path, sim_machine *m, sw_error *err)
             snprintf(path, sizeof path, "%s/machines/%s.machine", cfg, name_or_path);
             found = file_exists(path);
         }
+        if (!found && !strcmp(name_or_path, "host"))
+            return sw_error_usage(err, "no 'host' machine yet: run `shearbench probe` once, which writes %s/machines/host.machine",
+                                  cfg[0] ? cfg : "the config directory");
         if (!found)
             return sw_error_usage(err, "unknown machine '%s' (no %s.machine in $SHEARBENCH_MACHINES, ./machines or %s/machines)",
                                   name_or_path, name_or_path, cfg[0] ? cfg : "the config directory");
