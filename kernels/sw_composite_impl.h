@@ -149,16 +149,45 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
     const sw_rle_axis *ax = r->ax;
     const int iw = f->iw, ni = f->ni, nj = f->nj;
     const float maxop = (float)r->opts.max_ray_opacity;
-    for (int v = v0; v < v1; v++) {
-        float *row = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
-        int32_t *lk = r->links + (size_t)v * (size_t)(iw + 1);
-        sw_row_work wk = { 0, 0, 0, 0 };
-        memset(row, 0, (size_t)iw * SW_PSTRIDE * sizeof(float));
-        for (int u = 0; u <= iw; u++)
-            lk[u] = u;
-        SW_TRACE_W(row, (size_t)iw * SW_PSTRIDE * sizeof(float));
-        SW_TRACE_W(lk, (size_t)(iw + 1) * sizeof(int32_t));
-        for (int sidx = 0, k = f->k_first; sidx < f->nk; sidx++, k += f->k_step) {
+    /* Rows are taken in blocks of SW_ROW_BLOCK, slice-major within a
+     * block: a voxel scanline serves two consecutive rows (j1 of row v is j0
+     * of row v + 1), so its second use finds it in L1. Each row still sees
+     * its slices front to back with the same arithmetic: the same bits. */
+    for (int vb = v0; vb < v1; vb += SW_ROW_BLOCK) {
+        const int nb = v1 - vb < SW_ROW_BLOCK ? v1 - vb : SW_ROW_BLOCK;
+        sw_row_work wks[SW_ROW_BLOCK];
+        int done[SW_ROW_BLOCK], ndone = 0;
+        for (int b = 0; b < nb; b++) {
+            const int v = vb + b;
+            float *row = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
+            int32_t *lk = r->links + (size_t)v * (size_t)(iw + 1);
+            memset(&wks[b], 0, sizeof wks[b]);
+            done[b] = 0;
+            memset(row, 0, (size_t)iw * SW_PSTRIDE * sizeof(float));
+            for (int u = 0; u <= iw; u++)
+                lk[u] = u;
+            SW_TRACE_W(row, (size_t)iw * SW_PSTRIDE * sizeof(float));
+            SW_TRACE_W(lk, (size_t)(iw + 1) * sizeof(int32_t));
+        }
+        for (int sidx = 0, k = f->k_first; sidx < f->nk && ndone < nb; sidx++, k += f->k_step) {
+        const int iy = r->slice_iy[k];
+        const int jmin = ax->slice_jmin[k], jmax = ax->slice_jmax[k];
+        for (int b = 0; b < nb; b++) {
+            if (done[b])
+                continue;
+            const int v = vb + b;
+            float *const row = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
+            int32_t *const lk = r->links + (size_t)v * (size_t)(iw + 1);
+            sw_row_work *const wk = &wks[b];
+            const int j1 = v - iy, j0 = j1 - 1;
+            const int has1 = j1 >= jmin && j1 <= jmax, has0 = j0 >= jmin && j0 <= jmax;
+            if (!has0 && !has1)
+                continue;
+            if (sw_skip_find(lk, 0) >= iw) {
+                done[b] = 1;                /* the whole row is opaque */
+                ndone++;
+                continue;
+            }
             const int iy = r->slice_iy[k];
             const int j1 = v - iy, j0 = j1 - 1;
             const int jmin = ax->slice_jmin[k], jmax = ax->slice_jmax[k];
@@ -185,7 +214,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 SW_TRACE_R(&lk[xlo + ix], sizeof(int32_t));
                 int32_t u0 = sw_skip_find(lk, xlo + ix);
                 if (u0 >= xhi + ix) {
-                    wk.skipped += (uint32_t)(xhi - xlo);
+                    wk->skipped += (uint32_t)(xhi - xlo);
                     continue;
                 }
             }
@@ -249,7 +278,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 }
                 SW_TRACE_R(&lk[xa + ix], sizeof(int32_t));
                 int32_t u = sw_skip_find(lk, xa + ix);
-                wk.skipped += (uint32_t)(u - (xa + ix));
+                wk->skipped += (uint32_t)(u - (xa + ix));
                 const int32_t ue = xb + ix;
                 while (u < ue) {
                     const int X = u - ix;
@@ -271,13 +300,13 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                         if (na_ > 1.0f)
                             na_ = 1.0f;
                         px[SW_NCH] = na_;
-                        wk.pixels++;
+                        wk->pixels++;
                         if (na_ >= maxop)
                             lk[u] = u + 1;
                     }
                     SW_TRACE_R(&lk[u + 1], sizeof(int32_t));
                     int32_t nu = sw_skip_find(lk, u + 1);
-                    wk.skipped += (uint32_t)(nu - u - 1);
+                    wk->skipped += (uint32_t)(nu - u - 1);
                     u = nu;
                 }
             }
@@ -289,12 +318,14 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     memset(c->c + (size_t)(c->dec_lo + 1) * SW_NCH, 0,
                            (size_t)(c->dec - c->dec_lo) * SW_NCH * sizeof(float));
                 }
-                wk.voxels += c->nvox;
-                wk.runs += c->runs;
-            }
+                wk->voxels += c->nvox;
+                wk->runs += c->runs;
         }
-        r->work[v] = wk;
+        }
+        for (int b = 0; b < nb; b++)
+            r->work[vb + b] = wks[b];
     }
+}
 }
 
 #undef SW_DECODE
