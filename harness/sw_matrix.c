@@ -1,4 +1,5 @@
 #include "sw_matrix.h"
+#include "sw_scene.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -66,10 +67,10 @@ static char *reader(char *str, int num, void *stream)
 static const char *const keys[] = { "name", "datasets", "variants", "threads", "chunk", "steal_chunk",
                                     "frames", "step", "warmup", "reps", "size", "view", "counters",
                                     "cell_budget", "machines", "procs", "cache_size", "line", "assoc",
-                                    "sweep_cache" };
+                                    "sweep_cache", "scene" };
 enum { K_NAME, K_DATASETS, K_VARIANTS, K_THREADS, K_CHUNK, K_STEAL, K_FRAMES, K_STEP, K_WARMUP,
        K_REPS, K_SIZE, K_VIEW, K_COUNTERS, K_BUDGET, K_MACHINES, K_PROCS, K_CACHE, K_LINE, K_ASSOC,
-       K_SWEEP };
+       K_SWEEP, K_SCENE };
 
 static int fail(parse_ctx *c, const char *key, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static int fail(parse_ctx *c, const char *key, const char *fmt, ...)
@@ -269,6 +270,16 @@ static int handler(void *user, const char *section, const char *name, const char
         if (strlen(value) >= sizeof m->view || sw_view_parse(&v, value, &e2) != 0)
             return fail(c, name, "'%s': %s", value, e2.msg[0] ? e2.msg : "too long");
         snprintf(m->view, sizeof m->view, "%s", value);
+        break;
+    }
+    case K_SCENE: {
+        /* the look of every cell (transfer function, effects) from a scene
+         * file; datasets, frames, step, size and view stay the matrix's */
+        sw_scene sc;
+        sw_error e2 = { { 0 }, 0 };
+        if (strlen(value) >= sizeof m->scene || sw_scene_load(value, &sc, &e2) != 0)
+            return fail(c, name, "'%s': %s", value, e2.msg[0] ? e2.msg : "too long");
+        snprintf(m->scene, sizeof m->scene, "%s", value);
         break;
     }
     case K_COUNTERS:
@@ -554,6 +565,13 @@ void sw_matrix_free(sw_matrix *m)
 int sw_matrix_cell_opts(const sw_matrix *m, const sw_matrix_cell *c, sw_opts *o, sw_error *err)
 {
     sw_opts_default(o);
+    if (m->scene[0]) {
+        sw_scene sc;
+        if (sw_scene_load(m->scene, &sc, err) != 0)
+            return sw_error_prefix(err, "%s: key 'scene'", m->path);
+        o->render = sc.render;
+        snprintf(o->scene, sizeof o->scene, "%s", sc.path);
+    }
     snprintf(o->dataset, sizeof o->dataset, "%s", c->dataset);
     snprintf(o->variant, sizeof o->variant, "%s", c->variant);
     o->threads = c->threads;

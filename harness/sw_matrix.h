@@ -103,6 +103,7 @@ typedef struct sw_matrix {
     int image_w, image_h;
     char view[64];
     char counters[256];
+    char scene[1024];                     /* `scene`: the cells' look, or "" */
     double cell_budget_s;
     int sim;                              /* `machines` given */
     int nmachines, ncaches, nlines, nassocs, nsweep;

@@ -37,6 +37,8 @@ json_t *sw_record_build(const sw_opts *o, const sw_volume_info *vi, const sw_run
         "image_h", ro->image_h, "placement", o->placement, "mem_policy", o->mem_policy,
         "oversubscribed", res->oversubscribed);
     json_object_set_new(cfg, "chunk_source", json_string(sw_chunk_source_names[res->chunk_source]));
+    if (o->scene[0])
+        json_object_set_new(cfg, "scene", json_string(o->scene));
     json_object_set_new(cfg, "effects", json_pack("{s:b, s:b, s:b, s:b, s:f, s:f}", "shading", ro->shading,
                                                   "specular", ro->specular, "depth_cue", ro->depth_cue,
                                                   "rgb", ro->rgb, "max_ray_opacity", ro->max_ray_opacity,

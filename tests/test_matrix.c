@@ -37,6 +37,20 @@ static void expect_error(const char *text, const char *want1, const char *want2)
 
 #define HEAD "[matrix]\ndatasets = checker-16\nvariants = serial, new\n"
 
+static void test_scene_key(void **state)
+{
+    (void)state;
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_matrix_parse_string(&m, "s.ini", HEAD "threads = 1\nscene = brain-unshaded\n", &err), 0);
+    sw_opts o;
+    assert_int_equal(sw_matrix_cell_opts(&m, &m.cells[0], &o, &err), 0);
+    assert_int_equal(o.render.shading, 0);            /* the scene's look */
+    assert_string_equal(o.dataset, "checker-16");     /* the matrix's dataset */
+    assert_non_null(strstr(o.scene, "brain-unshaded"));
+    sw_matrix_free(&m);
+}
+
 static void test_bad_files(void **state)
 {
     (void)state;
@@ -54,6 +68,7 @@ static void test_bad_files(void **state)
     expect_error(HEAD "threads = 1\nthreads = 2\n", "bad.ini:5: key 'threads':", "given twice (first on line 4)");
     expect_error(HEAD "threads = 1\n[other]\nframes = 3\n", "bad.ini:6: key 'frames':", "unknown section [other]");
     expect_error(HEAD "threads = 1\nsize = 12by4\n", "bad.ini:5: key 'size':", "expected N or WxH");
+    expect_error(HEAD "threads = 1\nscene = no-such-scene\n", "bad.ini:5: key 'scene':", "no-such-scene");
     expect_error(HEAD "threads = 1\nthis line has no equals sign\n", "bad.ini:5:", "syntax error");
     expect_error(HEAD "frames = 3\n", "bad.ini: key 'threads':", "missing");
     /* serial only runs at P = 1: a threads list without 1 leaves no cell */
@@ -408,6 +423,7 @@ static void test_shipped_matrices(void **state)
 
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_bad_files),
+    cmocka_unit_test(test_scene_key),
     cmocka_unit_test(test_expand),
     cmocka_unit_test(test_run_and_resume),
     cmocka_unit_test(test_failed_cells),
