@@ -65,6 +65,9 @@ static inline int32_t sw_skip_find(int32_t *lk, int32_t u)
 #define SW_CAT(a, b) SW_CAT2(a, b)
 #define SW_DECODE SW_CAT(SW_FN, _decode)
 #define SW_PSTRIDE (SW_NCH + 1)
+#ifndef SW_ROW_BLOCK
+#define SW_ROW_BLOCK 8
+#endif
 
 /* Decodes voxels [max(dec, X - 1), min(X + 8, ni)) of cursor cu. The
  * cursor is copied into locals (the buffer stores could otherwise alias it
@@ -170,162 +173,154 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
             SW_TRACE_W(lk, (size_t)(iw + 1) * sizeof(int32_t));
         }
         for (int sidx = 0, k = f->k_first; sidx < f->nk && ndone < nb; sidx++, k += f->k_step) {
-        const int iy = r->slice_iy[k];
-        const int jmin = ax->slice_jmin[k], jmax = ax->slice_jmax[k];
-        for (int b = 0; b < nb; b++) {
-            if (done[b])
-                continue;
-            const int v = vb + b;
-            float *const row = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
-            int32_t *const lk = r->links + (size_t)v * (size_t)(iw + 1);
-            sw_row_work *const wk = &wks[b];
-            const int j1 = v - iy, j0 = j1 - 1;
-            const int has1 = j1 >= jmin && j1 <= jmax, has0 = j0 >= jmin && j0 <= jmax;
-            if (!has0 && !has1)
-                continue;
-            if (sw_skip_find(lk, 0) >= iw) {
-                done[b] = 1;                /* the whole row is opaque */
-                ndone++;
-                continue;
-            }
             const int iy = r->slice_iy[k];
-            const int j1 = v - iy, j0 = j1 - 1;
             const int jmin = ax->slice_jmin[k], jmax = ax->slice_jmax[k];
-            const int has1 = j1 >= jmin && j1 <= jmax, has0 = j0 >= jmin && j0 <= jmax;
-            if (!has0 && !has1)
-                continue;
-            if (sw_skip_find(lk, 0) >= iw)
-                break;                      /* the whole row is opaque */
-            const int ix = r->slice_ix[k];
-            {
-                /* pixels the two scanlines can touch; skip the pair when all
-                 * of them are already opaque, before walking any run */
-                const size_t s0 = (size_t)k * (size_t)nj + (size_t)j0, s1 = s0 + 1;
-                int xlo = iw, xhi = 0;
-                if (has0 && ax->scan_hi[s0]) { xlo = ax->scan_lo[s0]; xhi = ax->scan_hi[s0] + 1; }
-                if (has1 && ax->scan_hi[s1]) {
-                    xlo = SW_MIN(xlo, (int)ax->scan_lo[s1]);
-                    xhi = SW_MAX(xhi, ax->scan_hi[s1] + 1);
-                }
-                SW_TRACE_R(&ax->scan_lo[has0 ? s0 : s1], 2 * sizeof(uint16_t));
-                SW_TRACE_R(&ax->scan_hi[has0 ? s0 : s1], 2 * sizeof(uint16_t));
-                if (xlo >= xhi)
+            for (int b = 0; b < nb; b++) {
+                if (done[b])
                     continue;
-                SW_TRACE_R(&lk[xlo + ix], sizeof(int32_t));
-                int32_t u0 = sw_skip_find(lk, xlo + ix);
-                if (u0 >= xhi + ix) {
-                    wk->skipped += (uint32_t)(xhi - xlo);
+                const int v = vb + b;
+                float *const row = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
+                int32_t *const lk = r->links + (size_t)v * (size_t)(iw + 1);
+                sw_row_work *const wk = &wks[b];
+                const int j1 = v - iy, j0 = j1 - 1;
+                const int has1 = j1 >= jmin && j1 <= jmax, has0 = j0 >= jmin && j0 <= jmax;
+                if (!has0 && !has1)
+                    continue;
+                if (sw_skip_find(lk, 0) >= iw) {
+                    done[b] = 1;                /* the whole row is opaque */
+                    ndone++;
                     continue;
                 }
-            }
-            const float *w = r->slice_w + 4 * k;
-            sw_cursor cu[2];                /* 0: scanline j0, 1: scanline j1 */
-            for (int h = 0; h < 2; h++) {
-                int j = h ? j1 : j0;
-                sw_cursor *c = &cu[h];
-                c->a = s->alpha[h];
-                c->c = s->color[h];
-                c->runs = 0;
-                c->nvox = 0;
-                c->dec_lo = ni + 2;
-                if (!(h ? has1 : has0)) {
-                    c->run = c->run_end = NULL;
-                    c->dec = ni + 2;        /* never decoded: reads the zero buffer */
-                    continue;
-                }
-                size_t scan = (size_t)k * (size_t)nj + (size_t)j;
-                c->run = ax->runs + 2 * ax->run_off[scan];
-                c->run_end = ax->runs + 2 * ax->run_off[scan + 1];
-                c->vox = ax->vox + ax->vox_off[scan];
-                c->dec = 0;
-                c->runs = (uint32_t)((c->run_end - c->run) / 2);
-                SW_TRACE_R(&ax->run_off[scan], 2 * sizeof(uint64_t));
-                SW_TRACE_R(&ax->vox_off[scan], sizeof(uint64_t));
-                SW_TRACE_R(c->run, (size_t)(c->run_end - c->run) * sizeof *c->run);
-                if (c->run < c->run_end) {
-                    c->pos = c->run[0];
-                    c->end = c->pos + c->run[1];
-                } else {
-                    c->pos = c->end = ni;
-                }
-#if SW_DEPTHCUE
-                c->dcb = r->dc_base * r->dc_k[k] * r->dc_j[j];
-#else
-                c->dcb = 1.0f;
-#endif
-            }
-            const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
-            const float *A = cu[0].a, *B = cu[1].a, *CA = cu[0].c, *CB = cu[1].c;
-            /* walk the union of the two scanlines' runs, each widened by one
-             * voxel (a run [p, p+n) touches X in [p, p+n+1)) */
-            const uint16_t *ra = cu[0].run, *rae = cu[0].run_end, *rb = cu[1].run, *rbe = cu[1].run_end;
-            while (ra < rae || rb < rbe) {
-                int xa, xb;
-                if (rb >= rbe || (ra < rae && ra[0] <= rb[0])) {
-                    xa = ra[0]; xb = ra[0] + ra[1] + 1; ra += 2;
-                } else {
-                    xa = rb[0]; xb = rb[0] + rb[1] + 1; rb += 2;
-                }
-                for (;;) {
-                    if (ra < rae && ra[0] <= xb) {
-                        if (ra[0] + ra[1] + 1 > xb) xb = ra[0] + ra[1] + 1;
-                        ra += 2;
-                    } else if (rb < rbe && rb[0] <= xb) {
-                        if (rb[0] + rb[1] + 1 > xb) xb = rb[0] + rb[1] + 1;
-                        rb += 2;
-                    } else
-                        break;
-                }
-                SW_TRACE_R(&lk[xa + ix], sizeof(int32_t));
-                int32_t u = sw_skip_find(lk, xa + ix);
-                wk->skipped += (uint32_t)(u - (xa + ix));
-                const int32_t ue = xb + ix;
-                while (u < ue) {
-                    const int X = u - ix;
-                    if (X >= cu[0].dec)
-                        SW_DECODE(r, s, &cu[0], X, ni);
-                    if (X >= cu[1].dec)
-                        SW_DECODE(r, s, &cu[1], X, ni);
-                    const float al = wb1 * B[X + 1] + wb0 * B[X] + wa1 * A[X + 1] + wa0 * A[X];
-                    if (al > 0.0f) {
-                        float *px = row + (size_t)u * SW_PSTRIDE;
-                        SW_TRACE_W(px, SW_PSTRIDE * sizeof(float));
-                        const float t = 1.0f - px[SW_NCH];
-                        for (int ch = 0; ch < SW_NCH; ch++) {
-                            float cl = wb1 * CB[(X + 1) * SW_NCH + ch] + wb0 * CB[X * SW_NCH + ch] +
-                                       wa1 * CA[(X + 1) * SW_NCH + ch] + wa0 * CA[X * SW_NCH + ch];
-                            px[ch] += t * cl;
-                        }
-                        float na_ = px[SW_NCH] + t * al;
-                        if (na_ > 1.0f)
-                            na_ = 1.0f;
-                        px[SW_NCH] = na_;
-                        wk->pixels++;
-                        if (na_ >= maxop)
-                            lk[u] = u + 1;
+                const int ix = r->slice_ix[k];
+                {
+                    /* pixels the two scanlines can touch; skip the pair when all
+                     * of them are already opaque, before walking any run */
+                    const size_t s0 = (size_t)k * (size_t)nj + (size_t)j0, s1 = s0 + 1;
+                    int xlo = iw, xhi = 0;
+                    if (has0 && ax->scan_hi[s0]) { xlo = ax->scan_lo[s0]; xhi = ax->scan_hi[s0] + 1; }
+                    if (has1 && ax->scan_hi[s1]) {
+                        xlo = SW_MIN(xlo, (int)ax->scan_lo[s1]);
+                        xhi = SW_MAX(xhi, ax->scan_hi[s1] + 1);
                     }
-                    SW_TRACE_R(&lk[u + 1], sizeof(int32_t));
-                    int32_t nu = sw_skip_find(lk, u + 1);
-                    wk->skipped += (uint32_t)(nu - u - 1);
-                    u = nu;
+                    SW_TRACE_R(&ax->scan_lo[has0 ? s0 : s1], 2 * sizeof(uint16_t));
+                    SW_TRACE_R(&ax->scan_hi[has0 ? s0 : s1], 2 * sizeof(uint16_t));
+                    if (xlo >= xhi)
+                        continue;
+                    SW_TRACE_R(&lk[xlo + ix], sizeof(int32_t));
+                    int32_t u0 = sw_skip_find(lk, xlo + ix);
+                    if (u0 >= xhi + ix) {
+                        wk->skipped += (uint32_t)(xhi - xlo);
+                        continue;
+                    }
+                }
+                const float *w = r->slice_w + 4 * k;
+                sw_cursor cu[2];                /* 0: scanline j0, 1: scanline j1 */
+                for (int h = 0; h < 2; h++) {
+                    int j = h ? j1 : j0;
+                    sw_cursor *c = &cu[h];
+                    c->a = s->alpha[h];
+                    c->c = s->color[h];
+                    c->runs = 0;
+                    c->nvox = 0;
+                    c->dec_lo = ni + 2;
+                    if (!(h ? has1 : has0)) {
+                        c->run = c->run_end = NULL;
+                        c->dec = ni + 2;        /* never decoded: reads the zero buffer */
+                        continue;
+                    }
+                    size_t scan = (size_t)k * (size_t)nj + (size_t)j;
+                    c->run = ax->runs + 2 * ax->run_off[scan];
+                    c->run_end = ax->runs + 2 * ax->run_off[scan + 1];
+                    c->vox = ax->vox + ax->vox_off[scan];
+                    c->dec = 0;
+                    c->runs = (uint32_t)((c->run_end - c->run) / 2);
+                    SW_TRACE_R(&ax->run_off[scan], 2 * sizeof(uint64_t));
+                    SW_TRACE_R(&ax->vox_off[scan], sizeof(uint64_t));
+                    SW_TRACE_R(c->run, (size_t)(c->run_end - c->run) * sizeof *c->run);
+                    if (c->run < c->run_end) {
+                        c->pos = c->run[0];
+                        c->end = c->pos + c->run[1];
+                    } else {
+                        c->pos = c->end = ni;
+                    }
+    #if SW_DEPTHCUE
+                    c->dcb = r->dc_base * r->dc_k[k] * r->dc_j[j];
+    #else
+                    c->dcb = 1.0f;
+    #endif
+                }
+                const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
+                const float *A = cu[0].a, *B = cu[1].a, *CA = cu[0].c, *CB = cu[1].c;
+                /* walk the union of the two scanlines' runs, each widened by one
+                 * voxel (a run [p, p+n) touches X in [p, p+n+1)) */
+                const uint16_t *ra = cu[0].run, *rae = cu[0].run_end, *rb = cu[1].run, *rbe = cu[1].run_end;
+                while (ra < rae || rb < rbe) {
+                    int xa, xb;
+                    if (rb >= rbe || (ra < rae && ra[0] <= rb[0])) {
+                        xa = ra[0]; xb = ra[0] + ra[1] + 1; ra += 2;
+                    } else {
+                        xa = rb[0]; xb = rb[0] + rb[1] + 1; rb += 2;
+                    }
+                    for (;;) {
+                        if (ra < rae && ra[0] <= xb) {
+                            if (ra[0] + ra[1] + 1 > xb) xb = ra[0] + ra[1] + 1;
+                            ra += 2;
+                        } else if (rb < rbe && rb[0] <= xb) {
+                            if (rb[0] + rb[1] + 1 > xb) xb = rb[0] + rb[1] + 1;
+                            rb += 2;
+                        } else
+                            break;
+                    }
+                    SW_TRACE_R(&lk[xa + ix], sizeof(int32_t));
+                    int32_t u = sw_skip_find(lk, xa + ix);
+                    wk->skipped += (uint32_t)(u - (xa + ix));
+                    const int32_t ue = xb + ix;
+                    while (u < ue) {
+                        const int X = u - ix;
+                        if (X >= cu[0].dec)
+                            SW_DECODE(r, s, &cu[0], X, ni);
+                        if (X >= cu[1].dec)
+                            SW_DECODE(r, s, &cu[1], X, ni);
+                        const float al = wb1 * B[X + 1] + wb0 * B[X] + wa1 * A[X + 1] + wa0 * A[X];
+                        if (al > 0.0f) {
+                            float *px = row + (size_t)u * SW_PSTRIDE;
+                            SW_TRACE_W(px, SW_PSTRIDE * sizeof(float));
+                            const float t = 1.0f - px[SW_NCH];
+                            for (int ch = 0; ch < SW_NCH; ch++) {
+                                float cl = wb1 * CB[(X + 1) * SW_NCH + ch] + wb0 * CB[X * SW_NCH + ch] +
+                                           wa1 * CA[(X + 1) * SW_NCH + ch] + wa0 * CA[X * SW_NCH + ch];
+                                px[ch] += t * cl;
+                            }
+                            float na_ = px[SW_NCH] + t * al;
+                            if (na_ > 1.0f)
+                                na_ = 1.0f;
+                            px[SW_NCH] = na_;
+                            wk->pixels++;
+                            if (na_ >= maxop)
+                                lk[u] = u + 1;
+                        }
+                        SW_TRACE_R(&lk[u + 1], sizeof(int32_t));
+                        int32_t nu = sw_skip_find(lk, u + 1);
+                        wk->skipped += (uint32_t)(nu - u - 1);
+                        u = nu;
+                    }
+                }
+                /* return the decoded buffers to zero */
+                for (int h = 0; h < 2; h++) {
+                    sw_cursor *c = &cu[h];
+                    if (c->dec_lo < c->dec) {
+                        memset(c->a + c->dec_lo + 1, 0, (size_t)(c->dec - c->dec_lo) * sizeof(float));
+                        memset(c->c + (size_t)(c->dec_lo + 1) * SW_NCH, 0,
+                               (size_t)(c->dec - c->dec_lo) * SW_NCH * sizeof(float));
+                    }
+                    wk->voxels += c->nvox;
+                    wk->runs += c->runs;
                 }
             }
-            /* return the decoded buffers to zero */
-            for (int h = 0; h < 2; h++) {
-                sw_cursor *c = &cu[h];
-                if (c->dec_lo < c->dec) {
-                    memset(c->a + c->dec_lo + 1, 0, (size_t)(c->dec - c->dec_lo) * sizeof(float));
-                    memset(c->c + (size_t)(c->dec_lo + 1) * SW_NCH, 0,
-                           (size_t)(c->dec - c->dec_lo) * SW_NCH * sizeof(float));
-                }
-                wk->voxels += c->nvox;
-                wk->runs += c->runs;
-        }
         }
         for (int b = 0; b < nb; b++)
             r->work[vb + b] = wks[b];
     }
-}
 }
 
 #undef SW_DECODE

@@ -41,10 +41,21 @@ static void sw_warp_row_span(const sw_renderer *r, int Y, int *xa, int *xb)
     if (*xb > r->opts.image_w) *xb = r->opts.image_w;
 }
 
+/* The row-constant parts of a final pixel's source (u, v) = (inv[0] X + cu,
+ * inv[3] X + cv): every traversal and sw_warp_band_of take them from here,
+ * so a pixel's source is the same double whoever computes it. */
+static inline void sw_warp_row_terms(const double *inv, int Y, double *cu, double *cv)
+{
+    *cu = inv[1] * Y + inv[2];
+    *cv = inv[4] * Y + inv[5];
+}
+
 static inline int sw_warp_band_of(const sw_renderer *r, int X, int Y)
 {
     const double *inv = r->f.inv;
-    double v = floor(inv[3] * X + inv[4] * Y + inv[5]);
+    double cu, cv;
+    sw_warp_row_terms(inv, Y, &cu, &cv);
+    double v = floor(inv[3] * X + cv);
     if (!(v > 0))
         return 0;
     if (v >= r->f.ih - 1)
@@ -58,15 +69,19 @@ static inline int sw_warp_band_of(const sw_renderer *r, int X, int Y)
 #define SW_WCAT(a, b) SW_WCAT2(a, b)
 #define SW_WARP_PIXEL SW_WCAT(SW_WARP_BAND_FN, _pixel)
 
+#define SW_WARP_ROW SW_WCAT(SW_WARP_BAND_FN, _row)
+
 /* One final pixel: bilinear from the intermediate image, zero outside the
  * composited rows. The same expression whatever the traversal, so bands,
- * tiles and rectangles give identical pixels. */
-static inline void SW_WARP_PIXEL(const sw_renderer *r, sw_scratch *s, int X, int Y, float *out)
+ * tiles and rectangles give identical pixels. nch is a constant where it is
+ * inlined (SW_WARP_ROW), so each channel count gets its own loop. */
+static inline __attribute__((always_inline)) void
+SW_WARP_PIXEL(const sw_renderer *r, sw_scratch *s, int X, double cu, double cv, int nch, float *out)
 {
     (void)s;                            /* used by the traced build's hooks */
     const double *inv = r->f.inv;
-    const double u = inv[0] * X + inv[1] * Y + inv[2];
-    const double v = inv[3] * X + inv[4] * Y + inv[5];
+    const double u = inv[0] * X + cu;
+    const double v = inv[3] * X + cv;
     SW_TRACE_W(out, 4 * sizeof(float));
     if (!(u > -1.0 && v > -1.0 && u < r->f.iw && v < r->row_hi)) {
         out[0] = out[1] = out[2] = out[3] = 0.0f;
@@ -81,7 +96,7 @@ static inline void SW_WARP_PIXEL(const sw_renderer *r, sw_scratch *s, int X, int
     const float w00 = (1 - fu) * (1 - fv), w10 = fu * (1 - fv), w01 = (1 - fu) * fv, w11 = fu * fv;
     const int iw = r->f.iw;
     const float *base = r->inter;
-    if (r->nch == 1) {
+    if (nch == 1) {
         if (u0 >= 0 && u0 + 1 < iw && v0 >= r->row_lo && v0 + 1 < r->row_hi) {
             const float *p = base + ((size_t)v0 * (size_t)iw + (size_t)u0) * 2, *q = p + (size_t)iw * 2;
             SW_TRACE_R(p, 4 * sizeof(float));
@@ -123,6 +138,19 @@ static inline void SW_WARP_PIXEL(const sw_renderer *r, sw_scratch *s, int X, int
     memcpy(out, acc, sizeof acc);
 }
 
+/* Final pixels [xa, xb) of row Y. */
+static void SW_WARP_ROW(const sw_renderer *r, sw_scratch *s, int Y, int xa, int xb, float *out)
+{
+    double cu, cv;
+    sw_warp_row_terms(r->f.inv, Y, &cu, &cv);
+    if (r->nch == 1)
+        for (int X = xa; X < xb; X++)
+            SW_WARP_PIXEL(r, s, X, cu, cv, 1, out + 4 * (size_t)X);
+    else
+        for (int X = xa; X < xb; X++)
+            SW_WARP_PIXEL(r, s, X, cu, cv, 3, out + 4 * (size_t)X);
+}
+
 static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
 {
     const int W = r->opts.image_w, H = r->opts.image_h, ih = r->f.ih;
@@ -160,8 +188,7 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
         float *out = r->final + (size_t)Y * (size_t)W * 4;
         memset(out + 4 * (size_t)x0, 0, (size_t)(xa - x0) * 4 * sizeof(float));
         SW_TRACE_W(out + 4 * (size_t)x0, (size_t)(xa - x0) * 4 * sizeof(float));
-        for (int X = xa; X < xb; X++)
-            SW_WARP_PIXEL(r, s, X, Y, out + 4 * (size_t)X);
+        SW_WARP_ROW(r, s, Y, xa, xb, out);
         memset(out + 4 * (size_t)xb, 0, (size_t)(x1 - xb) * 4 * sizeof(float));
         SW_TRACE_W(out + 4 * (size_t)xb, (size_t)(x1 - xb) * 4 * sizeof(float));
         n += (uint64_t)(x1 - x0);
@@ -187,8 +214,7 @@ static uint64_t SW_WARP_RECT_FN(sw_renderer *r, sw_scratch *s, int x0, int y0, i
         memset(out + 4 * (size_t)x0, 0, (size_t)(xa - x0) * 4 * sizeof(float));
         if (xa > x0)
             SW_TRACE_W(out + 4 * (size_t)x0, (size_t)(xa - x0) * 4 * sizeof(float));
-        for (int X = xa; X < xb; X++)
-            SW_WARP_PIXEL(r, s, X, Y, out + 4 * (size_t)X);
+        SW_WARP_ROW(r, s, Y, xa, xb, out);
         n += (uint64_t)(xb - xa);
         memset(out + 4 * (size_t)xb, 0, (size_t)(x1 - xb) * 4 * sizeof(float));
         if (x1 > xb)
@@ -198,3 +224,4 @@ static uint64_t SW_WARP_RECT_FN(sw_renderer *r, sw_scratch *s, int x0, int y0, i
 }
 
 #undef SW_WARP_PIXEL
+#undef SW_WARP_ROW
