@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "sim_backend.h"
+#include "sim_result.h"
 #include "sw_image.h"
 #include "sw_matrix.h"
 #include "sw_record.h"
@@ -82,49 +83,12 @@ int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer 
             sw_error_set(err, "%s", sim_error(sim_backend_cache(b)));
             goto done;
         }
-        res.frame_ms[n] = sim_cycles_to_s(&mach, sim_backend_last_cycles(b)) * 1e3;
-        const sw_frame_info *fi = sw_engine_frame(e);
-        res.profiled_frames += fi->profiled;
-        res.partitioned_frames += fi->partitioned;
-        res.chunk = fi->chunk;
-        res.steal_chunk = fi->steal_chunk;
-        for (int t = 0; t < P; t++) {
-            const sw_thread_work *w = sw_engine_work(e, t);
-            res.thread[t].rows += w->rows;
-            res.thread[t].steals += w->steals;
-            res.thread[t].steal_rows += w->steal_rows;
-            res.thread[t].tiles += w->tiles;
-            res.thread[t].work_units += w->work_units;
-        }
+        sim_result_add_frame(&res, n, &mach, b, e);
     }
     double host_s = (sw_now_ns() - t0) / 1e9;
-    uint64_t busy[SIM_NPHASES] = { 0 }, stall[SIM_NPHASES] = { 0 }, sync[SIM_NPHASES] = { 0 }, idle = 0;
-    for (int t = 0; t < P; t++) {
-        sim_sched_times tt;
-        sim_backend_totals(b, t, &tt);
-        sw_run_thread *rt = &res.thread[t];
-        for (int ph = 0; ph < SIM_NPHASES; ph++) {
-            busy[ph] += tt.busy[ph];
-            stall[ph] += tt.stall[ph];
-            uint64_t w = 0;
-            for (int k = 0; k < SIM_WAIT_IDLE; k++)
-                w += tt.wait[ph][k];
-            sync[ph] += w;
-            idle += tt.wait[ph][SIM_WAIT_IDLE];
-            int sp = ph < SW_PH_COUNT ? ph : SW_PH_COMPOSITE;
-            rt->phase_s[sp] += sim_cycles_to_s(&mach, tt.busy[ph] + tt.stall[ph] + w);
-            for (int k = 0; k < SIM_WAIT_IDLE; k++)
-                rt->wait_s[sp][k] += sim_cycles_to_s(&mach, tt.wait[ph][k]);
-            rt->idle_s += sim_cycles_to_s(&mach, tt.wait[ph][SIM_WAIT_IDLE]);
-        }
-    }
-    for (int t = 0; t < P; t++)
-        res.composite_s_total += res.thread[t].phase_s[SW_PH_COMPOSITE];
-    res.median_ms = sw_median(res.frame_ms, N);
-    res.p25_ms = sw_quantile(res.frame_ms, N, 0.25);
-    res.p75_ms = sw_quantile(res.frame_ms, N, 0.75);
-    res.min_ms = sw_quantile(res.frame_ms, N, 0);
-    res.max_ms = sw_quantile(res.frame_ms, N, 1);
+    sim_phase_cycles pc;
+    sim_result_finish(&res, N, &mach, b, &pc);
+    uint64_t *busy = pc.busy, *stall = pc.stall, *sync = pc.sync, idle = pc.idle;
     sw_image img = { r->opts.image_w, r->opts.image_h, r->final };
     res.image_checksum = sw_image_checksum(&img);
     sim_stats_get(sim_backend_cache(b), 0, st);

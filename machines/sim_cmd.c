@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "sim_backend.h"
+#include "sim_result.h"
 #include "sim_bench.h"
 #include "sw_commands.h"
 #include "sw_dataset.h"
@@ -283,50 +284,13 @@ int sw_cmd_sim(int argc, char **argv)
             status = sw_cmd_fail("sim", &err);
             goto done;
         }
-        res.frame_ms[n] = sim_cycles_to_s(&m, sim_backend_last_cycles(b)) * 1e3;
-        const sw_frame_info *fi = sw_engine_frame(e);
-        res.profiled_frames += fi->profiled;
-        res.partitioned_frames += fi->partitioned;
-        res.chunk = fi->chunk;
-        res.steal_chunk = fi->steal_chunk;
-        for (int t = 0; t < P; t++) {
-            const sw_thread_work *w = sw_engine_work(e, t);
-            res.thread[t].rows += w->rows;
-            res.thread[t].steals += w->steals;
-            res.thread[t].steal_rows += w->steal_rows;
-            res.thread[t].tiles += w->tiles;
-            res.thread[t].work_units += w->work_units;
-        }
+        sim_result_add_frame(&res, n, &m, b, e);
     }
     double host_s = (sw_now_ns() - t0) / 1e9;
     /* time per phase, summed over processors */
-    uint64_t busy[SIM_NPHASES] = { 0 }, stall[SIM_NPHASES] = { 0 }, sync[SIM_NPHASES] = { 0 }, idle = 0;
-    for (int t = 0; t < P; t++) {
-        sim_sched_times tt;
-        sim_backend_totals(b, t, &tt);
-        sw_run_thread *rt = &res.thread[t];
-        for (int ph = 0; ph < SIM_NPHASES; ph++) {
-            busy[ph] += tt.busy[ph];
-            stall[ph] += tt.stall[ph];
-            uint64_t w = 0;
-            for (int k = 0; k < SIM_WAIT_IDLE; k++)
-                w += tt.wait[ph][k];
-            sync[ph] += w;
-            idle += tt.wait[ph][SIM_WAIT_IDLE];
-            int sp = ph < SW_PH_COUNT ? ph : SW_PH_COMPOSITE;
-            rt->phase_s[sp] += sim_cycles_to_s(&m, tt.busy[ph] + tt.stall[ph] + w);
-            for (int k = 0; k < SIM_WAIT_IDLE; k++)
-                rt->wait_s[sp][k] += sim_cycles_to_s(&m, tt.wait[ph][k]);
-            rt->idle_s += sim_cycles_to_s(&m, tt.wait[ph][SIM_WAIT_IDLE]);
-        }
-    }
-    for (int t = 0; t < P; t++)
-        res.composite_s_total += res.thread[t].phase_s[SW_PH_COMPOSITE];
-    res.median_ms = sw_median(res.frame_ms, N);
-    res.p25_ms = sw_quantile(res.frame_ms, N, 0.25);
-    res.p75_ms = sw_quantile(res.frame_ms, N, 0.75);
-    res.min_ms = sw_quantile(res.frame_ms, N, 0);
-    res.max_ms = sw_quantile(res.frame_ms, N, 1);
+    sim_phase_cycles pc;
+    sim_result_finish(&res, N, &m, b, &pc);
+    uint64_t *busy = pc.busy, *stall = pc.stall, *sync = pc.sync, idle = pc.idle;
     sw_image img = { r.opts.image_w, r.opts.image_h, r.final };
     res.image_checksum = sw_image_checksum(&img);
 
