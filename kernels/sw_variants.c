@@ -15,6 +15,7 @@ const char *const sw_phase_names[SW_PH_COUNT] = { "composite", "warp", "profile"
 const char *const sw_wait_names[SW_W_COUNT] = { "barrier", "lock", "flag", "idle" };
 
 #define WARP_BLOCK 16          /* rows of a new-variant warp step between flag checks */
+#define OWN_BLOCK 8            /* rows an owner takes from its own range at a time */
 
 int sw_variant_parse(const char *name, sw_variant_kind *out, sw_error *err)
 {
@@ -415,18 +416,21 @@ static int new_frame(sw_engine *e, int tid)
     int rc = injected_failure(e, tid);
     if (rc)
         return rc;
-    /* own range, front to back, one row at a time */
+    /* own range, front to back, OWN_BLOCK rows at a time: the compositing
+     * loop works on blocks of rows (a voxel scanline decoded for one row is
+     * still in L1 for the next), and thieves still find the far end */
     for (;;) {
         if (ops->lock(be, tid, tid))
             return -1;
         int h = atomic_load_explicit(&e->q[tid].head, memory_order_relaxed);
-        int ok = h < atomic_load_explicit(&e->q[tid].tail, memory_order_relaxed);
-        if (ok)
-            atomic_store_explicit(&e->q[tid].head, h + 1, memory_order_relaxed);
+        int t = atomic_load_explicit(&e->q[tid].tail, memory_order_relaxed);
+        int take = SW_MIN(OWN_BLOCK, t - h);
+        if (take > 0)
+            atomic_store_explicit(&e->q[tid].head, h + take, memory_order_relaxed);
         ops->unlock(be, tid, tid);
-        if (!ok)
+        if (take <= 0)
             break;
-        do_rows(e, tid, h, h + 1, 1);
+        do_rows(e, tid, h, h + take, 1);
     }
     /* steal chunks from the far end of other ranges */
     if (e->cfg.kind != SW_VAR_NEW_NOSTEAL) {
