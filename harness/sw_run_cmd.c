@@ -22,6 +22,16 @@ static void print_progress(void *ctx, int done, int total)
 void sw_run_print(FILE *f, const sw_opts *o, const sw_run_result *res);
 void sw_run_print(FILE *f, const sw_opts *o, const sw_run_result *res)
 {
+    if (!o->quiet) {
+        /* per frame: ten to a line, repetition by repetition */
+        for (int rep = 0; rep < res->reps; rep++) {
+            fprintf(f, "rep %d ms/frame:", rep + 1);
+            for (int n = 0; n < res->frames; n++)
+                fprintf(f, "%s%.3f", n % 10 == 0 && n ? "\n               " : " ",
+                        res->frame_ms[rep * res->frames + n]);
+            fprintf(f, "\n");
+        }
+    }
     fprintf(f, "frame time: median %.3f ms  (p25 %.3f, p75 %.3f, min %.3f, max %.3f; %d frames)\n",
             res->median_ms, res->p25_ms, res->p75_ms, res->min_ms, res->max_ms, res->frames * res->reps);
     if (!strncmp(o->variant, "new", 3))
