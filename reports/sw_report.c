@@ -20,108 +20,12 @@
 
 extern char **environ;
 
-/* ---- growing text buffer ----------------------------------------------------- */
-
-typedef struct rbuf {
-    char *s;
-    size_t n, cap;
-    int oom;
-} rbuf;
-
-static void rb_put(rbuf *b, const char *s, size_t len)
-{
-    if (b->oom)
-        return;
-    if (b->n + len + 1 > b->cap) {
-        size_t cap = b->cap ? b->cap : 4096;
-        while (b->n + len + 1 > cap)
-            cap *= 2;
-        char *ns = realloc(b->s, cap);
-        if (!ns) {
-            b->oom = 1;
-            return;
-        }
-        b->s = ns;
-        b->cap = cap;
-    }
-    memcpy(b->s + b->n, s, len);
-    b->n += len;
-    b->s[b->n] = '\0';
-}
-
-static void rb_printf(rbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void rb_printf(rbuf *b, const char *fmt, ...)
-{
-    char tmp[4096];
-    va_list ap;
-    va_start(ap, fmt);
-    int len = vsnprintf(tmp, sizeof tmp, fmt, ap);
-    va_end(ap);
-    if (len < 0)
-        return;
-    if ((size_t)len < sizeof tmp) {
-        rb_put(b, tmp, (size_t)len);
-        return;
-    }
-    char *big = malloc((size_t)len + 1);
-    if (!big) {
-        b->oom = 1;
-        return;
-    }
-    va_start(ap, fmt);
-    vsnprintf(big, (size_t)len + 1, fmt, ap);
-    va_end(ap);
-    rb_put(b, big, (size_t)len);
-    free(big);
-}
-
-static void rb_html(rbuf *b, const char *s)
-{
-    for (; *s; s++) {
-        switch (*s) {
-        case '&': rb_put(b, "&amp;", 5); break;
-        case '<': rb_put(b, "&lt;", 4); break;
-        case '>': rb_put(b, "&gt;", 4); break;
-        case '"': rb_put(b, "&quot;", 6); break;
-        case '\'': rb_put(b, "&#39;", 5); break;
-        default: rb_put(b, s, 1);
-        }
-    }
-}
-
-/* Markdown table cells: a '|' would split the cell. */
-static void rb_md(rbuf *b, const char *s)
-{
-    for (; *s; s++) {
-        if (*s == '|')
-            rb_put(b, "\\|", 2);
-        else if (*s == '\n')
-            rb_put(b, " ", 1);
-        else
-            rb_put(b, s, 1);
-    }
-}
-
-/* CSV field, quoted when it needs to be (RFC 4180). */
-static void rb_csv(rbuf *b, const char *s)
-{
-    if (!strpbrk(s, ",\"\n\r")) {
-        rb_put(b, s, strlen(s));
-        return;
-    }
-    rb_put(b, "\"", 1);
-    for (; *s; s++) {
-        if (*s == '"')
-            rb_put(b, "\"", 1);
-        rb_put(b, s, 1);
-    }
-    rb_put(b, "\"", 1);
-}
+/* ---- text: the growing buffer and the escapers are sw_report_extra.h's ---- */
 
 void sw_report_html_escape(const char *s, char *out, size_t n)
 {
-    rbuf b = { 0 };
-    rb_html(&b, s);
+    sw_rx_buf b = { 0 };
+    sw_rx_html(&b, s);
     snprintf(out, n, "%s", b.s ? b.s : "");
     free(b.s);
 }
@@ -651,94 +555,94 @@ static int uwidth(const char *s)
     return w;
 }
 
-static void table_text(rbuf *b, const table *t)
+static void table_text(sw_rx_buf *b, const table *t)
 {
     int w[64] = { 0 };
     for (int c = 0; c < t->cols && c < 64; c++)
         for (int r = 0; r < t->rows; r++)
             w[c] = SW_MAX(w[c], uwidth(table_get(t, r, c)));
     for (int r = 0; r < t->rows; r++) {
-        rb_printf(b, " ");
+        sw_rx_printf(b, " ");
         for (int c = 0; c < t->cols && c < 64; c++) {
             const char *s = table_get(t, r, c);
             int pad = w[c] - uwidth(s);
             if (c == 0)
-                rb_printf(b, " %s%*s", s, pad, "");
+                sw_rx_printf(b, " %s%*s", s, pad, "");
             else
-                rb_printf(b, "  %*s%s", pad, "", s);
+                sw_rx_printf(b, "  %*s%s", pad, "", s);
         }
-        rb_printf(b, "\n");
+        sw_rx_printf(b, "\n");
         if (r == 0) {
-            rb_printf(b, " ");
+            sw_rx_printf(b, " ");
             for (int c = 0; c < t->cols && c < 64; c++) {
-                rb_printf(b, c ? "  " : " ");
+                sw_rx_printf(b, c ? "  " : " ");
                 for (int k = 0; k < w[c]; k++)
-                    rb_put(b, "-", 1);
+                    sw_rx_put(b, "-", 1);
             }
-            rb_printf(b, "\n");
+            sw_rx_printf(b, "\n");
         }
     }
 }
 
-static void table_md(rbuf *b, const table *t)
+static void table_md(sw_rx_buf *b, const table *t)
 {
     for (int r = 0; r < t->rows; r++) {
-        rb_printf(b, "|");
+        sw_rx_printf(b, "|");
         for (int c = 0; c < t->cols; c++) {
-            rb_printf(b, " ");
-            rb_md(b, table_get(t, r, c));
-            rb_printf(b, " |");
+            sw_rx_printf(b, " ");
+            sw_rx_md(b, table_get(t, r, c));
+            sw_rx_printf(b, " |");
         }
-        rb_printf(b, "\n");
+        sw_rx_printf(b, "\n");
         if (r == 0) {
-            rb_printf(b, "|");
+            sw_rx_printf(b, "|");
             for (int c = 0; c < t->cols; c++)
-                rb_printf(b, c ? "---:|" : ":---|");
-            rb_printf(b, "\n");
+                sw_rx_printf(b, c ? "---:|" : ":---|");
+            sw_rx_printf(b, "\n");
         }
     }
-    rb_printf(b, "\n");
+    sw_rx_printf(b, "\n");
 }
 
-static void table_html(rbuf *b, const table *t)
+static void table_html(sw_rx_buf *b, const table *t)
 {
-    rb_printf(b, "<table>\n");
+    sw_rx_printf(b, "<table>\n");
     for (int r = 0; r < t->rows; r++) {
-        rb_printf(b, "<tr>");
+        sw_rx_printf(b, "<tr>");
         for (int c = 0; c < t->cols; c++) {
             const char *tag = r == 0 ? "th" : "td";
-            rb_printf(b, "<%s>", tag);
-            rb_html(b, table_get(t, r, c));
-            rb_printf(b, "</%s>", tag);
+            sw_rx_printf(b, "<%s>", tag);
+            sw_rx_html(b, table_get(t, r, c));
+            sw_rx_printf(b, "</%s>", tag);
         }
-        rb_printf(b, "</tr>\n");
+        sw_rx_printf(b, "</tr>\n");
     }
-    rb_printf(b, "</table>\n");
+    sw_rx_printf(b, "</table>\n");
 }
 
 typedef struct outputs {
-    rbuf term, md, html, csv_speed, csv_bd, csv_sim;
+    sw_rx_buf term, md, html, csv_speed, csv_bd, csv_sim;
 } outputs;
 
 /* Emits one titled table in all three formats. */
 static void emit(outputs *o, const char *title, const table *t, const char *note)
 {
-    rb_printf(&o->term, "\n%s\n", title);
+    sw_rx_printf(&o->term, "\n%s\n", title);
     table_text(&o->term, t);
-    rb_printf(&o->md, "### ");
-    rb_md(&o->md, title);
-    rb_printf(&o->md, "\n\n");
+    sw_rx_printf(&o->md, "### ");
+    sw_rx_md(&o->md, title);
+    sw_rx_printf(&o->md, "\n\n");
     table_md(&o->md, t);
-    rb_printf(&o->html, "<h3>");
-    rb_html(&o->html, title);
-    rb_printf(&o->html, "</h3>\n");
+    sw_rx_printf(&o->html, "<h3>");
+    sw_rx_html(&o->html, title);
+    sw_rx_printf(&o->html, "</h3>\n");
     table_html(&o->html, t);
     if (note && *note) {
-        rb_printf(&o->term, "  %s\n", note);
-        rb_printf(&o->md, "%s\n\n", note);
-        rb_printf(&o->html, "<p class=\"note\">");
-        rb_html(&o->html, note);
-        rb_printf(&o->html, "</p>\n");
+        sw_rx_printf(&o->term, "  %s\n", note);
+        sw_rx_printf(&o->md, "%s\n\n", note);
+        sw_rx_printf(&o->html, "<p class=\"note\">");
+        sw_rx_html(&o->html, note);
+        sw_rx_printf(&o->html, "</p>\n");
     }
 }
 
@@ -788,15 +692,15 @@ static int speedup_tables(outputs *o, const rp_set *s, const ds_view *dv)
             fmt_num(a, sizeof a, one ? one->med / r->med : NAN, 2, "n/a");
             fmt_num(b2, sizeof b2, dv->best_serial / r->med, 2, "n/a");
             table_set(&u, l + 1, c + 1, "%s / %s", a, b2);
-            rb_csv(&o->csv_speed, dv->name);
-            rb_printf(&o->csv_speed, ",");
-            rb_csv(&o->csv_speed, lab);
-            rb_printf(&o->csv_speed, ",%s,%d,%d,%d,%s,%.6f,%.6f,%.6f,%s,%s,", r->variant, P, r->chunk, r->steal,
+            sw_rx_csv(&o->csv_speed, dv->name);
+            sw_rx_printf(&o->csv_speed, ",");
+            sw_rx_csv(&o->csv_speed, lab);
+            sw_rx_printf(&o->csv_speed, ",%s,%d,%d,%d,%s,%.6f,%.6f,%.6f,%s,%s,", r->variant, P, r->chunk, r->steal,
                       r->oversub ? "yes" : "no", r->med, r->p25, r->p75,
                       one ? a : "unavailable:no-P1-record",
                       isfinite(dv->best_serial) ? b2 : "unavailable:no-serial-record");
-            rb_csv(&o->csv_speed, r->cell);
-            rb_printf(&o->csv_speed, "\n");
+            sw_rx_csv(&o->csv_speed, r->cell);
+            sw_rx_printf(&o->csv_speed, "\n");
         }
     }
     if (ratio_row > 0) {
@@ -900,25 +804,25 @@ static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
             fmt_num(im, sizeof im, r->imbalance, 2, "n/a");
             table_set(&t, row, 9, "%s", im);
             row++;
-            rb_csv(&o->csv_bd, dv->name);
-            rb_printf(&o->csv_bd, ",");
-            rb_csv(&o->csv_bd, r->label);
-            rb_printf(&o->csv_bd, ",%d,%.6f,", r->threads, r->total_s);
+            sw_rx_csv(&o->csv_bd, dv->name);
+            sw_rx_printf(&o->csv_bd, ",");
+            sw_rx_csv(&o->csv_bd, r->label);
+            sw_rx_printf(&o->csv_bd, ",%d,%.6f,", r->threads, r->total_s);
             const rp_val *vals[2] = { &r->busy, &r->memory };
             for (int q = 0; q < 2; q++) {
                 if (vals[q]->have)
-                    rb_printf(&o->csv_bd, "%.6f,%.2f,", vals[q]->v, 100 * vals[q]->v / r->total_s);
+                    sw_rx_printf(&o->csv_bd, "%.6f,%.2f,", vals[q]->v, 100 * vals[q]->v / r->total_s);
                 else
-                    rb_printf(&o->csv_bd, "%s,%s,", vals[q]->prov, vals[q]->prov);
-                rb_csv(&o->csv_bd, vals[q]->prov);
-                rb_printf(&o->csv_bd, ",");
+                    sw_rx_printf(&o->csv_bd, "%s,%s,", vals[q]->prov, vals[q]->prov);
+                sw_rx_csv(&o->csv_bd, vals[q]->prov);
+                sw_rx_printf(&o->csv_bd, ",");
             }
             double sync = 0;
             for (int k = 0; k < K_COUNT; k++) {
                 sync += r->sync_s[k];
-                rb_printf(&o->csv_bd, "%.6f,%.2f,", r->sync_s[k], r->total_s > 0 ? 100 * r->sync_s[k] / r->total_s : 0.0);
+                sw_rx_printf(&o->csv_bd, "%.6f,%.2f,", r->sync_s[k], r->total_s > 0 ? 100 * r->sync_s[k] / r->total_s : 0.0);
             }
-            rb_printf(&o->csv_bd, "%.6f,%s,%s\n", sync, r->sim ? "simulated" : "measured", im);
+            sw_rx_printf(&o->csv_bd, "%.6f,%s,%s\n", sync, r->sim ? "simulated" : "measured", im);
         }
     char title[512];
     snprintf(title, sizeof title, "Time breakdown, %s: seconds summed over threads and timed frames", dv->name);
@@ -1074,7 +978,7 @@ static void gp_plot(plotter *pl, const char *tmpl, const char *vars, const char 
     gp_run(pl, tmpl, vars, base, "png");
 }
 
-static int write_text(const char *path, const rbuf *b, sw_error *err)
+static int write_text(const char *path, const sw_rx_buf *b, sw_error *err)
 {
     if (b->oom)
         return sw_error_set(err, "out of memory building '%s'", path);
@@ -1083,7 +987,7 @@ static int write_text(const char *path, const rbuf *b, sw_error *err)
 
 static void plot_speedup(plotter *pl, const rp_set *s, const ds_view *dv, int index, sw_error *err)
 {
-    rbuf d = { 0 };
+    sw_rx_buf d = { 0 };
     int series = 0;
     for (int l = 0; l < dv->nlabels; l++) {
         if (dv->lvindex[l] == SW_VAR_SERIAL)
@@ -1094,11 +998,11 @@ static void plot_speedup(plotter *pl, const rp_set *s, const ds_view *dv, int in
             continue;
         char lab[128];
         gp_clean(lab, sizeof lab, dv->labels[l]);
-        rb_printf(&d, "%s\"%s\" x\n", series ? "\n\n" : "", lab);
+        sw_rx_printf(&d, "%s\"%s\" x\n", series ? "\n\n" : "", lab);
         for (int c = 0; c < dv->nthreads; c++) {
             const rp_rec *r = find(s, dv->name, dv->labels[l], dv->threads[c]);
             if (r)
-                rb_printf(&d, "%d %.6f\n", r->threads, base / r->med);
+                sw_rx_printf(&d, "%d %.6f\n", r->threads, base / r->med);
         }
         series++;
     }
@@ -1126,11 +1030,11 @@ static void plot_breakdown(plotter *pl, const rp_set *s, const ds_view *dv, int 
     for (int i = 0; i < s->n; i++)
         if (s->r[i].ok && !strcmp(s->r[i].dataset, dv->name) && (!s->r[i].busy.have || !s->r[i].memory.have))
             split = 0;
-    rbuf d = { 0 };
+    sw_rx_buf d = { 0 };
     if (split)
-        rb_printf(&d, "label busy memory barrier lock flag idle\n");
+        sw_rx_printf(&d, "label busy memory barrier lock flag idle\n");
     else
-        rb_printf(&d, "label \"busy+memory (not split: derived total-sync)\" barrier lock flag idle\n");
+        sw_rx_printf(&d, "label \"busy+memory (not split: derived total-sync)\" barrier lock flag idle\n");
     for (int l = 0; l < dv->nlabels; l++)
         for (int c = 0; c < dv->nthreads; c++) {
             const rp_rec *r = find(s, dv->name, dv->labels[l], dv->threads[c]);
@@ -1141,14 +1045,14 @@ static void plot_breakdown(plotter *pl, const rp_set *s, const ds_view *dv, int 
             double sync = 0;
             for (int k = 0; k < K_COUNT; k++)
                 sync += r->sync_s[k];
-            rb_printf(&d, "\"%s P=%d\"", lab, r->threads);
+            sw_rx_printf(&d, "\"%s P=%d\"", lab, r->threads);
             if (split)
-                rb_printf(&d, " %.6f %.6f", r->busy.v, r->memory.v);
+                sw_rx_printf(&d, " %.6f %.6f", r->busy.v, r->memory.v);
             else
-                rb_printf(&d, " %.6f", SW_MAX(0.0, r->total_s - sync));
+                sw_rx_printf(&d, " %.6f", SW_MAX(0.0, r->total_s - sync));
             for (int k = 0; k < K_COUNT; k++)
-                rb_printf(&d, " %.6f", r->sync_s[k]);
-            rb_printf(&d, "\n");
+                sw_rx_printf(&d, " %.6f", r->sync_s[k]);
+            sw_rx_printf(&d, "\n");
             rows++;
         }
     char dat[1600], base[300], vars[2048], title[300], name[256];
@@ -1171,7 +1075,7 @@ static int plot_profile(plotter *pl, const char *csv, sw_error *err)
     if (!f)
         return sw_error_set(err, "--profile: cannot open '%s': %s", csv, strerror(errno));
     char line[256];
-    rbuf d = { 0 };
+    sw_rx_buf d = { 0 };
     char bounds[2048] = "";
     int lineno = 0, prev_t = -1, rows = 0, rc = 0;
     while (fgets(line, sizeof line, f)) {
@@ -1192,7 +1096,7 @@ static int plot_profile(plotter *pl, const char *csv, sw_error *err)
         if (prev_t >= 0 && t != prev_t && strlen(bounds) + 16 < sizeof bounds)
             snprintf(bounds + strlen(bounds), sizeof bounds - strlen(bounds), "%s%d", bounds[0] ? " " : "", v);
         prev_t = t;
-        rb_printf(&d, "%d %llu %llu %d\n", v, cost, cum, t);
+        sw_rx_printf(&d, "%d %llu %llu %d\n", v, cost, cum, t);
         rows++;
     }
     fclose(f);
@@ -1249,12 +1153,12 @@ static const char *frames_section(outputs *o, plotter *pl, const rp_set *s, cons
     else
         snprintf(note, sizeof note, "Last frame, %s: all %d cells rendered the bit-identical image (checksum %s).",
                  dv->name, cells, first);
-    rb_printf(&o->term, "\n%s\n", note);
-    rb_md(&o->md, note);
-    rb_printf(&o->md, "\n\n");
-    rb_printf(&o->html, "<p>");
-    rb_html(&o->html, note);
-    rb_printf(&o->html, "</p>\n");
+    sw_rx_printf(&o->term, "\n%s\n", note);
+    sw_rx_md(&o->md, note);
+    sw_rx_printf(&o->md, "\n\n");
+    sw_rx_printf(&o->html, "<p>");
+    sw_rx_html(&o->html, note);
+    sw_rx_printf(&o->html, "</p>\n");
     if (!npaths || sw_mkdir_p(pl->dir, NULL) != 0)
         return NULL;
     sw_image imgs[16];
@@ -1281,7 +1185,7 @@ static const char *frames_section(outputs *o, plotter *pl, const rp_set *s, cons
     return ret;
 }
 
-static void html_embed(rbuf *h, const plotter *pl, const char *base, const char *caption)
+static void html_embed(sw_rx_buf *h, const plotter *pl, const char *base, const char *caption)
 {
     char path[1500];
     snprintf(path, sizeof path, "%s/%s.svg", pl->dir, base);
@@ -1294,40 +1198,40 @@ static void html_embed(rbuf *h, const plotter *pl, const char *base, const char 
     }
     if (!f)
         return;
-    rbuf raw = { 0 };
+    sw_rx_buf raw = { 0 };
     char buf[8192];
     size_t n;
     while ((n = fread(buf, 1, sizeof buf, f)) > 0)
-        rb_put(&raw, buf, n);
+        sw_rx_put(&raw, buf, n);
     fclose(f);
     if (!raw.s) {
         free(raw.s);
         return;
     }
-    rb_printf(h, "<figure>\n");
+    sw_rx_printf(h, "<figure>\n");
     if (!strcmp(mime, "svg")) {
         /* inline: drop the XML prolog and DOCTYPE before <svg */
         const char *start = strstr(raw.s, "<svg");
         if (start)
-            rb_put(h, start, strlen(start));
+            sw_rx_put(h, start, strlen(start));
     } else {
         static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-        rb_printf(h, "<img alt=\"");
-        rb_html(h, caption);
-        rb_printf(h, "\" src=\"data:image/png;base64,");
+        sw_rx_printf(h, "<img alt=\"");
+        sw_rx_html(h, caption);
+        sw_rx_printf(h, "\" src=\"data:image/png;base64,");
         const unsigned char *p = (const unsigned char *)raw.s;
         for (size_t i = 0; i < raw.n; i += 3) {
             unsigned v = (unsigned)p[i] << 16 | (i + 1 < raw.n ? (unsigned)p[i + 1] << 8 : 0) |
                          (i + 2 < raw.n ? p[i + 2] : 0);
             char q[4] = { b64[v >> 18 & 63], b64[v >> 12 & 63], i + 1 < raw.n ? b64[v >> 6 & 63] : '=',
                           i + 2 < raw.n ? b64[v & 63] : '=' };
-            rb_put(h, q, 4);
+            sw_rx_put(h, q, 4);
         }
-        rb_printf(h, "\">\n");
+        sw_rx_printf(h, "\">\n");
     }
-    rb_printf(h, "<figcaption>");
-    rb_html(h, caption);
-    rb_printf(h, "</figcaption>\n</figure>\n");
+    sw_rx_printf(h, "<figcaption>");
+    sw_rx_html(h, caption);
+    sw_rx_printf(h, "</figcaption>\n</figure>\n");
     free(raw.s);
 }
 
@@ -1373,22 +1277,22 @@ static void plot_misses(plotter *pl, const rp_rec *const *rows, int n, int by, c
 {
     if (pl->reason[0])
         return;
-    rbuf d = { 0 };
-    rb_printf(&d, "label");
+    sw_rx_buf d = { 0 };
+    sw_rx_printf(&d, "label");
     for (int k = 0; k < SW_RSIM_KINDS; k++)
-        rb_printf(&d, " \"%s\"", sim_kind_titles[k]);
-    rb_printf(&d, " upgrades\n");
+        sw_rx_printf(&d, " \"%s\"", sim_kind_titles[k]);
+    sw_rx_printf(&d, " upgrades\n");
     for (int i = 0; i < n; i++) {
         char lab[128];
         gp_clean(lab, sizeof lab, rows[i]->variant);
         if (by == SIM_BY_P)
-            rb_printf(&d, "\"%s P=%d\"", lab, rows[i]->threads);
+            sw_rx_printf(&d, "\"%s P=%d\"", lab, rows[i]->threads);
         else
-            rb_printf(&d, "\"%s %u B\"", lab, rows[i]->line);
+            sw_rx_printf(&d, "\"%s %u B\"", lab, rows[i]->line);
         for (int k = 0; k <= SW_RSIM_KINDS + 1; k++)
             if (k != SW_RSIM_KINDS)
-                rb_printf(&d, " %.6f", per_kref(rows[i], k));
-        rb_printf(&d, "\n");
+                sw_rx_printf(&d, " %.6f", per_kref(rows[i], k));
+        sw_rx_printf(&d, "\n");
     }
     char dat[1600], base[64], vars[4096], t[400];
     snprintf(base, sizeof base, "sim-misses-%d", index);
@@ -1480,9 +1384,9 @@ static int sim_miss_tables(outputs *o, plotter *pl, const rp_set *s, int by, int
         snprintf(base, sizeof base, "sim-misses-%d", *index);
         snprintf(p, sizeof p, "%s/%s.svg", pl->dir, base);
         if (!pl->reason[0] && access(p, R_OK) == 0) {
-            rb_printf(&o->md, "![");
-            rb_md(&o->md, title);
-            rb_printf(&o->md, "](plots/%s.svg)\n\n", base);
+            sw_rx_printf(&o->md, "![");
+            sw_rx_md(&o->md, title);
+            sw_rx_printf(&o->md, "](plots/%s.svg)\n\n", base);
             html_embed(&o->html, pl, base, title);
         }
         (*index)++;
@@ -1580,9 +1484,9 @@ static int sim_workingset_tables(outputs *o, plotter *pl, const rp_set *s, int *
         table_set(&t, 0, 0, "cache size \\ variant, P");
         for (int c = 0; c < nc; c++)
             table_set(&t, 0, c + 1, "%s P=%d", cols[c]->variant, cols[c]->threads);
-        rbuf d = { 0 };
+        sw_rx_buf d = { 0 };
         for (int c = 0; c < nc; c++) {
-            rb_printf(&d, "%s\"%s P=%d\" x\n", c ? "\n\n" : "", cols[c]->variant, cols[c]->threads);
+            sw_rx_printf(&d, "%s\"%s P=%d\" x\n", c ? "\n\n" : "", cols[c]->variant, cols[c]->threads);
             for (int k = 0; k < cols[c]->nsweep; k++) {
                 /* sweep points come in the order given; the plot wants them sorted */
                 double best = INFINITY, rate = NAN, prev = k ? 0 : -1;
@@ -1597,7 +1501,7 @@ static int sim_workingset_tables(outputs *o, plotter *pl, const rp_set *s, int *
                     }
                 }
                 if (isfinite(best))
-                    rb_printf(&d, "%.0f %.6f\n", best, 100 * rate);
+                    sw_rx_printf(&d, "%.0f %.6f\n", best, 100 * rate);
             }
         }
         for (int k = 0; k < ns; k++) {
@@ -1636,9 +1540,9 @@ static int sim_workingset_tables(outputs *o, plotter *pl, const rp_set *s, int *
             char p[1500];
             snprintf(p, sizeof p, "%s/%s.svg", pl->dir, base);
             if (access(p, R_OK) == 0) {
-                rb_printf(&o->md, "![");
-                rb_md(&o->md, title);
-                rb_printf(&o->md, "](plots/%s.svg)\n\n", base);
+                sw_rx_printf(&o->md, "![");
+                sw_rx_md(&o->md, title);
+                sw_rx_printf(&o->md, "](plots/%s.svg)\n\n", base);
                 html_embed(&o->html, pl, base, title);
             }
         }
@@ -1654,12 +1558,12 @@ static int sim_workingset_tables(outputs *o, plotter *pl, const rp_set *s, int *
  * 5.2-5.4): (a) new has far fewer true-sharing misses than old at P >= 16,
  * (b) new's working set shrinks with P, (c) old's does not. Thresholds are
  * stated in the text; nothing here knows what the paper's numbers were. */
-static void sim_findings(rbuf *b, const rp_set *s)
+static void sim_findings(sw_rx_buf *b, const rp_set *s)
 {
     /* (a) */
     int pairs = 0, below = 0, far = 0;
     double worst = NAN, best = NAN;
-    rbuf detail = { 0 };
+    sw_rx_buf detail = { 0 };
     for (int i = 0; i < s->n; i++) {
         const rp_rec *nw = &s->r[i];
         if (!nw->sim || !nw->ok || nw->threads < 16 || strcmp(nw->variant, "new"))
@@ -1682,19 +1586,19 @@ static void sim_findings(rbuf *b, const rp_set *s)
                 worst = isfinite(worst) || isinf(worst) ? SW_MAX(worst, ratio) : ratio;
                 best = isfinite(best) ? SW_MIN(best, ratio) : ratio;
             }
-            rb_printf(&detail, "%s%s on %s, %u B lines, P=%d%s%s: %.0f vs %.0f a frame (new/old %.3f)",
+            sw_rx_printf(&detail, "%s%s on %s, %u B lines, P=%d%s%s: %.0f vs %.0f a frame (new/old %.3f)",
                       detail.n ? "; " : "", nw->base_dataset, nw->machine, nw->line, nw->threads,
                       nw->matrix[0] ? ", matrix " : "", nw->matrix, tn, to, ratio);
             break;
         }
     }
-    rb_printf(b, "(a) True-sharing misses of new far below old at P ≥ 16 (taken as: new/old ratio of "
+    sw_rx_printf(b, "(a) True-sharing misses of new far below old at P ≥ 16 (taken as: new/old ratio of "
                  "true-sharing misses per frame at most 0.5): ");
     if (!pairs)
-        rb_printf(b, "cannot be judged here: no old and new simulated records at the same P ≥ 16, machine and "
+        sw_rx_printf(b, "cannot be judged here: no old and new simulated records at the same P ≥ 16, machine and "
                      "cache geometry.\n\n");
     else
-        rb_printf(b, "%s. %d comparison%s; new/old from %.3f to %.3f; %d of them below 1, %d at most 0.5. %s.\n\n",
+        sw_rx_printf(b, "%s. %d comparison%s; new/old from %.3f to %.3f; %d of them below 1, %d at most 0.5. %s.\n\n",
                   far == pairs ? "holds" : below == pairs ? "partly holds: new is below old, but not by half everywhere"
                                                           : "does not hold",
                   pairs, pairs > 1 ? "s" : "", best, worst, below, far, detail.s ? detail.s : "");
@@ -1702,7 +1606,7 @@ static void sim_findings(rbuf *b, const rp_set *s)
     /* (b), (c) */
     const char *vars[2] = { "new", "old" };
     for (int v = 0; v < 2; v++) {
-        rbuf det = { 0 };
+        sw_rx_buf det = { 0 };
         int groups = 0, shrink = 0, monotone = 0;
         for (int i = 0; i < s->n; i++) {
             const rp_rec *r0 = &s->r[i];
@@ -1746,26 +1650,26 @@ static void sim_findings(rbuf *b, const rp_set *s)
                 mono &= ws[a] <= ws[a - 1];
             shrink += ws[np - 1] < ws[0];
             monotone += mono && ws[np - 1] < ws[0];
-            rb_printf(&det, "%s%s on %s:", det.n ? "; " : "", r0->base_dataset, r0->machine);
+            sw_rx_printf(&det, "%s%s on %s:", det.n ? "; " : "", r0->base_dataset, r0->machine);
             for (int a = 0; a < np; a++) {
                 char sz[32];
                 fmt_size(sz, sizeof sz, ws[a]);
-                rb_printf(&det, " P=%d %s", ps[a], sz);
+                sw_rx_printf(&det, " P=%d %s", ps[a], sz);
             }
         }
         if (v == 0)
-            rb_printf(b, "(b) New's working set shrinks with P (working set: the smallest swept size removing 90%% "
+            sw_rx_printf(b, "(b) New's working set shrinks with P (working set: the smallest swept size removing 90%% "
                          "of the removable misses; shrinking: smaller at the largest P than at the smallest): ");
         else
-            rb_printf(b, "(c) Old's working set does not shrink with P (same measure): ");
+            sw_rx_printf(b, "(c) Old's working set does not shrink with P (same measure): ");
         if (!groups)
-            rb_printf(b, "cannot be judged here: no %s records with a cache sweep at two or more P.\n\n", vars[v]);
+            sw_rx_printf(b, "cannot be judged here: no %s records with a cache sweep at two or more P.\n\n", vars[v]);
         else if (v == 0)
-            rb_printf(b, "%s (%d of %d sweep%s shrink, %d of them at every step). %s.\n\n",
+            sw_rx_printf(b, "%s (%d of %d sweep%s shrink, %d of them at every step). %s.\n\n",
                       shrink == groups ? "holds" : shrink ? "partly holds" : "does not hold", shrink, groups,
                       groups > 1 ? "s" : "", monotone, det.s ? det.s : "");
         else
-            rb_printf(b, "%s (%d of %d sweep%s shrink). %s.\n\n",
+            sw_rx_printf(b, "%s (%d of %d sweep%s shrink). %s.\n\n",
                       shrink == 0 ? "holds" : shrink == groups ? "does not hold: old's shrinks too" : "partly holds",
                       shrink, groups, groups > 1 ? "s" : "", det.s ? det.s : "");
         free(det.s);
@@ -1779,21 +1683,21 @@ static int sim_sections(outputs *o, plotter *pl, const rp_set *s, sw_error *err)
         any |= s->r[i].sim && s->r[i].ok;
     if (!any)
         return 0;
-    rb_printf(&o->md, "## Simulated memory behaviour\n\n");
-    rb_printf(&o->html, "<h2>Simulated memory behaviour</h2>\n");
-    rb_printf(&o->term, "\nSimulated memory behaviour\n");
-    rbuf f = { 0 };
+    sw_rx_printf(&o->md, "## Simulated memory behaviour\n\n");
+    sw_rx_printf(&o->html, "<h2>Simulated memory behaviour</h2>\n");
+    sw_rx_printf(&o->term, "\nSimulated memory behaviour\n");
+    sw_rx_buf f = { 0 };
     sim_findings(&f, s);
     if (f.oom) {
         free(f.s);
         return -1;
     }
-    rb_printf(&o->md, "### Do the paper's findings hold here? [simulated]\n\n");
-    rb_md(&o->md, f.s);
-    rb_printf(&o->html, "<h3>Do the paper's findings hold here? [simulated]</h3>\n<p>");
-    rb_html(&o->html, f.s);
-    rb_printf(&o->html, "</p>\n");
-    rb_printf(&o->term, "\nFindings [simulated]\n%s", f.s);
+    sw_rx_printf(&o->md, "### Do the paper's findings hold here? [simulated]\n\n");
+    sw_rx_md(&o->md, f.s);
+    sw_rx_printf(&o->html, "<h3>Do the paper's findings hold here? [simulated]</h3>\n<p>");
+    sw_rx_html(&o->html, f.s);
+    sw_rx_printf(&o->html, "</p>\n");
+    sw_rx_printf(&o->term, "\nFindings [simulated]\n%s", f.s);
     free(f.s);
     int index = 0;
     if (sim_miss_tables(o, pl, s, SIM_BY_P, &index, err) || sim_miss_tables(o, pl, s, SIM_BY_LINE, &index, err))
@@ -1806,18 +1710,18 @@ static int sim_sections(outputs *o, plotter *pl, const rp_set *s, sw_error *err)
         const rp_rec *r = &s->r[i];
         if (!r->sim || !r->ok)
             continue;
-        rb_csv(&o->csv_sim, r->base_dataset);
-        rb_printf(&o->csv_sim, ",");
-        rb_csv(&o->csv_sim, r->machine);
-        rb_printf(&o->csv_sim, ",%s,%d,%llu,%u,%u,%d,%.0f,%.0f", r->variant, r->threads, (unsigned long long)r->cache,
+        sw_rx_csv(&o->csv_sim, r->base_dataset);
+        sw_rx_printf(&o->csv_sim, ",");
+        sw_rx_csv(&o->csv_sim, r->machine);
+        sw_rx_printf(&o->csv_sim, ",%s,%d,%llu,%u,%u,%d,%.0f,%.0f", r->variant, r->threads, (unsigned long long)r->cache,
                   r->line, r->assoc, r->sim_frames, r->refs, r->misses);
         for (int k = 0; k < SW_RSIM_KINDS; k++)
-            rb_printf(&o->csv_sim, ",%.0f", r->kind[k]);
-        rb_printf(&o->csv_sim, ",%.0f,%.6f,", r->upgrades, r->med);
+            sw_rx_printf(&o->csv_sim, ",%.0f", r->kind[k]);
+        sw_rx_printf(&o->csv_sim, ",%.0f,%.6f,", r->upgrades, r->med);
         char ws[32];
         fmt_size(ws, sizeof ws, working_set(r));
-        rb_csv(&o->csv_sim, ws);
-        rb_printf(&o->csv_sim, "\n");
+        sw_rx_csv(&o->csv_sim, ws);
+        sw_rx_printf(&o->csv_sim, "\n");
     }
     return 0;
 }
@@ -1853,15 +1757,15 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
         goto out;
     }
 
-    rb_printf(&o.md, "# shearbench report\n\n");
-    rb_printf(&o.md, "%d records (%d ok, %d failed) from", sum->records, sum->ok, sum->failed);
+    sw_rx_printf(&o.md, "# shearbench report\n\n");
+    sw_rx_printf(&o.md, "%d records (%d ok, %d failed) from", sum->records, sum->ok, sum->failed);
     for (int i = 0; i < n; i++) {
-        rb_printf(&o.md, " `");
-        rb_md(&o.md, inputs[i]);
-        rb_printf(&o.md, "`");
+        sw_rx_printf(&o.md, " `");
+        sw_rx_md(&o.md, inputs[i]);
+        sw_rx_printf(&o.md, "`");
     }
-    rb_printf(&o.md, ".%s%s\n\n", set.host[0] ? " Host: " : "", set.host);
-    rb_printf(&o.html, "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
+    sw_rx_printf(&o.md, ".%s%s\n\n", set.host[0] ? " Host: " : "", set.host);
+    sw_rx_printf(&o.html, "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
                        "<title>shearbench report</title>\n<style>\n"
                        "body{font-family:sans-serif;margin:2em;max-width:1200px}\n"
                        "table{border-collapse:collapse;margin:0.5em 0 1em}\n"
@@ -1870,32 +1774,32 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
                        "th{background:#eee}.note{color:#555;font-size:90%%}\n"
                        "figure{margin:1em 0}svg{max-width:100%%;height:auto}img{max-width:100%%}\n"
                        "</style></head><body>\n<h1>shearbench report</h1>\n<p>");
-    rb_printf(&o.html, "%d records (%d ok, %d failed) from ", sum->records, sum->ok, sum->failed);
+    sw_rx_printf(&o.html, "%d records (%d ok, %d failed) from ", sum->records, sum->ok, sum->failed);
     for (int i = 0; i < n; i++) {
-        rb_printf(&o.html, "%s<code>", i ? ", " : "");
-        rb_html(&o.html, inputs[i]);
-        rb_printf(&o.html, "</code>");
+        sw_rx_printf(&o.html, "%s<code>", i ? ", " : "");
+        sw_rx_html(&o.html, inputs[i]);
+        sw_rx_printf(&o.html, "</code>");
     }
     if (set.host[0]) {
-        rb_printf(&o.html, ". Host: ");
-        rb_html(&o.html, set.host);
+        sw_rx_printf(&o.html, ". Host: ");
+        sw_rx_html(&o.html, set.host);
     }
-    rb_printf(&o.html, ".</p>\n");
-    rb_printf(&o.csv_speed, "dataset,row,variant,threads,chunk,steal_chunk,oversubscribed,median_ms,p25_ms,p75_ms,"
+    sw_rx_printf(&o.html, ".</p>\n");
+    sw_rx_printf(&o.csv_speed, "dataset,row,variant,threads,chunk,steal_chunk,oversubscribed,median_ms,p25_ms,p75_ms,"
                             "self_speedup,serial_speedup,cell\n");
-    rb_printf(&o.csv_bd, "dataset,row,threads,total_s,busy_s,busy_pct,busy_provenance,memory_s,memory_pct,"
+    sw_rx_printf(&o.csv_bd, "dataset,row,threads,total_s,busy_s,busy_pct,busy_provenance,memory_s,memory_pct,"
                          "memory_provenance,barrier_s,barrier_pct,lock_s,lock_pct,flag_s,flag_pct,idle_s,idle_pct,"
                          "sync_s,sync_provenance,imbalance\n");
 
-    rb_printf(&o.md, "## Speedup\n\n");
-    rb_printf(&o.html, "<h2>Speedup</h2>\n");
+    sw_rx_printf(&o.md, "## Speedup\n\n");
+    sw_rx_printf(&o.html, "<h2>Speedup</h2>\n");
     for (int d = 0; d < nv; d++)
         if (speedup_tables(&o, &set, &views[d]) != 0) {
             sw_error_set(err, "out of memory");
             goto out;
         }
-    rb_printf(&o.md, "## Time breakdown\n\n");
-    rb_printf(&o.html, "<h2>Time breakdown</h2>\n");
+    sw_rx_printf(&o.md, "## Time breakdown\n\n");
+    sw_rx_printf(&o.html, "<h2>Time breakdown</h2>\n");
     for (int d = 0; d < nv; d++)
         if (breakdown_table(&o, &set, &views[d]) != 0) {
             sw_error_set(err, "out of memory");
@@ -1921,7 +1825,7 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
             plot_breakdown(&pl, &set, &views[d], d, err);
         }
     }
-    rb_printf(&o.csv_sim, "dataset,machine,variant,procs,cache_size,line,assoc,frames,refs,misses,cold,capacity,"
+    sw_rx_printf(&o.csv_sim, "dataset,machine,variant,procs,cache_size,line,assoc,frames,refs,misses,cold,capacity,"
                           "conflict,true_sharing,false_sharing,upgrades,frame_ms,working_set\n");
     if (sim_sections(&o, &pl, &set, err) != 0) {
         sw_error_set(err, "out of memory");
@@ -1943,13 +1847,13 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
     sum->plots = pl.written;
     snprintf(sum->plots_skipped, sizeof sum->plots_skipped, "%s", pl.reason);
 
-    rb_printf(&o.md, "## Plots\n\n");
-    rb_printf(&o.html, "<h2>Plots</h2>\n");
+    sw_rx_printf(&o.md, "## Plots\n\n");
+    sw_rx_printf(&o.html, "<h2>Plots</h2>\n");
     if (pl.reason[0]) {
-        rb_printf(&o.md, "Plots skipped: %s.\n\n", pl.reason);
-        rb_printf(&o.html, "<p class=\"note\">Plots skipped: ");
-        rb_html(&o.html, pl.reason);
-        rb_printf(&o.html, ".</p>\n");
+        sw_rx_printf(&o.md, "Plots skipped: %s.\n\n", pl.reason);
+        sw_rx_printf(&o.html, "<p class=\"note\">Plots skipped: ");
+        sw_rx_html(&o.html, pl.reason);
+        sw_rx_printf(&o.html, ".</p>\n");
     }
     for (int d = 0; d < nv && !pl.reason[0]; d++) {
         char base[64], cap[600];
@@ -1961,26 +1865,26 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
             snprintf(p, sizeof p, "%s/%s.svg", pl.dir, base);
             if (access(p, R_OK) != 0)
                 continue;
-            rb_printf(&o.md, "![");
-            rb_md(&o.md, cap);
-            rb_printf(&o.md, "](plots/%s.svg)\n\n", base);
+            sw_rx_printf(&o.md, "![");
+            sw_rx_md(&o.md, cap);
+            sw_rx_printf(&o.md, "](plots/%s.svg)\n\n", base);
             html_embed(&o.html, &pl, base, cap);
         }
     }
     if (ro->profile_csv && !pl.reason[0]) {
-        rb_printf(&o.md, "![Per-row profile](plots/profile.svg)\n\n");
+        sw_rx_printf(&o.md, "![Per-row profile](plots/profile.svg)\n\n");
         html_embed(&o.html, &pl, "profile", "Per-row profile, cumulative profile and partition boundaries");
     }
 
-    rb_printf(&o.md, "## Rendered frames\n\n");
-    rb_printf(&o.html, "<h2>Rendered frames</h2>\n");
+    sw_rx_printf(&o.md, "## Rendered frames\n\n");
+    sw_rx_printf(&o.html, "<h2>Rendered frames</h2>\n");
     for (int d = 0; d < nv; d++) {
         char base[64], cap[600];
         if (frames_section(&o, &pl, &set, &views[d], d, base, sizeof base)) {
             snprintf(cap, sizeof cap, "Last frame: %s", views[d].name);
-            rb_printf(&o.md, "![");
-            rb_md(&o.md, cap);
-            rb_printf(&o.md, "](plots/%s.png)\n\n", base);
+            sw_rx_printf(&o.md, "![");
+            sw_rx_md(&o.md, cap);
+            sw_rx_printf(&o.md, "](plots/%s.png)\n\n", base);
             html_embed(&o.html, &pl, base, cap);
         }
     }
@@ -1989,39 +1893,39 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
     sw_report_extra ex;
     int xrc = sw_report_extra_build(inputs, n, &xo, &ex, err);
     if (xrc == 0) {
-        rb_put(&o.md, ex.md, strlen(ex.md));
-        rb_put(&o.html, ex.html, strlen(ex.html));
-        rb_put(&o.term, ex.term, strlen(ex.term));
+        sw_rx_put(&o.md, ex.md, strlen(ex.md));
+        sw_rx_put(&o.html, ex.html, strlen(ex.html));
+        sw_rx_put(&o.term, ex.term, strlen(ex.term));
         sum->plots += ex.plots;
     }
     sw_report_extra_free(&ex);
     if (xrc != 0)
         goto out;
     if (sum->failed) {
-        rb_printf(&o.md, "## Failed cells\n\n| cell | reason |\n|:---|:---|\n");
-        rb_printf(&o.html, "<h2>Failed cells</h2>\n<table><tr><th>cell</th><th class=\"t\">reason</th></tr>\n");
-        rb_printf(&o.term, "\nFailed cells\n");
+        sw_rx_printf(&o.md, "## Failed cells\n\n| cell | reason |\n|:---|:---|\n");
+        sw_rx_printf(&o.html, "<h2>Failed cells</h2>\n<table><tr><th>cell</th><th class=\"t\">reason</th></tr>\n");
+        sw_rx_printf(&o.term, "\nFailed cells\n");
         for (int i = 0; i < set.n; i++) {
             const rp_rec *r = &set.r[i];
             if (r->ok)
                 continue;
             const char *id = r->cell[0] ? r->cell : r->label;
-            rb_printf(&o.md, "| ");
-            rb_md(&o.md, id);
-            rb_printf(&o.md, " | ");
-            rb_md(&o.md, r->reason);
-            rb_printf(&o.md, " |\n");
-            rb_printf(&o.html, "<tr><td>");
-            rb_html(&o.html, id);
-            rb_printf(&o.html, "</td><td class=\"t\">");
-            rb_html(&o.html, r->reason);
-            rb_printf(&o.html, "</td></tr>\n");
-            rb_printf(&o.term, "  %s: %s\n", id, r->reason);
+            sw_rx_printf(&o.md, "| ");
+            sw_rx_md(&o.md, id);
+            sw_rx_printf(&o.md, " | ");
+            sw_rx_md(&o.md, r->reason);
+            sw_rx_printf(&o.md, " |\n");
+            sw_rx_printf(&o.html, "<tr><td>");
+            sw_rx_html(&o.html, id);
+            sw_rx_printf(&o.html, "</td><td class=\"t\">");
+            sw_rx_html(&o.html, r->reason);
+            sw_rx_printf(&o.html, "</td></tr>\n");
+            sw_rx_printf(&o.term, "  %s: %s\n", id, r->reason);
         }
-        rb_printf(&o.md, "\n");
-        rb_printf(&o.html, "</table>\n");
+        sw_rx_printf(&o.md, "\n");
+        sw_rx_printf(&o.html, "</table>\n");
     }
-    rb_printf(&o.html, "</body></html>\n");
+    sw_rx_printf(&o.html, "</body></html>\n");
 
     char path[1400];
     snprintf(path, sizeof path, "%s/report.md", ro->out_dir);
