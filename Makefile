@@ -95,7 +95,7 @@ $(BUILD)/libshearbench.a: $(OBJS)
 $(BIN): $(BUILD)/harness/main.o $(BUILD)/libshearbench.a
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
-$(BUILD)/tests/%: tests/%.c $(BUILD)/libshearbench.a tests/sw_test.h | $(STAMP)
+$(BUILD)/tests/%: tests/%.c $(BUILD)/libshearbench.a tests/sw_test.h tests/sw_test_fs.h | $(STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) $< $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -lcmocka -o $@
 

@@ -9,19 +9,7 @@
 
 #include "sw_matrix.h"
 #include "sw_test.h"
-
-static int rm_one(const char *p, const struct stat *sb, int flag, struct FTW *ftw)
-{
-    (void)sb;
-    (void)flag;
-    (void)ftw;
-    return remove(p);
-}
-
-static void rm_rf(const char *dir)
-{
-    nftw(dir, rm_one, 16, FTW_DEPTH | FTW_PHYS);
-}
+#include "sw_test_fs.h"
 
 static void expect_error(const char *text, const char *want1, const char *want2)
 {
