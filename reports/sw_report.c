@@ -912,58 +912,18 @@ static void find_templates(plotter *pl, const char *given)
              "gnuplot templates not found (reports/speedup.gp; set SHEARBENCH_REPORTS)");
 }
 
-/* gnuplot string literal content: no quotes or backslashes can break out. */
-static void gp_clean(char *out, size_t n, const char *s)
-{
-    size_t k = 0;
-    for (; *s && k + 1 < n; s++)
-        out[k++] = (*s == '\'' || *s == '"' || *s == '\\' || *s == '\n') ? '_' : *s;
-    out[k] = '\0';
-}
-
-/* Runs one template for one terminal, output to a temporary then renamed. */
+/* Runs one template for one terminal (sw_rx_gnuplot). */
 static int gp_run(plotter *pl, const char *tmpl, const char *vars, const char *out_base, const char *ext)
 {
-    char out[1400], tmp[1500], script[1400], errf[1400], expr[4096];
+    char out[1400], script[1400], errf[1400], why[512];
     snprintf(out, sizeof out, "%s/%s.%s", pl->dir, out_base, ext);
-    snprintf(tmp, sizeof tmp, "%s.tmp%ld", out, (long)getpid());
     snprintf(script, sizeof script, "%s/%s", pl->templates, tmpl);
     snprintf(errf, sizeof errf, "%s/.gnuplot-errors", pl->dir);
     const char *term = !strcmp(ext, "svg") ? "svg size 800,480 dynamic enhanced font 'sans,12'"
                                            : "pngcairo size 1000,600 font 'sans,11'";
-    snprintf(expr, sizeof expr, "set terminal %s; set output '%s'; %s", term, tmp, vars);
-    char *argv[] = { (char *)pl->gnuplot, "-e", expr, script, NULL };
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 2, errf, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    pid_t pid;
-    int rc = posix_spawnp(&pid, pl->gnuplot, &fa, NULL, argv, environ);
-    posix_spawn_file_actions_destroy(&fa);
-    int status = 0;
-    if (rc == 0)
-        while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-        }
-    struct stat sb;
-    if (rc != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || stat(tmp, &sb) != 0 || sb.st_size == 0) {
-        unlink(tmp);
-        char first[256] = "";
-        FILE *f = fopen(errf, "r");
-        if (f) {
-            if (!fgets(first, sizeof first, f))
-                first[0] = '\0';
-            fclose(f);
-            first[strcspn(first, "\n")] = '\0';
-        }
+    if (sw_rx_gnuplot(pl->gnuplot, script, term, vars, out, errf, why, sizeof why) != 0) {
         if (!pl->reason[0])
-            snprintf(pl->reason, sizeof pl->reason, "gnuplot failed on %s: %s", tmpl,
-                     first[0] ? first : "no output");
-        unlink(errf);
-        return -1;
-    }
-    unlink(errf);
-    if (rename(tmp, out) != 0) {
-        unlink(tmp);
+            snprintf(pl->reason, sizeof pl->reason, "%s", why);
         return -1;
     }
     pl->written++;
@@ -997,7 +957,7 @@ static void plot_speedup(plotter *pl, const rp_set *s, const ds_view *dv, int in
         if (!isfinite(base))
             continue;
         char lab[128];
-        gp_clean(lab, sizeof lab, dv->labels[l]);
+        sw_rx_gp_clean(lab, sizeof lab, dv->labels[l]);
         sw_rx_printf(&d, "%s\"%s\" x\n", series ? "\n\n" : "", lab);
         for (int c = 0; c < dv->nthreads; c++) {
             const rp_rec *r = find(s, dv->name, dv->labels[l], dv->threads[c]);
@@ -1014,7 +974,7 @@ static void plot_speedup(plotter *pl, const rp_set *s, const ds_view *dv, int in
     snprintf(base, sizeof base, "speedup-%d", index);
     snprintf(dat, sizeof dat, "%s/%s.dat", pl->dir, base);
     if (write_text(dat, &d, err) == 0) {
-        gp_clean(name, sizeof name, dv->name);
+        sw_rx_gp_clean(name, sizeof name, dv->name);
         snprintf(title, sizeof title, "Speedup over %s, %s", isfinite(dv->best_serial) ? "the best serial" : "P=1",
                  name);
         snprintf(vars, sizeof vars, "datafile='%s'; nseries=%d; plottitle='%s'; maxp=%d", dat, series, title,
@@ -1041,7 +1001,7 @@ static void plot_breakdown(plotter *pl, const rp_set *s, const ds_view *dv, int 
             if (!r)
                 continue;
             char lab[128];
-            gp_clean(lab, sizeof lab, r->label);
+            sw_rx_gp_clean(lab, sizeof lab, r->label);
             double sync = 0;
             for (int k = 0; k < K_COUNT; k++)
                 sync += r->sync_s[k];
@@ -1059,7 +1019,7 @@ static void plot_breakdown(plotter *pl, const rp_set *s, const ds_view *dv, int 
     snprintf(base, sizeof base, "breakdown-%d", index);
     snprintf(dat, sizeof dat, "%s/%s.dat", pl->dir, base);
     if (rows && write_text(dat, &d, err) == 0) {
-        gp_clean(name, sizeof name, dv->name);
+        sw_rx_gp_clean(name, sizeof name, dv->name);
         snprintf(title, sizeof title, "Cumulative time over threads, %s", name);
         snprintf(vars, sizeof vars, "datafile='%s'; ncols=%d; plottitle='%s'", dat, split ? 7 : 6, title);
         gp_plot(pl, "breakdown.gp", vars, base);
@@ -1284,7 +1244,7 @@ static void plot_misses(plotter *pl, const rp_rec *const *rows, int n, int by, c
     sw_rx_printf(&d, " upgrades\n");
     for (int i = 0; i < n; i++) {
         char lab[128];
-        gp_clean(lab, sizeof lab, rows[i]->variant);
+        sw_rx_gp_clean(lab, sizeof lab, rows[i]->variant);
         if (by == SIM_BY_P)
             sw_rx_printf(&d, "\"%s P=%d\"", lab, rows[i]->threads);
         else
@@ -1298,7 +1258,7 @@ static void plot_misses(plotter *pl, const rp_rec *const *rows, int n, int by, c
     snprintf(base, sizeof base, "sim-misses-%d", index);
     snprintf(dat, sizeof dat, "%s/%s.dat", pl->dir, base);
     if (write_text(dat, &d, err) == 0) {
-        gp_clean(t, sizeof t, title);
+        sw_rx_gp_clean(t, sizeof t, title);
         snprintf(vars, sizeof vars, "datafile='%s'; ncols=%d; plottitle='%s'; ylab='misses per 1000 references'",
                  dat, SW_RSIM_KINDS + 2, t);
         gp_plot(pl, "misses.gp", vars, base);
@@ -1534,7 +1494,7 @@ static int sim_workingset_tables(outputs *o, plotter *pl, const rp_set *s, int *
         snprintf(base, sizeof base, "sim-workingset-%d", *index);
         snprintf(dat, sizeof dat, "%s/%s.dat", pl->dir, base);
         if (!pl->reason[0] && write_text(dat, &d, err) == 0) {
-            gp_clean(tt, sizeof tt, title);
+            sw_rx_gp_clean(tt, sizeof tt, title);
             snprintf(vars, sizeof vars, "datafile='%s'; nseries=%d; plottitle='%s'", dat, nc, tt);
             gp_plot(pl, "workingset.gp", vars, base);
             char p[1500];

@@ -240,36 +240,25 @@ void sw_rx_emit(sw_rx_ctx *cx, const char *title, const sw_rx_table *t, const ch
 
 /* ---- plots ------------------------------------------------------------------------- */
 
-/* One template, one terminal, to a temporary renamed into place; on failure
- * the first line gnuplot printed is the reason. */
-static int gp_run(sw_rx_ctx *cx, const char *tmpl, const char *vars, const char *base, const char *ext)
+int sw_rx_gnuplot(const char *gnuplot, const char *script, const char *term, const char *vars,
+                  const char *out, const char *errf, char *why, size_t whyn)
 {
-    const sw_report_extra_opts *xo = cx->xo;
-    char out[1400], tmp[1500], script[1400], errf[1400];
-    snprintf(out, sizeof out, "%s/%s.%s", xo->plot_dir, base, ext);
+    char tmp[1500];
     snprintf(tmp, sizeof tmp, "%s.tmp%ld", out, (long)getpid());
-    snprintf(script, sizeof script, "%s/%s", xo->templates, tmpl);
-    snprintf(errf, sizeof errf, "%s/.gnuplot-errors-%s", xo->plot_dir, base);
-    if (access(script, R_OK) != 0) {
-        snprintf(cx->plot_skipped, sizeof cx->plot_skipped, "template '%.400s' not found", script);
-        return -1;
-    }
-    const char *term = !strcmp(ext, "svg") ? "svg size 800,500 dynamic enhanced font 'sans,12'"
-                                           : "pngcairo size 1000,625 font 'sans,11'";
     size_t need = strlen(term) + strlen(tmp) + strlen(vars) + 64;
     char *expr = malloc(need);
     if (!expr) {
-        snprintf(cx->plot_skipped, sizeof cx->plot_skipped, "out of memory");
+        snprintf(why, whyn, "out of memory");
         return -1;
     }
     snprintf(expr, need, "set terminal %s; set output '%s'; %s", term, tmp, vars);
-    char *argv[] = { (char *)xo->gnuplot, "-e", expr, script, NULL };
+    char *argv[] = { (char *)gnuplot, "-e", expr, (char *)script, NULL };
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 2, errf, O_WRONLY | O_CREAT | O_TRUNC, 0644);
     pid_t pid;
-    int rc = posix_spawnp(&pid, xo->gnuplot, &fa, NULL, argv, environ);
+    int rc = posix_spawnp(&pid, gnuplot, &fa, NULL, argv, environ);
     posix_spawn_file_actions_destroy(&fa);
     free(expr);
     int status = 0;
@@ -287,17 +276,38 @@ static int gp_run(sw_rx_ctx *cx, const char *tmpl, const char *vars, const char 
             fclose(f);
             first[strcspn(first, "\n")] = '\0';
         }
-        snprintf(cx->plot_skipped, sizeof cx->plot_skipped, "gnuplot failed on %s: %s", tmpl,
+        const char *slash = strrchr(script, '/');
+        snprintf(why, whyn, "gnuplot failed on %s: %s", slash ? slash + 1 : script,
                  rc ? strerror(rc) : first[0] ? first : "no output");
         unlink(errf);
         return -1;
     }
     unlink(errf);
     if (rename(tmp, out) != 0) {
-        snprintf(cx->plot_skipped, sizeof cx->plot_skipped, "cannot rename '%s': %s", tmp, strerror(errno));
+        snprintf(why, whyn, "cannot rename '%s': %s", tmp, strerror(errno));
         unlink(tmp);
         return -1;
     }
+    return 0;
+}
+
+/* One template, one terminal (sw_rx_gnuplot); on failure the reason is
+ * kept in cx->plot_skipped. */
+static int gp_run(sw_rx_ctx *cx, const char *tmpl, const char *vars, const char *base, const char *ext)
+{
+    const sw_report_extra_opts *xo = cx->xo;
+    char out[1400], script[1400], errf[1400];
+    snprintf(out, sizeof out, "%s/%s.%s", xo->plot_dir, base, ext);
+    snprintf(script, sizeof script, "%s/%s", xo->templates, tmpl);
+    snprintf(errf, sizeof errf, "%s/.gnuplot-errors-%s", xo->plot_dir, base);
+    if (access(script, R_OK) != 0) {
+        snprintf(cx->plot_skipped, sizeof cx->plot_skipped, "template '%.400s' not found", script);
+        return -1;
+    }
+    const char *term = !strcmp(ext, "svg") ? "svg size 800,500 dynamic enhanced font 'sans,12'"
+                                           : "pngcairo size 1000,625 font 'sans,11'";
+    if (sw_rx_gnuplot(xo->gnuplot, script, term, vars, out, errf, cx->plot_skipped, sizeof cx->plot_skipped))
+        return -1;
     cx->plots++;
     return 0;
 }

@@ -76,6 +76,11 @@ void sw_rx_printf(sw_rx_buf *b, const char *fmt, ...) __attribute__((format(prin
 void sw_rx_html(sw_rx_buf *b, const char *s);   /* & < > " ' escaped */
 void sw_rx_md(sw_rx_buf *b, const char *s);     /* | escaped, newlines folded */
 void sw_rx_csv(sw_rx_buf *b, const char *s);    /* RFC 4180 quoting */
+/* Runs gnuplot on script with `set terminal TERM; set output ...; VARS`
+ * into out, through a temporary renamed into place; stderr goes to errf.
+ * -1 with the reason in why (gnuplot's first line) when nothing usable came. */
+int sw_rx_gnuplot(const char *gnuplot, const char *script, const char *term, const char *vars,
+                  const char *out, const char *errf, char *why, size_t whyn);
 /* gnuplot string-literal content: quotes, backslashes, newlines -> '_' */
 void sw_rx_gp_clean(char *out, size_t n, const char *s);
 
