@@ -16,19 +16,6 @@
 #include "sw_run.h"
 #include "sw_volume.h"
 
-static json_t *counts_json(const sim_counts *c)
-{
-    json_t *o = json_pack("{s:I, s:I, s:I, s:f, s:I, s:I, s:I, s:I, s:I, s:I}", "refs", (json_int_t)c->refs,
-                          "writes", (json_int_t)c->writes, "misses", (json_int_t)c->misses, "miss_rate",
-                          c->refs ? (double)c->misses / (double)c->refs : 0.0, "upgrades", (json_int_t)c->upgrades,
-                          "local", (json_int_t)c->local, "remote_2hop", (json_int_t)c->remote_2hop,
-                          "remote_3hop", (json_int_t)c->remote_3hop, "stall_cycles", (json_int_t)c->stall_cycles,
-                          "contention_cycles", (json_int_t)c->contention_cycles);
-    for (int k = 0; k < SIM_NKINDS; k++)
-        json_object_set_new(o, sim_kind_name((sim_kind)k), json_integer((json_int_t)c->kind[k]));
-    return o;
-}
-
 int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
                        json_t **out, sw_error *err)
 {
@@ -88,7 +75,6 @@ int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer 
     double host_s = (sw_now_ns() - t0) / 1e9;
     sim_phase_cycles pc;
     sim_result_finish(&res, N, &mach, b, &pc);
-    uint64_t *busy = pc.busy, *stall = pc.stall, *sync = pc.sync, idle = pc.idle;
     sw_image img = { r->opts.image_w, r->opts.image_h, r->final };
     res.image_checksum = sw_image_checksum(&img);
     sim_stats_get(sim_backend_cache(b), 0, st);
@@ -97,52 +83,14 @@ int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer 
 
     json_t *rec = sw_record_build(&o, vi, &res, NULL);
     json_object_set_new(rec, "kind", json_string("simulated"));
-    json_t *sim = json_object(), *phases = json_object(), *sweep = json_array();
-    uint64_t tb = 0, ts = 0, tw = 0;
-    for (int ph = 0; ph < SIM_NPHASES; ph++) {
-        sim_counts cc;
-        sim_stats_sum(st, ph, &cc);
-        json_t *jp = counts_json(&cc);
-        json_object_set_new(jp, "busy_s", json_real(sim_cycles_to_s(&mach, busy[ph])));
-        json_object_set_new(jp, "stall_s", json_real(sim_cycles_to_s(&mach, stall[ph])));
-        json_object_set_new(jp, "sync_s", json_real(sim_cycles_to_s(&mach, sync[ph])));
-        json_object_set_new(phases, sim_phase_name((sim_phase)ph), jp);
-        tb += busy[ph];
-        ts += stall[ph];
-        tw += sync[ph];
+    json_t *sim = sim_result_json(&mach, b, P, N, nviews, &pc, host_s);
+    if (!sim) {
+        json_decref(rec);
+        sw_error_set(err, "out of memory for the simulated record");
+        goto done;
     }
-    sim_counts tot;
-    sim_stats_sum(st, -1, &tot);
-    for (int v = 1; v < nviews; v++) {
-        sim_stats_get(sim_backend_cache(b), v, st);
-        sim_counts cc;
-        sim_stats_sum(st, -1, &cc);
-        json_t *jv = counts_json(&cc);
-        json_object_set_new(jv, "cache_size", json_integer((json_int_t)st->cache_size));
-        json_object_set_new(jv, "assoc", json_integer(st->assoc));
-        json_array_append_new(sweep, jv);
-    }
-    sim_stats_get(sim_backend_cache(b), 0, st);
-    json_object_set_new(sim, "machine", json_string(mach.name));
-    json_object_set_new(sim, "machine_file", json_string(mach.path));
-    json_object_set_new(sim, "procs", json_integer(P));
-    json_object_set_new(sim, "cache_size", json_integer((json_int_t)st->cache_size));
-    json_object_set_new(sim, "line", json_integer(st->line));
-    json_object_set_new(sim, "assoc", json_integer(st->assoc));
     json_object_set_new(sim, "override", json_pack("{s:I, s:i, s:i}", "cache_size", (json_int_t)c->cache_size,
                                                    "line", (int)c->line, "assoc", (int)c->assoc));
-    json_object_set_new(sim, "clock_mhz", json_real(mach.clock_mhz));
-    json_object_set_new(sim, "busy_cycles", json_pack("{s:f, s:f, s:f, s:f}", "sample", mach.busy.voxel, "run",
-                                                      mach.busy.run, "pixel_skipped", mach.busy.pixel_skipped,
-                                                      "pixel_warped", mach.busy.pixel_warped));
-    json_object_set_new(sim, "total", counts_json(&tot));
-    json_object_set_new(sim, "phases", phases);
-    json_object_set_new(sim, "time_s", json_pack("{s:f, s:f, s:f, s:f}", "busy", sim_cycles_to_s(&mach, tb),
-                                                 "stall", sim_cycles_to_s(&mach, ts), "sync",
-                                                 sim_cycles_to_s(&mach, tw), "idle", sim_cycles_to_s(&mach, idle)));
-    json_object_set_new(sim, "frame_s", json_real(sim_cycles_to_s(&mach, sim_backend_cycles(b)) / N));
-    json_object_set_new(sim, "host_s", json_real(host_s));
-    json_object_set_new(sim, "sweep", sweep);
     json_object_set_new(rec, "sim", sim);
     *out = rec;
     rc = 0;

@@ -144,19 +144,6 @@ static void print_counts(const char *label, const sim_counts *c)
            (unsigned long long)c->local, (unsigned long long)c->remote_2hop, (unsigned long long)c->remote_3hop);
 }
 
-static json_t *counts_json(const sim_counts *c)
-{
-    json_t *o = json_pack("{s:I, s:I, s:I, s:f, s:I, s:I, s:I, s:I, s:I, s:I}", "refs", (json_int_t)c->refs,
-                          "writes", (json_int_t)c->writes, "misses", (json_int_t)c->misses, "miss_rate",
-                          c->refs ? (double)c->misses / (double)c->refs : 0.0, "upgrades", (json_int_t)c->upgrades,
-                          "local", (json_int_t)c->local, "remote_2hop", (json_int_t)c->remote_2hop,
-                          "remote_3hop", (json_int_t)c->remote_3hop, "stall_cycles", (json_int_t)c->stall_cycles,
-                          "contention_cycles", (json_int_t)c->contention_cycles);
-    for (int k = 0; k < SIM_NKINDS; k++)
-        json_object_set_new(o, sim_kind_name((sim_kind)k), json_integer((json_int_t)c->kind[k]));
-    return o;
-}
-
 static int run_bench(const sim_cmd_opts *so, sw_error *err)
 {
     sim_machine m;
@@ -345,7 +332,6 @@ int sw_cmd_sim(int argc, char **argv)
         printf("  %10s %6s %10s %7s %9s %9s %9s %9s %9s\n", "size", "assoc", "misses", "rate", "cold", "capacity",
                "conflict", "true-sh", "false-sh");
     }
-    json_t *sweep = json_array();
     for (int v = 1; v < nviews; v++) {
         sim_stats *sv = calloc(1, sizeof *sv);
         if (!sv)
@@ -357,10 +343,6 @@ int sw_cmd_sim(int argc, char **argv)
                sv->assoc, (unsigned long long)c.misses, pct(c.misses, c.refs), (unsigned long long)c.kind[SIM_COLD],
                (unsigned long long)c.kind[SIM_CAPACITY], (unsigned long long)c.kind[SIM_CONFLICT],
                (unsigned long long)c.kind[SIM_TRUE_SHARING], (unsigned long long)c.kind[SIM_FALSE_SHARING]);
-        json_t *jv = counts_json(&c);
-        json_object_set_new(jv, "cache_size", json_integer((json_int_t)sv->cache_size));
-        json_object_set_new(jv, "assoc", json_integer(sv->assoc));
-        json_array_append_new(sweep, jv);
         free(sv);
     }
     printf("host: %.2f s for %llu references (%.1f M refs/s), simulator state %.1f MiB; image checksum %016llx\n",
@@ -369,35 +351,7 @@ int sw_cmd_sim(int argc, char **argv)
     if (o.json[0]) {
         json_t *rec = sw_record_build(&o, &vi, &res, NULL);
         json_object_set_new(rec, "kind", json_string("simulated"));
-        json_t *sim = json_object(), *phases = json_object();
-        for (int ph = 0; ph < SIM_NPHASES; ph++) {
-            sim_counts c;
-            sim_stats_sum(st, ph, &c);
-            json_t *jp = counts_json(&c);
-            json_object_set_new(jp, "busy_s", json_real(sim_cycles_to_s(&m, busy[ph])));
-            json_object_set_new(jp, "stall_s", json_real(sim_cycles_to_s(&m, stall[ph])));
-            json_object_set_new(jp, "sync_s", json_real(sim_cycles_to_s(&m, sync[ph])));
-            json_object_set_new(phases, sim_phase_name((sim_phase)ph), jp);
-        }
-        json_object_set_new(sim, "machine", json_string(m.name));
-        json_object_set_new(sim, "machine_file", json_string(m.path));
-        json_object_set_new(sim, "procs", json_integer(P));
-        json_object_set_new(sim, "cache_size", json_integer((json_int_t)st->cache_size));
-        json_object_set_new(sim, "line", json_integer(st->line));
-        json_object_set_new(sim, "assoc", json_integer(st->assoc));
-        json_object_set_new(sim, "clock_mhz", json_real(m.clock_mhz));
-        json_object_set_new(sim, "busy_cycles", json_pack("{s:f, s:f, s:f, s:f}", "sample", m.busy.voxel, "run",
-                                                          m.busy.run, "pixel_skipped", m.busy.pixel_skipped,
-                                                          "pixel_warped", m.busy.pixel_warped));
-        json_object_set_new(sim, "total", counts_json(&tot));
-        json_object_set_new(sim, "phases", phases);
-        json_object_set_new(sim, "time_s", json_pack("{s:f, s:f, s:f, s:f}", "busy", sim_cycles_to_s(&m, tb),
-                                                     "stall", sim_cycles_to_s(&m, ts), "sync",
-                                                     sim_cycles_to_s(&m, tw), "idle", sim_cycles_to_s(&m, idle)));
-        json_object_set_new(sim, "frame_s", json_real(frame_s));
-        json_object_set_new(sim, "host_s", json_real(host_s));
-        json_object_set_new(sim, "sweep", sweep);
-        sweep = NULL;
+        json_t *sim = sim_result_json(&m, b, P, N, nviews, &pc, host_s);
         json_object_set_new(rec, "sim", sim);
         if (sw_record_write(o.json, rec, 0, &err) != 0)
             status = sw_cmd_fail("sim", &err);
@@ -405,7 +359,6 @@ int sw_cmd_sim(int argc, char **argv)
             printf("record: %s\n", o.json);
         json_decref(rec);
     }
-    json_decref(sweep);
     free(st);
 done:
     sw_run_result_free(&res);

@@ -1,5 +1,6 @@
 #include "sim_result.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 void sim_result_add_frame(sw_run_result *res, int n, const sim_machine *m, const sim_backend *b,
@@ -52,4 +53,71 @@ void sim_result_finish(sw_run_result *res, int frames, const sim_machine *m, con
     res->p75_ms = sw_quantile(res->frame_ms, frames, 0.75);
     res->min_ms = sw_quantile(res->frame_ms, frames, 0);
     res->max_ms = sw_quantile(res->frame_ms, frames, 1);
+}
+
+json_t *sim_counts_json(const sim_counts *c)
+{
+    json_t *o = json_pack("{s:I, s:I, s:I, s:f, s:I, s:I, s:I, s:I, s:I, s:I}", "refs", (json_int_t)c->refs,
+                          "writes", (json_int_t)c->writes, "misses", (json_int_t)c->misses, "miss_rate",
+                          c->refs ? (double)c->misses / (double)c->refs : 0.0, "upgrades", (json_int_t)c->upgrades,
+                          "local", (json_int_t)c->local, "remote_2hop", (json_int_t)c->remote_2hop,
+                          "remote_3hop", (json_int_t)c->remote_3hop, "stall_cycles", (json_int_t)c->stall_cycles,
+                          "contention_cycles", (json_int_t)c->contention_cycles);
+    for (int k = 0; k < SIM_NKINDS; k++)
+        json_object_set_new(o, sim_kind_name((sim_kind)k), json_integer((json_int_t)c->kind[k]));
+    return o;
+}
+
+json_t *sim_result_json(const sim_machine *m, sim_backend *b, int procs, int frames, int nviews,
+                        const sim_phase_cycles *pc, double host_s)
+{
+    sim_stats *st = calloc(1, sizeof *st);
+    if (!st)
+        return NULL;
+    json_t *sim = json_object(), *phases = json_object(), *sweep = json_array();
+    uint64_t tb = 0, ts = 0, tw = 0;
+    sim_stats_get(sim_backend_cache(b), 0, st);
+    for (int ph = 0; ph < SIM_NPHASES; ph++) {
+        sim_counts c;
+        sim_stats_sum(st, ph, &c);
+        json_t *jp = sim_counts_json(&c);
+        json_object_set_new(jp, "busy_s", json_real(sim_cycles_to_s(m, pc->busy[ph])));
+        json_object_set_new(jp, "stall_s", json_real(sim_cycles_to_s(m, pc->stall[ph])));
+        json_object_set_new(jp, "sync_s", json_real(sim_cycles_to_s(m, pc->sync[ph])));
+        json_object_set_new(phases, sim_phase_name((sim_phase)ph), jp);
+        tb += pc->busy[ph];
+        ts += pc->stall[ph];
+        tw += pc->sync[ph];
+    }
+    sim_counts tot;
+    sim_stats_sum(st, -1, &tot);
+    json_object_set_new(sim, "machine", json_string(m->name));
+    json_object_set_new(sim, "machine_file", json_string(m->path));
+    json_object_set_new(sim, "procs", json_integer(procs));
+    json_object_set_new(sim, "cache_size", json_integer((json_int_t)st->cache_size));
+    json_object_set_new(sim, "line", json_integer(st->line));
+    json_object_set_new(sim, "assoc", json_integer(st->assoc));
+    json_object_set_new(sim, "clock_mhz", json_real(m->clock_mhz));
+    json_object_set_new(sim, "busy_cycles", json_pack("{s:f, s:f, s:f, s:f}", "sample", m->busy.voxel, "run",
+                                                      m->busy.run, "pixel_skipped", m->busy.pixel_skipped,
+                                                      "pixel_warped", m->busy.pixel_warped));
+    json_object_set_new(sim, "total", sim_counts_json(&tot));
+    json_object_set_new(sim, "phases", phases);
+    json_object_set_new(sim, "time_s", json_pack("{s:f, s:f, s:f, s:f}", "busy", sim_cycles_to_s(m, tb), "stall",
+                                                 sim_cycles_to_s(m, ts), "sync", sim_cycles_to_s(m, tw), "idle",
+                                                 sim_cycles_to_s(m, pc->idle)));
+    json_object_set_new(sim, "frame_s", json_real(sim_cycles_to_s(m, sim_backend_cycles(b)) / frames));
+    json_object_set_new(sim, "host_s", json_real(host_s));
+    for (int v = 1; v < nviews; v++) {
+        sim_stats_get(sim_backend_cache(b), v, st);
+        sim_counts c;
+        sim_stats_sum(st, -1, &c);
+        json_t *jv = sim_counts_json(&c);
+        json_object_set_new(jv, "cache_size", json_integer((json_int_t)st->cache_size));
+        json_object_set_new(jv, "assoc", json_integer(st->assoc));
+        json_array_append_new(sweep, jv);
+    }
+    json_object_set_new(sim, "sweep", sweep);
+    free(st);
+    return sim;
 }
