@@ -18,6 +18,10 @@
 #ifndef SW_WARP_COMMON
 #define SW_WARP_COMMON
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 /* The range of X in row Y whose source lies inside the intermediate image
  * (a superset by two pixels; pixels outside are zero). */
 static void sw_warp_row_span(const sw_renderer *r, int Y, int *xa, int *xb)
@@ -101,8 +105,9 @@ SW_WARP_PIXEL(const sw_renderer *r, sw_scratch *s, int X, double cu, double cv, 
             const float *p = base + ((size_t)v0 * (size_t)iw + (size_t)u0) * 2, *q = p + (size_t)iw * 2;
             SW_TRACE_R(p, 4 * sizeof(float));
             SW_TRACE_R(q, 4 * sizeof(float));
-            float c = w00 * p[0] + w10 * p[2] + w01 * q[0] + w11 * q[2];
-            float a = w00 * p[1] + w10 * p[3] + w01 * q[1] + w11 * q[3];
+            /* grouped by source row, as the interior loop's lanes add */
+            float c = (w00 * p[0] + w10 * p[2]) + (w01 * q[0] + w11 * q[2]);
+            float a = (w00 * p[1] + w10 * p[3]) + (w01 * q[1] + w11 * q[3]);
             out[0] = out[1] = out[2] = c;
             out[3] = a > 1.0f ? 1.0f : a;   /* weights may sum to 1 + 1 ulp */
             return;
@@ -138,15 +143,135 @@ SW_WARP_PIXEL(const sw_renderer *r, sw_scratch *s, int X, double cu, double cv, 
     memcpy(out, acc, sizeof acc);
 }
 
-/* Final pixels [xa, xb) of row Y. */
+#ifndef SW_WARP_INTERIOR_COMMON
+#define SW_WARP_INTERIOR_COMMON
+/* Whether final pixel X of the row with terms (cu, cv) has its whole 2x2
+ * footprint inside the composited rows: the case the interior loop takes.
+ * The same floors as the pixel function (u, v > -1 there). */
+static inline int sw_warp_inside(const sw_renderer *r, int X, double cu, double cv)
+{
+    const double u = r->f.inv[0] * X + cu, v = r->f.inv[3] * X + cv;
+    if (!(u >= 0.0 && v >= 0.0 && u < r->f.iw && v < r->row_hi))
+        return 0;
+    const int u0 = (int)u, v0 = (int)v;
+    return u0 + 1 < r->f.iw && v0 >= r->row_lo && v0 + 1 < r->row_hi;
+}
+
+/* The pixels of [xa, xb) that sw_warp_inside accepts form one interval (u
+ * and v are linear in X, so each bound holds on a half-line): estimated
+ * from the inverse map, then made exact at both ends. */
+static void sw_warp_interior(const sw_renderer *r, int xa, int xb, double cu, double cv, int *ia, int *ib)
+{
+    const double *inv = r->f.inv;
+    double lo = xa, hi = xb;
+    const double b[2][2] = { { 0.0, (double)r->f.iw - 1.0 }, { (double)r->row_lo, (double)r->row_hi - 1.0 } };
+    const double a[2] = { inv[0], inv[3] }, c[2] = { cu, cv };
+    for (int d = 0; d < 2 && lo < hi; d++) {
+        if (a[d] == 0) {
+            if (!(c[d] >= b[d][0] && c[d] < b[d][1]))
+                lo = hi;
+            continue;
+        }
+        double x1 = (b[d][0] - c[d]) / a[d], x2 = (b[d][1] - c[d]) / a[d];
+        lo = fmax(lo, fmin(x1, x2));
+        hi = fmin(hi, fmax(x1, x2));
+    }
+    int x0 = lo < hi ? (int)ceil(lo) : xb, x1 = lo < hi ? (int)hi : xb;
+    x0 = SW_MIN(SW_MAX(x0, xa), xb);
+    x1 = SW_MIN(SW_MAX(x1, x0), xb);
+    while (x0 > xa && sw_warp_inside(r, x0 - 1, cu, cv))
+        x0--;
+    while (x0 < x1 && !sw_warp_inside(r, x0, cu, cv))
+        x0++;
+    if (x0 == x1) {                     /* the estimate found nothing: look once */
+        while (x0 < xb && !sw_warp_inside(r, x0, cu, cv))
+            x0++;
+        x1 = x0;
+    }
+    while (x1 < xb && sw_warp_inside(r, x1, cu, cv))
+        x1++;
+    while (x1 > x0 && !sw_warp_inside(r, x1 - 1, cu, cv))
+        x1--;
+    *ia = x0;
+    *ib = x1;
+}
+#endif /* SW_WARP_INTERIOR_COMMON */
+
+#define SW_WARP_GREY_INTERIOR SW_WCAT(SW_WARP_BAND_FN, _grey_interior)
+
+/* Grey pixels [x0, x1) whose footprint is inside (sw_warp_interior): the
+ * pixel function's arithmetic, operation for operation (the same doubles,
+ * floors, float weights and sums grouped by source row), without its bounds
+ * tests. With SSE2 (every x86-64) a pixel's (u, v) pair, its weights and
+ * its two 2-pixel source rows each take one vector; IEEE arithmetic lane by
+ * lane gives the scalar bits. */
+static void SW_WARP_GREY_INTERIOR(const sw_renderer *r, sw_scratch *s, int x0, int x1, double cu, double cv,
+                                  float *out)
+{
+    (void)s;
+    const double iu = r->f.inv[0], iv = r->f.inv[3];
+    const size_t iw = (size_t)r->f.iw;
+    const float *const base = r->inter;
+#if defined(__SSE2__) && !defined(SW_WARP_SCALAR)
+    const __m128d m = _mm_set_pd(iv, iu), c = _mm_set_pd(cv, cu);
+    const __m128 one = _mm_set1_ps(1.0f), sel = _mm_castsi128_ps(_mm_set_epi32(-1, -1, 0, 0));
+    for (int X = x0; X < x1; X++) {
+        const __m128d uv = _mm_add_pd(_mm_mul_pd(m, _mm_set1_pd((double)X)), c);
+        const __m128i t = _mm_cvttpd_epi32(uv);               /* (u0, v0): u, v >= 0 here */
+        const __m128 f = _mm_cvtpd_ps(_mm_sub_pd(uv, _mm_cvtepi32_pd(t)));   /* (fu, fv, 0, 0) */
+        const int u0 = _mm_cvtsi128_si32(t), v0 = _mm_cvtsi128_si32(_mm_shuffle_epi32(t, 1));
+        /* (1-fu, 1-fu, fu, fu) times (1-fv) for the first row, fv for the second */
+        const __m128 fuv = _mm_shuffle_ps(f, f, _MM_SHUFFLE(0, 0, 0, 0));
+        const __m128 cu4 = _mm_or_ps(_mm_and_ps(sel, fuv), _mm_andnot_ps(sel, _mm_sub_ps(one, fuv)));
+        const __m128 fv4 = _mm_shuffle_ps(f, f, _MM_SHUFFLE(1, 1, 1, 1));
+        const float *p = base + ((size_t)v0 * iw + (size_t)u0) * 2, *q = p + iw * 2;
+        SW_TRACE_R(p, 4 * sizeof(float));
+        SW_TRACE_R(q, 4 * sizeof(float));
+        const __m128 P = _mm_mul_ps(_mm_mul_ps(cu4, _mm_sub_ps(one, fv4)), _mm_loadu_ps(p));
+        const __m128 Q = _mm_mul_ps(_mm_mul_ps(cu4, fv4), _mm_loadu_ps(q));
+        const __m128 S = _mm_add_ps(_mm_add_ps(P, _mm_movehl_ps(P, P)), _mm_add_ps(Q, _mm_movehl_ps(Q, Q)));
+        /* S = (c, a, ., .): out = (c, c, c, min(a, 1)) */
+        const __m128 A = _mm_min_ss(one, _mm_shuffle_ps(S, S, _MM_SHUFFLE(1, 1, 1, 1)));   /* a > 1 ? 1 : a */
+        const __m128 O = _mm_shuffle_ps(S, _mm_unpacklo_ps(S, A), _MM_SHUFFLE(1, 0, 0, 0));
+        float *o = out + 4 * (size_t)X;
+        SW_TRACE_W(o, 4 * sizeof(float));
+        _mm_storeu_ps(o, O);
+    }
+#else
+    for (int X = x0; X < x1; X++) {
+        const double u = iu * X + cu;
+        const double v = iv * X + cv;
+        const int u0 = (int)u, v0 = (int)v;
+        const float fu = (float)(u - u0), fv = (float)(v - v0);
+        const float w00 = (1 - fu) * (1 - fv), w10 = fu * (1 - fv), w01 = (1 - fu) * fv, w11 = fu * fv;
+        const float *p = base + ((size_t)v0 * iw + (size_t)u0) * 2, *q = p + iw * 2;
+        SW_TRACE_R(p, 4 * sizeof(float));
+        SW_TRACE_R(q, 4 * sizeof(float));
+        const float cc = (w00 * p[0] + w10 * p[2]) + (w01 * q[0] + w11 * q[2]);
+        const float a = (w00 * p[1] + w10 * p[3]) + (w01 * q[1] + w11 * q[3]);
+        float *o = out + 4 * (size_t)X;
+        SW_TRACE_W(o, 4 * sizeof(float));
+        o[0] = o[1] = o[2] = cc;
+        o[3] = a > 1.0f ? 1.0f : a;
+    }
+#endif
+}
+
+/* Final pixels [xa, xb) of row Y: the interior through the tight loop (grey),
+ * the edges through the pixel function. */
 static void SW_WARP_ROW(const sw_renderer *r, sw_scratch *s, int Y, int xa, int xb, float *out)
 {
     double cu, cv;
     sw_warp_row_terms(r->f.inv, Y, &cu, &cv);
-    if (r->nch == 1)
-        for (int X = xa; X < xb; X++)
+    if (r->nch == 1) {
+        int ia, ib;
+        sw_warp_interior(r, xa, xb, cu, cv, &ia, &ib);
+        for (int X = xa; X < ia; X++)
             SW_WARP_PIXEL(r, s, X, cu, cv, 1, out + 4 * (size_t)X);
-    else
+        SW_WARP_GREY_INTERIOR(r, s, ia, ib, cu, cv, out);
+        for (int X = ib; X < xb; X++)
+            SW_WARP_PIXEL(r, s, X, cu, cv, 1, out + 4 * (size_t)X);
+    } else
         for (int X = xa; X < xb; X++)
             SW_WARP_PIXEL(r, s, X, cu, cv, 3, out + 4 * (size_t)X);
 }
@@ -224,4 +349,5 @@ static uint64_t SW_WARP_RECT_FN(sw_renderer *r, sw_scratch *s, int x0, int y0, i
 }
 
 #undef SW_WARP_PIXEL
+#undef SW_WARP_GREY_INTERIOR
 #undef SW_WARP_ROW
