@@ -37,13 +37,18 @@ else
 endif
 
 OPT      ?= -O2
+# Code for the CPU it is built on (the suite measures this machine); images
+# do not depend on it: no FMA contraction, so every build, vector width and
+# optimization level computes the same IEEE operations (`make check-fp`).
+# `make ARCH=` builds for the baseline of the architecture.
+ARCH     ?= -march=native
 WARN     := -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes \
             -Wvla -Wformat=2 -Wpointer-arith -Wcast-align -Wundef
 CPPFLAGS += -D_GNU_SOURCE -Ikernels -Iharness -Idatasets -Imachines -Ireports \
             -I/usr/include/nifti
 GIT_COMMIT := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
-CPPFLAGS += -DSW_GIT_COMMIT='"$(GIT_COMMIT)"' -DSW_BUILD_FLAGS='"$(OPT) $(SANFLAGS)"'
-CFLAGS   += -std=c11 $(OPT) -g $(WARN) $(SANFLAGS) -pthread
+CPPFLAGS += -DSW_GIT_COMMIT='"$(GIT_COMMIT)"' -DSW_BUILD_FLAGS='"$(OPT) $(ARCH) $(SANFLAGS)"'
+CFLAGS   += -std=c11 $(OPT) $(ARCH) -ffp-contract=off -g $(WARN) $(SANFLAGS) -pthread
 CXXFLAGS += -std=c++17 $(OPT) -g -Wall -Wextra $(SANFLAGS) -pthread \
             $(shell pkg-config --cflags OpenImageIO 2>/dev/null)
 PKGS     := OpenEXR OpenImageIO hwloc jansson inih numa zlib
@@ -134,15 +139,17 @@ check-fp:
 	$(MAKE) --no-print-directory BUILD=$(BUILD)-fp-O0 OPT=-O0 $(BUILD)-fp-O0/shearbench
 	$(MAKE) --no-print-directory BUILD=$(BUILD)-fp-O2 OPT=-O2 $(BUILD)-fp-O2/shearbench
 	$(MAKE) --no-print-directory BUILD=$(BUILD)-fp-fast OPT='-O2 -ffast-math' $(BUILD)-fp-fast/shearbench
+	$(MAKE) --no-print-directory BUILD=$(BUILD)-fp-base OPT=-O2 ARCH= $(BUILD)-fp-base/shearbench
 	@set -e; d=$$(mktemp -d); trap 'rm -rf "$$d"' EXIT; status=0; \
-	for b in O0 O2 fast; do for s in $(FP_SCENES); do \
+	for b in O0 O2 fast base; do for s in $(FP_SCENES); do \
 	  $(BUILD)-fp-$$b/shearbench render --scene $$s --frames 3 --step 40 -o "$$d/$$s-$$b-%d.exr" >/dev/null; \
 	done; done; \
 	for s in $(FP_SCENES); do for n in 0 1 2; do \
 	  $(BUILD)-fp-O2/shearbench accuracy --diff "$$d/$$s-O0-$$n.exr" "$$d/$$s-O2-$$n.exr" --bound $(FP_O0_BOUND) || status=1; \
 	  $(BUILD)-fp-O2/shearbench accuracy --diff "$$d/$$s-O2-$$n.exr" "$$d/$$s-fast-$$n.exr" --bound $(FP_FAST_BOUND) || status=1; \
+	  $(BUILD)-fp-O2/shearbench accuracy --diff "$$d/$$s-O2-$$n.exr" "$$d/$$s-base-$$n.exr" --bound 0 || status=1; \
 	done; done; \
-	echo "check-fp: -O0 vs -O2 bound $(FP_O0_BOUND), -O2 vs -O2 -ffast-math bound $(FP_FAST_BOUND) (max abs)"; \
+	echo "check-fp: -O0 vs -O2 bound $(FP_O0_BOUND), -O2 vs -O2 -ffast-math bound $(FP_FAST_BOUND), -O2 ARCH=$(ARCH) vs ARCH= (baseline vectors) bound 0 (max abs)"; \
 	exit $$status
 
 # Simulator speed: synthetic references/s at P = 1 and 32 (full

@@ -67,10 +67,10 @@ static char *reader(char *str, int num, void *stream)
 static const char *const keys[] = { "name", "datasets", "variants", "threads", "chunk", "steal_chunk",
                                     "frames", "step", "warmup", "reps", "size", "view", "counters",
                                     "cell_budget", "machines", "procs", "cache_size", "line", "assoc",
-                                    "sweep_cache", "scene" };
+                                    "sweep_cache", "scene", "rounds" };
 enum { K_NAME, K_DATASETS, K_VARIANTS, K_THREADS, K_CHUNK, K_STEAL, K_FRAMES, K_STEP, K_WARMUP,
        K_REPS, K_SIZE, K_VIEW, K_COUNTERS, K_BUDGET, K_MACHINES, K_PROCS, K_CACHE, K_LINE, K_ASSOC,
-       K_SWEEP, K_SCENE };
+       K_SWEEP, K_SCENE, K_ROUNDS };
 
 static int fail(parse_ctx *c, const char *key, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static int fail(parse_ctx *c, const char *key, const char *fmt, ...)
@@ -177,12 +177,13 @@ static int handler(void *user, const char *section, const char *name, const char
             k = (int)i;
     if (k < 0 && !strcmp(name, "image_size"))
         k = K_SIZE;
-    if (in_sim && k >= 0 && k < K_MACHINES)
+    if (in_sim && k >= 0 && (k < K_MACHINES || k == K_ROUNDS))
         return fail(c, name, "not a simulator key: put it in [matrix] ([sim] holds machines, procs, cache_size, "
                              "line, assoc, sweep_cache)");
     if (k < 0)
         return fail(c, name, "unknown key (known: name, datasets, variants, threads, chunk, steal_chunk, "
-                             "frames, step, warmup, reps, size, view, counters, cell_budget; simulator: "
+                             "frames, step, warmup, reps, rounds, size, view, counters, cell_budget, scene; "
+                             "simulator: "
                              "machines, procs, cache_size, line, assoc, sweep_cache)");
     if (c->seen & (1u << k))
         return fail(c, name, "given twice (first on line %d)", c->key_line[k]);
@@ -234,6 +235,7 @@ static int handler(void *user, const char *section, const char *name, const char
     case K_FRAMES: rc = parse_long(c, name, value, 1, 100000, &m->frames); break;
     case K_WARMUP: rc = parse_long(c, name, value, 0, 100000, &m->warmup); break;
     case K_REPS: rc = parse_long(c, name, value, 1, 100000, &m->reps); break;
+    case K_ROUNDS: rc = parse_long(c, name, value, 1, 1000, &m->rounds); break;
     case K_STEP:
     case K_BUDGET: {
         char *end;
@@ -459,6 +461,7 @@ static void defaults(sw_matrix *m, const char *path)
     snprintf(m->view, sizeof m->view, "130,-15");
     snprintf(m->counters, sizeof m->counters, "auto");
     m->cell_budget_s = 600;
+    m->rounds = 1;
 }
 
 /* Keys that only make sense together, and every machine x override
@@ -478,6 +481,11 @@ static int sim_checks(sw_matrix *m, parse_ctx *c)
     if (c->seen & (1u << K_THREADS)) {
         c->line = c->key_line[K_THREADS];
         return fail(c, "threads", "a simulator matrix (machines) takes procs, not threads"), -1;
+    }
+    if (m->rounds > 1) {
+        c->line = c->key_line[K_ROUNDS];
+        return fail(c, "rounds", "%d: a simulated cell is deterministic, so a simulator matrix (machines) "
+                                 "takes rounds = 1 only", m->rounds), -1;
     }
     for (int a = 0; a < m->nmachines; a++)
         for (int i = 0; i < m->ncaches; i++)
@@ -614,9 +622,20 @@ int sw_matrix_read_done(const char *results, int repair, json_t **ids, sw_error 
         good_end = pos;
         json_t *rec = json_loadb(line, (size_t)len, 0, NULL);
         const char *id = rec ? json_string_value(json_object_get(rec, "cell")) : NULL;
-        if (id && !json_object_get(*ids, id)) {
-            json_object_set_new(*ids, id, json_true());
-            n++;
+        json_t *rv = rec ? json_object_get(rec, "round") : NULL;
+        json_int_t round = json_is_integer(rv) ? json_integer_value(rv) : 1;
+        if (id && round >= 1) {
+            char key[32];
+            snprintf(key, sizeof key, "%lld", (long long)round);
+            json_t *rounds = json_object_get(*ids, id);
+            if (!rounds) {
+                rounds = json_object();
+                json_object_set_new(*ids, id, rounds);
+            }
+            if (!json_object_get(rounds, key)) {
+                json_object_set_new(rounds, key, json_true());
+                n++;
+            }
         }
         json_decref(rec);
     }
@@ -625,6 +644,13 @@ int sw_matrix_read_done(const char *results, int repair, json_t **ids, sw_error 
     if (repair && pos != good_end && truncate(results, good_end) != 0)
         return sw_error_set(err, "cannot cut the torn last line of '%s': %s", results, strerror(errno));
     return n;
+}
+
+int sw_matrix_done_has(const json_t *ids, const char *cell, int round)
+{
+    char key[32];
+    snprintf(key, sizeof key, "%d", round);
+    return json_object_get(json_object_get(ids, cell), key) != NULL;
 }
 
 /* ---- the runner ----------------------------------------------------------------- */
@@ -648,8 +674,8 @@ static json_t *cell_config(const sw_matrix *m, const sw_matrix_cell *c)
                      m->reps, "image_w", m->image_w, "image_h", m->image_h, "view", m->view);
 }
 
-static int write_failed(const char *results, const sw_matrix *m, const sw_matrix_cell *c, const char *reason,
-                        json_t *host, sw_error *err)
+static int write_failed(const char *results, const sw_matrix *m, const sw_matrix_cell *c, int round,
+                        const char *reason, json_t *host, sw_error *err)
 {
     char when[64];
     time_t now = time(NULL);
@@ -659,6 +685,8 @@ static int write_failed(const char *results, const sw_matrix *m, const sw_matrix
     json_t *rec = json_pack("{s:s, s:s, s:s, s:s, s:s, s:s, s:s, s:o}", "schema", SW_RECORD_SCHEMA, "kind",
                             c->sim ? "simulated" : "native", "matrix", m->name, "cell", c->id, "status", "failed", "reason", reason,
                             "time", when, "config", cell_config(m, c));
+    json_object_set_new(rec, "round", json_integer(round));
+    json_object_set_new(rec, "rounds", json_integer(m->rounds));
     if (host)
         json_object_set(rec, "host", host);
     int rc = sw_record_write(results, rec, 1, err);
@@ -901,6 +929,41 @@ static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r,
     return 0;
 }
 
+/* The renderer of one dataset, built once and shared (copy-on-write) by
+ * every run of its cells. */
+typedef struct loaded_ds {
+    sw_renderer r;
+    sw_volume_info vi;
+    char name[SW_MATRIX_NAME];
+    int have;
+    char err[SW_ERROR_MAX];
+} loaded_ds;
+
+static void load_dataset(const sw_matrix *m, const sw_matrix_cell *c, loaded_ds *ds)
+{
+    if (!strcmp(ds->name, c->dataset))
+        return;
+    if (ds->have)
+        sw_renderer_free(&ds->r);
+    ds->have = 0;
+    ds->err[0] = '\0';
+    snprintf(ds->name, sizeof ds->name, "%s", c->dataset);
+    sw_volume vol;
+    sw_error e2 = { { 0 }, 0 };
+    sw_opts o;
+    sw_matrix_cell_opts(m, c, &o, NULL);
+    if (sw_dataset_load(c->dataset, &vol, &e2) == 0) {
+        sw_volume_info_from(&ds->vi, &vol);
+        if (sw_renderer_init(&ds->r, &vol, &o.render, &e2) == 0) {
+            ds->have = 1;
+            ds->vi.nonempty = ds->r.rle.nonempty;
+        }
+    }
+    sw_volume_free(&vol);
+    if (!ds->have)
+        snprintf(ds->err, sizeof ds->err, "%s", e2.msg);
+}
+
 int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_run_stats *st, sw_error *err)
 {
     memset(st, 0, sizeof *st);
@@ -928,100 +991,85 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
             }
         }
     }
-    int total = 0;
+    int rounds = SW_MAX(m->rounds, 1), total = 0;
     for (int i = 0; i < m->ncells; i++)
-        if (!json_object_get(done, m->cells[i].id))
-            total++;
-    st->skipped = m->ncells - total;
+        for (int k = 1; k <= rounds; k++)
+            total += !sw_matrix_done_has(done, m->cells[i].id, k);
+    st->skipped = m->ncells * rounds - total;
 
     json_t *host = NULL;
     sw_host h;
     if (sw_host_collect(&h, NULL) == 0)
         host = sw_host_to_json(&h);
 
-    sw_renderer r;
-    memset(&r, 0, sizeof r);
-    sw_volume_info vi;
-    memset(&vi, 0, sizeof vi);
-    char loaded[SW_MATRIX_NAME] = "";
-    int have_r = 0;
-    char load_err[SW_ERROR_MAX] = "";
+    loaded_ds ds;
+    memset(&ds, 0, sizeof ds);
     int rc = SW_MATRIX_OK, index = 0;
     double t0 = now_s();
-    for (int i = 0; i < m->ncells; i++) {
-        const sw_matrix_cell *c = &m->cells[i];
-        if (json_object_get(done, c->id))
-            continue;
-        if ((ro->stop && *ro->stop) || (ro->max_cells > 0 && st->run >= ro->max_cells)) {
-            rc = SW_MATRIX_STOPPED;
-            break;
+    /* Cells come dataset-major from expand(), so [g, end) is one dataset;
+     * its rounds interleave its cells and it is loaded once. */
+    for (int g = 0, end; g < m->ncells && rc == SW_MATRIX_OK; g = end) {
+        for (end = g + 1; end < m->ncells && !strcmp(m->cells[end].dataset, m->cells[g].dataset); end++) {
         }
-        if (strcmp(loaded, c->dataset)) {
-            if (have_r)
-                sw_renderer_free(&r);
-            have_r = 0;
-            load_err[0] = '\0';
-            snprintf(loaded, sizeof loaded, "%s", c->dataset);
-            sw_volume vol;
-            sw_error e2 = { { 0 }, 0 };
-            sw_opts o;
-            sw_matrix_cell_opts(m, c, &o, NULL);
-            if (sw_dataset_load(c->dataset, &vol, &e2) == 0) {
-                sw_volume_info_from(&vi, &vol);
-                if (sw_renderer_init(&r, &vol, &o.render, &e2) == 0) {
-                    have_r = 1;
-                    vi.nonempty = r.rle.nonempty;
+        for (int round = 1; round <= rounds && rc == SW_MATRIX_OK; round++)
+            for (int i = g; i < end; i++) {
+                const sw_matrix_cell *c = &m->cells[i];
+                if (sw_matrix_done_has(done, c->id, round))
+                    continue;
+                if ((ro->stop && *ro->stop) || (ro->max_cells > 0 && st->run >= ro->max_cells)) {
+                    rc = SW_MATRIX_STOPPED;
+                    break;
                 }
+                load_dataset(m, c, &ds);
+                index++;
+                sw_matrix_event ev = { .index = index, .total = total, .cell = c, .round = round,
+                                       .rounds = rounds, .elapsed_s = now_s() - t0 };
+                if (ro->event)
+                    ro->event(ro->ctx, &ev);
+                double c0 = now_s();
+                cell_outcome out;
+                if (!ds.have) {
+                    memset(&out, 0, sizeof out);
+                    snprintf(out.reason, sizeof out.reason, "dataset: %s", ds.err);
+                } else if (run_cell(m, c, &ds.r, &ds.vi, host, ro->out_dir, ro->stop, &out, err) != 0) {
+                    rc = -1;
+                    break;
+                }
+                if (out.stopped) {
+                    rc = SW_MATRIX_STOPPED;
+                    break;
+                }
+                int wrc;
+                if (out.ok) {
+                    json_object_set_new(out.rec, "round", json_integer(round));
+                    json_object_set_new(out.rec, "rounds", json_integer(rounds));
+                    wrc = sw_record_write(results, out.rec, 1, err);
+                    json_t *fm = json_object_get(json_object_get(out.rec, "result"), "frame_ms");
+                    ev.median_ms = json_number_value(json_object_get(fm, "median"));
+                    ev.p25_ms = json_number_value(json_object_get(fm, "p25"));
+                    ev.p75_ms = json_number_value(json_object_get(fm, "p75"));
+                    json_decref(out.rec);
+                    st->ok++;
+                } else {
+                    wrc = write_failed(results, m, c, round, out.reason, host, err);
+                    st->failed++;
+                    ev.reason = out.reason;
+                }
+                st->run++;
+                if (wrc != 0) {
+                    rc = -1;
+                    break;
+                }
+                ev.finished = 1;
+                ev.ok = out.ok;
+                ev.cell_s = now_s() - c0;
+                ev.elapsed_s = now_s() - t0;
+                if (ro->event)
+                    ro->event(ro->ctx, &ev);
             }
-            sw_volume_free(&vol);
-            if (!have_r)
-                snprintf(load_err, sizeof load_err, "%s", e2.msg);
-        }
-        index++;
-        sw_matrix_event ev = { .index = index, .total = total, .cell = c, .elapsed_s = now_s() - t0 };
-        if (ro->event)
-            ro->event(ro->ctx, &ev);
-        double c0 = now_s();
-        cell_outcome out;
-        if (!have_r) {
-            memset(&out, 0, sizeof out);
-            snprintf(out.reason, sizeof out.reason, "dataset: %s", load_err);
-        } else if (run_cell(m, c, &r, &vi, host, ro->out_dir, ro->stop, &out, err) != 0) {
-            rc = -1;
-            break;
-        }
-        if (out.stopped) {
-            rc = SW_MATRIX_STOPPED;
-            break;
-        }
-        int wrc;
-        if (out.ok) {
-            wrc = sw_record_write(results, out.rec, 1, err);
-            json_t *fm = json_object_get(json_object_get(out.rec, "result"), "frame_ms");
-            ev.median_ms = json_number_value(json_object_get(fm, "median"));
-            ev.p25_ms = json_number_value(json_object_get(fm, "p25"));
-            ev.p75_ms = json_number_value(json_object_get(fm, "p75"));
-            json_decref(out.rec);
-            st->ok++;
-        } else {
-            wrc = write_failed(results, m, c, out.reason, host, err);
-            st->failed++;
-            ev.reason = out.reason;
-        }
-        st->run++;
-        if (wrc != 0) {
-            rc = -1;
-            break;
-        }
-        ev.finished = 1;
-        ev.ok = out.ok;
-        ev.cell_s = now_s() - c0;
-        ev.elapsed_s = now_s() - t0;
-        if (ro->event)
-            ro->event(ro->ctx, &ev);
     }
-    if (have_r)
-        sw_renderer_free(&r);
+    if (ds.have)
+        sw_renderer_free(&ds.r);
     json_decref(host);
     json_decref(done);
     if (rc == SW_MATRIX_OK && st->failed)

@@ -18,6 +18,7 @@
  *   view        = 130,-15
  *   counters    = auto
  *   cell_budget = 600                     ; seconds per cell before it is failed
+ *   rounds      = 1                       ; 1..1000: interleaved rounds (below)
  *
  * Simulated cells (`shearbench sim` in the cell process, through the sim
  * backend, not an exec): a matrix with `machines` is a simulator matrix. Its
@@ -60,6 +61,18 @@
  * CHECKSUM.png (shared by the cells that render the same image) and named
  * in the record's "image" (relative to DIR). A stop request (SIGINT/SIGTERM through `stop`) kills the
  * running child, records nothing for it, and returns SW_MATRIX_STOPPED.
+ *
+ * Rounds: on a noisy host consecutive cells drift, so a ratio between two
+ * cells measured minutes apart mixes the drift into the comparison. With
+ * rounds = N > 1 every cell is measured N times, interleaved: per dataset
+ * (loaded once), round 1 of each of its cells in matrix order, then round
+ * 2, and so on. Each round of a cell is one child run as above (with the
+ * matrix's reps) and one complete record carrying "round" (1-based) and
+ * "rounds" (N); the cell id is the same for all rounds, so the report pools
+ * them and can pair cells round by round. The unit of work (resume, stats,
+ * max_cells, progress) is a (cell id, round) pair; a record without
+ * "round" counts as round 1. Simulated cells are deterministic: a
+ * simulator matrix takes rounds = 1 only.
  */
 #ifndef SW_MATRIX_H
 #define SW_MATRIX_H
@@ -105,6 +118,7 @@ typedef struct sw_matrix {
     char counters[256];
     char scene[1024];                     /* `scene`: the cells' look, or "" */
     double cell_budget_s;
+    int rounds;                           /* `rounds`: interleaved runs of every cell (1) */
     int sim;                              /* `machines` given */
     int nmachines, ncaches, nlines, nassocs, nsweep;
     char machines[SW_MATRIX_MAX_LIST][SW_MATRIX_NAME];
@@ -134,37 +148,43 @@ struct sw_volume_info;
 int  sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, struct sw_renderer *r,
                         const struct sw_volume_info *vi, json_t **rec, sw_error *err);
 
-/* Ids of the records already in a results file; a torn last line (no
- * newline) is ignored, and with `repair` the file is truncated to its last
- * complete line so appends start on a fresh line. Returns the number of ids
- * (ids is a JSON object used as a set; caller decrefs), -1 with err. A
- * missing file gives 0 ids. */
+/* The (cell id, round) pairs of the records already in a results file
+ * (a record without "round" is round 1); a torn last line (no newline) is
+ * ignored, and with `repair` the file is truncated to its last complete
+ * line so appends start on a fresh line. *ids maps each cell id to an
+ * object whose keys are its recorded rounds ("1", "2", ...); caller
+ * decrefs. Returns the number of distinct pairs, -1 with err. A missing
+ * file gives 0. */
 int  sw_matrix_read_done(const char *results, int repair, json_t **ids, sw_error *err);
+/* 1 when ids (from sw_matrix_read_done) holds round `round` of `cell`. */
+int  sw_matrix_done_has(const json_t *ids, const char *cell, int round);
 
 enum { SW_MATRIX_OK = 0, SW_MATRIX_FAILED_CELLS = 1, SW_MATRIX_STOPPED = 2 };
 
 typedef struct sw_matrix_event {
-    int index, total;          /* 1-based cell number among the cells to run */
+    int index, total;          /* 1-based number among the (cell, round) runs to do */
     const sw_matrix_cell *cell;
+    int round, rounds;         /* this run's round (1-based) of the matrix's rounds */
     int finished;              /* 0: starting, 1: done */
     int ok;                    /* when finished */
     double median_ms, p25_ms, p75_ms;
-    double cell_s;             /* wall seconds of the cell (finished) */
+    double cell_s;             /* wall seconds of this run of the cell (finished) */
     double elapsed_s;          /* since the matrix started */
     const char *reason;        /* failed cells */
 } sw_matrix_event;
 
 typedef struct sw_matrix_run_opts {
     const char *out_dir;       /* results.jsonl goes here (created) */
-    int resume;                /* skip cells with a record */
-    int max_cells;             /* test hook: stop (as if interrupted) after N cells; 0 = no limit */
+    int resume;                /* skip (cell, round) pairs with a record */
+    int max_cells;             /* test hook: stop (as if interrupted) after N runs, a run being one
+                                * round of one cell; 0 = no limit */
     volatile sig_atomic_t *stop;  /* set by a signal handler; may be NULL */
     void (*event)(void *ctx, const sw_matrix_event *ev);  /* progress; may be NULL */
     void *ctx;
 } sw_matrix_run_opts;
 
 typedef struct sw_matrix_run_stats {
-    int run, ok, failed, skipped;
+    int run, ok, failed, skipped;   /* (cell, round) runs */
 } sw_matrix_run_stats;
 
 /* Runs the cells. Returns SW_MATRIX_OK, SW_MATRIX_FAILED_CELLS (all cells

@@ -38,12 +38,17 @@ static void cell_label(const sw_matrix_cell *c, char *out, size_t n)
 static void on_event(void *vctx, const sw_matrix_event *ev)
 {
     progress_ctx *p = vctx;
-    char label[400];
+    char label[400], what[440];
     cell_label(ev->cell, label, sizeof label);
+    /* with rounds the same cell comes back once per round: say which */
+    if (ev->rounds > 1)
+        snprintf(what, sizeof what, "round %d/%d cell %s", ev->round, ev->rounds, label);
+    else
+        snprintf(what, sizeof what, "%s", label);
     if (!ev->finished) {
         if (p->tty) {
-            /* ETA from the mean time of the cells run so far: crude, but cells
-             * of one matrix are of the same order */
+            /* ETA from the mean time of the runs so far (a run: one round of
+             * one cell): crude, but cells of one matrix are of the same order */
             int width = 30, fill = (ev->index - 1) * width / (ev->total ? ev->total : 1);
             char bar[64];
             for (int i = 0; i < width; i++)
@@ -54,7 +59,7 @@ static void on_event(void *vctx, const sw_matrix_event *ev)
                 double left = p->done_s / p->done_cells * (ev->total - ev->index + 1);
                 snprintf(eta, sizeof eta, "ETA %dm%02ds", (int)left / 60, (int)left % 60);
             }
-            fprintf(stderr, "\r\033[K[%s] %d/%d %s  %s", bar, ev->index - 1, ev->total, eta, label);
+            fprintf(stderr, "\r\033[K[%s] %d/%d %s  %s", bar, ev->index - 1, ev->total, eta, what);
             fflush(stderr);
         }
         return;
@@ -64,10 +69,10 @@ static void on_event(void *vctx, const sw_matrix_event *ev)
     if (p->tty)
         fprintf(stderr, "\r\033[K");
     if (ev->ok)
-        printf("[%d/%d] %-40s median %9.3f ms%s (p25 %.3f, p75 %.3f)  %.1f s\n", ev->index, ev->total, label,
+        printf("[%d/%d] %-40s median %9.3f ms%s (p25 %.3f, p75 %.3f)  %.1f s\n", ev->index, ev->total, what,
                ev->median_ms, ev->cell->sim ? " simulated" : "", ev->p25_ms, ev->p75_ms, ev->cell_s);
     else
-        printf("[%d/%d] %-40s FAILED: %s\n", ev->index, ev->total, label, ev->reason ? ev->reason : "?");
+        printf("[%d/%d] %-40s FAILED: %s\n", ev->index, ev->total, what, ev->reason ? ev->reason : "?");
     fflush(stdout);
 }
 
@@ -88,13 +93,16 @@ static void usage(void)
     printf("usage: shearbench matrix FILE [--out DIR] [--resume] [--dry-run]\n\n"
            "Runs every cell of a benchmark matrix (harness/matrices/*.ini) and appends one\n"
            "JSON Lines record per finished cell to DIR/results.jsonl (default\n"
-           "results/NAME). A cell that fails or exceeds its time budget is recorded as\n"
+           "results/NAME). With `rounds = N` in the file every cell is run N times,\n"
+           "interleaved (round 1 of each cell of a dataset, then round 2, ...), one\n"
+           "record per round. A cell that fails or exceeds its time budget is recorded as\n"
            "failed and the matrix goes on. Ctrl-C stops after killing the running cell,\n"
-           "leaving only whole records; --resume then runs only the cells without one.\n"
+           "leaving only whole records; --resume then runs only the (cell, round) pairs\n"
+           "without one.\n"
            "Without --resume an existing results.jsonl is moved to results.jsonl.prev.\n\n"
            "options:\n"
            "      --out DIR        results folder\n"
-           "      --resume         skip cells that already have a record\n"
+           "      --resume         skip (cell, round) pairs that already have a record\n"
            "      --dry-run        list the cells and exit\n"
            "  -h, --help           this text\n");
 }
@@ -142,8 +150,9 @@ int sw_cmd_matrix(int argc, char **argv)
             printf("matrix %s: %d simulated cells (%d frames each, image %dx%d) -> %s/results.jsonl\n", m.name,
                    m.ncells, m.frames, m.image_w, m.image_h, dir);
         else
-            printf("matrix %s: %d cells (%d frames x %d reps, warm-up %d, image %dx%d) -> %s/results.jsonl\n",
-                   m.name, m.ncells, m.frames, m.reps, m.warmup, m.image_w, m.image_h, dir);
+            printf("matrix %s: %d cells x %d round%s (%d frames x %d reps, warm-up %d, image %dx%d) -> "
+                   "%s/results.jsonl\n", m.name, m.ncells, m.rounds, m.rounds > 1 ? "s" : "", m.frames, m.reps,
+                   m.warmup, m.image_w, m.image_h, dir);
         for (int i = 0; i < m.ncells; i++)
             printf("  %s\n", m.cells[i].id);
         sw_matrix_free(&m);
@@ -152,8 +161,8 @@ int sw_cmd_matrix(int argc, char **argv)
     if (m.sim)
         printf("matrix %s: %d simulated cells, %d frames each -> %s/results.jsonl\n", m.name, m.ncells, m.frames, dir);
     else
-        printf("matrix %s: %d cells, %d frames x %d reps each -> %s/results.jsonl\n", m.name, m.ncells, m.frames,
-               m.reps, dir);
+        printf("matrix %s: %d cells x %d round%s, %d frames x %d reps each -> %s/results.jsonl\n", m.name,
+               m.ncells, m.rounds, m.rounds > 1 ? "s" : "", m.frames, m.reps, dir);
     volatile sig_atomic_t stop = 0;
     stop_flag = &stop;
     struct sigaction sa;
@@ -174,7 +183,7 @@ int sw_cmd_matrix(int argc, char **argv)
     sw_matrix_free(&m);
     if (rc < 0)
         return sw_cmd_fail("matrix", &err);
-    printf("matrix: %d cells run (%d ok, %d failed), %d already recorded; results in %s/results.jsonl\n",
+    printf("matrix: %d cell runs (%d ok, %d failed), %d already recorded; results in %s/results.jsonl\n",
            st.run, st.ok, st.failed, st.skipped, dir);
     if (rc == SW_MATRIX_STOPPED) {
         fprintf(stderr, "shearbench matrix: stopped; every finished cell is recorded, "

@@ -13,12 +13,14 @@
  *
  * Per intermediate row v, slices front to back: the two voxel scanlines
  * j1 = v - iy (weight 1 - fy) and j0 = j1 - 1 (weight fy) are walked by
- * their run lengths; the union of their non-transparent runs, widened by
- * one voxel for the bilinear footprint, gives the pixel intervals to visit;
- * within them opaque pixels are jumped over through path-compressed skip
- * links; voxels are decoded (opacity, premultiplied shaded colour) lazily
- * into a small dense buffer only where a non-opaque pixel needs them, so
- * runs hidden behind opaque pixels are never decoded.
+ * their run lengths. The pixels to visit: grey, the one interval between the
+ * pair's first and last non-transparent voxel (widened by one for the
+ * bilinear footprint), SW_VW pixels at a time under a lane mask; RGB, the
+ * union of the two scanlines' runs, pixel by pixel. Either way opaque pixels
+ * are jumped over through path-compressed skip links, and voxels are decoded
+ * (opacity, premultiplied shaded colour) lazily into a small dense buffer
+ * only where a non-opaque pixel needs them, so runs hidden behind opaque
+ * pixels are never decoded.
  */
 
 #ifndef SW_TRACE_R
@@ -28,6 +30,12 @@
 
 #ifndef SW_COMPOSITE_COMMON
 #define SW_COMPOSITE_COMMON
+
+#if defined(__AVX__)
+#include <immintrin.h>
+#elif defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 /* A voxel scanline being walked: its next non-transparent run and how far
  * its voxels are decoded into buf (voxel i at a[i + 1]; a[0] = 0 pads
@@ -59,12 +67,68 @@ static inline int32_t sw_skip_find(int32_t *lk, int32_t u)
     return u;
 }
 
+/* SW_VW lanes of floats (GCC vector extensions): 8 where the build has
+ * AVX, 4 (SSE2, every x86-64) otherwise. Lane-wise IEEE operations give
+ * the bits of the scalar expressions they mirror, so the width never shows
+ * in an image. */
+#if defined(__AVX__)
+#define SW_VW 8
+#else
+#define SW_VW 4
+#endif
+typedef float sw_vf __attribute__((vector_size(4 * SW_VW)));
+typedef int32_t sw_vi __attribute__((vector_size(4 * SW_VW)));
+#if SW_VW == 8
+#define SW_LANES { 0, 1, 2, 3, 4, 5, 6, 7 }
+#define SW_EVEN { 0, 2, 4, 6, 8, 10, 12, 14 }
+#define SW_ODD { 1, 3, 5, 7, 9, 11, 13, 15 }
+#define SW_ZIP_LO { 0, 8, 1, 9, 2, 10, 3, 11 }
+#define SW_ZIP_HI { 4, 12, 5, 13, 6, 14, 7, 15 }
+#else
+#define SW_LANES { 0, 1, 2, 3 }
+#define SW_EVEN { 0, 2, 4, 6 }
+#define SW_ODD { 1, 3, 5, 7 }
+#define SW_ZIP_LO { 0, 4, 1, 5 }
+#define SW_ZIP_HI { 2, 6, 3, 7 }
+#endif
+_Static_assert(SW_VW <= SW_SCRATCH_PAD, "the decode buffers' padding covers a vector");
+
+static inline sw_vf sw_vf_load(const float *p)
+{
+    sw_vf v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static inline sw_vf sw_vf_select(sw_vi m, sw_vf a, sw_vf b)   /* m ? a : b */
+{
+    return (sw_vf)(((sw_vi)a & m) | ((sw_vi)b & ~m));
+}
+
+static inline unsigned sw_vi_bits(sw_vi m)
+{
+#if defined(__AVX__)
+    return (unsigned)_mm256_movemask_ps((__m256)m);
+#elif defined(__SSE2__)
+    return (unsigned)_mm_movemask_ps((__m128)m);
+#else
+    unsigned b = 0;
+    for (int l = 0; l < SW_VW; l++)
+        b |= (unsigned)(m[l] != 0) << l;
+    return b;
+#endif
+}
+
 #endif /* SW_COMPOSITE_COMMON */
 
 #define SW_CAT2(a, b) a##b
 #define SW_CAT(a, b) SW_CAT2(a, b)
 #define SW_DECODE SW_CAT(SW_FN, _decode)
 #define SW_PSTRIDE (SW_NCH + 1)
+/* Slices ahead whose voxels the row block prefetches (0: none). */
+#ifndef SW_PREFETCH_SLICES
+#define SW_PREFETCH_SLICES 2
+#endif
 #ifndef SW_ROW_BLOCK
 #define SW_ROW_BLOCK 8
 #endif
@@ -175,6 +239,21 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
         for (int sidx = 0, k = f->k_first; sidx < f->nk && ndone < nb; sidx++, k += f->k_step) {
             const int iy = r->slice_iy[k];
             const int jmin = ax->slice_jmin[k], jmax = ax->slice_jmax[k];
+#if SW_PREFETCH_SLICES > 0
+            if (sidx + SW_PREFETCH_SLICES < f->nk) {
+                /* the block's scanlines of a slice ahead are contiguous in the
+                 * encoded volume: ask for their voxels now, so the lazy decode
+                 * there does not wait on memory */
+                const int kp = k + SW_PREFETCH_SLICES * f->k_step, iyp = r->slice_iy[kp];
+                const int ja = SW_MAX(vb - iyp - 1, ax->slice_jmin[kp]), jb = SW_MIN(vb + nb - iyp, ax->slice_jmax[kp]);
+                if (ja <= jb) {
+                    const size_t sa = (size_t)kp * (size_t)nj + (size_t)ja, sb = (size_t)kp * (size_t)nj + (size_t)jb + 1;
+                    const char *va = (const char *)(ax->vox + ax->vox_off[sa]), *ve = (const char *)(ax->vox + ax->vox_off[sb]);
+                    for (; va < ve; va += 64)
+                        __builtin_prefetch(va, 0, 3);
+                }
+            }
+#endif
             for (int b = 0; b < nb; b++) {
                 if (done[b])
                     continue;
@@ -192,11 +271,11 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     continue;
                 }
                 const int ix = r->slice_ix[k];
+                int xlo = iw, xhi = 0;
                 {
                     /* pixels the two scanlines can touch; skip the pair when all
                      * of them are already opaque, before walking any run */
                     const size_t s0 = (size_t)k * (size_t)nj + (size_t)j0, s1 = s0 + 1;
-                    int xlo = iw, xhi = 0;
                     if (has0 && ax->scan_hi[s0]) { xlo = ax->scan_lo[s0]; xhi = ax->scan_hi[s0] + 1; }
                     if (has1 && ax->scan_hi[s1]) {
                         xlo = SW_MIN(xlo, (int)ax->scan_lo[s1]);
@@ -251,6 +330,15 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 }
                 const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
                 const float *A = cu[0].a, *B = cu[1].a, *CA = cu[0].c, *CB = cu[1].c;
+#if SW_NCH == 1
+                /* grey: the pixels the pair can touch form one interval, taken
+                 * SW_VW at a time; transparent voxels decode to zero opacity
+                 * and drop out of the lane mask, so the runs are walked only by
+                 * the lazy decode (cheaper than merging the two run lists,
+                 * whose branches a predictor cannot learn) */
+                {
+                    const int xa = xlo, xb = xhi;
+#else
                 /* walk the union of the two scanlines' runs, each widened by one
                  * voxel (a run [p, p+n) touches X in [p, p+n+1)) */
                 const uint16_t *ra = cu[0].run, *rae = cu[0].run_end, *rb = cu[1].run, *rbe = cu[1].run_end;
@@ -271,12 +359,61 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                         } else
                             break;
                     }
+#endif
                     SW_TRACE_R(&lk[xa + ix], sizeof(int32_t));
                     int32_t u = sw_skip_find(lk, xa + ix);
                     wk->skipped += (uint32_t)(u - (xa + ix));
                     const int32_t ue = xb + ix;
                     while (u < ue) {
                         const int X = u - ix;
+#if SW_NCH == 1
+                        if (u + SW_VW <= iw) {
+                            /* pixels [u, u + SW_VW): those inside the interval,
+                             * not opaque, with some opacity; per lane the scalar
+                             * pixel's arithmetic below */
+                            const int need = SW_MIN(X + SW_VW, ni);
+                            if (cu[0].dec < need)
+                                SW_DECODE(r, s, &cu[0], X, ni);
+                            if (cu[1].dec < need)
+                                SW_DECODE(r, s, &cu[1], X, ni);
+                            const sw_vf al = wb1 * sw_vf_load(B + X + 1) + wb0 * sw_vf_load(B + X) +
+                                             wa1 * sw_vf_load(A + X + 1) + wa0 * sw_vf_load(A + X);
+                            float *px = row + (size_t)u * 2;
+                            SW_TRACE_R(px, 2 * SW_VW * sizeof(float));
+                            const sw_vf lo = sw_vf_load(px), hi = sw_vf_load(px + SW_VW);
+                            const sw_vf pa = __builtin_shuffle(lo, hi, (sw_vi)SW_ODD);
+                            const sw_vi in = (sw_vi)SW_LANES < (ue - u), clear = pa < maxop;
+                            const sw_vi m = in & clear & (al > 0.0f);
+                            const unsigned bits = sw_vi_bits(m);
+                            wk->skipped += (uint32_t)__builtin_popcount(sw_vi_bits(in & ~clear));
+                            if (bits) {
+                                const sw_vf cl = wb1 * sw_vf_load(CB + X + 1) + wb0 * sw_vf_load(CB + X) +
+                                                 wa1 * sw_vf_load(CA + X + 1) + wa0 * sw_vf_load(CA + X);
+                                const sw_vf pc = __builtin_shuffle(lo, hi, (sw_vi)SW_EVEN);
+                                const sw_vf t = 1.0f - pa;
+                                sw_vf na_ = pa + t * al;
+                                na_ = sw_vf_select(na_ > 1.0f, (sw_vf){ 0 } + 1.0f, na_);
+                                const sw_vf nc = sw_vf_select(m, pc + t * cl, pc);
+                                const sw_vf nal = sw_vf_select(m, na_, pa);
+                                const sw_vf o0 = __builtin_shuffle(nc, nal, (sw_vi)SW_ZIP_LO);
+                                const sw_vf o1 = __builtin_shuffle(nc, nal, (sw_vi)SW_ZIP_HI);
+                                SW_TRACE_W(px, 2 * SW_VW * sizeof(float));
+                                memcpy(px, &o0, sizeof o0);
+                                memcpy(px + SW_VW, &o1, sizeof o1);
+                                wk->pixels += (uint32_t)__builtin_popcount(bits);
+                                for (unsigned ob = bits & sw_vi_bits(na_ >= maxop); ob; ob &= ob - 1) {
+                                    const int l = __builtin_ctz(ob);
+                                    lk[u + l] = u + l + 1;
+                                }
+                            }
+                            SW_TRACE_R(&lk[u + SW_VW], sizeof(int32_t));
+                            int32_t nu = sw_skip_find(lk, u + SW_VW);
+                            wk->skipped += (uint32_t)(nu - u - SW_VW);
+                            u = nu;
+                            continue;
+                        }
+                        /* the row's last few pixels: one at a time */
+#endif
                         if (X >= cu[0].dec)
                             SW_DECODE(r, s, &cu[0], X, ni);
                         if (X >= cu[1].dec)

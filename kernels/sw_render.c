@@ -161,7 +161,9 @@ int sw_render_begin_frame(sw_renderer *r, const sw_view *view, sw_error *err)
 int sw_scratch_init(sw_scratch *s, const sw_renderer *r, sw_error *err)
 {
     memset(s, 0, sizeof *s);
-    int n = SW_MAX(SW_MAX(r->dim[0], r->dim[1]), r->dim[2]) + 2;
+    /* + 2: voxel i at [i + 1] and a zero pad on each side; the grey loop
+     * reads up to a vector past the last voxel it needs */
+    int n = SW_MAX(SW_MAX(r->dim[0], r->dim[1]), r->dim[2]) + 2 + SW_SCRATCH_PAD;
     for (int h = 0; h < 2; h++) {
         s->alpha[h] = sw_calloc((size_t)n, sizeof(float), err);
         s->color[h] = sw_calloc((size_t)n * 3, sizeof(float), err);
@@ -170,7 +172,7 @@ int sw_scratch_init(sw_scratch *s, const sw_renderer *r, sw_error *err)
             return -1;
         }
     }
-    s->cap = n - 2;
+    s->cap = n - 2 - SW_SCRATCH_PAD;
     return 0;
 }
 

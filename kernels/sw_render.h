@@ -44,6 +44,10 @@ static inline uint64_t sw_row_cost(const sw_row_work *w)
     return 4ull * w->pixels + 2ull * w->voxels + w->runs + 1;
 }
 
+/* Floats past a scanline's last voxel that the grey compositing loop may
+ * read (it takes a vector of pixels at once; kept zero). */
+#define SW_SCRATCH_PAD 8
+
 /* Per-thread scratch for compositing (decoded scanlines, run cursors). */
 typedef struct sw_scratch {
     float *alpha[2], *color[2];   /* per voxel scanline: (ni + 2) and (ni + 2) * 3 */

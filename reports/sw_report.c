@@ -16,6 +16,7 @@
 #include "sw_image.h"
 #include "sw_record.h"
 #include "sw_report_extra.h"
+#include "sw_run.h"
 #include "sw_variants.h"
 
 extern char **environ;
@@ -47,6 +48,21 @@ typedef struct rp_val {
     char prov[96];           /* provenance, or the unavailable:<reason> text */
 } rp_val;
 
+/* One round of a cell (`rounds` in a matrix): what is pooled over rounds
+ * and what pairs two cells round by round. A record without "round" is
+ * round 1. */
+typedef struct rp_round {
+    int round, ok;
+    double med, p25, p75;
+    double *frames;                     /* result.frame_ms_all (owned), or NULL */
+    int nframes, frames_timed;
+    double total_s, sync_s[K_COUNT], imbalance;
+    double *comp;                       /* per-thread composite seconds (owned) */
+    int ncomp;
+    rp_val busy, memory;
+    char reason[512];
+} rp_round;
+
 typedef struct rp_rec {
     char cell[512], dataset[256], variant[32], label[96], reason[512];
     char image[1400], checksum[32];    /* last frame file (resolved), its checksum */
@@ -65,6 +81,10 @@ typedef struct rp_rec {
     double refs, misses, kind[SW_RSIM_KINDS], upgrades;
     int nsweep;
     double sw_size[SW_RSIM_SWEEP], sw_rate[SW_RSIM_SWEEP];
+    /* the rounds of this cell; med ... memory above are pooled over the ok
+     * ones (pool_rounds), the other fields are the latest ok record's */
+    rp_round *rounds;
+    int nrounds, rcap, nok_rounds;
 } rp_rec;
 
 typedef struct rp_set {
@@ -149,6 +169,66 @@ static int uses_chunk(const char *v)
 static int uses_steal(const char *v)
 {
     return !strcmp(v, "new") || !strcmp(v, "new-noprofile");
+}
+
+static void round_free(rp_round *rd)
+{
+    free(rd->frames);
+    free(rd->comp);
+    rd->frames = rd->comp = NULL;
+}
+
+/* The per-round part of a parsed record: its stats as parse_record read
+ * them, plus the frame times and per-thread composite seconds to pool. */
+static int fill_round(json_t *j, const rp_rec *r, rp_round *rd)
+{
+    memset(rd, 0, sizeof *rd);
+    json_t *rv = json_object_get(j, "round");
+    rd->round = json_is_integer(rv) && json_integer_value(rv) >= 1 && json_integer_value(rv) <= 1000000
+                    ? (int)json_integer_value(rv) : 1;
+    rd->ok = r->ok;
+    snprintf(rd->reason, sizeof rd->reason, "%s", r->reason);
+    if (!r->ok)
+        return 0;
+    rd->med = r->med;
+    rd->p25 = r->p25;
+    rd->p75 = r->p75;
+    rd->frames_timed = r->frames_timed;
+    rd->total_s = r->total_s;
+    memcpy(rd->sync_s, r->sync_s, sizeof rd->sync_s);
+    rd->imbalance = r->imbalance;
+    rd->busy = r->busy;
+    rd->memory = r->memory;
+    json_t *fa = json_object_get(json_object_get(j, "result"), "frame_ms_all");
+    size_t n = json_array_size(fa), i;
+    json_t *v;
+    if (n > 0) {
+        rd->frames = malloc(n * sizeof *rd->frames);
+        if (!rd->frames)
+            return -1;
+        json_array_foreach(fa, i, v) {
+            if (!json_is_number(v) || !isfinite(json_number_value(v))) {
+                free(rd->frames);   /* not a usable list: pool from the round's stats instead */
+                rd->frames = NULL;
+                break;
+            }
+            rd->frames[i] = json_number_value(v);
+        }
+        rd->nframes = rd->frames ? (int)n : 0;
+    }
+    json_t *th = json_object_get(j, "threads");
+    size_t nt = json_array_size(th);
+    if (nt > 0) {
+        rd->comp = malloc(nt * sizeof *rd->comp);
+        if (!rd->comp) {
+            round_free(rd);
+            return -1;
+        }
+        json_array_foreach(th, i, v)
+            rd->comp[i] = num(json_object_get(json_object_get(v, "phases"), "composite"), "total_s");
+        rd->ncomp = (int)nt;
+    }
+    return 0;
 }
 
 static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t nwhy)
@@ -325,6 +405,173 @@ static void warn(sw_report_summary *s, const char *fmt, ...)
     s->warnings[len + 1] = '\0';
 }
 
+/* Files the record r (round rd) under its cell c: a later record of the
+ * same (cell, round) replaces the earlier one; other rounds add up. The
+ * cell's own fields are the latest ok record's (or the latest record's when
+ * no round is ok), with the rounds kept. */
+static int add_round(rp_rec *c, const rp_rec *r, rp_round *rd)
+{
+    int k;
+    for (k = 0; k < c->nrounds && c->rounds[k].round != rd->round; k++) {
+    }
+    if (k < c->nrounds) {
+        round_free(&c->rounds[k]);
+    } else {
+        if (c->nrounds == c->rcap) {
+            int ncap = c->rcap ? c->rcap * 2 : 4;
+            rp_round *nr = realloc(c->rounds, (size_t)ncap * sizeof *nr);
+            if (!nr)
+                return -1;
+            c->rounds = nr;
+            c->rcap = ncap;
+        }
+        c->nrounds++;
+    }
+    c->rounds[k] = *rd;
+    int any_ok = 0;
+    for (int i = 0; i < c->nrounds; i++)
+        any_ok |= c->rounds[i].ok;
+    if (r->ok || !any_ok) {
+        rp_round *keep = c->rounds;
+        int n = c->nrounds, cap = c->rcap;
+        *c = *r;
+        c->rounds = keep;
+        c->nrounds = n;
+        c->rcap = cap;
+    }
+    return 0;
+}
+
+/* Pools a cell's ok rounds into its table fields: the frame-time median
+ * and quartiles of all rounds' frames together, seconds summed over the
+ * rounds (the tables sum over all timed frames), imbalance from the summed
+ * per-thread composite times. One ok round: that record's own numbers,
+ * untouched, so a matrix without rounds reads as it always did. */
+static void pool_rounds(rp_rec *c)
+{
+    int nok = 0, last_failed = -1, nframes = 0, all_frames = 1;
+    for (int i = 0; i < c->nrounds; i++) {
+        const rp_round *rd = &c->rounds[i];
+        if (!rd->ok) {
+            last_failed = i;
+            continue;
+        }
+        nok++;
+        nframes += rd->nframes;
+        all_frames &= rd->nframes > 0;
+    }
+    c->nok_rounds = nok;
+    if (nok == 0) {
+        c->ok = 0;
+        if (last_failed >= 0 && !c->reason[0])
+            snprintf(c->reason, sizeof c->reason, "%s", c->rounds[last_failed].reason);
+        return;
+    }
+    c->ok = 1;
+    const rp_round *one = NULL;
+    for (int i = 0; i < c->nrounds && !one; i++)
+        if (c->rounds[i].ok)
+            one = &c->rounds[i];
+    if (nok == 1) {
+        c->med = one->med;
+        c->p25 = one->p25;
+        c->p75 = one->p75;
+        c->frames_timed = one->frames_timed;
+        c->total_s = one->total_s;
+        memcpy(c->sync_s, one->sync_s, sizeof c->sync_s);
+        c->imbalance = one->imbalance;
+        c->busy = one->busy;
+        c->memory = one->memory;
+        return;
+    }
+    double *all = all_frames ? malloc((size_t)nframes * sizeof *all) : NULL;
+    double *meds = malloc((size_t)nok * 3 * sizeof *meds);
+    int nf = 0, nm = 0, ncomp = one->ncomp;
+    c->frames_timed = 0;
+    c->total_s = 0;
+    memset(c->sync_s, 0, sizeof c->sync_s);
+    rp_val busy = { 1, 0, "" }, mem = { 1, 0, "" };
+    double *comp = ncomp > 0 ? calloc((size_t)ncomp, sizeof *comp) : NULL;
+    for (int i = 0; i < c->nrounds; i++) {
+        const rp_round *rd = &c->rounds[i];
+        if (!rd->ok)
+            continue;
+        if (all) {
+            memcpy(all + nf, rd->frames, (size_t)rd->nframes * sizeof *all);
+            nf += rd->nframes;
+        }
+        if (meds) {
+            meds[nm] = rd->med;
+            meds[nok + nm] = rd->p25;
+            meds[2 * nok + nm] = rd->p75;
+        }
+        nm++;
+        c->frames_timed += rd->frames_timed;
+        c->total_s += rd->total_s;
+        for (int k = 0; k < K_COUNT; k++)
+            c->sync_s[k] += rd->sync_s[k];
+        rp_val *acc[2] = { &busy, &mem };
+        const rp_val *v[2] = { &rd->busy, &rd->memory };
+        for (int q = 0; q < 2; q++) {
+            if (!acc[q]->have)
+                continue;
+            if (!v[q]->have) {
+                *acc[q] = *v[q];     /* one round without it: the sum is unavailable, with its reason */
+                continue;
+            }
+            acc[q]->v += v[q]->v;
+            if (!acc[q]->prov[0])
+                snprintf(acc[q]->prov, sizeof acc[q]->prov, "%s", v[q]->prov);
+        }
+        if (comp && rd->ncomp == ncomp)
+            for (int t = 0; t < ncomp; t++)
+                comp[t] += rd->comp[t];
+        else if (comp) {
+            free(comp);              /* rounds with different teams: no common per-thread sum */
+            comp = NULL;
+        }
+    }
+    if (all) {
+        c->med = sw_median(all, nf);
+        c->p25 = sw_quantile(all, nf, 0.25);
+        c->p75 = sw_quantile(all, nf, 0.75);
+    } else if (meds) {
+        /* a round without its frame list: the median of the rounds' figures */
+        c->med = sw_median(meds, nok);
+        c->p25 = sw_median(meds + nok, nok);
+        c->p75 = sw_median(meds + 2 * nok, nok);
+    }
+    c->busy = busy;
+    c->memory = mem;
+    c->imbalance = NAN;
+    if (comp) {
+        double sum_c = 0, max_c = 0;
+        int nt = 0;
+        for (int t = 0; t < ncomp; t++)
+            if (isfinite(comp[t])) {
+                sum_c += comp[t];
+                max_c = SW_MAX(max_c, comp[t]);
+                nt++;
+            }
+        c->imbalance = nt && sum_c > 0 ? max_c / (sum_c / nt) : NAN;
+    }
+    free(all);
+    free(meds);
+    free(comp);
+}
+
+static void set_free(rp_set *s)
+{
+    for (int i = 0; i < s->n; i++) {
+        for (int k = 0; k < s->r[i].nrounds; k++)
+            round_free(&s->r[i].rounds[k]);
+        free(s->r[i].rounds);
+    }
+    free(s->r);
+    s->r = NULL;
+    s->n = s->cap = 0;
+}
+
 static int load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_error *err)
 {
     FILE *f = fopen(path, "r");
@@ -354,7 +601,14 @@ static int load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_e
             snprintf(why, sizeof why, "schema '%s', expected '%s'", str(j, "schema"), SW_RECORD_SCHEMA);
         } else {
             rp_rec r;
-            if (parse_record(j, dir, &r, why, sizeof why) == 0) {
+            rp_round rd;
+            int pr = parse_record(j, dir, &r, why, sizeof why);
+            if (pr == 0 && fill_round(j, &r, &rd) != 0) {
+                json_decref(j);
+                free(line);
+                fclose(f);
+                return sw_error_set(err, "out of memory reading '%s'", path);
+            } else if (pr == 0) {
                 int k;
                 for (k = 0; k < set->n && !same_key(&set->r[k], &r); k++) {
                 }
@@ -363,6 +617,7 @@ static int load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_e
                         int ncap = set->cap ? set->cap * 2 : 64;
                         rp_rec *nr = realloc(set->r, (size_t)ncap * sizeof *nr);
                         if (!nr) {
+                            round_free(&rd);
                             json_decref(j);
                             free(line);
                             fclose(f);
@@ -371,9 +626,16 @@ static int load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_e
                         set->r = nr;
                         set->cap = ncap;
                     }
+                    memset(&set->r[k], 0, sizeof set->r[k]);
                     set->n++;
                 }
-                set->r[k] = r;   /* a later record of the same cell wins */
+                if (add_round(&set->r[k], &r, &rd) != 0) {
+                    round_free(&rd);
+                    json_decref(j);
+                    free(line);
+                    fclose(f);
+                    return sw_error_set(err, "out of memory reading '%s'", path);
+                }
                 sum->records++;
                 if (!set->host[0]) {
                     json_t *h = json_object_get(j, "host");
@@ -403,6 +665,8 @@ typedef struct ds_view {
     const char *labels[128];
     int lvindex[128], nlabels;
     double best_serial;
+    const rp_rec *best_serial_rec;
+    int max_rounds;          /* most ok rounds of one cell: > 1 adds the paired tables */
 } ds_view;
 
 static const rp_rec *find(const rp_set *s, const char *ds, const char *label, int P)
@@ -464,8 +728,11 @@ static int build_views(const rp_set *s, ds_view **out)
             dv->lvindex[k] = r->vindex;
             dv->nlabels++;
         }
-        if (r->vindex == SW_VAR_SERIAL && (!isfinite(dv->best_serial) || r->med < dv->best_serial))
+        if (r->vindex == SW_VAR_SERIAL && (!isfinite(dv->best_serial) || r->med < dv->best_serial)) {
             dv->best_serial = r->med;
+            dv->best_serial_rec = r;
+        }
+        dv->max_rounds = SW_MAX(dv->max_rounds, r->nok_rounds);
     }
     for (int d = 0; d < nv; d++) {
         ds_view *dv = &v[d];
@@ -621,7 +888,7 @@ static void table_html(sw_rx_buf *b, const table *t)
 }
 
 typedef struct outputs {
-    sw_rx_buf term, md, html, csv_speed, csv_bd, csv_sim;
+    sw_rx_buf term, md, html, csv_speed, csv_bd, csv_sim, csv_paired;
 } outputs;
 
 /* Emits one titled table in all three formats. */
@@ -652,6 +919,188 @@ static void fmt_num(char *out, size_t n, double v, int prec, const char *missing
         snprintf(out, n, "%.*f", prec, v);
     else
         snprintf(out, n, "%s", missing);
+}
+
+/* The record with the lowest (pooled) median of a variant at P. */
+static const rp_rec *best_rec(const rp_set *s, const char *ds, const char *variant, int P)
+{
+    const rp_rec *best = NULL;
+    for (int i = 0; i < s->n; i++) {
+        const rp_rec *r = &s->r[i];
+        if (r->ok && r->threads == P && !strcmp(r->dataset, ds) && !strcmp(r->variant, variant) &&
+            (!best || r->med < best->med))
+            best = r;
+    }
+    return best;
+}
+
+/* The paired ratio of two cells: for every round both measured (ok), a's
+ * round median over b's; the median of those (lo, hi: the extremes, *n:
+ * how many rounds). Two cells of one round ran minutes apart at most, so
+ * the drift of a noisy host between rounds cancels in each ratio. NAN with
+ * *n = 0 when no round pairs. */
+static double paired_ratio(const rp_rec *a, const rp_rec *b, int *n, double *lo, double *hi)
+{
+    *n = 0;
+    *lo = *hi = NAN;
+    if (!a || !b || !a->nrounds || !b->nrounds)
+        return NAN;
+    double *q = malloc((size_t)a->nrounds * sizeof *q);
+    if (!q)
+        return NAN;
+    for (int i = 0; i < a->nrounds; i++) {
+        const rp_round *ra = &a->rounds[i];
+        if (!ra->ok)
+            continue;
+        for (int k = 0; k < b->nrounds; k++) {
+            const rp_round *rb = &b->rounds[k];
+            if (rb->ok && rb->round == ra->round && rb->med > 0 && isfinite(ra->med / rb->med)) {
+                q[*n] = ra->med / rb->med;
+                *lo = *n ? SW_MIN(*lo, q[*n]) : q[*n];
+                *hi = *n ? SW_MAX(*hi, q[*n]) : q[*n];
+                (*n)++;
+            }
+        }
+    }
+    double m = *n ? sw_median(q, *n) : NAN;
+    free(q);
+    return m;
+}
+
+static void fmt_paired(char *out, size_t n, double m, int k, double lo, double hi)
+{
+    if (k > 0 && isfinite(m))
+        snprintf(out, n, "%.3f (%.3f–%.3f, %d)", m, lo, hi, k);
+    else
+        snprintf(out, n, "-");
+}
+
+static void paired_csv(outputs *o, const char *ds, const char *row, int P, double pooled, double m, int k,
+                       double lo, double hi)
+{
+    sw_rx_csv(&o->csv_paired, ds);
+    sw_rx_printf(&o->csv_paired, ",");
+    sw_rx_csv(&o->csv_paired, row);
+    sw_rx_printf(&o->csv_paired, ",%d,%d,%.6f,%.6f,%.6f,%.6f\n", P, k, pooled, m, lo, hi);
+}
+
+/* Per dataset with rounds: speedup over the best serial and new/old,
+ * paired round by round, next to the ratios of the pooled medians. */
+static int paired_table(outputs *o, const rp_set *s, const ds_view *dv)
+{
+    const rp_rec *ser = dv->best_serial_rec;
+    int has_new = 0, has_old = 0, nrows = 1;
+    for (int i = 0; i < dv->nlabels; i++) {
+        has_new |= dv->lvindex[i] == SW_VAR_NEW;
+        has_old |= dv->lvindex[i] == SW_VAR_OLD;
+        nrows += ser && dv->lvindex[i] != SW_VAR_SERIAL;
+    }
+    int ratio_row = has_new && has_old ? nrows++ : -1;
+    if (nrows == 1)
+        return 0;
+    table t;
+    if (table_init(&t, nrows, dv->nthreads + 1))
+        return -1;
+    table_set(&t, 0, 0, "paired ratio \\ P");
+    for (int c = 0; c < dv->nthreads; c++)
+        table_set(&t, 0, c + 1, "P=%d", dv->threads[c]);
+    int row = 1;
+    for (int l = 0; l < dv->nlabels && ser; l++) {
+        if (dv->lvindex[l] == SW_VAR_SERIAL)
+            continue;
+        char lab[160];
+        snprintf(lab, sizeof lab, "%s over serial", dv->labels[l]);
+        table_set(&t, row, 0, "%s", lab);
+        for (int c = 0; c < dv->nthreads; c++) {
+            const rp_rec *r = find(s, dv->name, dv->labels[l], dv->threads[c]);
+            int k;
+            double lo, hi, m = paired_ratio(ser, r, &k, &lo, &hi);
+            char x[96];
+            fmt_paired(x, sizeof x, m, k, lo, hi);
+            table_set(&t, row, c + 1, "%s", x);
+            if (r)
+                paired_csv(o, dv->name, lab, dv->threads[c], ser->med / r->med, m, k, lo, hi);
+        }
+        row++;
+    }
+    if (ratio_row > 0) {
+        table_set(&t, ratio_row, 0, "new/old");
+        for (int c = 0; c < dv->nthreads; c++) {
+            const rp_rec *nw = best_rec(s, dv->name, "new", dv->threads[c]),
+                         *ol = best_rec(s, dv->name, "old", dv->threads[c]);
+            int k;
+            double lo, hi, m = paired_ratio(nw, ol, &k, &lo, &hi);
+            char x[96];
+            fmt_paired(x, sizeof x, m, k, lo, hi);
+            table_set(&t, ratio_row, c + 1, "%s", x);
+            if (nw && ol)
+                paired_csv(o, dv->name, "new/old", dv->threads[c], nw->med / ol->med, m, k, lo, hi);
+        }
+    }
+    char title[512];
+    snprintf(title, sizeof title, "Paired by round, %s: median over rounds of the round's ratio (min–max, rounds)",
+             dv->name);
+    emit(o, title, &t,
+         "Each round r: the ratio of two cells' round-r medians, measured minutes apart at most (rounds "
+         "interleave the cells), so the host's drift between rounds cancels; then the median over the rounds "
+         "both cells have. X over serial: serial's round median over X's (> 1: X is faster). new/old: best "
+         "new over best old (by pooled median) at that P (< 1: new is faster).");
+    table_free(&t);
+    return 0;
+}
+
+/* All datasets with rounds, one row per P: new against serial and old,
+ * pooled and paired: the lines a parallel benchmark is read by. */
+static int paired_summary(outputs *o, const rp_set *s, const ds_view *v, int nv)
+{
+    int nrows = 1;
+    for (int d = 0; d < nv; d++)
+        for (int c = 0; c < v[d].nthreads && v[d].max_rounds > 1 && !v[d].simulated; c++)
+            nrows += best_rec(s, v[d].name, "new", v[d].threads[c]) != NULL;
+    if (nrows == 1)
+        return 0;
+    table t;
+    if (table_init(&t, nrows, 7))
+        return -1;
+    const char *head[] = { "dataset", "P", "new ms (pooled)", "new over serial: pooled", "paired by round",
+                           "new/old: pooled", "paired by round" };
+    for (int c = 0; c < 7; c++)
+        table_set(&t, 0, c, "%s", head[c]);
+    int row = 1;
+    for (int d = 0; d < nv; d++) {
+        const ds_view *dv = &v[d];
+        if (dv->max_rounds <= 1 || dv->simulated)
+            continue;
+        for (int c = 0; c < dv->nthreads; c++) {
+            int P = dv->threads[c];
+            const rp_rec *nw = best_rec(s, dv->name, "new", P), *ol = best_rec(s, dv->name, "old", P);
+            if (!nw)
+                continue;
+            const rp_rec *ser = dv->best_serial_rec;
+            char a[32], b[96], x[32], y[96];
+            int k;
+            double lo, hi;
+            fmt_num(a, sizeof a, ser ? ser->med / nw->med : NAN, 3, "-");
+            double m = paired_ratio(ser, nw, &k, &lo, &hi);
+            fmt_paired(b, sizeof b, m, k, lo, hi);
+            fmt_num(x, sizeof x, ol ? nw->med / ol->med : NAN, 3, "-");
+            m = paired_ratio(nw, ol, &k, &lo, &hi);
+            fmt_paired(y, sizeof y, m, k, lo, hi);
+            table_set(&t, row, 0, "%s", dv->name);
+            table_set(&t, row, 1, "%d%s", P, nw->oversub ? "*" : "");
+            table_set(&t, row, 2, "%.2f (%.2f–%.2f)", nw->med, nw->p25, nw->p75);
+            table_set(&t, row, 3, "%s", a);
+            table_set(&t, row, 4, "%s", b);
+            table_set(&t, row, 5, "%s", x);
+            table_set(&t, row, 6, "%s", y);
+            row++;
+        }
+    }
+    emit(o, "Summary: new against serial and old, pooled over rounds and paired by round", &t,
+         "pooled: ratio of the medians of all rounds' frames; paired by round: median over rounds of the "
+         "per-round ratio (min–max, rounds). Over serial > 1 and new/old < 1: new is faster.");
+    table_free(&t);
+    return 0;
 }
 
 static int speedup_tables(outputs *o, const rp_set *s, const ds_view *dv)
@@ -739,7 +1188,11 @@ static int speedup_tables(outputs *o, const rp_set *s, const ds_view *dv)
     if (!bw_why[0])
         snprintf(bw_why, sizeof bw_why, "measured");
     char title[512], note[768], bw_note[160];
-    snprintf(title, sizeof title, "Frame time, %s: median ms (p25–p75)", dv->name);
+    if (dv->max_rounds > 1)
+        snprintf(title, sizeof title, "Frame time, %s: median ms (p25–p75) of all rounds' frames pooled (%d rounds)",
+                 dv->name, dv->max_rounds);
+    else
+        snprintf(title, sizeof title, "Frame time, %s: median ms (p25–p75)", dv->name);
     snprintf(note, sizeof note, "%s%s%s%s", has_new && has_old ? "new/old: best new over best old median (< 1: new is faster). " : "",
              "bandwidth bound: ms a frame needs at least to stream its RLE volume axis and images at the probe's "
              "copy bandwidth",
@@ -755,6 +1208,8 @@ static int speedup_tables(outputs *o, const rp_set *s, const ds_view *dv)
     emit(o, title, &u, note);
     table_free(&t);
     table_free(&u);
+    if (dv->max_rounds > 1)
+        return paired_table(o, s, dv);
     return 0;
 }
 
@@ -1694,7 +2149,7 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
     memset(sum, 0, sizeof *sum);
     rp_set set = { 0 };
     ds_view *views = NULL;
-    outputs o = { 0 };
+    outputs o = { 0 }, tail = { 0 };
     int rc = -1, nv = 0;
     for (int i = 0; i < n; i++)
         if (!sw_report_accuracy_detect(inputs[i]) && load_file(inputs[i], &set, sum, err) != 0)
@@ -1703,6 +2158,8 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
         sw_error_set(err, "no result records in %s%s", inputs[0], n > 1 ? " and the other inputs" : "");
         goto out;
     }
+    for (int i = 0; i < set.n; i++)
+        pool_rounds(&set.r[i]);
     for (int i = 0; i < set.n; i++) {
         if (set.r[i].ok)
             sum->ok++;
@@ -1753,11 +2210,22 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
 
     sw_rx_printf(&o.md, "## Speedup\n\n");
     sw_rx_printf(&o.html, "<h2>Speedup</h2>\n");
+    sw_rx_printf(&o.csv_paired, "dataset,row,threads,rounds,pooled_ratio,paired_median,paired_min,paired_max\n");
     for (int d = 0; d < nv; d++)
         if (speedup_tables(&o, &set, &views[d]) != 0) {
             sw_error_set(err, "out of memory");
             goto out;
         }
+    /* the summary goes with the speedup tables in the files, and last on
+     * the terminal, where a benchmark run leaves the reader */
+    if (paired_summary(&tail, &set, views, nv) != 0) {
+        sw_error_set(err, "out of memory");
+        goto out;
+    }
+    if (tail.md.s) {
+        sw_rx_put(&o.md, tail.md.s, tail.md.n);
+        sw_rx_put(&o.html, tail.html.s, tail.html.n);
+    }
     sw_rx_printf(&o.md, "## Time breakdown\n\n");
     sw_rx_printf(&o.html, "<h2>Time breakdown</h2>\n");
     for (int d = 0; d < nv; d++)
@@ -1861,26 +2329,41 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
     sw_report_extra_free(&ex);
     if (xrc != 0)
         goto out;
-    if (sum->failed) {
+    if (tail.term.s)
+        sw_rx_put(&o.term, tail.term.s, tail.term.n);
+    int failed_rounds = 0;   /* failed rounds of cells with ok ones */
+    for (int i = 0; i < set.n; i++)
+        for (int k = 0; set.r[i].ok && k < set.r[i].nrounds; k++)
+            failed_rounds += !set.r[i].rounds[k].ok;
+    if (sum->failed || failed_rounds) {
         sw_rx_printf(&o.md, "## Failed cells\n\n| cell | reason |\n|:---|:---|\n");
         sw_rx_printf(&o.html, "<h2>Failed cells</h2>\n<table><tr><th>cell</th><th class=\"t\">reason</th></tr>\n");
         sw_rx_printf(&o.term, "\nFailed cells\n");
         for (int i = 0; i < set.n; i++) {
             const rp_rec *r = &set.r[i];
-            if (r->ok)
-                continue;
-            const char *id = r->cell[0] ? r->cell : r->label;
-            sw_rx_printf(&o.md, "| ");
-            sw_rx_md(&o.md, id);
-            sw_rx_printf(&o.md, " | ");
-            sw_rx_md(&o.md, r->reason);
-            sw_rx_printf(&o.md, " |\n");
-            sw_rx_printf(&o.html, "<tr><td>");
-            sw_rx_html(&o.html, id);
-            sw_rx_printf(&o.html, "</td><td class=\"t\">");
-            sw_rx_html(&o.html, r->reason);
-            sw_rx_printf(&o.html, "</td></tr>\n");
-            sw_rx_printf(&o.term, "  %s: %s\n", id, r->reason);
+            for (int k = -1; k < (r->ok ? r->nrounds : 0); k++) {
+                /* a failed cell once; of a cell with ok rounds, each failed round */
+                if ((k < 0 && r->ok) || (k >= 0 && r->rounds[k].ok))
+                    continue;
+                char id[600];
+                const char *why = k < 0 ? r->reason : r->rounds[k].reason;
+                if (k < 0)
+                    snprintf(id, sizeof id, "%s", r->cell[0] ? r->cell : r->label);
+                else
+                    snprintf(id, sizeof id, "%.500s (round %d)", r->cell[0] ? r->cell : r->label,
+                             r->rounds[k].round);
+                sw_rx_printf(&o.md, "| ");
+                sw_rx_md(&o.md, id);
+                sw_rx_printf(&o.md, " | ");
+                sw_rx_md(&o.md, why);
+                sw_rx_printf(&o.md, " |\n");
+                sw_rx_printf(&o.html, "<tr><td>");
+                sw_rx_html(&o.html, id);
+                sw_rx_printf(&o.html, "</td><td class=\"t\">");
+                sw_rx_html(&o.html, why);
+                sw_rx_printf(&o.html, "</td></tr>\n");
+                sw_rx_printf(&o.term, "  %s: %s\n", id, why);
+            }
         }
         sw_rx_printf(&o.md, "\n");
         sw_rx_printf(&o.html, "</table>\n");
@@ -1897,6 +2380,13 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
     snprintf(path, sizeof path, "%s/breakdown.csv", ro->out_dir);
     if (write_text(path, &o.csv_bd, err) != 0)
         goto out;
+    for (int d = 0; d < nv; d++)
+        if (views[d].max_rounds > 1) {
+            snprintf(path, sizeof path, "%s/paired.csv", ro->out_dir);
+            if (write_text(path, &o.csv_paired, err) != 0)
+                goto out;
+            break;
+        }
     for (int i = 0; i < set.n; i++)
         if (set.r[i].sim && set.r[i].ok) {
             snprintf(path, sizeof path, "%s/sim.csv", ro->out_dir);
@@ -1907,7 +2397,7 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
     snprintf(sum->html, sizeof sum->html, "%s/report.html", ro->out_dir);
     if (write_text(sum->html, &o.html, err) != 0)
         goto out;
-    if (o.term.oom) {
+    if (o.term.oom || tail.term.oom || tail.md.oom || tail.html.oom) {
         sw_error_set(err, "out of memory");
         goto out;
     }
@@ -1921,8 +2411,13 @@ out:
     free(o.csv_speed.s);
     free(o.csv_bd.s);
     free(o.csv_sim.s);
+    free(o.csv_paired.s);
+    free(tail.term.s);
+    free(tail.md.s);
+    free(tail.html.s);
+    free(tail.csv_paired.s);
     free(views);
-    free(set.r);
+    set_free(&set);
     return rc;
 }
 

@@ -7,6 +7,7 @@
  *   report.md       speedup and breakdown tables, failed cells (Markdown)
  *   speedup.csv     one row per dataset x variant x threads
  *   breakdown.csv   one row per dataset x variant x threads
+ *   paired.csv      with rounds (below): one row per dataset x ratio x threads
  *   report.html     one self-contained page: the tables, the SVG plots
  *                   inlined (PNG as data: URIs where there is no SVG), all
  *                   text HTML-escaped; no scripts, no external references
@@ -30,6 +31,24 @@
  *             (the instrumented waits). Busy and memory come from the
  *             record's "breakdown" object with its provenance; a record
  *             without one shows "unavailable:no-calibration", never 0.
+ *
+ * Rounds (a matrix with `rounds = N`, harness/sw_matrix.h): the records of
+ * one cell id are its rounds ("round", 1-based; none = round 1; a later
+ * record of the same cell and round replaces the earlier one). A cell is
+ * pooled over its ok rounds: median/p25/p75 of all the rounds'
+ * result.frame_ms_all together, seconds in the breakdown summed over the
+ * rounds (still "summed over threads and timed frames"), imbalance from the
+ * summed per-thread composite times. A cell with one ok round keeps its
+ * record's own numbers, so files without rounds read exactly as before and
+ * get no paired tables. With more than one round, per dataset a "Paired
+ * by round" table: for each non-serial row its speedup over the best serial
+ * and the new/old ratio (best new over best old by pooled median), each as
+ * the median over the rounds both cells have of the ratio of their round
+ * medians, with min-max and the number of rounds; and one closing summary
+ * of new against serial and old, pooled and paired, per dataset and P,
+ * which is also the last table of the terminal text. Failed rounds of a
+ * cell with ok ones are listed under failed cells as "ID (round R)"; a cell
+ * with no ok round is a failed cell.
  *
  * Simulated records (kind "simulated", from `shearbench sim --json` and
  * simulated matrix cells) go through the same tables and plots under the
@@ -79,8 +98,8 @@ typedef struct sw_report_opts {
 } sw_report_opts;
 
 typedef struct sw_report_summary {
-    int records;                /* records read (ok + failed) */
-    int ok, failed;
+    int records;                /* records read (ok + failed), every round counted */
+    int ok, failed;             /* cells (ids): ok when at least one round is */
     int skipped_lines;          /* not JSON, torn, or another schema */
     int plots;                  /* plot files written */
     char plots_skipped[512];    /* why plots were skipped, or "" */

@@ -24,6 +24,7 @@ static void expect_error(const char *text, const char *want1, const char *want2)
 }
 
 #define HEAD "[matrix]\ndatasets = checker-16\nvariants = serial, new\n"
+#define SIMHEAD_R "[matrix]\ndatasets = checker-16\nvariants = old, new\n"
 
 static void test_scene_key(void **state)
 {
@@ -66,6 +67,34 @@ static void test_bad_files(void **state)
     sw_error err = { { 0 }, 0 };
     assert_int_equal(sw_matrix_load(&m, "/nonexistent/dir/x.ini", &err), -1);
     assert_non_null(strstr(err.msg, "cannot open matrix '/nonexistent/dir/x.ini'"));
+}
+
+static void test_rounds_key(void **state)
+{
+    (void)state;
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_matrix_parse_string(&m, "r.ini", HEAD "threads = 1\n", &err), 0);
+    assert_int_equal(m.rounds, 1);   /* default */
+    char id1[512];
+    snprintf(id1, sizeof id1, "%s", m.cells[0].id);
+    sw_matrix_free(&m);
+    assert_int_equal(sw_matrix_parse_string(&m, "r.ini", HEAD "threads = 1\nrounds = 7\n", &err), 0);
+    assert_int_equal(m.rounds, 7);
+    assert_string_equal(m.cells[0].id, id1);   /* rounds do not change what a cell measures */
+    sw_matrix_free(&m);
+    assert_int_equal(sw_matrix_parse_string(&m, "r.ini", HEAD "threads = 1\nrounds = 1000\n", &err), 0);
+    sw_matrix_free(&m);
+    expect_error(HEAD "threads = 1\nrounds = 0\n", "bad.ini:5: key 'rounds':", "0 must be in 1..1000");
+    expect_error(HEAD "threads = 1\nrounds = 1001\n", "bad.ini:5: key 'rounds':", "must be in 1..1000");
+    expect_error(HEAD "threads = 1\nrounds = 99999999999999999999\n", "bad.ini:5: key 'rounds':",
+                 "is not an integer");
+    expect_error(HEAD "threads = 1\nrounds = five\n", "bad.ini:5: key 'rounds':", "'five' is not an integer");
+    expect_error(HEAD "threads = 1\nrounds = 3.5\n", "bad.ini:5: key 'rounds':", "'3.5' is not an integer");
+    expect_error(HEAD "rounds = 2\nthreads = 1\nrounds = 3\n", "bad.ini:6: key 'rounds':",
+                 "given twice (first on line 4)");
+    expect_error(SIMHEAD_R "rounds = 2\n[sim]\nmachines = sim-dsm\nprocs = 2\n", "bad.ini:4: key 'rounds':",
+                 "takes rounds = 1 only");
 }
 
 static void test_expand(void **state)
@@ -223,6 +252,159 @@ static void test_run_and_resume(void **state)
     sw_matrix_run_opts ro2 = { .out_dir = dir, .stop = &stop };
     assert_int_equal(sw_matrix_run(&m, &ro2, &st, &err), SW_MATRIX_STOPPED);
     assert_int_equal(st.run, 0);
+    sw_matrix_free(&m);
+    rm_rf(dir);
+}
+
+/* Every record of a results file as (cell index, round) in file order. */
+static int read_pairs(const char *path, const sw_matrix *m, int pairs[][2], int max)
+{
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    int n = 0;
+    while ((len = getline(&line, &cap, f)) > 0) {
+        assert_int_equal(line[len - 1], '\n');
+        json_t *j = json_loads(line, 0, NULL);
+        assert_non_null(j);
+        assert_string_equal(json_string_value(json_object_get(j, "status")), "ok");
+        assert_int_equal(json_integer_value(json_object_get(j, "rounds")), m->rounds);
+        const char *id = json_string_value(json_object_get(j, "cell"));
+        int c = -1;
+        for (int i = 0; i < m->ncells; i++)
+            if (!strcmp(m->cells[i].id, id))
+                c = i;
+        assert_true(c >= 0);
+        assert_true(n < max);
+        pairs[n][0] = c;
+        pairs[n][1] = (int)json_integer_value(json_object_get(j, "round"));
+        /* each round is a whole run: its own frames, with the matrix's reps */
+        assert_int_equal(json_array_size(json_object_get(json_object_get(j, "result"), "frame_ms_all")),
+                         (size_t)(m->frames * m->reps));
+        json_decref(j);
+        n++;
+    }
+    free(line);
+    fclose(f);
+    return n;
+}
+
+typedef struct ev_log {
+    int n, cell[16], round[16], index[16], total[16];
+    const sw_matrix *m;
+} ev_log;
+
+static void log_event(void *ctx, const sw_matrix_event *ev)
+{
+    ev_log *l = ctx;
+    if (!ev->finished || l->n == 16)
+        return;
+    l->cell[l->n] = (int)(ev->cell - l->m->cells);
+    l->round[l->n] = ev->round;
+    l->index[l->n] = ev->index;
+    l->total[l->n] = ev->total;
+    assert_int_equal(ev->rounds, l->m->rounds);
+    l->n++;
+}
+
+static void test_rounds_run_and_resume(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_matrix_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    /* two cells (serial and new at P = 1), three rounds of 3 frames x 2 reps */
+    const char *two = "[matrix]\nname = tiny\ndatasets = phantom-ct-32\nvariants = serial, new\nthreads = 1\n"
+                      "frames = 3\nwarmup = 0\nreps = 2\nsize = 32\nrounds = 3\n";
+    assert_int_equal(sw_matrix_parse_string(&m, "rounds.ini", two, &err), 0);
+    assert_int_equal(m.ncells, 2);
+    char results[256];
+    snprintf(results, sizeof results, "%s/results.jsonl", dir);
+    int pairs[16][2];
+
+    /* the full run: 6 records, rounds interleaved: (c0,1) (c1,1) (c0,2) ... */
+    ev_log log = { .m = &m };
+    sw_matrix_run_opts ro = { .out_dir = dir, .event = log_event, .ctx = &log };
+    sw_matrix_run_stats st;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_OK);
+    assert_int_equal(st.run, 6);
+    assert_int_equal(st.ok, 6);
+    assert_int_equal(read_pairs(results, &m, pairs, 16), 6);
+    for (int i = 0; i < 6; i++) {
+        assert_int_equal(pairs[i][0], i % 2);
+        assert_int_equal(pairs[i][1], i / 2 + 1);
+    }
+    assert_int_equal(log.n, 6);
+    assert_int_equal(log.index[5], 6);
+    assert_int_equal(log.total[0], 6);
+
+    /* interrupted after 3 runs (rounds count, not cells): cell 0 has rounds
+     * 1 and 2, cell 1 round 1 */
+    ro.max_cells = 3;
+    ro.event = NULL;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_STOPPED);
+    assert_int_equal(st.run, 3);
+    json_t *done;
+    assert_int_equal(sw_matrix_read_done(results, 0, &done, &err), 3);
+    assert_true(sw_matrix_done_has(done, m.cells[0].id, 1));
+    assert_true(sw_matrix_done_has(done, m.cells[0].id, 2));
+    assert_false(sw_matrix_done_has(done, m.cells[0].id, 3));
+    assert_true(sw_matrix_done_has(done, m.cells[1].id, 1));
+    assert_false(sw_matrix_done_has(done, m.cells[1].id, 2));
+    json_decref(done);
+
+    /* --resume: exactly the missing (cell, round) pairs, in round order */
+    log.n = 0;
+    ro.max_cells = 0;
+    ro.resume = 1;
+    ro.event = log_event;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_OK);
+    assert_int_equal(st.skipped, 3);
+    assert_int_equal(st.run, 3);
+    assert_int_equal(log.n, 3);
+    static const int want[3][2] = { { 1, 2 }, { 0, 3 }, { 1, 3 } };
+    for (int i = 0; i < 3; i++) {
+        assert_int_equal(log.cell[i], want[i][0]);
+        assert_int_equal(log.round[i], want[i][1]);
+        assert_int_equal(log.index[i], i + 1);
+        assert_int_equal(log.total[i], 3);
+    }
+    int n = read_pairs(results, &m, pairs, 16);
+    assert_int_equal(n, 6);
+    int seen[2][4] = { { 0 } };
+    for (int i = 0; i < n; i++)
+        seen[pairs[i][0]][pairs[i][1]]++;
+    for (int c = 0; c < 2; c++)
+        for (int r = 1; r <= 3; r++)
+            assert_int_equal(seen[c][r], 1);   /* every pair once: no duplicates */
+
+    /* complete: nothing more */
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_OK);
+    assert_int_equal(st.run, 0);
+    assert_int_equal(st.skipped, 6);
+
+    /* an old results file (no "round": round 1) resumes with rounds 2.. */
+    FILE *f = fopen(results, "w");
+    fprintf(f, "{\"schema\":\"shearbench.result/1\",\"cell\":\"%s\",\"status\":\"ok\"}\n", m.cells[0].id);
+    fprintf(f, "{\"schema\":\"shearbench.result/1\",\"cell\":\"%s\",\"round\":3,\"status\":\"ok\"}\n", m.cells[1].id);
+    fclose(f);
+    assert_int_equal(sw_matrix_read_done(results, 0, &done, &err), 2);
+    assert_true(sw_matrix_done_has(done, m.cells[0].id, 1));
+    assert_true(sw_matrix_done_has(done, m.cells[1].id, 3));
+    assert_false(sw_matrix_done_has(done, m.cells[1].id, 1));
+    json_decref(done);
+    log.n = 0;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_OK);
+    assert_int_equal(st.skipped, 2);
+    assert_int_equal(st.run, 4);
+    static const int want2[4][2] = { { 1, 1 }, { 0, 2 }, { 1, 2 }, { 0, 3 } };
+    for (int i = 0; i < 4; i++) {
+        assert_int_equal(log.cell[i], want2[i][0]);
+        assert_int_equal(log.round[i], want2[i][1]);
+    }
     sw_matrix_free(&m);
     rm_rf(dir);
 }
@@ -405,6 +587,13 @@ static void test_shipped_matrices(void **state)
         if (sw_matrix_load(&m, files[i].path, &err) != 0)
             fail_msg("%s: %s", files[i].path, err.msg);
         assert_int_equal(m.ncells, files[i].cells);
+        if (strstr(files[i].path, "bench-parallel")) {
+            assert_int_equal(m.rounds, 5);   /* interleaved rounds, one rep each */
+            assert_int_equal(m.reps, 1);
+            assert_int_equal(m.frames, 60);
+        } else {
+            assert_int_equal(m.rounds, 1);
+        }
         sw_matrix_free(&m);
     }
 }
@@ -412,8 +601,10 @@ static void test_shipped_matrices(void **state)
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_bad_files),
     cmocka_unit_test(test_scene_key),
+    cmocka_unit_test(test_rounds_key),
     cmocka_unit_test(test_expand),
     cmocka_unit_test(test_run_and_resume),
+    cmocka_unit_test(test_rounds_run_and_resume),
     cmocka_unit_test(test_failed_cells),
     cmocka_unit_test(test_sim_bad_files),
     cmocka_unit_test(test_sim_expand),

@@ -1,0 +1,186 @@
+/* Reports of matrices with rounds: pooling a cell's rounds, pairing two
+ * cells round by round, failed rounds, and one-round files unchanged. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "sw_report.h"
+#include "sw_test.h"
+#include "sw_test_fs.h"
+
+/* One round of a cell as the matrix runner writes it: three frames, two
+ * threads (composite 0.1 * round + 0.1 * tid, warp 0.05, idle 0.01,
+ * barrier wait 0.001 * round in composite). round 0: no "round" field. */
+static void put_round(FILE *f, const char *variant, int P, int round, const double fr[3])
+{
+    double s[3] = { fr[0], fr[1], fr[2] };
+    for (int a = 0; a < 3; a++)
+        for (int b = a + 1; b < 3; b++)
+            if (s[b] < s[a]) {
+                double t = s[a];
+                s[a] = s[b];
+                s[b] = t;
+            }
+    char rnd[64] = "";
+    if (round > 0)
+        snprintf(rnd, sizeof rnd, "\"round\":%d,\"rounds\":3,", round);
+    int r = round > 0 ? round : 1;
+    fprintf(f,
+            "{\"schema\":\"shearbench.result/1\",\"kind\":\"native\",\"matrix\":\"mx\",%s\"cell\":\"ds/%s/P%d\","
+            "\"status\":\"ok\",\"config\":{\"dataset\":\"ds\",\"variant\":\"%s\",\"threads\":%d,\"chunk\":4,"
+            "\"steal_chunk\":2,\"chunk_source\":\"model\",\"oversubscribed\":false},"
+            "\"result\":{\"frame_ms\":{\"median\":%g,\"p25\":%g,\"p75\":%g,\"n\":3},"
+            "\"frame_ms_all\":[%g,%g,%g]},\"threads\":[",
+            rnd, variant, P, variant, P, s[1], (s[0] + s[1]) / 2, (s[1] + s[2]) / 2, fr[0], fr[1], fr[2]);
+    for (int t = 0; t < P; t++)
+        fprintf(f,
+                "%s{\"tid\":%d,\"phases\":{\"composite\":{\"total_s\":%g,\"wait_s\":{\"barrier\":%g,\"lock\":0,"
+                "\"flag\":0}},\"warp\":{\"total_s\":0.05,\"wait_s\":{\"barrier\":0,\"lock\":0,\"flag\":0}}},"
+                "\"idle_s\":0.01}",
+                t ? "," : "", t, 0.1 * r + 0.1 * t, 0.001 * r);
+    fprintf(f, "]}\n");
+}
+
+static void put_failed_round(FILE *f, const char *variant, int P, int round, const char *reason)
+{
+    fprintf(f,
+            "{\"schema\":\"shearbench.result/1\",\"kind\":\"native\",\"matrix\":\"mx\",\"round\":%d,\"rounds\":3,"
+            "\"cell\":\"ds/%s/P%d\",\"status\":\"failed\",\"reason\":\"%s\",\"config\":{\"dataset\":\"ds\","
+            "\"variant\":\"%s\",\"threads\":%d}}\n",
+            round, variant, P, reason, variant, P);
+}
+
+static sw_report_summary build(const char *dir, const char *in)
+{
+    char out[300];
+    snprintf(out, sizeof out, "%s/report", dir);
+    sw_report_opts ro = { .out_dir = out, .no_plots = 1 };
+    sw_report_summary sum;
+    sw_error err = { { 0 }, 0 };
+    const char *inputs[] = { in };
+    if (sw_report_build(inputs, 1, &ro, &sum, &err) != 0)
+        fail_msg("report: %s", err.msg);
+    return sum;
+}
+
+static void test_pooled_and_paired(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_rounds_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char in[256], p[400];
+    snprintf(in, sizeof in, "%s/results.jsonl", dir);
+    FILE *f = fopen(in, "w");
+    assert_non_null(f);
+    /* a host drifting 2x and 4x between rounds: serial's round medians
+     * 10, 20, 40; new P=2 6, 9, 21; old P=2 8, 12, 24 */
+    static const double ser[3][3] = { { 9, 10, 11 }, { 19, 20, 21 }, { 39, 40, 41 } };
+    static const double nw[3][3] = { { 5, 6, 7 }, { 8, 9, 10 }, { 20, 21, 22 } };
+    static const double ol[3][3] = { { 7, 8, 9 }, { 11, 12, 13 }, { 23, 24, 25 } };
+    static const double junk[3] = { 1000, 1000, 1000 };
+    put_round(f, "serial", 1, 2, junk);          /* replaced by the later round-2 record */
+    for (int r = 0; r < 3; r++) {
+        put_round(f, "serial", 1, r ? r + 1 : 0, ser[r]);   /* round 1 without the field: an old record */
+        put_round(f, "new", 2, r + 1, nw[r]);
+        put_round(f, "old", 2, r + 1, ol[r]);
+    }
+    put_failed_round(f, "old", 2, 4, "crashed: round four");
+    fclose(f);
+
+    sw_report_summary sum = build(dir, in);
+    assert_int_equal(sum.ok, 3);        /* cells */
+    assert_int_equal(sum.failed, 0);
+    assert_int_equal(sum.records, 11);
+    const char *t = sum.terminal;
+    /* pooled: all nine frames of a cell; serial 9 10 11 19 20 21 39 40 41 */
+    assert_non_null(strstr(t, "pooled (3 rounds)"));
+    assert_non_null(strstr(t, "20.00 (11.00–39.00)"));
+    assert_non_null(strstr(t, "9.00 (7.00–20.00)"));     /* new: 5 6 7 8 9 10 20 21 22 */
+    assert_non_null(strstr(t, "12.00 (9.00–23.00)"));    /* old */
+    assert_null(strstr(t, "1000"));
+    /* pooled ratios 20/9 and 9/12; paired: 10/6, 20/9, 40/21 -> median 40/21;
+     * 6/8, 9/12, 21/24 -> median 0.75 */
+    assert_non_null(strstr(t, "0.750"));
+    assert_non_null(strstr(t, "Paired by round, ds"));
+    assert_non_null(strstr(t, "1.905 (1.667–2.222, 3)"));
+    assert_non_null(strstr(t, "0.750 (0.750–0.875, 3)"));
+    /* the summary closes the terminal text, before the failed rounds */
+    const char *summ = strstr(t, "Summary: new against serial and old");
+    assert_non_null(summ);
+    assert_non_null(strstr(summ, "2.222"));
+    assert_non_null(strstr(summ, "1.905 (1.667–2.222, 3)"));
+    assert_null(strstr(summ, "Time breakdown"));
+    assert_non_null(strstr(summ, "ds/old/P2 (round 4): crashed: round four"));
+
+    snprintf(p, sizeof p, "%s/report/paired.csv", dir);
+    char *csv = slurp(p);
+    assert_non_null(strstr(csv, "ds,new over serial,2,3,2.222222,1.904762,1.666667,2.222222\n"));
+    assert_non_null(strstr(csv, "ds,new/old,2,3,0.750000,0.750000,0.750000,0.875000\n"));
+    free(csv);
+    snprintf(p, sizeof p, "%s/report/speedup.csv", dir);
+    csv = slurp(p);
+    assert_non_null(strstr(csv, "ds,new,new,2,4,2,no,9.000000,7.000000,20.000000,"));
+    free(csv);
+    /* seconds summed over rounds: per round 2 x (0.1 r + 0.06) + 0.1, r = 1..3;
+     * barrier 2 x 0.001 r; imbalance of the summed composite 0.6 vs 0.9 */
+    snprintf(p, sizeof p, "%s/report/breakdown.csv", dir);
+    csv = slurp(p);
+    assert_non_null(strstr(csv, "ds,new,2,1.860000,"));
+    assert_non_null(strstr(csv, ",0.012000,0.65,"));
+    assert_non_null(strstr(csv, ",measured,1.20\n"));
+    free(csv);
+    snprintf(p, sizeof p, "%s/report/report.md", dir);
+    char *md = slurp(p);
+    assert_non_null(strstr(md, "### Summary: new against serial and old"));
+    assert_non_null(strstr(md, "| ds/old/P2 (round 4) | crashed: round four |"));
+    free(md);
+    sw_report_summary_free(&sum);
+    rm_rf(dir);
+}
+
+/* One round per cell: the record's own stats, not recomputed from its
+ * frames, and no paired tables or paired.csv: as before rounds existed. */
+static void test_one_round_unchanged(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_rounds_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char in[256], p[400];
+    snprintf(in, sizeof in, "%s/results.jsonl", dir);
+    FILE *f = fopen(in, "w");
+    assert_non_null(f);
+    static const double a[3] = { 9, 10, 11 }, b[3] = { 5, 6, 7 };
+    put_round(f, "serial", 1, 1, a);
+    put_round(f, "new", 2, 0, b);
+    fclose(f);
+    sw_report_summary sum = build(dir, in);
+    assert_int_equal(sum.ok, 2);
+    assert_non_null(strstr(sum.terminal, "10.00 (9.50–10.50)"));   /* the record's p25/p75 */
+    assert_non_null(strstr(sum.terminal, "Frame time, ds: median ms (p25–p75)\n"));
+    assert_null(strstr(sum.terminal, "Paired"));
+    assert_null(strstr(sum.terminal, "Summary"));
+    snprintf(p, sizeof p, "%s/report/paired.csv", dir);
+    assert_int_not_equal(access(p, R_OK), 0);
+    sw_report_summary_free(&sum);
+
+    /* a cell whose only rounds failed is a failed cell, with the last reason */
+    f = fopen(in, "a");
+    put_failed_round(f, "old", 2, 1, "first");
+    put_failed_round(f, "old", 2, 2, "second");
+    fclose(f);
+    sum = build(dir, in);
+    assert_int_equal(sum.ok, 2);
+    assert_int_equal(sum.failed, 1);
+    assert_non_null(strstr(sum.terminal, "ds/old/P2: second"));
+    sw_report_summary_free(&sum);
+    rm_rf(dir);
+}
+
+static const struct CMUnitTest tests[] = {
+    cmocka_unit_test(test_pooled_and_paired),
+    cmocka_unit_test(test_one_round_unchanged),
+};
+
+SW_TEST_MAIN("report_rounds", tests)
