@@ -18,7 +18,9 @@
 #ifndef SW_WARP_COMMON
 #define SW_WARP_COMMON
 
-#if defined(__SSE2__)
+#if defined(__AVX__)
+#include <immintrin.h>
+#elif defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
@@ -213,9 +215,46 @@ static void SW_WARP_GREY_INTERIOR(const sw_renderer *r, sw_scratch *s, int x0, i
     const size_t iw = (size_t)r->f.iw;
     const float *const base = r->inter;
 #if defined(__SSE2__) && !defined(SW_WARP_SCALAR)
+    int X = x0;
+#if defined(__AVX__)
+    {
+        /* two pixels per step, one in each 128-bit half, each half the SSE
+         * loop's pixel below */
+        const __m256d m2 = _mm256_set_pd(iv, iu, iv, iu), c2 = _mm256_set_pd(cv, cu, cv, cu);
+        const __m256 one8 = _mm256_set1_ps(1.0f);
+        const __m256i pick_u = _mm256_set_epi32(2, 2, 2, 2, 0, 0, 0, 0), pick_v = _mm256_set_epi32(3, 3, 3, 3, 1, 1, 1, 1);
+        for (; X + 1 < x1; X += 2) {
+            const __m256d uv = _mm256_add_pd(_mm256_mul_pd(m2, _mm256_set_pd(X + 1, X + 1, X, X)), c2);
+            const __m128i t = _mm256_cvttpd_epi32(uv);             /* (u0, v0, u0', v0') */
+            const __m128 f = _mm256_cvtpd_ps(_mm256_sub_pd(uv, _mm256_cvtepi32_pd(t)));
+            const __m256 ff = _mm256_insertf128_ps(_mm256_castps128_ps256(f), f, 1);
+            const __m256 fu = _mm256_permutevar_ps(ff, pick_u), fv = _mm256_permutevar_ps(ff, pick_v);
+            const __m256 cu8 = _mm256_blend_ps(_mm256_sub_ps(one8, fu), fu, 0xcc);
+            const int ua = _mm_cvtsi128_si32(t), va = _mm_extract_epi32(t, 1);
+            const int ub = _mm_extract_epi32(t, 2), vb = _mm_extract_epi32(t, 3);
+            const float *pa = base + ((size_t)va * iw + (size_t)ua) * 2, *pb = base + ((size_t)vb * iw + (size_t)ub) * 2;
+            SW_TRACE_R(pa, 4 * sizeof(float));
+            SW_TRACE_R(pa + iw * 2, 4 * sizeof(float));
+            SW_TRACE_R(pb, 4 * sizeof(float));
+            SW_TRACE_R(pb + iw * 2, 4 * sizeof(float));
+            const __m256 pp = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(pa)), _mm_loadu_ps(pb), 1);
+            const __m256 qq = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(pa + iw * 2)),
+                                                   _mm_loadu_ps(pb + iw * 2), 1);
+            const __m256 P = _mm256_mul_ps(_mm256_mul_ps(cu8, _mm256_sub_ps(one8, fv)), pp);
+            const __m256 Q = _mm256_mul_ps(_mm256_mul_ps(cu8, fv), qq);
+            const __m256 S = _mm256_add_ps(_mm256_add_ps(P, _mm256_permute_ps(P, _MM_SHUFFLE(3, 2, 3, 2))),
+                                           _mm256_add_ps(Q, _mm256_permute_ps(Q, _MM_SHUFFLE(3, 2, 3, 2))));
+            const __m256 A = _mm256_min_ps(one8, _mm256_permute_ps(S, _MM_SHUFFLE(1, 1, 1, 1)));
+            const __m256 O = _mm256_shuffle_ps(S, _mm256_unpacklo_ps(S, A), _MM_SHUFFLE(1, 0, 0, 0));
+            float *o = out + 4 * (size_t)X;
+            SW_TRACE_W(o, 8 * sizeof(float));
+            _mm256_storeu_ps(o, O);
+        }
+    }
+#endif
     const __m128d m = _mm_set_pd(iv, iu), c = _mm_set_pd(cv, cu);
     const __m128 one = _mm_set1_ps(1.0f), sel = _mm_castsi128_ps(_mm_set_epi32(-1, -1, 0, 0));
-    for (int X = x0; X < x1; X++) {
+    for (; X < x1; X++) {
         const __m128d uv = _mm_add_pd(_mm_mul_pd(m, _mm_set1_pd((double)X)), c);
         const __m128i t = _mm_cvttpd_epi32(uv);               /* (u0, v0): u, v >= 0 here */
         const __m128 f = _mm_cvtpd_ps(_mm_sub_pd(uv, _mm_cvtepi32_pd(t)));   /* (fu, fv, 0, 0) */
