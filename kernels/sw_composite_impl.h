@@ -224,12 +224,15 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
         const int nb = v1 - vb < SW_ROW_BLOCK ? v1 - vb : SW_ROW_BLOCK;
         sw_row_work wks[SW_ROW_BLOCK];
         int done[SW_ROW_BLOCK], ndone = 0;
+        int32_t elo[SW_ROW_BLOCK], ehi[SW_ROW_BLOCK];   /* r->ext of the block's rows */
         for (int b = 0; b < nb; b++) {
             const int v = vb + b;
             float *row = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
             int32_t *lk = r->links + (size_t)v * (size_t)(iw + 1);
             memset(&wks[b], 0, sizeof wks[b]);
             done[b] = 0;
+            elo[b] = iw;
+            ehi[b] = 0;
             memset(row, 0, (size_t)iw * SW_PSTRIDE * sizeof(float));
             for (int u = 0; u <= iw; u++)
                 lk[u] = u;
@@ -292,6 +295,10 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                         continue;
                     }
                 }
+                /* the pair writes only pixels [xlo + ix, xhi + ix) (the grey
+                 * loop's whole vectors past them store what was there) */
+                elo[b] = SW_MIN(elo[b], xlo + ix);
+                ehi[b] = SW_MAX(ehi[b], xhi + ix);
                 const float *w = r->slice_w + 4 * k;
                 sw_cursor cu[2];                /* 0: scanline j0, 1: scanline j1 */
                 for (int h = 0; h < 2; h++) {
@@ -455,8 +462,12 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 }
             }
         }
-        for (int b = 0; b < nb; b++)
+        for (int b = 0; b < nb; b++) {
             r->work[vb + b] = wks[b];
+            r->ext[2 * (vb + b)] = elo[b];
+            r->ext[2 * (vb + b) + 1] = ehi[b];
+        }
+        SW_TRACE_W(&r->ext[2 * vb], 2 * (size_t)nb * sizeof(int32_t));
     }
 }
 

@@ -70,6 +70,7 @@ void sw_renderer_free(sw_renderer *r)
     sw_free(r->inter);
     sw_free(r->links);
     sw_free(r->work);
+    sw_free(r->ext);
     sw_free(r->final);
     memset(r, 0, sizeof *r);
 }
@@ -112,7 +113,8 @@ int sw_render_begin_frame(sw_renderer *r, const sw_view *view, sw_error *err)
     const size_t iw = (size_t)f->iw, ih = (size_t)f->ih;
     if (grow((void **)&r->inter, &r->inter_cap, ih * iw * (size_t)r->pstride, sizeof(float), err) ||
         grow((void **)&r->links, &r->links_cap, ih * (iw + 1), sizeof(int32_t), err) ||
-        grow((void **)&r->work, &r->rows_cap, ih, sizeof(sw_row_work), err))
+        grow((void **)&r->work, &r->rows_cap, ih, sizeof(sw_row_work), err) ||
+        grow((void **)&r->ext, &r->ext_cap, 2 * ih, sizeof(int32_t), err))
         return -1;
     /* per-slice offsets and bilinear weights; covered rows */
     int lo = f->ih, hi = 0;

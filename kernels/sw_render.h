@@ -92,7 +92,9 @@ typedef struct sw_renderer {
     float *inter;                 /* ih rows of iw pixels of pstride floats */
     int32_t *links;               /* ih rows of iw + 1 skip links */
     sw_row_work *work;            /* ih rows */
-    size_t inter_cap, links_cap, rows_cap, slices_cap, idx_cap;
+    int32_t *ext;                 /* ih rows: [lo, hi) of the pixels compositing may have
+                                     made non-zero (2 per row); the rest of the row is 0 */
+    size_t inter_cap, links_cap, rows_cap, ext_cap, slices_cap, idx_cap;
     sw_composite_fn composite;
     sw_warp_band_fn warp_band;    /* native unless the simulator installs its traced build */
     sw_warp_rect_fn warp_rect;

@@ -24,13 +24,33 @@
 #include <emmintrin.h>
 #endif
 
-/* The range of X in row Y whose source lies inside the intermediate image
- * (a superset by two pixels; pixels outside are zero). */
-static void sw_warp_row_span(const sw_renderer *r, int Y, int *xa, int *xb)
+/* The columns [*ulo, *uhi) outside which intermediate rows [y0, y1) are
+ * zero (r->ext, written by the compositing of those rows). */
+static inline void sw_warp_cols(const sw_renderer *r, int y0, int y1, int *ulo, int *uhi)
+{
+    int lo = r->f.iw, hi = 0;
+    y0 = SW_MAX(y0, r->row_lo);
+    y1 = SW_MIN(y1, r->row_hi);
+    for (int y = y0; y < y1; y++) {
+        lo = SW_MIN(lo, r->ext[2 * y]);
+        hi = SW_MAX(hi, r->ext[2 * y + 1]);
+    }
+    *ulo = lo;
+    *uhi = hi;
+}
+
+/* The range of X in row Y whose source can be non-zero: a 2x2 footprint
+ * meeting columns [ulo, uhi) of the composited rows (a superset by two
+ * pixels; pixels outside are exactly zero, so skipping them changes no bit). */
+static void sw_warp_row_span(const sw_renderer *r, int Y, int ulo, int uhi, int *xa, int *xb)
 {
     const double *inv = r->f.inv;
     double lo = 0, hi = r->opts.image_w;
-    const double bounds[2][2] = { { -1.0, (double)r->f.iw }, { -1.0, (double)r->row_hi } };
+    if (ulo >= uhi) {
+        *xa = *xb = 0;
+        return;
+    }
+    const double bounds[2][2] = { { ulo - 1.0, (double)uhi }, { -1.0, (double)r->row_hi } };
     for (int d = 0; d < 2; d++) {
         double a = inv[3 * d], c = inv[3 * d + 1] * Y + inv[3 * d + 2];
         if (a == 0) {
@@ -67,6 +87,29 @@ static inline int sw_warp_band_of(const sw_renderer *r, int X, int Y)
     if (v >= r->f.ih - 1)
         return r->f.ih - 1;
     return (int)v;
+}
+
+/* Non-zero columns of the intermediate rows that final pixels [x0, x1) x
+ * [y0, y1) can read, within rows [ra, rb): v is linear, so its extremes
+ * are at the rectangle's corners. */
+static void sw_warp_rect_cols(const sw_renderer *r, int x0, int y0, int x1, int y1, int ra, int rb,
+                              int *ulo, int *uhi)
+{
+    const double *inv = r->f.inv;
+    double vmin = INFINITY, vmax = -INFINITY;
+    for (int c = 0; c < 4; c++) {
+        double cu, cv;
+        sw_warp_row_terms(inv, c & 2 ? y1 - 1 : y0, &cu, &cv);
+        double v = inv[3] * (c & 1 ? x1 - 1 : x0) + cv;
+        vmin = fmin(vmin, v);
+        vmax = fmax(vmax, v);
+    }
+    *ulo = *uhi = 0;
+    if (!(vmax > -2.0 && vmin < r->row_hi + 1.0))
+        return;
+    ra = SW_MAX(ra, (int)fmax(floor(vmin) - 1.0, (double)r->row_lo));
+    rb = SW_MIN(rb, (int)fmin(floor(vmax) + 3.0, (double)r->row_hi));
+    sw_warp_cols(r, ra, rb, ulo, uhi);
 }
 
 #endif /* SW_WARP_COMMON */
@@ -322,7 +365,15 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
     uint64_t n = 0;
     if (b0 >= b1)
         return 0;
+    int ulo = 0, uhi = 0;
     for (int Y = 0; Y < H; Y++) {
+        if (Y % 16 == 0) {
+            /* every 16 rows: the columns the band's rows (b0 .. b1, read by
+             * its pixels) can be non-zero in, where these rows reach them */
+            sw_warp_rect_cols(r, 0, Y, W, SW_MIN(Y + 16, H), b0, b1 + 1, &ulo, &uhi);
+            SW_TRACE_R(&r->ext[2 * SW_MAX(b0, r->row_lo)],
+                       2 * (size_t)SW_MAX(0, SW_MIN(b1 + 1, r->row_hi) - SW_MAX(b0, r->row_lo)) * sizeof(int32_t));
+        }
         /* the pixels of row Y whose band lies in [b0, b1) form an interval
          * (v is linear in X): estimated, then made exact at its two ends, so
          * the interior needs no per-pixel band test */
@@ -346,7 +397,7 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
         /* inside the band: pixels whose source is outside the intermediate
          * image are zero, the others are sampled */
         int xa, xb;
-        sw_warp_row_span(r, Y, &xa, &xb);
+        sw_warp_row_span(r, Y, ulo, uhi, &xa, &xb);
         xa = SW_MIN(SW_MAX(xa, x0), x1);
         xb = SW_MAX(SW_MIN(xb, x1), xa);
         float *out = r->final + (size_t)Y * (size_t)W * 4;
@@ -360,14 +411,19 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
     return n;
 }
 
-static uint64_t SW_WARP_RECT_FN(sw_renderer *r, sw_scratch *s, int x0, int y0, int x1, int y1)
+#define SW_WARP_STRIP SW_WCAT(SW_WARP_RECT_FN, _strip)
+
+static uint64_t SW_WARP_STRIP(sw_renderer *r, sw_scratch *s, int x0, int y0, int x1, int y1)
 {
     const int W = r->opts.image_w;
     uint64_t n = 0;
+    int ulo, uhi;
+    sw_warp_rect_cols(r, x0, y0, x1, y1, r->row_lo, r->row_hi, &ulo, &uhi);
+    SW_TRACE_R(&r->ext[2 * r->row_lo], 2 * (size_t)(r->row_hi - r->row_lo) * sizeof(int32_t));
     for (int Y = y0; Y < y1; Y++) {
         float *out = r->final + (size_t)Y * (size_t)W * 4;
         int xa, xb;
-        sw_warp_row_span(r, Y, &xa, &xb);
+        sw_warp_row_span(r, Y, ulo, uhi, &xa, &xb);
         xa = SW_MAX(xa, x0);
         xb = SW_MIN(xb, x1);
         if (xa >= xb) {
@@ -387,6 +443,17 @@ static uint64_t SW_WARP_RECT_FN(sw_renderer *r, sw_scratch *s, int x0, int y0, i
     return n;
 }
 
+/* In strips of 16 final rows: each strip reads a narrower band of
+ * intermediate rows, so its non-zero columns (sw_warp_cols) are tighter. */
+static uint64_t SW_WARP_RECT_FN(sw_renderer *r, sw_scratch *s, int x0, int y0, int x1, int y1)
+{
+    uint64_t n = 0;
+    for (int y = y0; y < y1; y += 16)
+        n += SW_WARP_STRIP(r, s, x0, y, x1, SW_MIN(y + 16, y1));
+    return n;
+}
+
 #undef SW_WARP_PIXEL
+#undef SW_WARP_STRIP
 #undef SW_WARP_GREY_INTERIOR
 #undef SW_WARP_ROW
