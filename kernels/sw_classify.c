@@ -213,7 +213,13 @@ static inline double spec_pow(double x, double e)
     return pow(x, e);
 }
 
-void sw_shade_table(const sw_render_opts *o, const double rot[9], float *table)
+void sw_normal_table(double *n)
+{
+    for (int idx = 0; idx < SW_NORMAL_COUNT; idx++)
+        sw_normal_decode((uint16_t)idx, n + 3 * idx);
+}
+
+void sw_shade_table(const sw_render_opts *o, const double rot[9], const double *normals, float *table)
 {
     double L[SW_MAX_LIGHTS][3], H[SW_MAX_LIGHTS][3];
     for (int l = 0; l < o->nlights; l++) {
@@ -234,8 +240,10 @@ void sw_shade_table(const sw_render_opts *o, const double rot[9], float *table)
         }
     }
     for (int idx = 0; idx < SW_NORMAL_COUNT; idx++) {
-        double n[3], e[3], col[3];
-        sw_normal_decode((uint16_t)idx, n);
+        double nd[3], e[3], col[3];
+        const double *n = normals ? normals + 3 * idx : nd;
+        if (!normals)
+            sw_normal_decode((uint16_t)idx, nd);
         for (int r = 0; r < 3; r++)
             e[r] = rot[3 * r] * n[0] + rot[3 * r + 1] * n[1] + rot[3 * r + 2] * n[2];
         /* two-sided lighting: face the viewer (eye -z) */

@@ -81,9 +81,14 @@ sw_voxel *sw_classify_volume(const sw_volume *v, const sw_render_opts *o, sw_err
 uint16_t sw_normal_encode(double nx, double ny, double nz);
 void     sw_normal_decode(uint16_t idx, double n[3]);
 
+/* Every index's sw_normal_decode, SW_NORMAL_COUNT * 3 doubles: decoded
+ * once per renderer rather than once per frame. */
+void     sw_normal_table(double *n);
+
 /* Shade table for a view: colour (1 or 3 channels, per `o->rgb`) for every
  * normal index, with the object→eye rotation `rot` (row-major 3x3). Unshaded
- * scenes do not need it. table must hold SW_NORMAL_COUNT * 3 floats. */
-void sw_shade_table(const sw_render_opts *o, const double rot[9], float *table);
+ * scenes do not need it. table must hold SW_NORMAL_COUNT * 3 floats.
+ * normals: sw_normal_table's, or NULL to decode them here. */
+void sw_shade_table(const sw_render_opts *o, const double rot[9], const double *normals, float *table);
 
 #endif

@@ -187,7 +187,7 @@ int sw_raycast_render(sw_raycast *rc, const sw_view *view, double step, float *r
     float grey[256 * 3];
     const float *col_tab;
     if (rc->opts.shading) {
-        sw_shade_table(&rc->opts, view->rot, rc->shade);
+        sw_shade_table(&rc->opts, view->rot, NULL, rc->shade);
         col_tab = rc->shade;
     } else if (!rc->opts.rgb) {
         for (int q = 0; q < 256; q++)

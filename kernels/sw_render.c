@@ -46,11 +46,13 @@ int sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts 
     /* the shade table, then a compact copy of its first channel: the grey
      * compositing loop reads 4 bytes a normal instead of a 12-byte stride */
     r->shade = sw_malloc(SW_NORMAL_COUNT * 4, sizeof(float), err);
+    r->normals = sw_malloc(SW_NORMAL_COUNT * 3, sizeof(double), err);
     r->final = sw_calloc((size_t)opts->image_w * (size_t)opts->image_h * 4, sizeof(float), err);
-    if (!r->shade || !r->final) {
+    if (!r->shade || !r->normals || !r->final) {
         sw_renderer_free(r);
         return -1;
     }
+    sw_normal_table(r->normals);
     r->composite = sw_composite_select(opts->rgb, opts->shading, opts->depth_cue);
     r->warp_band = warp_band_native;
     r->warp_rect = warp_rect_native;
@@ -61,6 +63,7 @@ void sw_renderer_free(sw_renderer *r)
 {
     sw_rle_free(&r->rle);
     sw_free(r->shade);
+    sw_free(r->normals);
     sw_free(r->slice_ix);
     sw_free(r->slice_iy);
     sw_free(r->slice_w);
@@ -138,7 +141,7 @@ int sw_render_begin_frame(sw_renderer *r, const sw_view *view, sw_error *err)
     r->row_lo = lo < hi ? lo : 0;
     r->row_hi = lo < hi ? SW_MIN(hi, f->ih) : 0;
     if (r->opts.shading) {
-        sw_shade_table(&r->opts, view->rot, r->shade);
+        sw_shade_table(&r->opts, view->rot, r->normals, r->shade);
         float *grey = r->shade + 3 * SW_NORMAL_COUNT;
         for (int q = 0; q < SW_NORMAL_COUNT; q++)
             grey[q] = r->shade[3 * q];

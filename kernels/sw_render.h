@@ -80,6 +80,7 @@ typedef struct sw_renderer {
     float opac[256];
     float ctab[256 * 3];          /* unshaded colour by scalar */
     float *shade;                 /* SW_NORMAL_COUNT * 3, per frame */
+    double *normals;              /* sw_normal_table (shaded scenes) */
     /* per frame */
     sw_view view;
     sw_factor f;
