@@ -39,12 +39,14 @@
 
 /* A voxel scanline being walked: its next non-transparent run and how far
  * its voxels are decoded into buf (voxel i at a[i + 1]; a[0] = 0 pads
- * i = -1). Runs are (start, length) pairs. */
+ * i = -1; the decode that reaches ni zeros the pad after it). Runs are (start,
+ * length) pairs. A pair's reads never reach below the first voxel its
+ * first decode wrote, so what earlier pairs left there needs no clearing. */
 typedef struct sw_cursor {
     const uint16_t *run, *run_end;
     const sw_voxel *vox;          /* first voxel of the current run */
     int pos, end;                 /* current run [pos, end); pos = end = ni past the last */
-    int dec, dec_lo;              /* voxels [dec_lo, dec) are valid in the buffer */
+    int dec;                      /* voxels up to dec are decoded (transparent ones as 0) */
     float *a, *c;
     float dcb;                    /* depth-cue factor of the scanline (i = 0) */
     uint32_t runs, nvox;
@@ -126,6 +128,10 @@ static inline unsigned sw_vi_bits(sw_vi m)
 #define SW_DECODE SW_CAT(SW_FN, _decode)
 #define SW_PSTRIDE (SW_NCH + 1)
 /* Slices ahead whose voxels the row block prefetches (0: none). */
+/* Voxels from X a decode prepares (at least a vector's worth, SW_VW + 1). */
+#ifndef SW_DECODE_AHEAD
+#define SW_DECODE_AHEAD 8
+#endif
 #ifndef SW_PREFETCH_SLICES
 #define SW_PREFETCH_SLICES 2
 #endif
@@ -133,7 +139,29 @@ static inline unsigned sw_vi_bits(sw_vi m)
 #define SW_ROW_BLOCK 8
 #endif
 
-/* Decodes voxels [max(dec, X - 1), min(X + 8, ni)) of cursor cu. The
+/* Zeros voxels [p, q) of a decode buffer (grey: whole vectors, which may
+ * run past q into what the decode writes next or what no read reaches;
+ * the buffers are padded for it). */
+#define SW_ZERO SW_CAT(SW_FN, _zero)
+static inline void SW_ZERO(float *ca, float *cc, int p, int q)
+{
+#if SW_NCH == 1
+    for (int i = p; i < q; i += SW_VW) {
+        const sw_vf z = { 0 };
+        memcpy(ca + i + 1, &z, sizeof z);
+        memcpy(cc + i + 1, &z, sizeof z);
+    }
+#else
+    for (int i = p; i < q; i++) {
+        ca[i + 1] = 0.0f;
+        for (int ch = 0; ch < SW_NCH; ch++)
+            cc[(i + 1) * SW_NCH + ch] = 0.0f;
+    }
+#endif
+}
+
+/* Decodes voxels [max(dec, X - 1), min(X + SW_DECODE_AHEAD, ni)) of cursor
+ * cu, transparent ones as zeros. The
  * cursor is copied into locals (the buffer stores could otherwise alias it
  * and force reloads); the grey shaded build reads the compact grey table. */
 static inline void SW_DECODE(const sw_renderer *r, sw_scratch *s, sw_cursor *cu, int X, int ni)
@@ -142,9 +170,7 @@ static inline void SW_DECODE(const sw_renderer *r, sw_scratch *s, sw_cursor *cu,
     int p = cu->dec > X - 1 ? cu->dec : X - 1;
     if (p < 0)
         p = 0;
-    const int t = X + 8 < ni ? X + 8 : ni;
-    if (cu->dec_lo > p)
-        cu->dec_lo = p;
+    const int t = X + SW_DECODE_AHEAD < ni ? X + SW_DECODE_AHEAD : ni;
     const uint16_t *run = cu->run, *const run_end = cu->run_end;
     const sw_voxel *vox = cu->vox;
     int pos = cu->pos, end = cu->end;
@@ -175,9 +201,12 @@ static inline void SW_DECODE(const sw_renderer *r, sw_scratch *s, sw_cursor *cu,
             pos = run[0];
             end = pos + run[1];
         }
-        if (pos >= t)
+        const int q0 = pos < t ? (p > pos ? p : pos) : t;
+        SW_ZERO(ca, cc, p, q0);         /* the gap before the run (or to t) */
+        if (q0 >= t) {
+            p = t;
             break;
-        const int q0 = p > pos ? p : pos;
+        }
         const int q = end < t ? end : t;
         const sw_voxel *vx = vox + (q0 - pos);
         SW_TRACE_R(vx, (size_t)(q - q0) * sizeof *vx);
@@ -202,6 +231,9 @@ static inline void SW_DECODE(const sw_renderer *r, sw_scratch *s, sw_cursor *cu,
         }
         p = q;
     }
+    if (t == ni)
+        SW_ZERO(ca, cc, ni, ni + SW_VW);   /* the pad past the scanline: an earlier
+                                              frame's longer scanlines may have left data */
     cu->run = run;
     cu->vox = vox;
     cu->pos = pos;
@@ -308,10 +340,11 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     c->c = s->color[h];
                     c->runs = 0;
                     c->nvox = 0;
-                    c->dec_lo = ni + 2;
                     if (!(h ? has1 : has0)) {
                         c->run = c->run_end = NULL;
-                        c->dec = ni + 2;        /* never decoded: reads the zero buffer */
+                        c->a = s->zero;         /* never decoded: reads zeros */
+                        c->c = s->zero;
+                        c->dec = ni + 2;
                         continue;
                     }
                     size_t scan = (size_t)k * (size_t)nj + (size_t)j;
@@ -449,14 +482,8 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                         u = nu;
                     }
                 }
-                /* return the decoded buffers to zero */
                 for (int h = 0; h < 2; h++) {
-                    sw_cursor *c = &cu[h];
-                    if (c->dec_lo < c->dec) {
-                        memset(c->a + c->dec_lo + 1, 0, (size_t)(c->dec - c->dec_lo) * sizeof(float));
-                        memset(c->c + (size_t)(c->dec_lo + 1) * SW_NCH, 0,
-                               (size_t)(c->dec - c->dec_lo) * SW_NCH * sizeof(float));
-                    }
+                    const sw_cursor *c = &cu[h];
                     wk->voxels += c->nvox;
                     wk->runs += c->runs;
                 }
@@ -472,4 +499,5 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 }
 
 #undef SW_DECODE
+#undef SW_ZERO
 #undef SW_PSTRIDE

@@ -177,6 +177,10 @@ int sw_scratch_init(sw_scratch *s, const sw_renderer *r, sw_error *err)
             return -1;
         }
     }
+    if (!(s->zero = sw_calloc((size_t)n * 3, sizeof(float), err))) {
+        sw_scratch_free(s);
+        return -1;
+    }
     s->cap = n - 2 - SW_SCRATCH_PAD;
     return 0;
 }
@@ -187,6 +191,7 @@ void sw_scratch_free(sw_scratch *s)
         sw_free(s->alpha[h]);
         sw_free(s->color[h]);
     }
+    sw_free(s->zero);
     memset(s, 0, sizeof *s);
 }
 

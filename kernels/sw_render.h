@@ -50,7 +50,8 @@ static inline uint64_t sw_row_cost(const sw_row_work *w)
 
 /* Per-thread scratch for compositing (decoded scanlines, run cursors). */
 typedef struct sw_scratch {
-    float *alpha[2], *color[2];   /* per voxel scanline: (ni + 2) and (ni + 2) * 3 */
+    float *alpha[2], *color[2];   /* per voxel scanline: (ni + 2) and (ni + 2) * 3, padded */
+    float *zero;                  /* as long as color, always 0: a missing scanline */
     int cap;                      /* ni the buffers hold */
     void *trace;                  /* the simulator's per-processor context in
                                      its traced build of the kernels; unused natively */

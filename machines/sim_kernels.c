@@ -40,6 +40,7 @@ void sim_addr_map_renderer(sim_addr_map *m, const sw_renderer *r)
     }
     add_region(m, r->inter, r->inter_cap * sizeof *r->inter);
     add_region(m, r->links, r->links_cap * sizeof *r->links);
+    add_region(m, r->ext, r->ext_cap * sizeof *r->ext);
     add_region(m, r->final, (size_t)r->opts.image_w * (size_t)r->opts.image_h * 4 * sizeof *r->final);
 }
 
