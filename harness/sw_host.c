@@ -164,6 +164,7 @@ static int read_topology(sw_host *h, sw_error *err)
 
 /* ---- build and commit --------------------------------------------------- */
 
+#ifndef SW_GIT_COMMIT   /* a build without the commit finds it at run time */
 static int read_line(const char *path, char *out, size_t n)
 {
     FILE *f = fopen(path, "r");
@@ -216,6 +217,7 @@ static int find_git_dir(char *out, size_t n)
     }
     return -1;
 }
+#endif
 
 static void read_commit(char *out, size_t n)
 {
