@@ -164,7 +164,7 @@ static inline void SW_ZERO(float *ca, float *cc, int p, int q)
  * cu, transparent ones as zeros. The
  * cursor is copied into locals (the buffer stores could otherwise alias it
  * and force reloads); the grey shaded build reads the compact grey table. */
-static inline void SW_DECODE(const sw_renderer *r, sw_scratch *s, sw_cursor *cu, int X, int ni)
+static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r, sw_scratch *s, sw_cursor *cu, int X, int ni)
 {
     (void)s;                            /* used by the traced build's hooks */
     int p = cu->dec > X - 1 ? cu->dec : X - 1;
