@@ -133,7 +133,7 @@ static inline unsigned sw_vi_bits(sw_vi m)
 #define SW_DECODE_AHEAD 8
 #endif
 #ifndef SW_PREFETCH_SLICES
-#define SW_PREFETCH_SLICES 2
+#define SW_PREFETCH_SLICES 4
 #endif
 #ifndef SW_ROW_BLOCK
 #define SW_ROW_BLOCK 8
@@ -277,8 +277,9 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 #if SW_PREFETCH_SLICES > 0
             if (sidx + SW_PREFETCH_SLICES < f->nk) {
                 /* the block's scanlines of a slice ahead are contiguous in the
-                 * encoded volume: ask for their voxels now, so the lazy decode
-                 * there does not wait on memory */
+                 * encoded volume: ask for their voxels and runs now, so the
+                 * lazy decode there does not wait on memory (the pairs' own
+                 * order defeats the hardware prefetchers) */
                 const int kp = k + SW_PREFETCH_SLICES * f->k_step, iyp = r->slice_iy[kp];
                 const int ja = SW_MAX(vb - iyp - 1, ax->slice_jmin[kp]), jb = SW_MIN(vb + nb - iyp, ax->slice_jmax[kp]);
                 if (ja <= jb) {
@@ -286,6 +287,22 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     const char *va = (const char *)(ax->vox + ax->vox_off[sa]), *ve = (const char *)(ax->vox + ax->vox_off[sb]);
                     for (; va < ve; va += 64)
                         __builtin_prefetch(va, 0, 3);
+                    const char *ra_ = (const char *)(ax->runs + 2 * ax->run_off[sa]), *re_ = (const char *)(ax->runs + 2 * ax->run_off[sb]);
+                    for (; ra_ < re_; ra_ += 64)
+                        __builtin_prefetch(ra_, 0, 3);
+                }
+                if (sidx + 2 * SW_PREFETCH_SLICES < f->nk) {
+                    /* and, twice as far ahead, the scanline offsets and
+                     * bounds the prefetch above and the pairs will read */
+                    const int kq = k + 2 * SW_PREFETCH_SLICES * f->k_step;
+                    const int jq = SW_MIN(SW_MAX(vb - r->slice_iy[kq] - 1, 0), nj - 1), jq2 = SW_MIN(jq + nb + 1, nj);
+                    const size_t sq = (size_t)kq * (size_t)nj + (size_t)jq, sq2 = (size_t)kq * (size_t)nj + (size_t)jq2;
+                    __builtin_prefetch(&ax->vox_off[sq], 0, 3);
+                    __builtin_prefetch(&ax->vox_off[sq2], 0, 3);
+                    __builtin_prefetch(&ax->run_off[sq], 0, 3);
+                    __builtin_prefetch(&ax->run_off[sq2], 0, 3);
+                    __builtin_prefetch(&ax->scan_lo[sq], 0, 3);
+                    __builtin_prefetch(&ax->scan_hi[sq], 0, 3);
                 }
             }
 #endif
