@@ -31,6 +31,7 @@
 #ifndef SW_COMPOSITE_COMMON
 #define SW_COMPOSITE_COMMON
 
+#include <stddef.h>
 #if defined(__AVX__)
 #include <immintrin.h>
 #elif defined(__SSE2__)
@@ -94,6 +95,12 @@ typedef int32_t sw_vi __attribute__((vector_size(4 * SW_VW)));
 #define SW_ZIP_HI { 2, 6, 3, 7 }
 #endif
 _Static_assert(SW_VW <= SW_SCRATCH_PAD, "the decode buffers' padding covers a vector");
+#if defined(__AVX2__)
+/* the gather decode reads a voxel as one little-endian 32-bit word */
+_Static_assert(sizeof(sw_voxel) == 4 && offsetof(sw_voxel, normal) == 0 && offsetof(sw_voxel, opacity) == 2 &&
+                   offsetof(sw_voxel, scalar) == 3,
+               "sw_voxel is normal (bits 0-15), opacity (16-23), scalar (24-31)");
+#endif
 
 static inline sw_vf sw_vf_load(const float *p)
 {
@@ -211,6 +218,30 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
         const sw_voxel *vx = vox + (q0 - pos);
         SW_TRACE_R(vx, (size_t)(q - q0) * sizeof *vx);
         nvox += (uint32_t)(q - q0);
+#if SW_NCH == 1 && defined(__AVX2__)
+        /* eight voxels a step with table gathers, each lane the scalar
+         * loop's arithmetic; lanes past q read the next run's voxels or the
+         * encoding's zero pad and write positions that the gap zeroing or
+         * the next run overwrite, or that lie past t (not yet decoded) */
+        for (int i = q0; i < q; i += 8, vx += 8) {
+            const __m256i v = _mm256_loadu_si256((const __m256i *)(const void *)vx);
+            const __m256 al = _mm256_i32gather_ps(opac, _mm256_and_si256(_mm256_srli_epi32(v, 16), _mm256_set1_epi32(0xff)), 4);
+#if SW_SHADED
+            const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(q - i), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+            const __m256i ci = _mm256_and_si256(_mm256_and_si256(v, _mm256_set1_epi32(0xffff)), live);
+#else
+            const __m256i ci = _mm256_mullo_epi32(_mm256_srli_epi32(v, 24), _mm256_set1_epi32(3));
+#endif
+            const __m256 col = _mm256_i32gather_ps(ctab, ci, 4);
+#if SW_DEPTHCUE
+            const __m256 w = _mm256_mul_ps(_mm256_mul_ps(al, _mm256_set1_ps(dcb)), _mm256_loadu_ps(dci + i));
+#else
+            const __m256 w = al;
+#endif
+            _mm256_storeu_ps(ca + i + 1, al);
+            _mm256_storeu_ps(cc + i + 1, _mm256_mul_ps(w, col));
+        }
+#else
         for (int i = q0; i < q; i++, vx++) {
             const float al = opac[vx->opacity];
 #if SW_SHADED && SW_NCH == 1
@@ -229,6 +260,7 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
             for (int ch = 0; ch < SW_NCH; ch++)
                 cc[(i + 1) * SW_NCH + ch] = w * col[ch];
         }
+#endif
         p = q;
     }
     if (t == ni)

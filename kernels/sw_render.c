@@ -108,7 +108,7 @@ int sw_render_begin_frame(sw_renderer *r, const sw_view *view, sw_error *err)
         grow((void **)&r->slice_w, &cap3, 4 * nk, sizeof(float), err))
         return -1;
     r->slices_cap = nk > r->slices_cap ? nk : r->slices_cap;
-    if (grow((void **)&r->dc_i, &icap, idx, sizeof(float), err) ||
+    if (grow((void **)&r->dc_i, &icap, idx + 8, sizeof(float), err) ||   /* + a vector read past ni */
         grow((void **)&r->dc_j, &icap2, idx, sizeof(float), err) ||
         grow((void **)&r->dc_k, &icap3, idx, sizeof(float), err))
         return -1;

@@ -81,7 +81,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
         }
         if (pass == 0) {
             a->runs = sw_malloc(nr ? 2 * nr : 1, sizeof *a->runs, err);
-            a->vox = sw_malloc(nv ? nv : 1, sizeof *a->vox, err);
+            a->vox = sw_calloc(nv + SW_RLE_VOX_PAD, sizeof *a->vox, err);
             if (!a->runs || !a->vox)
                 goto fail;
         } else {

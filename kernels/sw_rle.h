@@ -19,13 +19,16 @@
 
 #include "sw_classify.h"
 
+/* Voxels allocated past the last one, zeroed. */
+#define SW_RLE_VOX_PAD 8
+
 typedef struct sw_rle_axis {
     int axis;                 /* c: the slice axis */
     int ni, nj, nk;
     uint64_t *run_off;        /* nj*nk + 1: first run of scanline k*nj + j (index into runs / 2) */
     uint64_t *vox_off;        /* nj*nk + 1: first voxel of scanline k*nj + j */
     uint16_t *runs;           /* 2 per run: start, length */
-    sw_voxel *vox;
+    sw_voxel *vox;            /* nvox + SW_RLE_VOX_PAD (zero): vector reads past a run stay inside */
     int *slice_jmin, *slice_jmax; /* per slice: non-empty scanline range (jmin > jmax: empty) */
     uint16_t *scan_lo, *scan_hi;  /* per scanline: first non-transparent voxel, last + 1 (0, 0: none) */
     uint64_t nruns, nvox;     /* non-transparent runs, voxels */
