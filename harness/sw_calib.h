@@ -27,7 +27,7 @@
 #define SW_CALIB_FRAMES 24
 /* The model's units and estimator; a file made under another is stale. 2:
  * warp units are the kernels' pixel count, estimates the best frame's. */
-#define SW_CALIB_MODEL 2
+#define SW_CALIB_MODEL 3
 
 typedef struct sw_calib {
     double   ns_per_unit;
