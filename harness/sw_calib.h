@@ -26,7 +26,8 @@
 #define SW_CALIB_IMAGE 128
 #define SW_CALIB_FRAMES 24
 /* The model's units and estimator; a file made under another is stale. 2:
- * warp units are the kernels' pixel count, estimates the best frame's. */
+ * warp units are the kernels' pixel count, estimates the best frame's. 3: the grey
+ * loop takes vectors of pixels and gathers its voxels (costs per unit moved). */
 #define SW_CALIB_MODEL 3
 
 typedef struct sw_calib {
