@@ -855,7 +855,7 @@ int sw_counters_setup(sw_counters *ctx, const char *spec, const char *events_dir
     } else {
         have_dir = sw_counters_events_dir(dir, sizeof dir, strcmp(spec, "auto") ? NULL : err) == 0;
     }
-    int is_auto = !strcmp(spec, "auto");
+    int is_auto = !strcmp(spec, "auto"), adhoc = 0;
     size_t slen = strlen(spec);
     if (is_auto) {
         if (!have_dir)
@@ -894,6 +894,7 @@ int sw_counters_setup(sw_counters *ctx, const char *spec, const char *events_dir
         } else {
             if (parse_event_list(&ctx->set, spec, have_dir ? dir : NULL, err))
                 return -1;
+            adhoc = 1;
             snprintf(ctx->choice, sizeof ctx->choice, "events given (--counters %s)", spec);
         }
     }
@@ -901,6 +902,15 @@ int sw_counters_setup(sw_counters *ctx, const char *spec, const char *events_dir
     ctx->backend = &sw_counters_backend_perf;
     if (ctx->backend->prepare(ctx, err))
         return -1;
+    /* A set file may name events of other CPUs (they read unavailable); an
+     * event typed on the command line that libpfm4 cannot encode here is a
+     * mistake, said before anything runs. */
+    for (int i = 0; adhoc && i < ctx->set.n_events; i++) {
+        const sw_counter_event *e = &ctx->set.events[i];
+        if (e->why == SW_UNAVAIL_NOT_ENCODABLE)
+            return sw_error_usage(err, "--counters: event '%s' is not an event of this machine (%s)", e->name,
+                                  e->detail);
+    }
     probe(ctx);
     if (is_auto && opened_count(ctx) == 0) {
         /* Said aloud: which set was tried and the first reason. */

@@ -468,35 +468,38 @@ static void event_lists_and_unknown_names(void **state)
     (void)state;
     static sw_counters ctx;
     sw_error err;
-    assert_int_equal(sw_counters_setup(&ctx, "NO_SUCH_EVENT_XYZ,task-clock,page-faults=page_faults",
-                                       NULL, &err), 0);
+    /* an event typed on the command line that libpfm4 cannot encode here is
+     * a usage error naming it (a set file's foreign events read unavailable:
+     * hardware_set_reports_reason_not_zero) */
+    err.usage = 0;
+    assert_int_equal(sw_counters_setup(&ctx, "task-clock,NO_SUCH_EVENT_XYZ", NULL, &err), -1);
+    assert_int_equal(err.usage, 1);
+    assert_non_null(strstr(err.msg, "'NO_SUCH_EVENT_XYZ'"));
+    assert_non_null(strstr(err.msg, "libpfm4"));
+
+    assert_int_equal(sw_counters_setup(&ctx, "task-clock,page-faults=page_faults", NULL, &err), 0);
     assert_string_equal(ctx.set.name, "custom");
-    assert_int_equal(ctx.set.n_events, 3);
-    assert_int_equal(ctx.set.events[0].why, SW_UNAVAIL_NOT_ENCODABLE);
-    assert_non_null(strstr(ctx.set.events[0].detail, "libpfm4"));
-    assert_string_equal(ctx.set.events[1].role, "task_clock");  /* from software.events */
-    assert_int_equal(ctx.set.events[1].why, SW_UNAVAIL_NONE);
-    assert_string_equal(ctx.set.events[2].role, "page_faults");
+    assert_int_equal(ctx.set.n_events, 2);
+    assert_string_equal(ctx.set.events[0].role, "task_clock");  /* from software.events */
+    assert_int_equal(ctx.set.events[0].why, SW_UNAVAIL_NONE);
+    assert_string_equal(ctx.set.events[1].role, "page_faults");
 
     sw_counter_group g;
     sw_counter_sample s0, s1, d;
     sw_value v;
     assert_int_equal(sw_counters_open(&ctx, &g, &err), 0);
     assert_int_equal(g.n_open, 2);
-    assert_int_equal(g.leader, g.fd[1]);
+    assert_int_equal(g.leader, g.fd[0]);
     assert_int_equal(sw_counters_enable(&g, &err), 0);
     assert_int_equal(sw_counters_read(&g, &s0, &err), 0);
     spin_ns(3000000);
     assert_int_equal(sw_counters_read(&g, &s1, &err), 0);
     sw_counter_sample_delta(&s1, &s0, &d);
-    assert_int_equal(sw_counter_value(&d, 0, &v), -1);
-    assert_unavailable(&v, SW_UNAVAIL_NOT_ENCODABLE);
     assert_int_equal(sw_counters_role_value(&ctx, &d, "task_clock", &v), 0);
     assert_true(v.v > 1e6);
     char buf[4096];
     sw_counters_describe(&ctx, &g, buf, sizeof buf);
-    assert_non_null(strstr(buf, "NO_SUCH_EVENT_XYZ"));
-    assert_non_null(strstr(buf, "unavailable:not-encodable"));
+    assert_non_null(strstr(buf, "task-clock"));
     assert_non_null(strstr(buf, "opened (leader)"));
     sw_counters_close(&g);
 
