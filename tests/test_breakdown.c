@@ -493,7 +493,9 @@ static json_t *run_record(const char *variant, int threads, const char *counters
     sw_engine *e = sw_engine_create(&r, &vc, &err);
     assert_non_null(e);
     assert_int_equal(sw_run_measure(e, &o, res, NULL, NULL, &err), 0);
-    json_t *rec = sw_record_build(&o, &vi, res, json_object());
+    json_t *host = json_object();
+    json_t *rec = sw_record_build(&o, &vi, res, host);   /* takes its own reference */
+    json_decref(host);
     sw_engine_destroy(e);
     sw_renderer_free(&r);
     return rec;
