@@ -134,11 +134,11 @@ static inline unsigned sw_vi_bits(sw_vi m)
 #define SW_CAT(a, b) SW_CAT2(a, b)
 #define SW_DECODE SW_CAT(SW_FN, _decode)
 #define SW_PSTRIDE (SW_NCH + 1)
-/* Slices ahead whose voxels the row block prefetches (0: none). */
 /* Voxels from X a decode prepares (at least a vector's worth, SW_VW + 1). */
 #ifndef SW_DECODE_AHEAD
 #define SW_DECODE_AHEAD 8
 #endif
+/* Slices ahead whose voxels the row block prefetches (0: none). */
 #ifndef SW_PREFETCH_SLICES
 #define SW_PREFETCH_SLICES 4
 #endif
