@@ -246,12 +246,12 @@ void sw_shade_table(const sw_render_opts *o, const double rot[9], const double *
             sw_normal_decode((uint16_t)idx, nd);
         for (int r = 0; r < 3; r++)
             e[r] = rot[3 * r] * n[0] + rot[3 * r + 1] * n[1] + rot[3 * r + 2] * n[2];
-        /* two-sided lighting: face the viewer (eye -z) */
-        if (e[2] > 0) {
-            e[0] = -e[0];
-            e[1] = -e[1];
-            e[2] = -e[2];
-        }
+        /* two-sided lighting: face the viewer (eye -z). The signs and
+         * clamps are selects, not branches: normals come in no order a
+         * predictor could learn, and this table is the frame's serial part. */
+        const double flip = e[2] > 0 ? -1.0 : 1.0;
+        for (int r = 0; r < 3; r++)
+            e[r] *= flip;
         for (int c = 0; c < 3; c++)
             col[c] = o->ambient[c];
         if (idx != SW_NORMAL_ZERO) {
@@ -259,7 +259,8 @@ void sw_shade_table(const sw_render_opts *o, const double rot[9], const double *
                 double nl = e[0] * L[l][0] + e[1] * L[l][1] + e[2] * L[l][2];
                 double nh = e[0] * H[l][0] + e[1] * H[l][1] + e[2] * H[l][2];
                 double dif = nl > 0 ? nl : 0;
-                double spe = (o->specular && nh > 0) ? spec_pow(nh, o->shininess) : 0;
+                double pw = o->specular ? spec_pow(nh > 0 ? nh : 0, o->shininess) : 0;
+                double spe = nh > 0 ? pw : 0;
                 for (int c = 0; c < 3; c++)
                     col[c] += o->lights[l].color[c] * (o->diffuse[c] * dif + o->specular_color[c] * spe);
             }
