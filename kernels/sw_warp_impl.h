@@ -365,9 +365,25 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
     uint64_t n = 0;
     if (b0 >= b1)
         return 0;
+    /* final rows that can hold a pixel of the band: v spans
+     * [c + min(0, inv3 (W - 1)), c + max(0, inv3 (W - 1))] along a row, with
+     * c linear in Y (two rows of slack each side). The first and last bands
+     * also own every pixel above or below the image (clamped), so they take
+     * all rows. */
+    int ya = 0, yb = H;
+    if (b0 > 0 && b1 < ih) {
+        const double span = inv[3] * (W - 1), vmn = fmin(0.0, span), vmx = fmax(0.0, span);
+        if (inv[4] != 0) {
+            const double y1 = (b0 - inv[5] - vmx) / inv[4], y2 = (b1 - inv[5] - vmn) / inv[4];
+            ya = (int)fmax(0.0, floor(fmin(y1, y2)) - 2.0);
+            yb = (int)fmin((double)H, ceil(fmax(y1, y2)) + 3.0);
+        } else if (!(inv[5] + vmx >= b0 - 1.0 && inv[5] + vmn < b1 + 1.0)) {
+            return 0;
+        }
+    }
     int ulo = 0, uhi = 0;
-    for (int Y = 0; Y < H; Y++) {
-        if (Y % 16 == 0) {
+    for (int Y = ya; Y < yb; Y++) {
+        if (Y == ya || Y % 16 == 0) {
             /* every 16 rows: the columns the band's rows (b0 .. b1, read by
              * its pixels) can be non-zero in, where these rows reach them */
             sw_warp_rect_cols(r, 0, Y, W, SW_MIN(Y + 16, H), b0, b1 + 1, &ulo, &uhi);
