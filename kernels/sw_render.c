@@ -101,14 +101,15 @@ int sw_render_begin_frame(sw_renderer *r, const sw_view *view, sw_error *err)
         return -1;
     r->ax = &r->rle.axis[f->c];
     size_t nk = (size_t)f->nk, cap = r->slices_cap;
-    size_t idx = (size_t)SW_MAX(SW_MAX(r->dim[0], r->dim[1]), r->dim[2]), icap = r->idx_cap;
+    /* + 8: the gather decode reads a vector of depth-cue factors past ni */
+    size_t idx = (size_t)SW_MAX(SW_MAX(r->dim[0], r->dim[1]), r->dim[2]) + 8, icap = r->idx_cap;
     size_t cap2 = cap, cap3 = 4 * cap, icap2 = icap, icap3 = icap;
     if (grow((void **)&r->slice_ix, &cap, nk, sizeof(int), err) ||
         grow((void **)&r->slice_iy, &cap2, nk, sizeof(int), err) ||
         grow((void **)&r->slice_w, &cap3, 4 * nk, sizeof(float), err))
         return -1;
     r->slices_cap = nk > r->slices_cap ? nk : r->slices_cap;
-    if (grow((void **)&r->dc_i, &icap, idx + 8, sizeof(float), err) ||   /* + a vector read past ni */
+    if (grow((void **)&r->dc_i, &icap, idx, sizeof(float), err) ||
         grow((void **)&r->dc_j, &icap2, idx, sizeof(float), err) ||
         grow((void **)&r->dc_k, &icap3, idx, sizeof(float), err))
         return -1;
