@@ -26,11 +26,14 @@
 
 /* The columns [*ulo, *uhi) outside which intermediate rows [y0, y1) are
  * zero (r->ext, written by the compositing of those rows). */
-static inline void sw_warp_cols(const sw_renderer *r, int y0, int y1, int *ulo, int *uhi)
+static inline void sw_warp_cols(const sw_renderer *r, sw_scratch *s, int y0, int y1, int *ulo, int *uhi)
 {
+    (void)s;                            /* used by the traced build's hooks */
     int lo = r->f.iw, hi = 0;
     y0 = SW_MAX(y0, r->row_lo);
     y1 = SW_MIN(y1, r->row_hi);
+    if (y0 < y1)
+        SW_TRACE_R(&r->ext[2 * y0], 2 * (size_t)(y1 - y0) * sizeof(int32_t));
     for (int y = y0; y < y1; y++) {
         lo = SW_MIN(lo, r->ext[2 * y]);
         hi = SW_MAX(hi, r->ext[2 * y + 1]);
@@ -92,7 +95,7 @@ static inline int sw_warp_band_of(const sw_renderer *r, int X, int Y)
 /* Non-zero columns of the intermediate rows that final pixels [x0, x1) x
  * [y0, y1) can read, within rows [ra, rb): v is linear, so its extremes
  * are at the rectangle's corners. */
-static void sw_warp_rect_cols(const sw_renderer *r, int x0, int y0, int x1, int y1, int ra, int rb,
+static void sw_warp_rect_cols(const sw_renderer *r, sw_scratch *s, int x0, int y0, int x1, int y1, int ra, int rb,
                               int *ulo, int *uhi)
 {
     const double *inv = r->f.inv;
@@ -109,7 +112,7 @@ static void sw_warp_rect_cols(const sw_renderer *r, int x0, int y0, int x1, int 
         return;
     ra = SW_MAX(ra, (int)fmax(floor(vmin) - 1.0, (double)r->row_lo));
     rb = SW_MIN(rb, (int)fmin(floor(vmax) + 3.0, (double)r->row_hi));
-    sw_warp_cols(r, ra, rb, ulo, uhi);
+    sw_warp_cols(r, s, ra, rb, ulo, uhi);
 }
 
 #endif /* SW_WARP_COMMON */
@@ -386,9 +389,7 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
         if (Y == ya || Y % 16 == 0) {
             /* every 16 rows: the columns the band's rows (b0 .. b1, read by
              * its pixels) can be non-zero in, where these rows reach them */
-            sw_warp_rect_cols(r, 0, Y, W, SW_MIN(Y + 16, H), b0, b1 + 1, &ulo, &uhi);
-            SW_TRACE_R(&r->ext[2 * SW_MAX(b0, r->row_lo)],
-                       2 * (size_t)SW_MAX(0, SW_MIN(b1 + 1, r->row_hi) - SW_MAX(b0, r->row_lo)) * sizeof(int32_t));
+            sw_warp_rect_cols(r, s, 0, Y, W, SW_MIN(Y + 16, H), b0, b1 + 1, &ulo, &uhi);
         }
         /* the pixels of row Y whose band lies in [b0, b1) form an interval
          * (v is linear in X): estimated, then made exact at its two ends, so
@@ -434,8 +435,7 @@ static uint64_t SW_WARP_STRIP(sw_renderer *r, sw_scratch *s, int x0, int y0, int
     const int W = r->opts.image_w;
     uint64_t n = 0;
     int ulo, uhi;
-    sw_warp_rect_cols(r, x0, y0, x1, y1, r->row_lo, r->row_hi, &ulo, &uhi);
-    SW_TRACE_R(&r->ext[2 * r->row_lo], 2 * (size_t)(r->row_hi - r->row_lo) * sizeof(int32_t));
+    sw_warp_rect_cols(r, s, x0, y0, x1, y1, r->row_lo, r->row_hi, &ulo, &uhi);
     for (int Y = y0; Y < y1; Y++) {
         float *out = r->final + (size_t)Y * (size_t)W * 4;
         int xa, xb;
