@@ -774,43 +774,14 @@ static double best_of(const rp_set *s, const char *ds, const char *variant, int 
 }
 
 /* A table as strings, rendered three ways (terminal, Markdown, HTML). */
-typedef struct table {
-    int rows, cols;
-    char **cell;     /* rows x cols; row 0 is the header */
-} table;
-
-static int table_init(table *t, int rows, int cols)
-{
-    t->rows = rows;
-    t->cols = cols;
-    t->cell = calloc((size_t)rows * cols, sizeof *t->cell);
-    return t->cell ? 0 : -1;
-}
-
-static void table_set(table *t, int r, int c, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
-static void table_set(table *t, int r, int c, const char *fmt, ...)
-{
-    char tmp[512];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(tmp, sizeof tmp, fmt, ap);
-    va_end(ap);
-    free(t->cell[r * t->cols + c]);
-    t->cell[r * t->cols + c] = strdup(tmp);
-}
+/* Its storage is sw_report_extra.h's sw_rx_table (no text columns but the
+ * first); the three renderings below keep this report's own layout. */
+typedef sw_rx_table table;
 
 static const char *table_get(const table *t, int r, int c)
 {
     const char *s = t->cell[r * t->cols + c];
     return s ? s : "";
-}
-
-static void table_free(table *t)
-{
-    for (int i = 0; t->cell && i < t->rows * t->cols; i++)
-        free(t->cell[i]);
-    free(t->cell);
-    t->cell = NULL;
 }
 
 /* Display width of UTF-8 text: count non-continuation bytes. */
@@ -999,32 +970,32 @@ static int paired_table(outputs *o, const rp_set *s, const ds_view *dv)
     if (nrows == 1)
         return 0;
     table t;
-    if (table_init(&t, nrows, dv->nthreads + 1))
+    if (sw_rx_table_init(&t, nrows, dv->nthreads + 1, 0))
         return -1;
-    table_set(&t, 0, 0, "paired ratio \\ P");
+    sw_rx_table_set(&t, 0, 0, "paired ratio \\ P");
     for (int c = 0; c < dv->nthreads; c++)
-        table_set(&t, 0, c + 1, "P=%d", dv->threads[c]);
+        sw_rx_table_set(&t, 0, c + 1, "P=%d", dv->threads[c]);
     int row = 1;
     for (int l = 0; l < dv->nlabels && ser; l++) {
         if (dv->lvindex[l] == SW_VAR_SERIAL)
             continue;
         char lab[160];
         snprintf(lab, sizeof lab, "%s over serial", dv->labels[l]);
-        table_set(&t, row, 0, "%s", lab);
+        sw_rx_table_set(&t, row, 0, "%s", lab);
         for (int c = 0; c < dv->nthreads; c++) {
             const rp_rec *r = find(s, dv->name, dv->labels[l], dv->threads[c]);
             int k;
             double lo, hi, m = paired_ratio(ser, r, &k, &lo, &hi);
             char x[96];
             fmt_paired(x, sizeof x, m, k, lo, hi);
-            table_set(&t, row, c + 1, "%s", x);
+            sw_rx_table_set(&t, row, c + 1, "%s", x);
             if (r)
                 paired_csv(o, dv->name, lab, dv->threads[c], ser->med / r->med, m, k, lo, hi);
         }
         row++;
     }
     if (ratio_row > 0) {
-        table_set(&t, ratio_row, 0, "new/old");
+        sw_rx_table_set(&t, ratio_row, 0, "new/old");
         for (int c = 0; c < dv->nthreads; c++) {
             const rp_rec *nw = best_rec(s, dv->name, "new", dv->threads[c]),
                          *ol = best_rec(s, dv->name, "old", dv->threads[c]);
@@ -1032,7 +1003,7 @@ static int paired_table(outputs *o, const rp_set *s, const ds_view *dv)
             double lo, hi, m = paired_ratio(nw, ol, &k, &lo, &hi);
             char x[96];
             fmt_paired(x, sizeof x, m, k, lo, hi);
-            table_set(&t, ratio_row, c + 1, "%s", x);
+            sw_rx_table_set(&t, ratio_row, c + 1, "%s", x);
             if (nw && ol)
                 paired_csv(o, dv->name, "new/old", dv->threads[c], nw->med / ol->med, m, k, lo, hi);
         }
@@ -1045,7 +1016,7 @@ static int paired_table(outputs *o, const rp_set *s, const ds_view *dv)
          "interleave the cells), so the host's drift between rounds cancels; then the median over the rounds "
          "both cells have. X over serial: serial's round median over X's (> 1: X is faster). new/old: best "
          "new over best old (by pooled median) at that P (< 1: new is faster).");
-    table_free(&t);
+    sw_rx_table_free(&t);
     return 0;
 }
 
@@ -1060,12 +1031,12 @@ static int paired_summary(outputs *o, const rp_set *s, const ds_view *v, int nv)
     if (nrows == 1)
         return 0;
     table t;
-    if (table_init(&t, nrows, 7))
+    if (sw_rx_table_init(&t, nrows, 7, 0))
         return -1;
     const char *head[] = { "dataset", "P", "new ms (pooled)", "new over serial: pooled", "paired by round",
                            "new/old: pooled", "paired by round" };
     for (int c = 0; c < 7; c++)
-        table_set(&t, 0, c, "%s", head[c]);
+        sw_rx_table_set(&t, 0, c, "%s", head[c]);
     int row = 1;
     for (int d = 0; d < nv; d++) {
         const ds_view *dv = &v[d];
@@ -1086,20 +1057,20 @@ static int paired_summary(outputs *o, const rp_set *s, const ds_view *v, int nv)
             fmt_num(x, sizeof x, ol ? nw->med / ol->med : NAN, 3, "-");
             m = paired_ratio(nw, ol, &k, &lo, &hi);
             fmt_paired(y, sizeof y, m, k, lo, hi);
-            table_set(&t, row, 0, "%s", dv->name);
-            table_set(&t, row, 1, "%d%s", P, nw->oversub ? "*" : "");
-            table_set(&t, row, 2, "%.2f (%.2f–%.2f)", nw->med, nw->p25, nw->p75);
-            table_set(&t, row, 3, "%s", a);
-            table_set(&t, row, 4, "%s", b);
-            table_set(&t, row, 5, "%s", x);
-            table_set(&t, row, 6, "%s", y);
+            sw_rx_table_set(&t, row, 0, "%s", dv->name);
+            sw_rx_table_set(&t, row, 1, "%d%s", P, nw->oversub ? "*" : "");
+            sw_rx_table_set(&t, row, 2, "%.2f (%.2f–%.2f)", nw->med, nw->p25, nw->p75);
+            sw_rx_table_set(&t, row, 3, "%s", a);
+            sw_rx_table_set(&t, row, 4, "%s", b);
+            sw_rx_table_set(&t, row, 5, "%s", x);
+            sw_rx_table_set(&t, row, 6, "%s", y);
             row++;
         }
     }
     emit(o, "Summary: new against serial and old, pooled over rounds and paired by round", &t,
          "pooled: ratio of the medians of all rounds' frames; paired by round: median over rounds of the "
          "per-round ratio (min–max, rounds). Over serial > 1 and new/old < 1: new is faster.");
-    table_free(&t);
+    sw_rx_table_free(&t);
     return 0;
 }
 
@@ -1113,34 +1084,34 @@ static int speedup_tables(outputs *o, const rp_set *s, const ds_view *dv)
         has_old |= dv->lvindex[i] == SW_VAR_OLD;
     }
     int ratio_row = has_new && has_old ? rows : -1, bw_row = rows + (has_new && has_old);
-    if (table_init(&t, bw_row + 1, cols) || table_init(&u, rows, cols))
+    if (sw_rx_table_init(&t, bw_row + 1, cols, 0) || sw_rx_table_init(&u, rows, cols, 0))
         return -1;
-    table_set(&t, 0, 0, "variant \\ P");
-    table_set(&u, 0, 0, "variant \\ P");
+    sw_rx_table_set(&t, 0, 0, "variant \\ P");
+    sw_rx_table_set(&u, 0, 0, "variant \\ P");
     for (int c = 0; c < dv->nthreads; c++) {
         int ov = oversub_col(s, dv->name, dv->threads[c]);
         any_over |= ov;
-        table_set(&t, 0, c + 1, "P=%d%s", dv->threads[c], ov ? "*" : "");
-        table_set(&u, 0, c + 1, "P=%d%s", dv->threads[c], ov ? "*" : "");
+        sw_rx_table_set(&t, 0, c + 1, "P=%d%s", dv->threads[c], ov ? "*" : "");
+        sw_rx_table_set(&u, 0, c + 1, "P=%d%s", dv->threads[c], ov ? "*" : "");
     }
     for (int l = 0; l < dv->nlabels; l++) {
         const char *lab = dv->labels[l];
-        table_set(&t, l + 1, 0, "%s", lab);
-        table_set(&u, l + 1, 0, "%s", lab);
+        sw_rx_table_set(&t, l + 1, 0, "%s", lab);
+        sw_rx_table_set(&u, l + 1, 0, "%s", lab);
         const rp_rec *one = find(s, dv->name, lab, 1);
         for (int c = 0; c < dv->nthreads; c++) {
             int P = dv->threads[c];
             const rp_rec *r = find(s, dv->name, lab, P);
             if (!r) {
-                table_set(&t, l + 1, c + 1, "-");
-                table_set(&u, l + 1, c + 1, "-");
+                sw_rx_table_set(&t, l + 1, c + 1, "-");
+                sw_rx_table_set(&u, l + 1, c + 1, "-");
                 continue;
             }
-            table_set(&t, l + 1, c + 1, "%.2f (%.2f–%.2f)", r->med, r->p25, r->p75);
+            sw_rx_table_set(&t, l + 1, c + 1, "%.2f (%.2f–%.2f)", r->med, r->p25, r->p75);
             char a[32], b2[32];
             fmt_num(a, sizeof a, one ? one->med / r->med : NAN, 2, "n/a");
             fmt_num(b2, sizeof b2, dv->best_serial / r->med, 2, "n/a");
-            table_set(&u, l + 1, c + 1, "%s / %s", a, b2);
+            sw_rx_table_set(&u, l + 1, c + 1, "%s / %s", a, b2);
             sw_rx_csv(&o->csv_speed, dv->name);
             sw_rx_printf(&o->csv_speed, ",");
             sw_rx_csv(&o->csv_speed, lab);
@@ -1153,18 +1124,18 @@ static int speedup_tables(outputs *o, const rp_set *s, const ds_view *dv)
         }
     }
     if (ratio_row > 0) {
-        table_set(&t, ratio_row, 0, "new/old");
+        sw_rx_table_set(&t, ratio_row, 0, "new/old");
         for (int c = 0; c < dv->nthreads; c++) {
             double ratio = best_of(s, dv->name, "new", dv->threads[c]) / best_of(s, dv->name, "old", dv->threads[c]);
             char x[32];
             fmt_num(x, sizeof x, ratio, 3, "-");
-            table_set(&t, ratio_row, c + 1, "%s", x);
+            sw_rx_table_set(&t, ratio_row, c + 1, "%s", x);
         }
     }
     /* memory-bandwidth lower bound: the bytes a frame must stream over the
      * probe's measured bandwidth (the smallest bound among the P's records) */
     char bw_why[128] = "";
-    table_set(&t, bw_row, 0, "bandwidth bound");
+    sw_rx_table_set(&t, bw_row, 0, "bandwidth bound");
     for (int c = 0; c < dv->nthreads; c++) {
         double best = NAN, bytes = NAN, gbps = NAN;
         for (int i = 0; i < s->n; i++) {
@@ -1181,9 +1152,9 @@ static int speedup_tables(outputs *o, const rp_set *s, const ds_view *dv)
             }
         }
         if (isfinite(best))
-            table_set(&t, bw_row, c + 1, "%.3f (%.1f MB @ %.1f GB/s)", best, bytes / 1e6, gbps);
+            sw_rx_table_set(&t, bw_row, c + 1, "%.3f (%.1f MB @ %.1f GB/s)", best, bytes / 1e6, gbps);
         else
-            table_set(&t, bw_row, c + 1, "unavailable");
+            sw_rx_table_set(&t, bw_row, c + 1, "unavailable");
     }
     if (!bw_why[0])
         snprintf(bw_why, sizeof bw_why, "measured");
@@ -1206,8 +1177,8 @@ static int speedup_tables(outputs *o, const rp_set *s, const ds_view *dv)
     else
         snprintf(note, sizeof note, "no serial record for this dataset: speedup over serial is n/a.");
     emit(o, title, &u, note);
-    table_free(&t);
-    table_free(&u);
+    sw_rx_table_free(&t);
+    sw_rx_table_free(&u);
     if (dv->max_rounds > 1)
         return paired_table(o, s, dv);
     return 0;
@@ -1228,7 +1199,7 @@ static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
     for (int l = 0; l < dv->nlabels; l++)
         for (int c = 0; c < dv->nthreads; c++)
             nrows += find(s, dv->name, dv->labels[l], dv->threads[c]) != NULL;
-    if (table_init(&t, nrows + 1, 10))
+    if (sw_rx_table_init(&t, nrows + 1, 10, 0))
         return -1;
     const char *head[] = { "variant", "P", "total s", "busy", "memory stall", "barrier [measured]",
                            "lock [measured]", "flag [measured]", "idle [measured]", "imbalance" };
@@ -1237,7 +1208,7 @@ static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
     if (dv->simulated)
         memcpy(head, simhead, sizeof head);
     for (int c = 0; c < 10; c++)
-        table_set(&t, 0, c, "%s", head[c]);
+        sw_rx_table_set(&t, 0, c, "%s", head[c]);
     int row = 1;
     for (int l = 0; l < dv->nlabels; l++)
         for (int c = 0; c < dv->nthreads; c++) {
@@ -1247,17 +1218,17 @@ static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
             char b[160], m[160];
             val_cell(b, sizeof b, &r->busy, r->total_s);
             val_cell(m, sizeof m, &r->memory, r->total_s);
-            table_set(&t, row, 0, "%s", r->label);
-            table_set(&t, row, 1, "%d%s", r->threads, r->oversub ? "*" : "");
-            table_set(&t, row, 2, "%.4g", r->total_s);
-            table_set(&t, row, 3, "%s", b);
-            table_set(&t, row, 4, "%s", m);
+            sw_rx_table_set(&t, row, 0, "%s", r->label);
+            sw_rx_table_set(&t, row, 1, "%d%s", r->threads, r->oversub ? "*" : "");
+            sw_rx_table_set(&t, row, 2, "%.4g", r->total_s);
+            sw_rx_table_set(&t, row, 3, "%s", b);
+            sw_rx_table_set(&t, row, 4, "%s", m);
             for (int k = 0; k < K_COUNT; k++)
-                table_set(&t, row, 5 + k, "%.4g %.1f%%", r->sync_s[k],
+                sw_rx_table_set(&t, row, 5 + k, "%.4g %.1f%%", r->sync_s[k],
                           r->total_s > 0 ? 100 * r->sync_s[k] / r->total_s : 0.0);
             char im[32];
             fmt_num(im, sizeof im, r->imbalance, 2, "n/a");
-            table_set(&t, row, 9, "%s", im);
+            sw_rx_table_set(&t, row, 9, "%s", im);
             row++;
             sw_rx_csv(&o->csv_bd, dv->name);
             sw_rx_printf(&o->csv_bd, ",");
@@ -1289,7 +1260,7 @@ static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
              : "Percentages of the total (all phases plus idle, summed over threads). Sync is measured by the "
                "instrumented waits; busy and memory stall carry their provenance, unavailable:<reason> where the "
                "record has none. Imbalance: max/mean per-thread composite time.");
-    table_free(&t);
+    sw_rx_table_free(&t);
     return 0;
 }
 
@@ -1758,7 +1729,7 @@ static int sim_miss_tables(outputs *o, plotter *pl, const rp_set *s, int by, int
                 rows[b - 1] = t;
             }
         table t;
-        if (table_init(&t, n + 1, 11)) {
+        if (sw_rx_table_init(&t, n + 1, 11, 0)) {
             free(rows);
             free(done);
             return -1;
@@ -1767,18 +1738,18 @@ static int sim_miss_tables(outputs *o, plotter *pl, const rp_set *s, int by, int
                                  "cold", "capacity", "conflict", "true sharing", "false sharing", "all misses",
                                  "upgrades" };
         for (int c = 0; c < 11; c++)
-            table_set(&t, 0, c, "%s", head[c]);
+            sw_rx_table_set(&t, 0, c, "%s", head[c]);
         for (int a = 0; a < n; a++) {
             const rp_rec *r = rows[a];
-            table_set(&t, a + 1, 0, "%s", r->variant);
+            sw_rx_table_set(&t, a + 1, 0, "%s", r->variant);
             if (by == SIM_BY_P)
-                table_set(&t, a + 1, 1, "%d", r->threads);
+                sw_rx_table_set(&t, a + 1, 1, "%d", r->threads);
             else
-                table_set(&t, a + 1, 1, "%u", r->line);
-            table_set(&t, a + 1, 2, "%.0f", r->refs / r->sim_frames);
-            table_set(&t, a + 1, 3, "%.3f%%", r->refs > 0 ? 100 * r->misses / r->refs : NAN);
+                sw_rx_table_set(&t, a + 1, 1, "%u", r->line);
+            sw_rx_table_set(&t, a + 1, 2, "%.0f", r->refs / r->sim_frames);
+            sw_rx_table_set(&t, a + 1, 3, "%.3f%%", r->refs > 0 ? 100 * r->misses / r->refs : NAN);
             for (int k = 0; k <= SW_RSIM_KINDS + 1; k++)
-                table_set(&t, a + 1, 4 + k, "%.3f", per_kref(r, k));
+                sw_rx_table_set(&t, a + 1, 4 + k, "%.3f", per_kref(r, k));
         }
         char title[600], note[600];
         const rp_rec *r0 = rows[0];
@@ -1793,7 +1764,7 @@ static int sim_miss_tables(outputs *o, plotter *pl, const rp_set *s, int by, int
                  "are apart, not in 'all misses'.", r0->sim_frames, r0->sim_frames > 1 ? "s" : "",
                  by == SIM_BY_P ? "7 and 16" : "8 and 17");
         emit(o, title, &t, note);
-        table_free(&t);
+        sw_rx_table_free(&t);
         plot_misses(pl, rows, n, by, title, *index, err);
         char base[64], p[1500];
         snprintf(base, sizeof base, "sim-misses-%d", *index);
@@ -1891,14 +1862,14 @@ static int sim_workingset_tables(outputs *o, plotter *pl, const rp_set *s, int *
             }
         int nc = SW_MIN(n, 62);
         table t;
-        if (table_init(&t, ns + 2, nc + 1)) {
+        if (sw_rx_table_init(&t, ns + 2, nc + 1, 0)) {
             free(cols);
             free(done);
             return -1;
         }
-        table_set(&t, 0, 0, "cache size \\ variant, P");
+        sw_rx_table_set(&t, 0, 0, "cache size \\ variant, P");
         for (int c = 0; c < nc; c++)
-            table_set(&t, 0, c + 1, "%s P=%d", cols[c]->variant, cols[c]->threads);
+            sw_rx_table_set(&t, 0, c + 1, "%s P=%d", cols[c]->variant, cols[c]->threads);
         sw_rx_buf d = { 0 };
         for (int c = 0; c < nc; c++) {
             sw_rx_printf(&d, "%s\"%s P=%d\" x\n", c ? "\n\n" : "", cols[c]->variant, cols[c]->threads);
@@ -1922,19 +1893,19 @@ static int sim_workingset_tables(outputs *o, plotter *pl, const rp_set *s, int *
         for (int k = 0; k < ns; k++) {
             char sz[32];
             fmt_size(sz, sizeof sz, sizes[k]);
-            table_set(&t, k + 1, 0, "%s", sz);
+            sw_rx_table_set(&t, k + 1, 0, "%s", sz);
             for (int c = 0; c < nc; c++) {
-                table_set(&t, k + 1, c + 1, "-");
+                sw_rx_table_set(&t, k + 1, c + 1, "-");
                 for (int q = 0; q < cols[c]->nsweep; q++)
                     if (cols[c]->sw_size[q] == sizes[k])
-                        table_set(&t, k + 1, c + 1, "%.3f%%", 100 * cols[c]->sw_rate[q]);
+                        sw_rx_table_set(&t, k + 1, c + 1, "%.3f%%", 100 * cols[c]->sw_rate[q]);
             }
         }
-        table_set(&t, ns + 1, 0, "working set");
+        sw_rx_table_set(&t, ns + 1, 0, "working set");
         for (int c = 0; c < nc; c++) {
             char sz[32];
             fmt_size(sz, sizeof sz, working_set(cols[c]));
-            table_set(&t, ns + 1, c + 1, "%s", sz);
+            sw_rx_table_set(&t, ns + 1, c + 1, "%s", sz);
         }
         char title[600];
         snprintf(title, sizeof title, "Miss rate vs cache size, %s on %s (%u B lines, %u-way) [simulated]",
@@ -1944,7 +1915,7 @@ static int sim_workingset_tables(outputs *o, plotter *pl, const rp_set *s, int *
              "simulated execution counted for every size at once (the paper's Figures 9 and 18). Working set: "
              "the smallest size that removes 90% of the misses removable between the smallest and the largest "
              "size swept.");
-        table_free(&t);
+        sw_rx_table_free(&t);
         char dat[1600], base[64], vars[2048], tt[400];
         snprintf(base, sizeof base, "sim-workingset-%d", *index);
         snprintf(dat, sizeof dat, "%s/%s.dat", pl->dir, base);
