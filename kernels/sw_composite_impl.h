@@ -182,7 +182,9 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
     const sw_voxel *vox = cu->vox;
     int pos = cu->pos, end = cu->end;
     float *const ca = cu->a, *const cc = cu->c;
+#if !(SW_NCH == 1 && defined(__AVX2__))
     const float *const opac = r->opac;
+#endif
 #if SW_SHADED
 #if SW_NCH == 1
     const float *const ctab = r->shade + 3 * SW_NORMAL_COUNT;   /* grey copy, stride 1 */
@@ -225,7 +227,13 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
          * the next run overwrite, or that lie past t (not yet decoded) */
         for (int i = q0; i < q; i += 8, vx += 8) {
             const __m256i v = _mm256_loadu_si256((const __m256i *)(const void *)vx);
-            const __m256 al = _mm256_i32gather_ps(opac, _mm256_and_si256(_mm256_srli_epi32(v, 16), _mm256_set1_epi32(0xff)), 4);
+            /* opacity: r->opac[q] is (float)q / 255.0f (sw_render.c), so the
+             * same correctly rounded quotient lane by lane replaces a table
+             * gather (6-10% of a frame here; make check-fp compares it with
+             * the scalar loop's table reads) */
+            const __m256 al = _mm256_div_ps(
+                _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(v, 16), _mm256_set1_epi32(0xff))),
+                _mm256_set1_ps(255.0f));
 #if SW_SHADED
             const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(q - i), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
             const __m256i ci = _mm256_and_si256(_mm256_and_si256(v, _mm256_set1_epi32(0xffff)), live);

@@ -25,6 +25,8 @@ int sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts 
     memcpy(r->spacing, vol->spacing, sizeof r->spacing);
     r->nch = opts->rgb ? 3 : 1;
     r->pstride = r->nch + 1;
+    /* the AVX2 grey decode divides instead of reading this table
+     * (sw_composite_impl.h): keep the two the same expression */
     for (int q = 0; q < 256; q++)
         r->opac[q] = (float)q / 255.0f;
     float ramp[256];
