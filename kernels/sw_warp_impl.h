@@ -459,13 +459,24 @@ static uint64_t SW_WARP_STRIP(sw_renderer *r, sw_scratch *s, int x0, int y0, int
     return n;
 }
 
-/* In strips of 16 final rows: each strip reads a narrower band of
- * intermediate rows, so its non-zero columns (sw_warp_cols) are tighter. */
+/* In tiles of 16 final rows by SW_WARP_TILE_W columns: each reads a
+ * narrower band of intermediate rows, so its non-zero columns
+ * (sw_warp_cols) are tighter, and the intermediate pixels one tile row reads
+ * are still in L1 for the next (a full-width final row crosses up to a few
+ * hundred intermediate rows when the view is rotated: 128-wide tiles warp
+ * 10-14% faster than full rows on mri-brain-256/512, 64 about the same, 256
+ * and 16 slower). The pixels are the same whatever the traversal. The band
+ * warp above keeps whole rows: tiling its strips the same way measured no
+ * faster at P = 2. */
+#ifndef SW_WARP_TILE_W
+#define SW_WARP_TILE_W 128
+#endif
 static uint64_t SW_WARP_RECT_FN(sw_renderer *r, sw_scratch *s, int x0, int y0, int x1, int y1)
 {
     uint64_t n = 0;
     for (int y = y0; y < y1; y += 16)
-        n += SW_WARP_STRIP(r, s, x0, y, x1, SW_MIN(y + 16, y1));
+        for (int x = x0; x < x1; x += SW_WARP_TILE_W)
+            n += SW_WARP_STRIP(r, s, x, y, SW_MIN(x + SW_WARP_TILE_W, x1), SW_MIN(y + 16, y1));
     return n;
 }
 
