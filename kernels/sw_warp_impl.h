@@ -262,6 +262,53 @@ static void SW_WARP_GREY_INTERIOR(const sw_renderer *r, sw_scratch *s, int x0, i
     const float *const base = r->inter;
 #if defined(__SSE2__) && !defined(SW_WARP_SCALAR)
     int X = x0;
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+    {
+        /* four pixels per step, one in each 128-bit quarter, each quarter
+         * the SSE loop's pixel below */
+        const __m512d m4 = _mm512_set_pd(iv, iu, iv, iu, iv, iu, iv, iu), c4 = _mm512_set_pd(cv, cu, cv, cu, cv, cu, cv, cu);
+        const __m512 one16 = _mm512_set1_ps(1.0f);
+        const __m512i pick_u = _mm512_set_epi32(6, 6, 6, 6, 4, 4, 4, 4, 2, 2, 2, 2, 0, 0, 0, 0);
+        const __m512i pick_v = _mm512_set_epi32(7, 7, 7, 7, 5, 5, 5, 5, 3, 3, 3, 3, 1, 1, 1, 1);
+        for (; X + 3 < x1; X += 4) {
+            const __m512d uv = _mm512_add_pd(_mm512_mul_pd(m4, _mm512_set_pd(X + 3, X + 3, X + 2, X + 2, X + 1, X + 1, X, X)), c4);
+            const __m256i t = _mm512_cvttpd_epi32(uv);             /* (u0, v0) of the four pixels */
+            const __m256 f = _mm512_cvtpd_ps(_mm512_sub_pd(uv, _mm512_cvtepi32_pd(t)));
+            const __m512 ff = _mm512_castps256_ps512(f);
+            const __m512 fu = _mm512_permutexvar_ps(pick_u, ff), fv = _mm512_permutexvar_ps(pick_v, ff);
+            const __m512 cu16 = _mm512_mask_blend_ps(0xcccc, _mm512_sub_ps(one16, fu), fu);
+            int32_t ti[8];
+            _mm256_storeu_si256((__m256i *)(void *)ti, t);
+            const float *p0 = base + ((size_t)ti[1] * iw + (size_t)ti[0]) * 2, *p1 = base + ((size_t)ti[3] * iw + (size_t)ti[2]) * 2;
+            const float *p2 = base + ((size_t)ti[5] * iw + (size_t)ti[4]) * 2, *p3 = base + ((size_t)ti[7] * iw + (size_t)ti[6]) * 2;
+            SW_TRACE_R(p0, 4 * sizeof(float));
+            SW_TRACE_R(p0 + iw * 2, 4 * sizeof(float));
+            SW_TRACE_R(p1, 4 * sizeof(float));
+            SW_TRACE_R(p1 + iw * 2, 4 * sizeof(float));
+            SW_TRACE_R(p2, 4 * sizeof(float));
+            SW_TRACE_R(p2 + iw * 2, 4 * sizeof(float));
+            SW_TRACE_R(p3, 4 * sizeof(float));
+            SW_TRACE_R(p3 + iw * 2, 4 * sizeof(float));
+            __m512 pp = _mm512_castps128_ps512(_mm_loadu_ps(p0));
+            pp = _mm512_insertf32x4(pp, _mm_loadu_ps(p1), 1);
+            pp = _mm512_insertf32x4(pp, _mm_loadu_ps(p2), 2);
+            pp = _mm512_insertf32x4(pp, _mm_loadu_ps(p3), 3);
+            __m512 qq = _mm512_castps128_ps512(_mm_loadu_ps(p0 + iw * 2));
+            qq = _mm512_insertf32x4(qq, _mm_loadu_ps(p1 + iw * 2), 1);
+            qq = _mm512_insertf32x4(qq, _mm_loadu_ps(p2 + iw * 2), 2);
+            qq = _mm512_insertf32x4(qq, _mm_loadu_ps(p3 + iw * 2), 3);
+            const __m512 P = _mm512_mul_ps(_mm512_mul_ps(cu16, _mm512_sub_ps(one16, fv)), pp);
+            const __m512 Q = _mm512_mul_ps(_mm512_mul_ps(cu16, fv), qq);
+            const __m512 S = _mm512_add_ps(_mm512_add_ps(P, _mm512_permute_ps(P, _MM_SHUFFLE(3, 2, 3, 2))),
+                                           _mm512_add_ps(Q, _mm512_permute_ps(Q, _MM_SHUFFLE(3, 2, 3, 2))));
+            const __m512 A = _mm512_min_ps(one16, _mm512_permute_ps(S, _MM_SHUFFLE(1, 1, 1, 1)));
+            const __m512 O = _mm512_shuffle_ps(S, _mm512_unpacklo_ps(S, A), _MM_SHUFFLE(1, 0, 0, 0));
+            float *o = out + 4 * (size_t)X;
+            SW_TRACE_W(o, 16 * sizeof(float));
+            _mm512_storeu_ps(o, O);
+        }
+    }
+#endif
 #if defined(__AVX__)
     {
         /* two pixels per step, one in each 128-bit half, each half the SSE
