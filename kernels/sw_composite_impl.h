@@ -60,9 +60,12 @@ static inline int sw_ifloor(double x)
     return i - (x < (double)i);
 }
 
+#define SW_LIKELY(x) __builtin_expect(!!(x), 1)
+#define SW_UNLIKELY(x) __builtin_expect(!!(x), 0)
+
 static inline int32_t sw_skip_find(int32_t *lk, int32_t u)
 {
-    while (lk[u] != u) {
+    while (SW_UNLIKELY(lk[u] != u)) {
         int32_t nx = lk[lk[u]];
         lk[u] = nx;
         u = nx;
@@ -203,7 +206,7 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
         while (end <= p) {              /* advance to the run ending after p */
             vox += end - pos;
             run += 2;
-            if (run >= run_end) {
+            if (SW_UNLIKELY(run >= run_end)) {
                 pos = end = ni;
                 break;
             }
@@ -347,7 +350,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
             }
 #endif
             for (int b = 0; b < nb; b++) {
-                if (done[b])
+                if (SW_UNLIKELY(done[b]))
                     continue;
                 const int v = vb + b;
                 float *const row = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
@@ -357,7 +360,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 const int has1 = j1 >= jmin && j1 <= jmax, has0 = j0 >= jmin && j0 <= jmax;
                 if (!has0 && !has1)
                     continue;
-                if (sw_skip_find(lk, 0) >= iw) {
+                if (SW_UNLIKELY(sw_skip_find(lk, 0) >= iw)) {
                     done[b] = 1;                /* the whole row is opaque */
                     ndone++;
                     continue;
@@ -464,7 +467,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     while (u < ue) {
                         const int X = u - ix;
 #if SW_NCH == 1
-                        if (u + SW_VW <= iw) {
+                        if (SW_LIKELY(u + SW_VW <= iw)) {
                             /* pixels [u, u + SW_VW): those inside the interval,
                              * not opaque, with some opacity; per lane the scalar
                              * pixel's arithmetic below */
@@ -483,7 +486,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                             const sw_vi m = in & clear & (al > 0.0f);
                             const unsigned bits = sw_vi_bits(m);
                             wk->skipped += (uint32_t)__builtin_popcount(sw_vi_bits(in & ~clear));
-                            if (bits) {
+                            if (SW_LIKELY(bits)) {
                                 const sw_vf cl = wb1 * sw_vf_load(CB + X + 1) + wb0 * sw_vf_load(CB + X) +
                                                  wa1 * sw_vf_load(CA + X + 1) + wa0 * sw_vf_load(CA + X);
                                 const sw_vf pc = __builtin_shuffle(lo, hi, (sw_vi)SW_EVEN);
@@ -498,7 +501,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                 memcpy(px, &o0, sizeof o0);
                                 memcpy(px + SW_VW, &o1, sizeof o1);
                                 wk->pixels += (uint32_t)__builtin_popcount(bits);
-                                for (unsigned ob = bits & sw_vi_bits(na_ >= maxop); ob; ob &= ob - 1) {
+                                for (unsigned ob = bits & sw_vi_bits(na_ >= maxop); SW_UNLIKELY(ob); ob &= ob - 1) {
                                     const int l = __builtin_ctz(ob);
                                     lk[u + l] = u + l + 1;
                                 }
