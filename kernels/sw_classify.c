@@ -219,6 +219,67 @@ void sw_normal_table(double *n)
         sw_normal_decode((uint16_t)idx, n + 3 * idx);
 }
 
+/* The shade table's entries [0, SW_NORMAL_ZERO) eight at a time (GCC
+ * vector extensions: AVX-512, or pairs of AVX/SSE2 registers), each lane
+ * the scalar loop's double arithmetic below, operation for operation, so
+ * the table has the same bits (a select for each of its conditionals).
+ * Returns the first entry it did not do. It is the frame's serial set-up
+ * that every parallel variant waits on. */
+typedef double sw_v8d __attribute__((vector_size(64)));
+typedef long long sw_v8l __attribute__((vector_size(64)));
+typedef float sw_v8f __attribute__((vector_size(32)));
+
+static inline sw_v8d v8d_sel(sw_v8l m, sw_v8d a, sw_v8d b)     /* m ? a : b */
+{
+    return (sw_v8d)(((sw_v8l)a & m) | ((sw_v8l)b & ~m));
+}
+
+static int shade_table_vec(const sw_render_opts *o, const double rot[9], const double L[][3], const double H[][3],
+                           const double *normals, float *table)
+{
+    const int e_int = o->shininess >= 0 && o->shininess <= 256 && o->shininess == (double)(int)o->shininess;
+    if (o->specular && !e_int)
+        return 0;                       /* pow() per entry: the scalar loop */
+    const sw_v8d zero = { 0 }, one = zero + 1.0;
+    int idx = 0;
+    for (; idx + 8 <= SW_NORMAL_ZERO; idx += 8) {
+        sw_v8d n[3], e[3], col[3];
+        for (int c = 0; c < 3; c++)
+            for (int l = 0; l < 8; l++)
+                n[c][l] = normals[3 * (idx + l) + c];
+        for (int r = 0; r < 3; r++)
+            e[r] = rot[3 * r] * n[0] + rot[3 * r + 1] * n[1] + rot[3 * r + 2] * n[2];
+        const sw_v8d flip = v8d_sel(e[2] > 0, zero - 1.0, one);
+        for (int r = 0; r < 3; r++)
+            e[r] *= flip;
+        for (int c = 0; c < 3; c++)
+            col[c] = zero + o->ambient[c];
+        for (int l = 0; l < o->nlights; l++) {
+            const sw_v8d nl = e[0] * L[l][0] + e[1] * L[l][1] + e[2] * L[l][2];
+            const sw_v8d nh = e[0] * H[l][0] + e[1] * H[l][1] + e[2] * H[l][2];
+            const sw_v8d dif = v8d_sel(nl > 0, nl, zero);
+            sw_v8d pw = zero;
+            if (o->specular) {
+                /* spec_pow by squaring, lane by lane */
+                sw_v8d x = v8d_sel(nh > 0, nh, zero), rr = one;
+                for (int k = (int)o->shininess; k; k >>= 1, x *= x)
+                    if (k & 1)
+                        rr *= x;
+                pw = rr;
+            }
+            const sw_v8d spe = v8d_sel(nh > 0, pw, zero);
+            for (int c = 0; c < 3; c++)
+                col[c] += o->lights[l].color[c] * (o->diffuse[c] * dif + o->specular_color[c] * spe);
+        }
+        for (int c = 0; c < 3; c++) {
+            const sw_v8f f = __builtin_convertvector(v8d_sel(col[c] > 1.0, one, col[c]), sw_v8f);
+            for (int l = 0; l < 8; l++)
+                table[3 * (idx + l) + c] = f[l];
+        }
+    }
+    return idx;
+}
+
 void sw_shade_table(const sw_render_opts *o, const double rot[9], const double *normals, float *table)
 {
     double L[SW_MAX_LIGHTS][3], H[SW_MAX_LIGHTS][3];
@@ -239,7 +300,10 @@ void sw_shade_table(const sw_render_opts *o, const double rot[9], const double *
             H[l][c] = hl > 0 ? h[c] / hl : 0;
         }
     }
-    for (int idx = 0; idx < SW_NORMAL_COUNT; idx++) {
+    int idx = 0;
+    if (normals)
+        idx = shade_table_vec(o, rot, L, H, normals, table);
+    for (; idx < SW_NORMAL_COUNT; idx++) {
         double nd[3], e[3], col[3];
         const double *n = normals ? normals + 3 * idx : nd;
         if (!normals)
