@@ -577,6 +577,43 @@ static void test_real_volumes(void **state)
 /* Strict: no final alpha above 1.0f and no intermediate alpha above 1.0f,
  * on opaque volumes from oblique views (where the warp's weights are
  * fractional). */
+/* The shade table from the renderer's decoded normals (eight entries at a
+ * time) has the bits of the one-entry-at-a-time loop (normals decoded on
+ * the way, as the ray caster calls it), for several rotations, with and
+ * without specular, and a non-integer shininess (pow). */
+static void test_shade_table_paths(void **state)
+{
+    (void)state;
+    double *n = malloc(3 * SW_NORMAL_COUNT * sizeof *n);
+    float *a = malloc(3 * SW_NORMAL_COUNT * sizeof *a), *b = malloc(3 * SW_NORMAL_COUNT * sizeof *b);
+    assert_non_null(n);
+    assert_non_null(a);
+    assert_non_null(b);
+    sw_normal_table(n);
+    const char *views[] = { "130,-15", "0,0", "45,0", "-91.5,33", "+z" };
+    for (int sp = 0; sp < 3; sp++)
+        for (size_t vi = 0; vi < sizeof views / sizeof *views; vi++) {
+            sw_render_opts o;
+            sw_render_opts_default(&o);
+            o.specular = sp != 0;
+            if (sp == 2)
+                o.shininess = 7.5;
+            sw_view v;
+            sw_error e;
+            assert_int_equal(sw_view_parse(&v, views[vi], &e), 0);
+            sw_shade_table(&o, v.rot, n, a);
+            sw_shade_table(&o, v.rot, NULL, b);
+            assert_memory_equal(a, b, 3 * SW_NORMAL_COUNT * sizeof *a);
+            int lit = 0;
+            for (int q = 0; q < 3 * SW_NORMAL_COUNT; q++)
+                lit += a[q] > (float)o.ambient[q % 3];
+            assert_true(lit > SW_NORMAL_COUNT);    /* a real table: most entries lit */
+        }
+    free(n);
+    free(a);
+    free(b);
+}
+
 static void test_alpha_at_most_one(void **state)
 {
     (void)state;
@@ -625,6 +662,7 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_fully_opaque),
     cmocka_unit_test(test_real_volumes),
     cmocka_unit_test(test_alpha_at_most_one),
+    cmocka_unit_test(test_shade_table_paths),
 };
 
 SW_TEST_MAIN("render", tests)
