@@ -460,14 +460,31 @@ static int new_frame(sw_engine *e, int tid)
     /* warp my band, waiting for rows composited elsewhere */
     ops->phase(be, tid, SW_PH_WARP);
     const int b0 = e->wbounds[tid], b1 = e->wbounds[tid + 1];
-    for (int c0 = b0; c0 < b1; c0 += WARP_BLOCK) {
-        int c1 = SW_MIN(b1, c0 + WARP_BLOCK);
-        int n0 = SW_MAX(c0, r->row_lo), n1 = SW_MIN(c1 + 1, r->row_hi);
-        for (int v = n0; v < n1; v++)
-            if (ops->flag_wait(be, tid, v, e->frame_no))
-                return -1;
+    for (int c0 = b0; c0 < b1;) {
+        /* as many blocks as are composited already, in one warp call (a
+         * band block's final pixels lie along a slanted strip that crosses
+         * hundreds of final rows, each with its own set-up, so fewer,
+         * larger calls warp faster); if none is, wait for the next one */
+        int c1 = c0, n1 = SW_MAX(c0, r->row_lo);
+        while (c1 < b1) {
+            const int d1 = SW_MIN(b1, c1 + WARP_BLOCK), m1 = SW_MIN(d1 + 1, r->row_hi);
+            int v = n1;
+            while (v < m1 && ops->flag_get(be, tid, v) == e->frame_no)
+                v++;
+            if (v < m1)
+                break;
+            c1 = d1;
+            n1 = SW_MAX(n1, m1);
+        }
+        if (c1 == c0) {
+            c1 = SW_MIN(b1, c0 + WARP_BLOCK);
+            for (int v = SW_MAX(c0, r->row_lo); v < SW_MIN(c1 + 1, r->row_hi); v++)
+                if (ops->flag_wait(be, tid, v, e->frame_no))
+                    return -1;
+        }
         warp_work(e, tid, sw_warp_band_on(r, &e->scratch[tid], c0, c1));
         e->work[tid].tiles++;
+        c0 = c1;
     }
     return 0;
 }

@@ -115,6 +115,11 @@ static void sw_warp_rect_cols(const sw_renderer *r, sw_scratch *s, int x0, int y
     sw_warp_cols(r, s, ra, rb, ulo, uhi);
 }
 
+/* Columns of the warp's tiles (the rectangle and band warps below). */
+#ifndef SW_WARP_TILE_W
+#define SW_WARP_TILE_W 128
+#endif
+
 #endif /* SW_WARP_COMMON */
 
 #define SW_WCAT2(a, b) a##b
@@ -431,46 +436,60 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
             return 0;
         }
     }
-    int ulo = 0, uhi = 0;
-    for (int Y = ya; Y < yb; Y++) {
-        if (Y == ya || Y % 16 == 0) {
-            /* every 16 rows: the columns the band's rows (b0 .. b1, read by
-             * its pixels) can be non-zero in, where these rows reach them */
-            sw_warp_rect_cols(r, s, 0, Y, W, SW_MIN(Y + 16, H), b0, b1 + 1, &ulo, &uhi);
+    for (int ys = ya, ye; ys < yb; ys = ye) {
+        /* strips of 16 rows (as the rectangle warp), first the band's
+         * interval of each row, then the strip in tiles of SW_WARP_TILE_W
+         * columns, each with the non-zero columns of the band's rows (b0 ..
+         * b1, read by its pixels) where the tile reaches them */
+        ye = SW_MIN(yb, (ys / 16 + 1) * 16);
+        int bx0[16], bx1[16], smin = W, smax = 0;
+        for (int Y = ys; Y < ye; Y++) {
+            /* the pixels of row Y whose band lies in [b0, b1) form an interval
+             * (v is linear in X): estimated, then made exact at its two ends, so
+             * the interior needs no per-pixel band test */
+            int x0 = 0, x1 = W;
+            if (inv[3] != 0) {
+                double c = inv[4] * Y + inv[5];
+                double lo_v = b0 > 0 ? (double)b0 : -INFINITY, hi_v = b1 < ih ? (double)b1 : INFINITY;
+                double e1 = (lo_v - c) / inv[3], e2 = (hi_v - c) / inv[3];
+                double lo = fmax(0.0, fmin(e1, e2) - 2.0), hi = fmin((double)W, fmax(e1, e2) + 2.0);
+                x0 = lo < hi ? (int)lo : 0;
+                x1 = lo < hi ? (int)ceil(hi) : 0;
+            }
+            while (x0 < x1 && !(sw_warp_band_of(r, x0, Y) >= b0 && sw_warp_band_of(r, x0, Y) < b1))
+                x0++;
+            while (x1 > x0 && !(sw_warp_band_of(r, x1 - 1, Y) >= b0 && sw_warp_band_of(r, x1 - 1, Y) < b1))
+                x1--;
+            bx0[Y - ys] = x0;
+            bx1[Y - ys] = x1;
+            if (x0 < x1) {
+                smin = SW_MIN(smin, x0);
+                smax = SW_MAX(smax, x1);
+            }
         }
-        /* the pixels of row Y whose band lies in [b0, b1) form an interval
-         * (v is linear in X): estimated, then made exact at its two ends, so
-         * the interior needs no per-pixel band test */
-        int x0 = 0, x1 = W;
-        if (inv[3] != 0) {
-            double c = inv[4] * Y + inv[5];
-            double lo_v = b0 > 0 ? (double)b0 : -INFINITY, hi_v = b1 < ih ? (double)b1 : INFINITY;
-            double e1 = (lo_v - c) / inv[3], e2 = (hi_v - c) / inv[3];
-            double lo = fmax(0.0, fmin(e1, e2) - 2.0), hi = fmin((double)W, fmax(e1, e2) + 2.0);
-            if (!(lo < hi))
-                continue;
-            x0 = (int)lo;
-            x1 = (int)ceil(hi);
+        for (int cx = smin; cx < smax; cx += SW_WARP_TILE_W) {
+            const int cx1 = SW_MIN(cx + SW_WARP_TILE_W, smax);
+            int ulo, uhi;
+            sw_warp_rect_cols(r, s, cx, ys, cx1, ye, b0, b1 + 1, &ulo, &uhi);
+            for (int Y = ys; Y < ye; Y++) {
+                const int x0 = SW_MAX(bx0[Y - ys], cx), x1 = SW_MIN(bx1[Y - ys], cx1);
+                if (x0 >= x1)
+                    continue;
+                /* inside the band: pixels whose source is outside the
+                 * intermediate image are zero, the others are sampled */
+                int xa, xb;
+                sw_warp_row_span(r, Y, ulo, uhi, &xa, &xb);
+                xa = SW_MIN(SW_MAX(xa, x0), x1);
+                xb = SW_MAX(SW_MIN(xb, x1), xa);
+                float *out = r->final + (size_t)Y * (size_t)W * 4;
+                memset(out + 4 * (size_t)x0, 0, (size_t)(xa - x0) * 4 * sizeof(float));
+                SW_TRACE_W(out + 4 * (size_t)x0, (size_t)(xa - x0) * 4 * sizeof(float));
+                SW_WARP_ROW(r, s, Y, xa, xb, out);
+                memset(out + 4 * (size_t)xb, 0, (size_t)(x1 - xb) * 4 * sizeof(float));
+                SW_TRACE_W(out + 4 * (size_t)xb, (size_t)(x1 - xb) * 4 * sizeof(float));
+                n += (uint64_t)(x1 - x0);
+            }
         }
-        while (x0 < x1 && !(sw_warp_band_of(r, x0, Y) >= b0 && sw_warp_band_of(r, x0, Y) < b1))
-            x0++;
-        while (x1 > x0 && !(sw_warp_band_of(r, x1 - 1, Y) >= b0 && sw_warp_band_of(r, x1 - 1, Y) < b1))
-            x1--;
-        if (x0 >= x1)
-            continue;
-        /* inside the band: pixels whose source is outside the intermediate
-         * image are zero, the others are sampled */
-        int xa, xb;
-        sw_warp_row_span(r, Y, ulo, uhi, &xa, &xb);
-        xa = SW_MIN(SW_MAX(xa, x0), x1);
-        xb = SW_MAX(SW_MIN(xb, x1), xa);
-        float *out = r->final + (size_t)Y * (size_t)W * 4;
-        memset(out + 4 * (size_t)x0, 0, (size_t)(xa - x0) * 4 * sizeof(float));
-        SW_TRACE_W(out + 4 * (size_t)x0, (size_t)(xa - x0) * 4 * sizeof(float));
-        SW_WARP_ROW(r, s, Y, xa, xb, out);
-        memset(out + 4 * (size_t)xb, 0, (size_t)(x1 - xb) * 4 * sizeof(float));
-        SW_TRACE_W(out + 4 * (size_t)xb, (size_t)(x1 - xb) * 4 * sizeof(float));
-        n += (uint64_t)(x1 - x0);
     }
     return n;
 }
@@ -512,12 +531,8 @@ static uint64_t SW_WARP_STRIP(sw_renderer *r, sw_scratch *s, int x0, int y0, int
  * are still in L1 for the next (a full-width final row crosses up to a few
  * hundred intermediate rows when the view is rotated: 128-wide tiles warp
  * 10-14% faster than full rows on mri-brain-256/512, 64 about the same, 256
- * and 16 slower). The pixels are the same whatever the traversal. The band
- * warp above keeps whole rows: tiling its strips the same way measured no
- * faster at P = 2. */
-#ifndef SW_WARP_TILE_W
-#define SW_WARP_TILE_W 128
-#endif
+ * and 16 slower). The pixels are the same whatever the traversal; the
+ * band warp above takes its strips in the same tiles. */
 static uint64_t SW_WARP_RECT_FN(sw_renderer *r, sw_scratch *s, int x0, int y0, int x1, int y1)
 {
     uint64_t n = 0;
