@@ -588,7 +588,7 @@ static void test_shipped_matrices(void **state)
             fail_msg("%s: %s", files[i].path, err.msg);
         assert_int_equal(m.ncells, files[i].cells);
         if (strstr(files[i].path, "bench-parallel")) {
-            assert_int_equal(m.rounds, 5);   /* interleaved rounds, one rep each */
+            assert_int_equal(m.rounds, 9);   /* interleaved rounds, one rep each */
             assert_int_equal(m.reps, 1);
             assert_int_equal(m.frames, 60);
         } else {
