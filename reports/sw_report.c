@@ -66,6 +66,7 @@ typedef struct rp_round {
 typedef struct rp_rec {
     char cell[512], dataset[256], variant[32], label[96], reason[512];
     char image[1400], checksum[32];    /* last frame file (resolved), its checksum */
+    char frame_key[160];                /* what fixes the last frame: frames, step, view, size, effects */
     int ok, vindex, threads, chunk, steal, oversub, frames_timed;
     double med, p25, p75;
     double total_s, sync_s[K_COUNT], imbalance;
@@ -246,6 +247,17 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
     snprintf(r->cell, sizeof r->cell, "%s", str(j, "cell"));
     snprintf(r->dataset, sizeof r->dataset, "%s", str(cfg, "dataset"));
     snprintf(r->variant, sizeof r->variant, "%s", str(cfg, "variant"));
+    {
+        /* records of one dataset render the same last frame only when these
+         * agree (a matrix of 60 frames and one of 12 end on other views) */
+        json_t *fx = json_object_get(cfg, "effects");
+        char *ej = fx ? json_dumps(fx, JSON_COMPACT | JSON_SORT_KEYS) : NULL;
+        snprintf(r->frame_key, sizeof r->frame_key, "%lld frames, %g deg steps from %s, %lldx%lld%s%.80s",
+                 (long long)json_integer_value(json_object_get(cfg, "frames")), num(cfg, "step_deg"), str(cfg, "view"),
+                 (long long)json_integer_value(json_object_get(cfg, "image_w")),
+                 (long long)json_integer_value(json_object_get(cfg, "image_h")), ej ? ", " : "", ej ? ej : "");
+        free(ej);
+    }
     r->threads = (int)json_integer_value(json_object_get(cfg, "threads"));
     r->chunk = (int)json_integer_value(json_object_get(cfg, "chunk"));
     r->steal = (int)json_integer_value(json_object_get(cfg, "steal_chunk"));
@@ -1509,19 +1521,62 @@ static int plot_profile(plotter *pl, const char *csv, sw_error *err)
 static const char *frames_section(outputs *o, plotter *pl, const rp_set *s, const ds_view *dv, int index,
                                   char *base, size_t nbase)
 {
-    const char *first = NULL;
-    int cells = 0, differ = 0;
     const char *paths[16];
-    int npaths = 0;
+    int npaths = 0, groups = 0, any = 0;
+    /* one comparison per last frame (frame_key): the first record of each
+     * key that has not been reported opens a group */
+    for (int g = 0; g < s->n; g++) {
+        const rp_rec *gr = &s->r[g];
+        if (!gr->ok || strcmp(gr->dataset, dv->name) || !gr->checksum[0])
+            continue;
+        int seen = 0;
+        for (int k = 0; k < g && !seen; k++)
+            seen = s->r[k].ok && !strcmp(s->r[k].dataset, dv->name) && s->r[k].checksum[0] &&
+                   !strcmp(s->r[k].frame_key, gr->frame_key);
+        if (seen)
+            continue;
+        groups++;
+    }
+    for (int g = 0; g < s->n; g++) {
+        const rp_rec *gr = &s->r[g];
+        if (!gr->ok || strcmp(gr->dataset, dv->name) || !gr->checksum[0])
+            continue;
+        int seen = 0;
+        for (int k = 0; k < g && !seen; k++)
+            seen = s->r[k].ok && !strcmp(s->r[k].dataset, dv->name) && s->r[k].checksum[0] &&
+                   !strcmp(s->r[k].frame_key, gr->frame_key);
+        if (seen)
+            continue;
+        const char *first = gr->checksum;
+        int cells = 0, differ = 0;
+        for (int i = g; i < s->n; i++) {
+            const rp_rec *r = &s->r[i];
+            if (!r->ok || strcmp(r->dataset, dv->name) || !r->checksum[0] || strcmp(r->frame_key, gr->frame_key))
+                continue;
+            cells++;
+            differ += strcmp(first, r->checksum) != 0;
+        }
+        char note[800], which[200] = "";
+        if (groups > 1)
+            snprintf(which, sizeof which, " (%.160s)", gr->frame_key);
+        if (differ)
+            snprintf(note, sizeof note, "Last frame, %s%s: %d of %d cells differ from the first cell's checksum %s "
+                     "(the variants should agree bit for bit).", dv->name, which, differ, cells, first);
+        else
+            snprintf(note, sizeof note, "Last frame, %s%s: all %d cells rendered the bit-identical image (checksum %s).",
+                     dv->name, which, cells, first);
+        sw_rx_printf(&o->term, "\n%s\n", note);
+        sw_rx_md(&o->md, note);
+        sw_rx_printf(&o->md, "\n\n");
+        sw_rx_printf(&o->html, "<p>");
+        sw_rx_html(&o->html, note);
+        sw_rx_printf(&o->html, "</p>\n");
+        any = 1;
+    }
     for (int i = 0; i < s->n; i++) {
         const rp_rec *r = &s->r[i];
         if (!r->ok || strcmp(r->dataset, dv->name) || !r->checksum[0])
             continue;
-        cells++;
-        if (!first)
-            first = r->checksum;
-        else if (strcmp(first, r->checksum))
-            differ++;
         if (r->image[0] && npaths < 16) {
             int seen = 0;
             for (int k = 0; k < npaths; k++)
@@ -1530,21 +1585,8 @@ static const char *frames_section(outputs *o, plotter *pl, const rp_set *s, cons
                 paths[npaths++] = r->image;
         }
     }
-    if (!cells)
+    if (!any)
         return NULL;
-    char note[600];
-    if (differ)
-        snprintf(note, sizeof note, "Last frame, %s: %d of %d cells differ from the first cell's checksum %s "
-                 "(the variants should agree bit for bit).", dv->name, differ, cells, first);
-    else
-        snprintf(note, sizeof note, "Last frame, %s: all %d cells rendered the bit-identical image (checksum %s).",
-                 dv->name, cells, first);
-    sw_rx_printf(&o->term, "\n%s\n", note);
-    sw_rx_md(&o->md, note);
-    sw_rx_printf(&o->md, "\n\n");
-    sw_rx_printf(&o->html, "<p>");
-    sw_rx_html(&o->html, note);
-    sw_rx_printf(&o->html, "</p>\n");
     if (!npaths || sw_mkdir_p(pl->dir, NULL) != 0)
         return NULL;
     sw_image imgs[16];

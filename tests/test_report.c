@@ -255,6 +255,34 @@ static void test_matrix_to_report(void **state)
     assert_int_equal(rows, 5);
     free(csv);
     sw_report_summary_free(&sum);
+
+    /* the same dataset over 3 frames, reported with the first run: two last
+     * frames, each compared only with its own cells */
+    char dir3[64];
+    snprintf(dir3, sizeof dir3, "%s/three", dir);
+    assert_int_equal(sw_matrix_parse_string(&m, "tiny3.ini",
+                                            "[matrix]\nname = tiny3\ndatasets = checker-16\nvariants = serial, new\n"
+                                            "threads = 1\nframes = 3\nwarmup = 0\nreps = 1\nsize = 48\n",
+                                            &err), 0);
+    sw_matrix_run_opts ro3 = { .out_dir = dir3 };
+    assert_int_equal(sw_matrix_run(&m, &ro3, &st, &err), SW_MATRIX_OK);
+    sw_matrix_free(&m);
+    char in3[128], out2[128];
+    snprintf(in3, sizeof in3, "%s/results.jsonl", dir3);
+    snprintf(out2, sizeof out2, "%s/report2", dir);
+    const char *both[] = { in, in3 };
+    sw_report_opts rro2 = { .out_dir = out2, .no_plots = 1 };
+    if (sw_report_build(both, 2, &rro2, &sum, &err) != 0)
+        fail_msg("report: %s", err.msg);
+    snprintf(p, sizeof p, "%s/report.md", out2);
+    md = slurp(p);
+    assert_null(strstr(md, "differ"));
+    assert_non_null(strstr(md, "checker-16 (2 frames"));
+    assert_non_null(strstr(md, "checker-16 (3 frames"));
+    assert_non_null(strstr(md, "all 5 cells rendered the bit-identical image"));
+    assert_non_null(strstr(md, "all 2 cells rendered the bit-identical image"));
+    free(md);
+    sw_report_summary_free(&sum);
     rm_rf(dir);
 }
 
