@@ -27,8 +27,9 @@
 #define SW_CALIB_FRAMES 24
 /* The model's units and estimator; a file made under another is stale. 2:
  * warp units are the kernels' pixel count, estimates the best frame's. 3: the grey
- * loop takes vectors of pixels and gathers its voxels (costs per unit moved). */
-#define SW_CALIB_MODEL 3
+ * loop takes vectors of pixels and gathers its voxels (costs per unit moved). 4:
+ * opacity by division, branch hints, AVX-512 warp in tiles (faster again). */
+#define SW_CALIB_MODEL 4
 
 typedef struct sw_calib {
     double   ns_per_unit;
