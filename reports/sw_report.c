@@ -1515,6 +1515,18 @@ static int plot_profile(plotter *pl, const char *csv, sw_error *err)
     return rc;
 }
 
+/* Whether record g has a last frame of dataset ds and is the first such
+ * record with its frame_key (the frame it ends on). */
+static int opens_frame_group(const rp_set *s, const char *ds, int g)
+{
+    for (int k = 0; k <= g; k++) {
+        const rp_rec *r = &s->r[k];
+        if (r->ok && !strcmp(r->dataset, ds) && r->checksum[0] && !strcmp(r->frame_key, s->r[g].frame_key))
+            return k == g;
+    }
+    return 0;
+}
+
 /* Rendered frames of a dataset: whether every cell's last frame has the same
  * checksum (the variants must agree bit for bit), and a contact sheet of the
  * distinct images the records name. Returns the sheet's base name or NULL. */
@@ -1523,30 +1535,13 @@ static const char *frames_section(outputs *o, plotter *pl, const rp_set *s, cons
 {
     const char *paths[16];
     int npaths = 0, groups = 0, any = 0;
-    /* one comparison per last frame (frame_key): the first record of each
-     * key that has not been reported opens a group */
+    /* one comparison per last frame (frame_key), opened by its first record */
+    for (int g = 0; g < s->n; g++)
+        groups += opens_frame_group(s, dv->name, g);
     for (int g = 0; g < s->n; g++) {
+        if (!opens_frame_group(s, dv->name, g))
+            continue;
         const rp_rec *gr = &s->r[g];
-        if (!gr->ok || strcmp(gr->dataset, dv->name) || !gr->checksum[0])
-            continue;
-        int seen = 0;
-        for (int k = 0; k < g && !seen; k++)
-            seen = s->r[k].ok && !strcmp(s->r[k].dataset, dv->name) && s->r[k].checksum[0] &&
-                   !strcmp(s->r[k].frame_key, gr->frame_key);
-        if (seen)
-            continue;
-        groups++;
-    }
-    for (int g = 0; g < s->n; g++) {
-        const rp_rec *gr = &s->r[g];
-        if (!gr->ok || strcmp(gr->dataset, dv->name) || !gr->checksum[0])
-            continue;
-        int seen = 0;
-        for (int k = 0; k < g && !seen; k++)
-            seen = s->r[k].ok && !strcmp(s->r[k].dataset, dv->name) && s->r[k].checksum[0] &&
-                   !strcmp(s->r[k].frame_key, gr->frame_key);
-        if (seen)
-            continue;
         const char *first = gr->checksum;
         int cells = 0, differ = 0;
         for (int i = g; i < s->n; i++) {
