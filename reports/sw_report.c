@@ -63,6 +63,22 @@ typedef struct rp_round {
     char reason[512];
 } rp_round;
 
+/* The frame statistics a round and a cell both carry, under the same names
+ * (rp_round <- rp_rec when a record is read, rp_rec <- rp_round when a cell
+ * has one ok round). */
+#define RP_COPY_STATS(dst, src)                                    \
+    do {                                                           \
+        (dst)->med = (src)->med;                                   \
+        (dst)->p25 = (src)->p25;                                   \
+        (dst)->p75 = (src)->p75;                                   \
+        (dst)->frames_timed = (src)->frames_timed;                 \
+        (dst)->total_s = (src)->total_s;                           \
+        memcpy((dst)->sync_s, (src)->sync_s, sizeof (dst)->sync_s); \
+        (dst)->imbalance = (src)->imbalance;                       \
+        (dst)->busy = (src)->busy;                                 \
+        (dst)->memory = (src)->memory;                             \
+    } while (0)
+
 typedef struct rp_rec {
     char cell[512], dataset[256], variant[32], label[96], reason[512];
     char image[1400], checksum[32];    /* last frame file (resolved), its checksum */
@@ -191,15 +207,7 @@ static int fill_round(json_t *j, const rp_rec *r, rp_round *rd)
     snprintf(rd->reason, sizeof rd->reason, "%s", r->reason);
     if (!r->ok)
         return 0;
-    rd->med = r->med;
-    rd->p25 = r->p25;
-    rd->p75 = r->p75;
-    rd->frames_timed = r->frames_timed;
-    rd->total_s = r->total_s;
-    memcpy(rd->sync_s, r->sync_s, sizeof rd->sync_s);
-    rd->imbalance = r->imbalance;
-    rd->busy = r->busy;
-    rd->memory = r->memory;
+    RP_COPY_STATS(rd, r);
     json_t *fa = json_object_get(json_object_get(j, "result"), "frame_ms_all");
     size_t n = json_array_size(fa), i;
     json_t *v;
@@ -485,15 +493,7 @@ static void pool_rounds(rp_rec *c)
         if (c->rounds[i].ok)
             one = &c->rounds[i];
     if (nok == 1) {
-        c->med = one->med;
-        c->p25 = one->p25;
-        c->p75 = one->p75;
-        c->frames_timed = one->frames_timed;
-        c->total_s = one->total_s;
-        memcpy(c->sync_s, one->sync_s, sizeof c->sync_s);
-        c->imbalance = one->imbalance;
-        c->busy = one->busy;
-        c->memory = one->memory;
+        RP_COPY_STATS(c, one);
         return;
     }
     double *all = all_frames ? malloc((size_t)nframes * sizeof *all) : NULL;
