@@ -45,7 +45,7 @@
  * first decode wrote, so what earlier pairs left there needs no clearing. */
 typedef struct sw_cursor {
     const uint16_t *run, *run_end;
-    const sw_voxel *vox;          /* first voxel of the current run */
+    const uint8_t *vox;           /* first voxel of the current run (packed, sw_rle.h) */
     int pos, end;                 /* current run [pos, end); pos = end = ni past the last */
     int dec;                      /* voxels up to dec are decoded (transparent ones as 0) */
     float *a, *c;
@@ -98,12 +98,9 @@ typedef int32_t sw_vi __attribute__((vector_size(4 * SW_VW)));
 #define SW_ZIP_HI { 2, 6, 3, 7 }
 #endif
 _Static_assert(SW_VW <= SW_SCRATCH_PAD, "the decode buffers' padding covers a vector");
-#if defined(__AVX2__)
-/* the gather decode reads a voxel as one little-endian 32-bit word */
-_Static_assert(sizeof(sw_voxel) == 4 && offsetof(sw_voxel, normal) == 0 && offsetof(sw_voxel, opacity) == 2 &&
-                   offsetof(sw_voxel, scalar) == 3,
-               "sw_voxel is normal (bits 0-15), opacity (16-23), scalar (24-31)");
-#endif
+_Static_assert(SW_VOX_SHADED_OPACITY == 2 && SW_VOX_SCALAR_OPACITY == 0 && SW_VOX_SCALAR_SCALAR == 1,
+               "the vector decode reads a shaded voxel as normal (bits 0-15), opacity (16-23) and an "
+               "unshaded one as opacity (bits 0-7), scalar (8-15)");
 
 static inline sw_vf sw_vf_load(const float *p)
 {
@@ -137,6 +134,7 @@ static inline unsigned sw_vi_bits(sw_vi m)
 #define SW_CAT(a, b) SW_CAT2(a, b)
 #define SW_DECODE SW_CAT(SW_FN, _decode)
 #define SW_PSTRIDE (SW_NCH + 1)
+#define SW_VB SW_VOX_BYTES(SW_SHADED)
 /* Voxels from X a decode prepares (at least a vector's worth, SW_VW + 1). */
 #ifndef SW_DECODE_AHEAD
 #define SW_DECODE_AHEAD 8
@@ -182,7 +180,7 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
         p = 0;
     const int t = X + SW_DECODE_AHEAD < ni ? X + SW_DECODE_AHEAD : ni;
     const uint16_t *run = cu->run, *const run_end = cu->run_end;
-    const sw_voxel *vox = cu->vox;
+    const uint8_t *vox = cu->vox;
     int pos = cu->pos, end = cu->end;
     float *const ca = cu->a, *const cc = cu->c;
 #if !(SW_NCH == 1 && defined(__AVX2__))
@@ -204,7 +202,7 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
     uint32_t nvox = 0;
     while (p < t) {
         while (end <= p) {              /* advance to the run ending after p */
-            vox += end - pos;
+            vox += (end - pos) * SW_VB;
             run += 2;
             if (SW_UNLIKELY(run >= run_end)) {
                 pos = end = ni;
@@ -220,28 +218,39 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
             break;
         }
         const int q = end < t ? end : t;
-        const sw_voxel *vx = vox + (q0 - pos);
-        SW_TRACE_R(vx, (size_t)(q - q0) * sizeof *vx);
+        const uint8_t *vx = vox + (q0 - pos) * SW_VB;
+        SW_TRACE_R(vx, (size_t)(q - q0) * SW_VB);
         nvox += (uint32_t)(q - q0);
 #if SW_NCH == 1 && defined(__AVX2__)
         /* eight voxels a step with table gathers, each lane the scalar
          * loop's arithmetic; lanes past q read the next run's voxels or the
          * encoding's zero pad and write positions that the gap zeroing or
          * the next run overwrite, or that lie past t (not yet decoded) */
-        for (int i = q0; i < q; i += 8, vx += 8) {
-            const __m256i v = _mm256_loadu_si256((const __m256i *)(const void *)vx);
+        for (int i = q0; i < q; i += 8, vx += 8 * SW_VB) {
+#if SW_SHADED
+            /* eight 3-byte voxels (24 of the 32 bytes read) spread to one
+             * 32-bit lane each: voxels 0-3 from bytes 0-11 in the low half,
+             * 4-7 from bytes 12-23 in the high half, the top byte zero */
+            const __m256i raw = _mm256_loadu_si256((const __m256i *)(const void *)vx);
+            const __m256i v = _mm256_shuffle_epi8(
+                _mm256_permutevar8x32_epi32(raw, _mm256_setr_epi32(0, 1, 2, 3, 3, 4, 5, 6)),
+                _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1, 0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8,
+                                 -1, 9, 10, 11, -1));
+#else
+            const __m256i v = _mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)vx));
+#endif
             /* opacity: r->opac[q] is (float)q / 255.0f (sw_render.c), so the
              * same correctly rounded quotient lane by lane replaces a table
              * gather (6-10% of a frame here; make check-fp compares it with
              * the scalar loop's table reads) */
-            const __m256 al = _mm256_div_ps(
-                _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(v, 16), _mm256_set1_epi32(0xff))),
-                _mm256_set1_ps(255.0f));
 #if SW_SHADED
+            const __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(v, 16)), _mm256_set1_ps(255.0f));
             const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(q - i), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
             const __m256i ci = _mm256_and_si256(_mm256_and_si256(v, _mm256_set1_epi32(0xffff)), live);
 #else
-            const __m256i ci = _mm256_mullo_epi32(_mm256_srli_epi32(v, 24), _mm256_set1_epi32(3));
+            const __m256 al =
+                _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_and_si256(v, _mm256_set1_epi32(0xff))), _mm256_set1_ps(255.0f));
+            const __m256i ci = _mm256_mullo_epi32(_mm256_srli_epi32(v, 8), _mm256_set1_epi32(3));
 #endif
             const __m256 col = _mm256_i32gather_ps(ctab, ci, 4);
 #if SW_DEPTHCUE
@@ -253,14 +262,18 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
             _mm256_storeu_ps(cc + i + 1, _mm256_mul_ps(w, col));
         }
 #else
-        for (int i = q0; i < q; i++, vx++) {
-            const float al = opac[vx->opacity];
-#if SW_SHADED && SW_NCH == 1
-            const float *col = ctab + vx->normal;
-#elif SW_SHADED
-            const float *col = ctab + 3 * vx->normal;
+        for (int i = q0; i < q; i++, vx += SW_VB) {
+#if SW_SHADED
+            const float al = opac[vx[SW_VOX_SHADED_OPACITY]];
+            const unsigned nrm = (unsigned)vx[0] | (unsigned)vx[1] << 8;
+#if SW_NCH == 1
+            const float *col = ctab + nrm;
 #else
-            const float *col = ctab + 3 * vx->scalar;
+            const float *col = ctab + 3 * nrm;
+#endif
+#else
+            const float al = opac[vx[SW_VOX_SCALAR_OPACITY]];
+            const float *col = ctab + 3 * vx[SW_VOX_SCALAR_SCALAR];
 #endif
 #if SW_DEPTHCUE
             const float w = al * dcb * dci[i];
@@ -327,7 +340,8 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 const int ja = SW_MAX(vb - iyp - 1, ax->slice_jmin[kp]), jb = SW_MIN(vb + nb - iyp, ax->slice_jmax[kp]);
                 if (ja <= jb) {
                     const size_t sa = (size_t)kp * (size_t)nj + (size_t)ja, sb = (size_t)kp * (size_t)nj + (size_t)jb + 1;
-                    const char *va = (const char *)(ax->vox + ax->vox_off[sa]), *ve = (const char *)(ax->vox + ax->vox_off[sb]);
+                    const char *va = (const char *)(ax->vox + ax->vox_off[sa] * SW_VB),
+                               *ve = (const char *)(ax->vox + ax->vox_off[sb] * SW_VB);
                     for (; va < ve; va += 64)
                         __builtin_prefetch(va, 0, 3);
                     const char *ra_ = (const char *)(ax->runs + 2 * ax->run_off[sa]), *re_ = (const char *)(ax->runs + 2 * ax->run_off[sb]);
@@ -410,7 +424,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     size_t scan = (size_t)k * (size_t)nj + (size_t)j;
                     c->run = ax->runs + 2 * ax->run_off[scan];
                     c->run_end = ax->runs + 2 * ax->run_off[scan + 1];
-                    c->vox = ax->vox + ax->vox_off[scan];
+                    c->vox = ax->vox + ax->vox_off[scan] * SW_VB;
                     c->dec = 0;
                     c->runs = (uint32_t)((c->run_end - c->run) / 2);
                     SW_TRACE_R(&ax->run_off[scan], 2 * sizeof(uint64_t));
@@ -561,3 +575,4 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 #undef SW_DECODE
 #undef SW_ZERO
 #undef SW_PSTRIDE
+#undef SW_VB

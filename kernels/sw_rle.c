@@ -16,7 +16,20 @@ static void axis_free(sw_rle_axis *a)
 }
 
 /* Two passes over the scanlines: count runs and voxels, then fill. */
-static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int dim[3], sw_error *err)
+/* Stores voxel v at d in the packed format of sw_rle.h. */
+static void vox_pack(uint8_t *d, const sw_voxel *v, int shaded)
+{
+    if (shaded) {
+        d[0] = (uint8_t)(v->normal & 0xff);
+        d[1] = (uint8_t)(v->normal >> 8);
+        d[SW_VOX_SHADED_OPACITY] = v->opacity;
+    } else {
+        d[SW_VOX_SCALAR_OPACITY] = v->opacity;
+        d[SW_VOX_SCALAR_SCALAR] = v->scalar;
+    }
+}
+
+static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int dim[3], int shaded, sw_error *err)
 {
     const int ia = sw_axis_i(c), ja = sw_axis_j(c);
     const int ni = dim[ia], nj = dim[ja], nk = dim[c];
@@ -25,6 +38,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     const size_t nscan = (size_t)nj * (size_t)nk;
     memset(a, 0, sizeof *a);
     a->axis = c;
+    a->vbytes = SW_VOX_BYTES(shaded);
     a->ni = ni;
     a->nj = nj;
     a->nk = nk;
@@ -60,7 +74,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
                     int start = i;
                     while (i < ni && p[(size_t)i * si].opacity != 0) {
                         if (pass == 1)
-                            a->vox[nv] = p[(size_t)i * si];
+                            vox_pack(a->vox + nv * (uint64_t)a->vbytes, &p[(size_t)i * si], shaded);
                         nv++;
                         i++;
                     }
@@ -81,7 +95,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
         }
         if (pass == 0) {
             a->runs = sw_malloc(nr ? 2 * nr : 1, sizeof *a->runs, err);
-            a->vox = sw_calloc(nv + SW_RLE_VOX_PAD, sizeof *a->vox, err);
+            a->vox = sw_calloc(nv * (uint64_t)a->vbytes + SW_RLE_VOX_PAD, 1, err);
             if (!a->runs || !a->vox)
                 goto fail;
         } else {
@@ -98,7 +112,7 @@ fail:
 }
 
 int sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
-                 const double spacing[3], sw_error *err)
+                 const double spacing[3], int shaded, sw_error *err)
 {
     memset(r, 0, sizeof *r);
     for (int a = 0; a < 3; a++) {
@@ -108,7 +122,7 @@ int sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
         r->spacing[a] = spacing[a];
     }
     for (int c = 0; c < 3; c++) {
-        if (axis_build(&r->axis[c], c, dense, dim, err) != 0) {
+        if (axis_build(&r->axis[c], c, dense, dim, shaded, err) != 0) {
             sw_rle_free(r);
             return sw_error_prefix(err, "run-length encoding along %c", "xyz"[c]);
         }
@@ -129,7 +143,7 @@ size_t sw_rle_bytes(const sw_rle_volume *r)
     for (int c = 0; c < 3; c++) {
         const sw_rle_axis *a = &r->axis[c];
         size_t nscan = (size_t)a->nj * (size_t)a->nk + 1;
-        b += nscan * 20 + a->nruns * 4 + a->nvox * sizeof(sw_voxel);
+        b += nscan * 20 + a->nruns * 4 + a->nvox * (size_t)a->vbytes;
     }
     return b;
 }

@@ -10,6 +10,14 @@
  * between them — and the voxel data of its non-transparent voxels only, in
  * order. (Start/length rather than alternating lengths: the compositing loop
  * needs run positions, and this way it never walks the transparent runs.)
+ *
+ * The voxels are packed to the bytes a scene reads (SW_VOX_BYTES): shaded
+ * scenes colour by normal and never read the scalar, unshaded ones colour by
+ * scalar and never read the normal, so a stored voxel is
+ *   shaded:   normal (16 bits, little-endian), opacity   — 3 bytes
+ *   unshaded: opacity, scalar                            — 2 bytes
+ * instead of the classified sw_voxel's 4: the stream the compositing loop
+ * waits on is a quarter (shaded) or half (unshaded) smaller.
  */
 #ifndef SW_RLE_H
 #define SW_RLE_H
@@ -19,16 +27,24 @@
 
 #include "sw_classify.h"
 
-/* Voxels allocated past the last one, zeroed. */
-#define SW_RLE_VOX_PAD 8
+/* Bytes allocated past the last voxel, zeroed: a 32-byte vector read that
+ * starts at any voxel stays inside. */
+#define SW_RLE_VOX_PAD 32
+
+/* Bytes of a stored voxel, and where its fields are. */
+#define SW_VOX_BYTES(shaded) ((shaded) ? 3 : 2)
+#define SW_VOX_SHADED_OPACITY 2     /* normal at 0, 1 */
+#define SW_VOX_SCALAR_OPACITY 0
+#define SW_VOX_SCALAR_SCALAR 1
 
 typedef struct sw_rle_axis {
     int axis;                 /* c: the slice axis */
+    int vbytes;               /* bytes a stored voxel: SW_VOX_BYTES(shaded) */
     int ni, nj, nk;
     uint64_t *run_off;        /* nj*nk + 1: first run of scanline k*nj + j (index into runs / 2) */
     uint64_t *vox_off;        /* nj*nk + 1: first voxel of scanline k*nj + j */
     uint16_t *runs;           /* 2 per run: start, length */
-    sw_voxel *vox;            /* nvox + SW_RLE_VOX_PAD (zero): vector reads past a run stay inside */
+    uint8_t *vox;             /* nvox * vbytes + SW_RLE_VOX_PAD (zero): vector reads past a run stay inside */
     int *slice_jmin, *slice_jmax; /* per slice: non-empty scanline range (jmin > jmax: empty) */
     uint16_t *scan_lo, *scan_hi;  /* per scanline: first non-transparent voxel, last + 1 (0, 0: none) */
     uint64_t nruns, nvox;     /* non-transparent runs, voxels */
@@ -41,9 +57,10 @@ typedef struct sw_rle_volume {
     uint64_t nonempty;        /* non-transparent voxels */
 } sw_rle_volume;
 
-/* Encodes a dense classified volume (sw_classify_volume) of dims `dim`. */
+/* Encodes a dense classified volume (sw_classify_volume) of dims `dim`,
+ * keeping the fields a shaded (normal) or an unshaded (scalar) scene reads. */
 int  sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
-                  const double spacing[3], sw_error *err);
+                  const double spacing[3], int shaded, sw_error *err);
 void sw_rle_free(sw_rle_volume *r);
 size_t sw_rle_bytes(const sw_rle_volume *r);
 

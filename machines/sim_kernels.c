@@ -34,7 +34,7 @@ void sim_addr_map_renderer(sim_addr_map *m, const sw_renderer *r)
         add_region(m, ax->run_off, (ns + 1) * sizeof *ax->run_off);
         add_region(m, ax->vox_off, (ns + 1) * sizeof *ax->vox_off);
         add_region(m, ax->runs, 2 * ax->run_off[ns] * sizeof *ax->runs);   /* (start, length) pairs */
-        add_region(m, ax->vox, ax->vox_off[ns] * sizeof *ax->vox);
+        add_region(m, ax->vox, ax->vox_off[ns] * (size_t)ax->vbytes);
         add_region(m, ax->scan_lo, ns * sizeof *ax->scan_lo);
         add_region(m, ax->scan_hi, ns * sizeof *ax->scan_hi);
     }
