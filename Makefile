@@ -5,6 +5,8 @@
 #   make test       build, run the whole test suite (prints "N passed, N failed")
 #   make SANITIZE=address,undefined | SANITIZE=thread   sanitizer builds (own build dir)
 #   make BUILD=dir  build into another folder (parallel work trees, helpers)
+#   make pgo        a profile-guided build, build-pgo/shearbench (trained on
+#                   datasets the benchmarks do not use); bench-serial times it too
 
 SHELL := /bin/bash
 CC    ?= cc
@@ -37,6 +39,19 @@ else
 endif
 
 OPT      ?= -O2
+# Profile-guided builds (`make pgo` runs both stages): PGO=gen instruments,
+# PGO=use compiles with the profiles the instrumented binary wrote next to its
+# objects. Neither changes an image: no flag here alters floating point.
+PGO      ?=
+ifeq ($(PGO),)
+  PGOFLAGS :=
+else ifeq ($(PGO),gen)
+  PGOFLAGS := -fprofile-generate -fprofile-update=atomic
+else ifeq ($(PGO),use)
+  PGOFLAGS := -fprofile-use -fprofile-partial-training -Wno-missing-profile
+else
+  $(error unknown PGO='$(PGO)': use gen | use (or `make pgo`))
+endif
 # Code for the CPU it is built on (the suite measures this machine); images
 # do not depend on it: no FMA contraction, so every build, vector width and
 # optimization level computes the same IEEE operations (`make check-fp`).
@@ -47,14 +62,14 @@ WARN     := -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes \
 CPPFLAGS += -D_GNU_SOURCE -Ikernels -Iharness -Idatasets -Imachines -Ireports \
             -I/usr/include/nifti
 GIT_COMMIT := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
-CPPFLAGS += -DSW_GIT_COMMIT='"$(GIT_COMMIT)"' -DSW_BUILD_FLAGS='"$(OPT) $(ARCH) $(SANFLAGS)"'
-CFLAGS   += -std=c11 $(OPT) $(ARCH) -ffp-contract=off -g $(WARN) $(SANFLAGS) -pthread
-CXXFLAGS += -std=c++17 $(OPT) -g -Wall -Wextra $(SANFLAGS) -pthread \
+CPPFLAGS += -DSW_GIT_COMMIT='"$(GIT_COMMIT)"' -DSW_BUILD_FLAGS='"$(strip $(OPT) $(ARCH) $(SANFLAGS) $(PGOFLAGS))"'
+CFLAGS   += -std=c11 $(OPT) $(ARCH) -ffp-contract=off -g $(WARN) $(SANFLAGS) $(PGOFLAGS) -pthread
+CXXFLAGS += -std=c++17 $(OPT) -g -Wall -Wextra $(SANFLAGS) $(PGOFLAGS) -pthread \
             $(shell pkg-config --cflags OpenImageIO 2>/dev/null)
 PKGS     := OpenEXR OpenImageIO hwloc jansson inih numa zlib
 LDLIBS   += $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lniftiio -lznz \
             -lpfm -lvolpack -lm -lstdc++
-LDFLAGS  += $(SANFLAGS) -pthread
+LDFLAGS  += $(SANFLAGS) $(PGOFLAGS) -pthread
 
 MODULE_DIRS := kernels harness datasets machines reports
 C_SRCS   := $(filter-out harness/main.c,$(wildcard $(addsuffix /*.c,$(MODULE_DIRS))))
@@ -65,7 +80,7 @@ TESTS    := $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
 BIN      := $(BUILD)/shearbench
 STAMP    := $(BUILD)/.deps-ok
 
-.PHONY: all deps run test check-tsan bench-serial bench-parallel bench-sim bench-effects check-fp clean
+.PHONY: all deps run test check-tsan bench-serial bench-parallel bench-sim bench-effects check-fp pgo clean
 all: $(BIN)
 
 # Dependencies: install what is missing (root), or say the one line to run.
@@ -117,8 +132,34 @@ run: $(BIN)
 	$(BIN) matrix harness/matrices/quick.ini --out results/quick
 	$(BIN) report results/quick/results.jsonl --out results/quick/report
 
-bench-serial: $(BIN)
-	$(BIN) compare volpack --bench --dataset mri-brain-128 --dataset mri-brain-256 --dataset mri-brain-512 --frames 60 --step 3
+BENCH_SERIAL := compare volpack --bench --dataset mri-brain-128 --dataset mri-brain-256 --dataset mri-brain-512 --frames 60 --step 3
+bench-serial: $(BIN) pgo
+	@echo "== the plain build ($(BIN))"
+	$(BIN) $(BENCH_SERIAL)
+	@echo "== the profile-guided build (build-pgo/shearbench, make pgo)"
+	build-pgo/shearbench $(BENCH_SERIAL)
+
+# Profile-guided build: instrument (build-pgo, PGO=gen), train on what the
+# benchmarks do not measure (colin27, phantom-ct-256: serial, old and new, grey
+# and RGB), then recompile the same objects with the profiles (PGO=use). The
+# stamp remembers the commit it was made from and the training's inputs.
+PGO_TRAIN := --dataset colin27 --variant serial --threads 1 --frames 40 --size 512 \
+  / --dataset phantom-ct-256 --variant serial --threads 1 --frames 40 --size 512 \
+  / --dataset colin27 --variant new --threads 2 --frames 30 --size 512 \
+  / --dataset colin27 --variant old --threads 2 --frames 30 --size 512 \
+  / --dataset phantom-ct-128 --variant serial --threads 1 --frames 20 --rgb \
+  / --dataset phantom-ct-128 --variant serial --threads 1 --frames 20 --no-shading
+PGO_STAMP := build-pgo/.pgo-$(GIT_COMMIT)-$(shell cat $(C_SRCS) $(CXX_SRCS) kernels/*.h harness/main.c 2>/dev/null | cksum | cut -d' ' -f1)
+pgo: $(PGO_STAMP)
+$(PGO_STAMP): | $(STAMP)
+	rm -rf build-pgo
+	$(MAKE) --no-print-directory BUILD=build-pgo PGO=gen build-pgo/shearbench
+	@set -e; echo '$(PGO_TRAIN)' | tr '/' '\n' | while read -r args; do \
+	  echo "training: shearbench run $$args"; build-pgo/shearbench run $$args >/dev/null; done
+	find build-pgo -name '*.o' -delete
+	rm -f build-pgo/libshearbench.a build-pgo/shearbench
+	$(MAKE) --no-print-directory BUILD=build-pgo PGO=use build-pgo/shearbench
+	touch $@
 
 bench-parallel: $(BIN)
 	$(BIN) matrix harness/matrices/bench-parallel.ini --out results/bench-parallel

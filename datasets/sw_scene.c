@@ -198,7 +198,7 @@ static int set_key(scene_ctx *c, sw_scene *sc, const char *sec, const char *key,
         if (o->nlights >= SW_MAX_LIGHTS)
             return bad(c, "'%s': at most %d lights", val, SW_MAX_LIGHTS);
         double v[6];
-        int n;
+        int n = 0;
         if (parse_vec(c, val, 3, 6, v, &n))
             return -1;
         if (!(fabs(v[0]) + fabs(v[1]) + fabs(v[2]) > 0))

@@ -46,7 +46,7 @@ static int none_read(sw_counter_group *g, sw_counter_sample *out, sw_error *err)
     (void)err;
     memset(out, 0, sizeof *out);
     out->n = g->n;
-    for (int i = 0; i < g->n; i++)
+    for (int i = 0; i < g->n && i < SW_COUNTERS_MAX; i++)
         out->why[i] = (uint8_t)g->why[i];
     return 0;
 }

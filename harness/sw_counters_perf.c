@@ -210,7 +210,7 @@ static int perf_read(sw_counter_group *g, sw_counter_sample *out, sw_error *err)
     uint64_t buf[3 + SW_COUNTERS_MAX];
     memset(out, 0, sizeof *out);
     out->n = g->n;
-    for (int i = 0; i < g->n; i++)
+    for (int i = 0; i < g->n && i < SW_COUNTERS_MAX; i++)
         out->why[i] = (uint8_t)g->why[i];
     if (g->leader < 0)
         return 0;
@@ -222,7 +222,7 @@ static int perf_read(sw_counter_group *g, sw_counter_sample *out, sw_error *err)
         return sw_error_set(err, "perf_event: cannot read counter group: %s", strerror(errno));
     if (r == 0) {
         /* A pinned group the PMU could not hold is in error state: EOF. */
-        for (int i = 0; i < g->n; i++)
+        for (int i = 0; i < g->n && i < SW_COUNTERS_MAX; i++)
             if (g->fd[i] >= 0)
                 out->why[i] = SW_UNAVAIL_NOT_SCHEDULED;
         return 0;
