@@ -235,7 +235,7 @@ static inline sw_v8d v8d_sel(sw_v8l m, sw_v8d a, sw_v8d b)     /* m ? a : b */
 }
 
 static int shade_table_vec(const sw_render_opts *o, const double rot[9], const double L[][3], const double H[][3],
-                           const double *normals, float *table)
+                           const double *normals, int nch, float *table)
 {
     const int e_int = o->shininess >= 0 && o->shininess <= 256 && o->shininess == (double)(int)o->shininess;
     if (o->specular && !e_int)
@@ -252,7 +252,7 @@ static int shade_table_vec(const sw_render_opts *o, const double rot[9], const d
         const sw_v8d flip = v8d_sel(e[2] > 0, zero - 1.0, one);
         for (int r = 0; r < 3; r++)
             e[r] *= flip;
-        for (int c = 0; c < 3; c++)
+        for (int c = 0; c < nch; c++)
             col[c] = zero + o->ambient[c];
         for (int l = 0; l < o->nlights; l++) {
             const sw_v8d nl = e[0] * L[l][0] + e[1] * L[l][1] + e[2] * L[l][2];
@@ -268,19 +268,24 @@ static int shade_table_vec(const sw_render_opts *o, const double rot[9], const d
                 pw = rr;
             }
             const sw_v8d spe = v8d_sel(nh > 0, pw, zero);
-            for (int c = 0; c < 3; c++)
+            for (int c = 0; c < nch; c++)
                 col[c] += o->lights[l].color[c] * (o->diffuse[c] * dif + o->specular_color[c] * spe);
         }
-        for (int c = 0; c < 3; c++) {
+        for (int c = 0; c < nch; c++) {
             const sw_v8f f = __builtin_convertvector(v8d_sel(col[c] > 1.0, one, col[c]), sw_v8f);
             for (int l = 0; l < 8; l++)
-                table[3 * (idx + l) + c] = f[l];
+                table[nch * (idx + l) + c] = f[l];
         }
     }
     return idx;
 }
 
 void sw_shade_table(const sw_render_opts *o, const double rot[9], const double *normals, float *table)
+{
+    sw_shade_table_ch(o, rot, normals, 3, table);
+}
+
+void sw_shade_table_ch(const sw_render_opts *o, const double rot[9], const double *normals, int nch, float *table)
 {
     double L[SW_MAX_LIGHTS][3], H[SW_MAX_LIGHTS][3];
     for (int l = 0; l < o->nlights; l++) {
@@ -302,7 +307,7 @@ void sw_shade_table(const sw_render_opts *o, const double rot[9], const double *
     }
     int idx = 0;
     if (normals)
-        idx = shade_table_vec(o, rot, L, H, normals, table);
+        idx = shade_table_vec(o, rot, L, H, normals, nch, table);
     for (; idx < SW_NORMAL_COUNT; idx++) {
         double nd[3], e[3], col[3];
         const double *n = normals ? normals + 3 * idx : nd;
@@ -316,7 +321,7 @@ void sw_shade_table(const sw_render_opts *o, const double rot[9], const double *
         const double flip = e[2] > 0 ? -1.0 : 1.0;
         for (int r = 0; r < 3; r++)
             e[r] *= flip;
-        for (int c = 0; c < 3; c++)
+        for (int c = 0; c < nch; c++)
             col[c] = o->ambient[c];
         if (idx != SW_NORMAL_ZERO) {
             for (int l = 0; l < o->nlights; l++) {
@@ -325,11 +330,11 @@ void sw_shade_table(const sw_render_opts *o, const double rot[9], const double *
                 double dif = nl > 0 ? nl : 0;
                 double pw = o->specular ? spec_pow(nh > 0 ? nh : 0, o->shininess) : 0;
                 double spe = nh > 0 ? pw : 0;
-                for (int c = 0; c < 3; c++)
+                for (int c = 0; c < nch; c++)
                     col[c] += o->lights[l].color[c] * (o->diffuse[c] * dif + o->specular_color[c] * spe);
             }
         }
-        for (int c = 0; c < 3; c++)
-            table[3 * idx + c] = (float)(col[c] > 1.0 ? 1.0 : col[c]);
+        for (int c = 0; c < nch; c++)
+            table[nch * idx + c] = (float)(col[c] > 1.0 ? 1.0 : col[c]);
     }
 }

@@ -90,5 +90,8 @@ void     sw_normal_table(double *n);
  * scenes do not need it. table must hold SW_NORMAL_COUNT * 3 floats.
  * normals: sw_normal_table's, or NULL to decode them here. */
 void sw_shade_table(const sw_render_opts *o, const double rot[9], const double *normals, float *table);
+/* The same table's first nch channels (3, or 1 for a grey scene's compact
+ * table: channel 0 at stride 1), each entry the same bits as above. */
+void sw_shade_table_ch(const sw_render_opts *o, const double rot[9], const double *normals, int nch, float *table);
 
 #endif

@@ -45,8 +45,9 @@ int sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts 
     sw_free(dense);
     if (rc != 0)
         return -1;
-    /* the shade table, then a compact copy of its first channel: the grey
-     * compositing loop reads 4 bytes a normal instead of a 12-byte stride */
+    /* the shade table (RGB scenes), and after it room for its first channel
+     * alone at stride 1, which is all a grey scene computes and reads (4
+     * bytes a normal instead of a 12-byte stride) */
     r->shade = sw_malloc(SW_NORMAL_COUNT * 4, sizeof(float), err);
     r->normals = sw_malloc(SW_NORMAL_COUNT * 3, sizeof(double), err);
     r->final = sw_calloc((size_t)opts->image_w * (size_t)opts->image_h * 4, sizeof(float), err);
@@ -144,10 +145,12 @@ int sw_render_begin_frame(sw_renderer *r, const sw_view *view, sw_error *err)
     r->row_lo = lo < hi ? lo : 0;
     r->row_hi = lo < hi ? SW_MIN(hi, f->ih) : 0;
     if (r->opts.shading) {
-        sw_shade_table(&r->opts, view->rot, r->normals, r->shade);
-        float *grey = r->shade + 3 * SW_NORMAL_COUNT;
-        for (int q = 0; q < SW_NORMAL_COUNT; q++)
-            grey[q] = r->shade[3 * q];
+        /* grey scenes read only the compact copy of channel 0 (sw_composite_impl.h):
+         * computed alone, without the other two channels */
+        if (r->nch == 1)
+            sw_shade_table_ch(&r->opts, view->rot, r->normals, 1, r->shade + 3 * SW_NORMAL_COUNT);
+        else
+            sw_shade_table(&r->opts, view->rot, r->normals, r->shade);
     }
     if (r->opts.depth_cue) {
         /* T = front * exp(-density * depth), depth = z_eye + 0.5 (the viewer

@@ -604,6 +604,14 @@ static void test_shade_table_paths(void **state)
             sw_shade_table(&o, v.rot, n, a);
             sw_shade_table(&o, v.rot, NULL, b);
             assert_memory_equal(a, b, 3 * SW_NORMAL_COUNT * sizeof *a);
+            /* a grey scene's table: channel 0 alone, both paths, the same bits */
+            for (int path = 0; path < 2; path++) {
+                sw_shade_table_ch(&o, v.rot, path ? NULL : n, 1, b);
+                int same = 1;
+                for (int q = 0; q < SW_NORMAL_COUNT; q++)
+                    same &= memcmp(&b[q], &a[3 * q], sizeof *b) == 0;
+                assert_true(same);
+            }
             int lit = 0;
             for (int q = 0; q < 3 * SW_NORMAL_COUNT; q++)
                 lit += a[q] > (float)o.ambient[q % 3];
