@@ -362,6 +362,10 @@ static void test_sim_findings(void **state)
     assert_non_null(strstr(md, "(b) New's working set shrinks with P"));
     assert_non_null(strstr(md, "P=16 64 KB P=32 16 KB"));
     assert_non_null(strstr(md, "(c) Old's working set does not shrink with P (same measure): holds"));
+    /* each finding its own paragraph, and the heading after them on a line of its own */
+    assert_non_null(strstr(md, "\n\n(b) New's working set shrinks with P"));
+    assert_non_null(strstr(md, "\n\n(c) Old's working set"));
+    assert_non_null(strstr(md, "\n\n### Misses by type vs P, mri-x on sim-dsm"));
     /* the tables: misses per 1000 references, and the line-size table */
     assert_non_null(strstr(md, "Misses by type vs P, mri-x on sim-dsm (1024 KB, 64 B lines, 4-way) [simulated]"));
     assert_non_null(strstr(md, "| old | 32 | 5000 | 11.280% | 10.000 | 2.000 | 0.500 | 100.000 | 0.300 | 112.800 | 0.700 |"));
