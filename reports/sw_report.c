@@ -1271,7 +1271,10 @@ static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
                "summed over simulated processors. Imbalance: max/mean per-processor composite time."
              : "Percentages of the total (all phases plus idle, summed over threads). Sync is measured by the "
                "instrumented waits; busy and memory stall carry their provenance, unavailable:<reason> where the "
-               "record has none. Imbalance: max/mean per-thread composite time.");
+               "record has none. Memory stall 'clamped at 0': in some frames the busy model exceeded the "
+               "measured time, so memory is 0 there and busy keeps the model's value (the row then adds up to "
+               "more than 100%; the record keeps the negative residual). Imbalance: max/mean per-thread "
+               "composite time.");
     sw_rx_table_free(&t);
     return 0;
 }
