@@ -142,7 +142,8 @@ bench-serial: $(BIN) pgo
 # Profile-guided build: instrument (build-pgo, PGO=gen), train on what the
 # benchmarks do not measure (colin27, phantom-ct-256: serial, old and new, grey
 # and RGB), then recompile the same objects with the profiles (PGO=use). The
-# stamp remembers the commit it was made from and the training's inputs.
+# stamp's name holds the commit and a checksum of the sources, so an edit
+# (committed or not) makes the next `make pgo` start again.
 PGO_TRAIN := --dataset colin27 --variant serial --threads 1 --frames 40 --size 512 \
   / --dataset phantom-ct-256 --variant serial --threads 1 --frames 40 --size 512 \
   / --dataset colin27 --variant new --threads 2 --frames 30 --size 512 \
