@@ -746,7 +746,7 @@ static json_t *stream_json(const sw_renderer *r, int threads)
         json_object_set_new(o, "bytes_per_frame", json_string("unavailable:no-frame"));
         return o;
     }
-    double vol = ((double)a->nj * a->nk + 1) * 2 * sizeof(uint64_t) + (double)a->nj * a->nk * 2 * sizeof(uint16_t) +
+    double vol = ((double)a->nj * a->nk + 1) * 2 * sizeof(uint32_t) + (double)a->nj * a->nk * 2 * sizeof(uint16_t) +
                  (double)a->nruns * 2 * sizeof(uint16_t) + (double)a->nvox * a->vbytes;
     double inter = (double)r->f.iw * r->f.ih * r->pstride * sizeof(float);
     double fin = (double)r->opts.image_w * r->opts.image_h * 4 * sizeof(float);

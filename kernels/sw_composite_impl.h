@@ -427,8 +427,8 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     c->vox = ax->vox + ax->vox_off[scan] * SW_VB;
                     c->dec = 0;
                     c->runs = (uint32_t)((c->run_end - c->run) / 2);
-                    SW_TRACE_R(&ax->run_off[scan], 2 * sizeof(uint64_t));
-                    SW_TRACE_R(&ax->vox_off[scan], sizeof(uint64_t));
+                    SW_TRACE_R(&ax->run_off[scan], 2 * sizeof *ax->run_off);
+                    SW_TRACE_R(&ax->vox_off[scan], sizeof *ax->vox_off);
                     SW_TRACE_R(c->run, (size_t)(c->run_end - c->run) * sizeof *c->run);
                     if (c->run < c->run_end) {
                         c->pos = c->run[0];

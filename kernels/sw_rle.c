@@ -61,8 +61,8 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
                 size_t scan = (size_t)k * (size_t)nj + (size_t)j;
                 const sw_voxel *p = dense + (size_t)k * sk + (size_t)j * sj;
                 if (pass == 1) {
-                    a->run_off[scan] = nr;
-                    a->vox_off[scan] = nv;
+                    a->run_off[scan] = (uint32_t)nr;
+                    a->vox_off[scan] = (uint32_t)nv;
                 }
                 uint64_t v0 = nv;
                 int i = 0;
@@ -94,13 +94,19 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
             }
         }
         if (pass == 0) {
+            if (nv > UINT32_MAX || nr > UINT32_MAX) {
+                sw_error_set(err, "%llu non-transparent voxels in %llu runs: more than the encoding's 32-bit "
+                             "scanline offsets hold (%u)", (unsigned long long)nv, (unsigned long long)nr,
+                             (unsigned)UINT32_MAX);
+                goto fail;
+            }
             a->runs = sw_malloc(nr ? 2 * nr : 1, sizeof *a->runs, err);
             a->vox = sw_calloc(nv * (uint64_t)a->vbytes + SW_RLE_VOX_PAD, 1, err);
             if (!a->runs || !a->vox)
                 goto fail;
         } else {
-            a->run_off[nscan] = nr;
-            a->vox_off[nscan] = nv;
+            a->run_off[nscan] = (uint32_t)nr;
+            a->vox_off[nscan] = (uint32_t)nv;
             a->nruns = nr;
             a->nvox = nv;
         }
@@ -143,7 +149,7 @@ size_t sw_rle_bytes(const sw_rle_volume *r)
     for (int c = 0; c < 3; c++) {
         const sw_rle_axis *a = &r->axis[c];
         size_t nscan = (size_t)a->nj * (size_t)a->nk + 1;
-        b += nscan * 20 + a->nruns * 4 + a->nvox * (size_t)a->vbytes;
+        b += nscan * (2 * sizeof(uint32_t) + 2 * sizeof(uint16_t)) + a->nruns * 4 + a->nvox * (size_t)a->vbytes;
     }
     return b;
 }

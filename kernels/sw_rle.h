@@ -41,8 +41,10 @@ typedef struct sw_rle_axis {
     int axis;                 /* c: the slice axis */
     int vbytes;               /* bytes a stored voxel: SW_VOX_BYTES(shaded) */
     int ni, nj, nk;
-    uint64_t *run_off;        /* nj*nk + 1: first run of scanline k*nj + j (index into runs / 2) */
-    uint64_t *vox_off;        /* nj*nk + 1: first voxel of scanline k*nj + j */
+    uint32_t *run_off;        /* nj*nk + 1: first run of scanline k*nj + j (index into runs / 2) */
+    uint32_t *vox_off;        /* nj*nk + 1: first voxel of scanline k*nj + j (32 bits: 8 bytes a
+                                 scanline less of the stream the compositing loop reads; an axis
+                                 of 2^32 or more stored voxels is refused, sw_rle_build) */
     uint16_t *runs;           /* 2 per run: start, length */
     uint8_t *vox;             /* nvox * vbytes + SW_RLE_VOX_PAD (zero): vector reads past a run stay inside */
     int *slice_jmin, *slice_jmax; /* per slice: non-empty scanline range (jmin > jmax: empty) */
