@@ -2119,18 +2119,7 @@ static int sim_sections(outputs *o, plotter *pl, const rp_set *s, sw_error *err)
         return -1;
     }
     sw_rx_printf(&o->md, "### Do the paper's findings hold here? [simulated]\n\n");
-    /* one paragraph per finding (they are separated by blank lines), each
-     * ended by a blank line so the tables' headings after them stay headings */
-    for (char *p = f.s; p && *p;) {
-        char *e = strstr(p, "\n\n");
-        if (e)
-            *e = '\0';
-        sw_rx_md(&o->md, p);
-        sw_rx_printf(&o->md, "\n\n");
-        if (e)
-            *e = '\n';
-        p = e ? e + 2 : NULL;
-    }
+    sw_rx_md_paras(&o->md, f.s);              /* one paragraph per finding */
     sw_rx_printf(&o->html, "<h3>Do the paper's findings hold here? [simulated]</h3>\n<p>");
     sw_rx_html(&o->html, f.s);
     sw_rx_printf(&o->html, "</p>\n");

@@ -82,6 +82,24 @@ void sw_rx_md(sw_rx_buf *b, const char *s)
     }
 }
 
+void sw_rx_md_paras(sw_rx_buf *b, const char *s)
+{
+    for (; *s; s++) {
+        if (s[0] == '\n' && s[1] == '\n') {
+            while (s[1] == '\n')
+                s++;
+            if (s[1])                  /* a break between paragraphs, not the end */
+                sw_rx_put(b, "\n\n", 2);
+        } else if (*s == '|')
+            sw_rx_put(b, "\\|", 2);
+        else if (*s == '\n' || *s == '\r')
+            sw_rx_put(b, " ", 1);
+        else
+            sw_rx_put(b, s, 1);
+    }
+    sw_rx_put(b, "\n\n", 2);
+}
+
 void sw_rx_csv(sw_rx_buf *b, const char *s)
 {
     if (!strpbrk(s, ",\"\n\r")) {

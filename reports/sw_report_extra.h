@@ -75,6 +75,10 @@ void sw_rx_put(sw_rx_buf *b, const char *s, size_t len);
 void sw_rx_printf(sw_rx_buf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 void sw_rx_html(sw_rx_buf *b, const char *s);   /* & < > " ' escaped */
 void sw_rx_md(sw_rx_buf *b, const char *s);     /* | escaped, newlines folded */
+/* Text as markdown paragraphs: a blank line in s starts a new one, other
+ * newlines fold, | is escaped; ends with a blank line (so a heading after
+ * it stays a heading). */
+void sw_rx_md_paras(sw_rx_buf *b, const char *s);
 void sw_rx_csv(sw_rx_buf *b, const char *s);    /* RFC 4180 quoting */
 /* Runs gnuplot on script with `set terminal TERM; set output ...; VARS`
  * into out, through a temporary renamed into place; stderr goes to errf.
