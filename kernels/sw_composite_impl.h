@@ -38,13 +38,16 @@
 #include <emmintrin.h>
 #endif
 
-/* A voxel scanline being walked: its next non-transparent run and how far
- * its voxels are decoded into buf (voxel i at a[i + 1]; a[0] = 0 pads
- * i = -1; the decode that reaches ni zeros the pad after it). Runs are (start,
- * length) pairs. A pair's reads never reach below the first voxel its
- * first decode wrote, so what earlier pairs left there needs no clearing. */
+/* A voxel scanline being walked: its next stored run and how far its
+ * voxels are decoded into buf (voxel i at a[i + 1]; a[0] = 0 pads i = -1;
+ * the decode that reaches ni zeros the pad after it). Runs are (start,
+ * length) pairs. A dense scanline (sw_rle.h) is walked as one run over its
+ * whole span, its transparent voxels decoding to zeros like the gaps, so
+ * the decode never walks its runs. A pair's reads never reach below the
+ * first voxel its first decode wrote, so what earlier pairs left there needs
+ * no clearing. */
 typedef struct sw_cursor {
-    const uint16_t *run, *run_end;
+    const uint16_t *run, *run_end; /* runs after [pos, end) start at run + 2 */
     const uint8_t *vox;           /* first voxel of the current run (packed, sw_rle.h) */
     int pos, end;                 /* current run [pos, end); pos = end = ni past the last */
     int dec;                      /* voxels up to dec are decoded (transparent ones as 0) */
@@ -203,11 +206,12 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
     while (p < t) {
         while (end <= p) {              /* advance to the run ending after p */
             vox += (end - pos) * SW_VB;
-            run += 2;
-            if (SW_UNLIKELY(run >= run_end)) {
+            if (SW_UNLIKELY(run_end - run <= 2)) {
+                run = run_end;
                 pos = end = ni;
                 break;
             }
+            run += 2;
             pos = run[0];
             end = pos + run[1];
         }
@@ -407,6 +411,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 ehi[b] = SW_MAX(ehi[b], xhi + ix);
                 const float *w = r->slice_w + 4 * k;
                 sw_cursor cu[2];                /* 0: scanline j0, 1: scanline j1 */
+                const uint16_t *rl[2] = { NULL, NULL }, *rle[2] = { NULL, NULL };   /* their runs */
                 for (int h = 0; h < 2; h++) {
                     int j = h ? j1 : j0;
                     sw_cursor *c = &cu[h];
@@ -422,20 +427,32 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                         continue;
                     }
                     size_t scan = (size_t)k * (size_t)nj + (size_t)j;
-                    c->run = ax->runs + 2 * ax->run_off[scan];
-                    c->run_end = ax->runs + 2 * ax->run_off[scan + 1];
+                    rl[h] = ax->runs + 2 * ax->run_off[scan];
+                    rle[h] = ax->runs + 2 * ax->run_off[scan + 1];
                     c->vox = ax->vox + ax->vox_off[scan] * SW_VB;
                     c->dec = 0;
-                    c->runs = (uint32_t)((c->run_end - c->run) / 2);
+                    c->runs = (uint32_t)((rle[h] - rl[h]) / 2);
                     SW_TRACE_R(&ax->run_off[scan], 2 * sizeof *ax->run_off);
-                    SW_TRACE_R(&ax->vox_off[scan], sizeof *ax->vox_off);
-                    SW_TRACE_R(c->run, (size_t)(c->run_end - c->run) * sizeof *c->run);
-                    if (c->run < c->run_end) {
+                    SW_TRACE_R(&ax->vox_off[scan], 2 * sizeof *ax->vox_off);
+                    if (rl[h] == rle[h]) {
+                        c->run = c->run_end = rle[h];
+                        c->pos = c->end = ni;
+                    } else if (sw_rle_scan_dense(ax, scan)) {
+                        c->run = c->run_end = rle[h];   /* one run over the span */
+                        c->pos = ax->scan_lo[scan];
+                        c->end = ax->scan_hi[scan];
+                    } else {
+                        c->run = rl[h];
+                        c->run_end = rle[h];
                         c->pos = c->run[0];
                         c->end = c->pos + c->run[1];
-                    } else {
-                        c->pos = c->end = ni;
                     }
+#if SW_NCH == 1
+                    if (c->run < c->run_end)    /* the decode walks them */
+                        SW_TRACE_R(rl[h], (size_t)(rle[h] - rl[h]) * sizeof *rl[h]);
+#else
+                    SW_TRACE_R(rl[h], (size_t)(rle[h] - rl[h]) * sizeof *rl[h]);   /* the union walk reads them */
+#endif
     #if SW_DEPTHCUE
                     c->dcb = r->dc_base * r->dc_k[k] * r->dc_j[j];
     #else
@@ -455,7 +472,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 #else
                 /* walk the union of the two scanlines' runs, each widened by one
                  * voxel (a run [p, p+n) touches X in [p, p+n+1)) */
-                const uint16_t *ra = cu[0].run, *rae = cu[0].run_end, *rb = cu[1].run, *rbe = cu[1].run_end;
+                const uint16_t *ra = rl[0], *rae = rle[0], *rb = rl[1], *rbe = rle[1];
                 while (ra < rae || rb < rbe) {
                     int xa, xb;
                     if (rb >= rbe || (ra < rae && ra[0] <= rb[0])) {

@@ -15,7 +15,6 @@ static void axis_free(sw_rle_axis *a)
     memset(a, 0, sizeof *a);
 }
 
-/* Two passes over the scanlines: count runs and voxels, then fill. */
 /* Stores voxel v at d in the packed format of sw_rle.h. */
 static void vox_pack(uint8_t *d, const sw_voxel *v, int shaded)
 {
@@ -29,7 +28,33 @@ static void vox_pack(uint8_t *d, const sw_voxel *v, int shaded)
     }
 }
 
-static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int dim[3], int shaded, sw_error *err)
+/* Scanline (j, k)'s runs: n non-transparent voxels in nr runs from lo to hi
+ * - 1 (lo = hi = 0 when none). */
+static void scan_count(const sw_voxel *p, size_t si, int ni, uint64_t *n, uint64_t *nr, int *lo, int *hi)
+{
+    *n = *nr = 0;
+    *lo = *hi = 0;
+    for (int i = 0; i < ni;) {
+        while (i < ni && p[(size_t)i * si].opacity == 0)
+            i++;
+        if (i >= ni)
+            break;
+        if (*nr == 0)
+            *lo = i;
+        const int start = i;
+        while (i < ni && p[(size_t)i * si].opacity != 0)
+            i++;
+        *n += (uint64_t)(i - start);
+        *hi = i;
+        (*nr)++;
+    }
+}
+
+/* Two passes over the scanlines: count each one's runs, voxels and span and
+ * choose its layout (the offsets arrays hold the counts until they are
+ * summed into offsets), then fill. */
+static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int dim[3], int shaded, int dense_factor,
+                      sw_error *err)
 {
     const int ia = sw_axis_i(c), ja = sw_axis_j(c);
     const int ni = dim[ia], nj = dim[ja], nk = dim[c];
@@ -50,65 +75,67 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     a->scan_hi = sw_calloc(nscan, sizeof(uint16_t), err);
     if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax || !a->scan_lo || !a->scan_hi)
         goto fail;
-    for (int pass = 0; pass < 2; pass++) {
-        uint64_t nr = 0, nv = 0;
-        for (int k = 0; k < nk; k++) {
-            if (pass == 1) {
-                a->slice_jmin[k] = nj;
-                a->slice_jmax[k] = -1;
+    uint64_t nr = 0, nv = 0, ns = 0;
+    for (int k = 0; k < nk; k++) {
+        a->slice_jmin[k] = nj;
+        a->slice_jmax[k] = -1;
+        for (int j = 0; j < nj; j++) {
+            const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
+            uint64_t n, r;
+            int lo, hi;
+            scan_count(dense + (size_t)k * sk + (size_t)j * sj, si, ni, &n, &r, &lo, &hi);
+            const int dn = r > 0 && (uint64_t)(hi - lo) <= (uint64_t)dense_factor * n;
+            const uint64_t stored = dn ? (uint64_t)(hi - lo) : n;
+            if (stored > UINT32_MAX - ns || r > UINT32_MAX - nr) {
+                sw_error_set(err, "more than %u stored voxels or runs along this axis: more than the encoding's "
+                             "32-bit scanline offsets hold", (unsigned)UINT32_MAX);
+                goto fail;
             }
-            for (int j = 0; j < nj; j++) {
-                size_t scan = (size_t)k * (size_t)nj + (size_t)j;
-                const sw_voxel *p = dense + (size_t)k * sk + (size_t)j * sj;
-                if (pass == 1) {
-                    a->run_off[scan] = (uint32_t)nr;
-                    a->vox_off[scan] = (uint32_t)nv;
-                }
-                uint64_t v0 = nv;
-                int i = 0;
-                while (i < ni) {
-                    while (i < ni && p[(size_t)i * si].opacity == 0)
-                        i++;
-                    if (i >= ni)
-                        break;
-                    int start = i;
-                    while (i < ni && p[(size_t)i * si].opacity != 0) {
-                        if (pass == 1)
-                            vox_pack(a->vox + nv * (uint64_t)a->vbytes, &p[(size_t)i * si], shaded);
-                        nv++;
-                        i++;
-                    }
-                    if (pass == 1) {
-                        a->runs[2 * nr] = (uint16_t)start;
-                        a->runs[2 * nr + 1] = (uint16_t)(i - start);
-                        if (nv - (uint64_t)(i - start) == v0)
-                            a->scan_lo[scan] = (uint16_t)start;
-                        a->scan_hi[scan] = (uint16_t)i;
-                    }
-                    nr++;
-                }
-                if (pass == 1 && nv > v0) {
-                    if (j < a->slice_jmin[k]) a->slice_jmin[k] = j;
-                    if (j > a->slice_jmax[k]) a->slice_jmax[k] = j;
-                }
+            a->run_off[scan] = (uint32_t)nr;
+            a->vox_off[scan] = (uint32_t)ns;
+            nr += r;
+            nv += n;
+            ns += stored;
+            a->ndense += (uint64_t)(dn && r > 1);
+            a->scan_lo[scan] = (uint16_t)lo;
+            a->scan_hi[scan] = (uint16_t)hi;
+            if (r > 0) {
+                if (j < a->slice_jmin[k]) a->slice_jmin[k] = j;
+                if (j > a->slice_jmax[k]) a->slice_jmax[k] = j;
             }
         }
-        if (pass == 0) {
-            if (nv > UINT32_MAX || nr > UINT32_MAX) {
-                sw_error_set(err, "%llu non-transparent voxels in %llu runs: more than the encoding's 32-bit "
-                             "scanline offsets hold (%u)", (unsigned long long)nv, (unsigned long long)nr,
-                             (unsigned)UINT32_MAX);
-                goto fail;
+    }
+    a->run_off[nscan] = (uint32_t)nr;
+    a->vox_off[nscan] = (uint32_t)ns;
+    a->nruns = nr;
+    a->nvox = nv;
+    a->nstored = ns;
+    a->runs = sw_malloc(nr ? 2 * nr : 1, sizeof *a->runs, err);
+    a->vox = sw_calloc(ns * (uint64_t)a->vbytes + SW_RLE_VOX_PAD, 1, err);
+    if (!a->runs || !a->vox)
+        goto fail;
+    for (int k = 0; k < nk; k++) {
+        for (int j = 0; j < nj; j++) {
+            const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
+            const sw_voxel *p = dense + (size_t)k * sk + (size_t)j * sj;
+            const int dn = sw_rle_scan_dense(a, scan), lo = a->scan_lo[scan];
+            uint16_t *run = a->runs + 2 * (size_t)a->run_off[scan];
+            uint8_t *vox = a->vox + (size_t)a->vox_off[scan] * (size_t)a->vbytes;
+            for (int i = 0; i < ni;) {
+                while (i < ni && p[(size_t)i * si].opacity == 0)
+                    i++;
+                if (i >= ni)
+                    break;
+                const int start = i;
+                for (; i < ni && p[(size_t)i * si].opacity != 0; i++) {
+                    uint8_t *d = dn ? vox + (size_t)(i - lo) * (size_t)a->vbytes : vox;
+                    vox_pack(d, &p[(size_t)i * si], shaded);
+                    if (!dn)
+                        vox += a->vbytes;
+                }
+                *run++ = (uint16_t)start;
+                *run++ = (uint16_t)(i - start);
             }
-            a->runs = sw_malloc(nr ? 2 * nr : 1, sizeof *a->runs, err);
-            a->vox = sw_calloc(nv * (uint64_t)a->vbytes + SW_RLE_VOX_PAD, 1, err);
-            if (!a->runs || !a->vox)
-                goto fail;
-        } else {
-            a->run_off[nscan] = (uint32_t)nr;
-            a->vox_off[nscan] = (uint32_t)nv;
-            a->nruns = nr;
-            a->nvox = nv;
         }
     }
     return 0;
@@ -118,7 +145,7 @@ fail:
 }
 
 int sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
-                 const double spacing[3], int shaded, sw_error *err)
+                 const double spacing[3], int shaded, int dense_factor, sw_error *err)
 {
     memset(r, 0, sizeof *r);
     for (int a = 0; a < 3; a++) {
@@ -128,7 +155,7 @@ int sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
         r->spacing[a] = spacing[a];
     }
     for (int c = 0; c < 3; c++) {
-        if (axis_build(&r->axis[c], c, dense, dim, shaded, err) != 0) {
+        if (axis_build(&r->axis[c], c, dense, dim, shaded, dense_factor, err) != 0) {
             sw_rle_free(r);
             return sw_error_prefix(err, "run-length encoding along %c", "xyz"[c]);
         }
@@ -149,7 +176,7 @@ size_t sw_rle_bytes(const sw_rle_volume *r)
     for (int c = 0; c < 3; c++) {
         const sw_rle_axis *a = &r->axis[c];
         size_t nscan = (size_t)a->nj * (size_t)a->nk + 1;
-        b += nscan * (2 * sizeof(uint32_t) + 2 * sizeof(uint16_t)) + a->nruns * 4 + a->nvox * (size_t)a->vbytes;
+        b += nscan * (2 * sizeof(uint32_t) + 2 * sizeof(uint16_t)) + a->nruns * 4 + a->nstored * (size_t)a->vbytes;
     }
     return b;
 }

@@ -622,6 +622,127 @@ static void test_shade_table_paths(void **state)
     free(b);
 }
 
+/* ---- the two scanline layouts (sw_rle.h) ---- */
+
+/* Voxel i of scanline `scan` as stored (zeros where transparent), through
+ * the runs for a sparse scanline and by position for a dense one. */
+static void scan_unpack(const sw_rle_axis *a, size_t scan, uint8_t *out)
+{
+    const int vb = a->vbytes;
+    memset(out, 0, (size_t)a->ni * (size_t)vb);
+    const uint8_t *vox = a->vox + (size_t)a->vox_off[scan] * (size_t)vb;
+    const int dense = sw_rle_scan_dense(a, scan);
+    for (uint32_t r = a->run_off[scan]; r < a->run_off[scan + 1]; r++) {
+        const int start = a->runs[2 * r], len = a->runs[2 * r + 1];
+        for (int i = start; i < start + len; i++, vox += dense ? 0 : vb)
+            memcpy(out + (size_t)i * (size_t)vb, dense ? vox + (size_t)(i - a->scan_lo[scan]) * (size_t)vb : vox,
+                   (size_t)vb);
+    }
+}
+
+/* Encodes each volume all-sparse, with the default factor and all-dense:
+ * every scanline unpacks to the same voxels, a scanline is dense exactly
+ * when its span is within the factor, an axis stores at most factor times
+ * its non-transparent voxels, the transparent voxels inside a dense span
+ * are zero; and the images of the three encodings are the same bits
+ * (grey shaded, RGB, unshaded). */
+static void test_rle_layouts(void **state)
+{
+    (void)state;
+    static const char *const sets[] = { "mri-brain-128", "phantom-ct-128", "checker-24", "slab-20", "voxel-9" };
+    const int factors[] = { 0, SW_RLE_DENSE_FACTOR, 1 << 20 };
+    for (size_t d = 0; d < SW_ARRAY_LEN(sets); d++) {
+        sw_volume vol;
+        sw_error err = { { 0 }, 0 };
+        assert_int_equal(sw_dataset_load(sets[d], &vol, &err), 0);
+        for (int scene = 0; scene < 3; scene++) {
+            sw_render_opts o;
+            sw_render_opts_default(&o);
+            o.image_w = o.image_h = 96;
+            o.rgb = scene == 1;
+            o.shading = scene != 2;
+            sw_voxel *cls = sw_classify_volume(&vol, &o, &err);
+            assert_non_null(cls);
+            float *img[3] = { NULL, NULL, NULL };
+            sw_rle_volume enc[3];
+            for (int f = 0; f < 3; f++) {
+                rig g;
+                rig_init_vol(&g, &vol, &o);
+                sw_rle_free(&g.r.rle);
+                assert_int_equal(sw_rle_build(&g.r.rle, cls, vol.dim, vol.spacing, o.shading, factors[f], &err), 0);
+                render(&g, "130,-15");
+                img[f] = malloc(npix(&g) * 4 * sizeof(float));
+                assert_non_null(img[f]);
+                memcpy(img[f], g.r.final, npix(&g) * 4 * sizeof(float));
+                enc[f] = g.r.rle;
+                memset(&g.r.rle, 0, sizeof g.r.rle);   /* kept for the comparison below */
+                rig_free(&g);
+            }
+            for (int c = 0; c < 3; c++) {
+                const sw_rle_axis *sp = &enc[0].axis[c];
+                const size_t nscan = (size_t)sp->nj * (size_t)sp->nk;
+                uint8_t *u0 = malloc((size_t)sp->ni * 3), *u1 = malloc((size_t)sp->ni * 3);
+                assert_non_null(u0);
+                assert_non_null(u1);
+                assert_int_equal(sp->nstored, sp->nvox);
+                assert_int_equal(sp->ndense, 0);
+                for (int f = 1; f < 3; f++) {
+                    const sw_rle_axis *a = &enc[f].axis[c];
+                    assert_int_equal(a->nvox, sp->nvox);
+                    assert_int_equal(a->nruns, sp->nruns);
+                    assert_true(a->nstored <= (uint64_t)factors[f] * a->nvox || a->nvox == 0);
+                    uint64_t dense = 0;
+                    for (size_t s = 0; s < nscan; s++) {
+                        const uint32_t n = sp->vox_off[s + 1] - sp->vox_off[s];
+                        const uint32_t span = (uint32_t)(a->scan_hi[s] - a->scan_lo[s]);
+                        const int want = n > 0 && span <= (uint64_t)factors[f] * n;
+                        assert_int_equal(a->vox_off[s + 1] - a->vox_off[s], want ? span : n);
+                        if (n > 0 && a->run_off[s + 1] - a->run_off[s] > 1)
+                            dense += (uint64_t)want;
+                        scan_unpack(sp, s, u0);
+                        scan_unpack(a, s, u1);
+                        if (memcmp(u0, u1, (size_t)a->ni * (size_t)a->vbytes) != 0) {
+                            fprintf(stderr, "%s scene %d axis %d scanline %zu: factor %d unpacks differently\n",
+                                    sets[d], scene, c, s, factors[f]);
+                            fail();
+                        }
+                        if (want) {   /* the dense span is the unpacked scanline */
+                            const uint8_t *v = a->vox + (size_t)a->vox_off[s] * (size_t)a->vbytes;
+                            assert_memory_equal(v, u1 + (size_t)a->scan_lo[s] * (size_t)a->vbytes,
+                                                (size_t)span * (size_t)a->vbytes);
+                        }
+                    }
+                    assert_int_equal(a->ndense, dense);
+                }
+                free(u0);
+                free(u1);
+            }
+            if (d == 0 && scene == 0) {   /* the MRI head: most scanlines of several runs dense (89%) */
+                const sw_rle_axis *a = &enc[1].axis[2];
+                uint64_t multi = 0;
+                for (size_t s = 0; s < (size_t)a->nj * (size_t)a->nk; s++)
+                    multi += a->run_off[s + 1] - a->run_off[s] > 1;
+                fprintf(stderr, "mri-brain-128 axis z: %llu of %llu scanlines of several runs dense, stored %.3f x\n",
+                        (unsigned long long)a->ndense, (unsigned long long)multi, (double)a->nstored / (double)a->nvox);
+                assert_true(a->ndense * 100 >= multi * 85);
+                assert_true(a->nstored > a->nvox);
+            }
+            for (int f = 1; f < 3; f++)
+                if (memcmp(img[0], img[f], 96 * 96 * 4 * sizeof(float)) != 0) {
+                    fprintf(stderr, "%s scene %d: factor %d renders different bits than all-sparse\n", sets[d], scene,
+                            factors[f]);
+                    fail();
+                }
+            for (int f = 0; f < 3; f++) {
+                sw_rle_free(&enc[f]);
+                free(img[f]);
+            }
+            sw_free(cls);
+        }
+        sw_volume_free(&vol);
+    }
+}
+
 static void test_alpha_at_most_one(void **state)
 {
     (void)state;
@@ -671,6 +792,7 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_real_volumes),
     cmocka_unit_test(test_alpha_at_most_one),
     cmocka_unit_test(test_shade_table_paths),
+    cmocka_unit_test(test_rle_layouts),
 };
 
 SW_TEST_MAIN("render", tests)
