@@ -31,6 +31,7 @@
 #ifndef SW_COMPOSITE_COMMON
 #define SW_COMPOSITE_COMMON
 
+#include <limits.h>
 #include <stddef.h>
 #if defined(__AVX__)
 #include <immintrin.h>
@@ -130,6 +131,15 @@ static inline unsigned sw_vi_bits(sw_vi m)
     return b;
 #endif
 }
+
+#if defined(__AVX2__)
+/* Lanes 1..7 of a, lane 0 of b. */
+static inline __m256 sw_shift1(__m256 a, __m256 b)
+{
+    return _mm256_castsi256_ps(
+        _mm256_alignr_epi8(_mm256_castps_si256(_mm256_permute2f128_ps(a, b, 0x21)), _mm256_castps_si256(a), 4));
+}
+#endif
 
 #endif /* SW_COMPOSITE_COMMON */
 
@@ -302,6 +312,62 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
     cu->dec = t;
 }
 
+#if SW_NCH == 1 && defined(__AVX2__)
+#define SW_DIRECT 1
+#define SW_CONV SW_CAT(SW_FN, _conv)
+/* A dense (or absent) scanline read straight into registers: opacity and
+ * premultiplied colour of voxels p .. p + 7 (zeros outside [lo, hi)), lane
+ * for lane the decode's arithmetic, from the span's stored voxels at vx
+ * (voxel lo). The read starts at most seven voxels before the span (the
+ * encoding's front pad, SW_RLE_VOX_FRONT) and ends inside its end pad. */
+static inline __attribute__((always_inline)) void SW_CONV(const sw_renderer *r, sw_scratch *s, const uint8_t *vx,
+                                                          int lo, int hi, float dcb, int p, __m256 *oa, __m256 *oc,
+                                                          uint32_t *nvox)
+{
+    (void)s;                            /* used by the traced build's hooks */
+    (void)dcb;
+    if (p >= hi || p + 8 <= lo || hi <= lo) {
+        *oa = *oc = _mm256_setzero_ps();
+        return;
+    }
+    const int q0 = SW_MAX(p, lo), q1 = SW_MIN(p + 8, hi);
+    *nvox += (uint32_t)(q1 - q0);
+    SW_TRACE_R(vx + (size_t)(q0 - lo) * SW_VB, (size_t)(q1 - q0) * SW_VB);
+    const uint8_t *src = vx + (ptrdiff_t)(p - lo) * SW_VB;
+    const __m256i lane = _mm256_add_epi32(_mm256_set1_epi32(p), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+    const __m256i live = _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(lo), lane),
+                                             _mm256_cmpgt_epi32(_mm256_set1_epi32(hi), lane));
+#if SW_SHADED
+    const float *const ctab = r->shade + 3 * SW_NORMAL_COUNT;
+    const __m256i raw = _mm256_loadu_si256((const __m256i *)(const void *)src);
+    const __m256i v = _mm256_shuffle_epi8(
+        _mm256_permutevar8x32_epi32(raw, _mm256_setr_epi32(0, 1, 2, 3, 3, 4, 5, 6)),
+        _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1, 0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8,
+                         -1, 9, 10, 11, -1));
+    const __m256 al = _mm256_and_ps(
+        _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(v, 16)), _mm256_set1_ps(255.0f)), _mm256_castsi256_ps(live));
+    const __m256i ci = _mm256_and_si256(_mm256_and_si256(v, _mm256_set1_epi32(0xffff)), live);
+#else
+    const float *const ctab = r->ctab;
+    const __m256i v = _mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)src));
+    const __m256 al = _mm256_and_ps(
+        _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_and_si256(v, _mm256_set1_epi32(0xff))), _mm256_set1_ps(255.0f)),
+        _mm256_castsi256_ps(live));
+    const __m256i ci = _mm256_and_si256(_mm256_mullo_epi32(_mm256_srli_epi32(v, 8), _mm256_set1_epi32(3)), live);
+#endif
+    const __m256 col = _mm256_i32gather_ps(ctab, ci, 4);
+#if SW_DEPTHCUE
+    const __m256 w = _mm256_mul_ps(_mm256_mul_ps(al, _mm256_set1_ps(dcb)), _mm256_maskload_ps(r->dc_i + p, live));
+#else
+    const __m256 w = al;
+#endif
+    *oa = al;
+    *oc = _mm256_mul_ps(w, col);
+}
+#else
+#define SW_DIRECT 0
+#endif
+
 static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 {
     const sw_factor *f = &r->f;
@@ -421,6 +487,9 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     c->nvox = 0;
                     if (!(h ? has1 : has0)) {
                         c->run = c->run_end = NULL;
+                        c->pos = c->end = ni;
+                        c->vox = NULL;
+                        c->dcb = 1.0f;
                         c->a = s->zero;         /* never decoded: reads zeros */
                         c->c = s->zero;
                         c->dec = ni + 2;
@@ -461,6 +530,20 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 }
                 const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
                 const float *A = cu[0].a, *B = cu[1].a, *CA = cu[0].c, *CB = cu[1].c;
+#if SW_DIRECT
+                /* dense or absent scanlines are read into registers (SW_CONV),
+                 * the next eight voxels kept for the next vector (kx: their
+                 * first); sparse ones through the decode buffer */
+                int dn[2], dlo[2], dhi[2], kx[2] = { INT_MIN, INT_MIN };
+                const uint8_t *dvx[2];
+                __m256 ka[2] = { _mm256_setzero_ps(), _mm256_setzero_ps() }, kc[2] = { _mm256_setzero_ps(), _mm256_setzero_ps() };
+                for (int h = 0; h < 2; h++) {
+                    dn[h] = cu[h].run == cu[h].run_end;
+                    dlo[h] = dn[h] && cu[h].pos < ni ? cu[h].pos : 0;
+                    dhi[h] = dn[h] && cu[h].pos < ni ? cu[h].end : 0;
+                    dvx[h] = cu[h].vox;
+                }
+#endif
 #if SW_NCH == 1
                 /* grey: the pixels the pair can touch form one interval, taken
                  * SW_VW at a time; transparent voxels decode to zero opacity
@@ -502,6 +585,37 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                             /* pixels [u, u + SW_VW): those inside the interval,
                              * not opaque, with some opacity; per lane the scalar
                              * pixel's arithmetic below */
+#if SW_DIRECT
+                            sw_vf P[2], Q[2], PC[2], QC[2];
+                            for (int h = 0; h < 2; h++) {
+                                if (SW_LIKELY(dn[h])) {
+                                    __m256 pa_, pc_, na_v, nc_v;
+                                    if (kx[h] == X - 1) {
+                                        pa_ = ka[h];
+                                        pc_ = kc[h];
+                                    } else {
+                                        SW_CONV(r, s, dvx[h], dlo[h], dhi[h], cu[h].dcb, X - 1, &pa_, &pc_, &cu[h].nvox);
+                                    }
+                                    SW_CONV(r, s, dvx[h], dlo[h], dhi[h], cu[h].dcb, X + 7, &na_v, &nc_v, &cu[h].nvox);
+                                    ka[h] = na_v;
+                                    kc[h] = nc_v;
+                                    kx[h] = X + 7;
+                                    P[h] = (sw_vf)pa_;
+                                    PC[h] = (sw_vf)pc_;
+                                    Q[h] = (sw_vf)sw_shift1(pa_, na_v);
+                                    QC[h] = (sw_vf)sw_shift1(pc_, nc_v);
+                                } else {
+                                    const int need = SW_MIN(X + SW_VW, ni);
+                                    if (cu[h].dec < need)
+                                        SW_DECODE(r, s, &cu[h], X, ni);
+                                    P[h] = sw_vf_load(cu[h].a + X);
+                                    Q[h] = sw_vf_load(cu[h].a + X + 1);
+                                    PC[h] = sw_vf_load(cu[h].c + X);
+                                    QC[h] = sw_vf_load(cu[h].c + X + 1);
+                                }
+                            }
+                            const sw_vf al = wb1 * Q[1] + wb0 * P[1] + wa1 * Q[0] + wa0 * P[0];
+#else
                             const int need = SW_MIN(X + SW_VW, ni);
                             if (cu[0].dec < need)
                                 SW_DECODE(r, s, &cu[0], X, ni);
@@ -509,6 +623,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                 SW_DECODE(r, s, &cu[1], X, ni);
                             const sw_vf al = wb1 * sw_vf_load(B + X + 1) + wb0 * sw_vf_load(B + X) +
                                              wa1 * sw_vf_load(A + X + 1) + wa0 * sw_vf_load(A + X);
+#endif
                             float *px = row + (size_t)u * 2;
                             SW_TRACE_R(px, 2 * SW_VW * sizeof(float));
                             const sw_vf lo = sw_vf_load(px), hi = sw_vf_load(px + SW_VW);
@@ -518,8 +633,12 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                             const unsigned bits = sw_vi_bits(m);
                             wk->skipped += (uint32_t)__builtin_popcount(sw_vi_bits(in & ~clear));
                             if (SW_LIKELY(bits)) {
+#if SW_DIRECT
+                                const sw_vf cl = wb1 * QC[1] + wb0 * PC[1] + wa1 * QC[0] + wa0 * PC[0];
+#else
                                 const sw_vf cl = wb1 * sw_vf_load(CB + X + 1) + wb0 * sw_vf_load(CB + X) +
                                                  wa1 * sw_vf_load(CA + X + 1) + wa0 * sw_vf_load(CA + X);
+#endif
                                 const sw_vf pc = __builtin_shuffle(lo, hi, (sw_vi)SW_EVEN);
                                 const sw_vf t = 1.0f - pa;
                                 sw_vf na_ = pa + t * al;
@@ -591,5 +710,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 
 #undef SW_DECODE
 #undef SW_ZERO
+#undef SW_CONV
+#undef SW_DIRECT
 #undef SW_PSTRIDE
 #undef SW_VB

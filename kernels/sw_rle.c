@@ -75,7 +75,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     a->scan_hi = sw_calloc(nscan, sizeof(uint16_t), err);
     if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax || !a->scan_lo || !a->scan_hi)
         goto fail;
-    uint64_t nr = 0, nv = 0, ns = 0;
+    uint64_t nr = 0, nv = 0, ns = SW_RLE_VOX_FRONT;
     for (int k = 0; k < nk; k++) {
         a->slice_jmin[k] = nj;
         a->slice_jmax[k] = -1;
@@ -109,7 +109,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     a->vox_off[nscan] = (uint32_t)ns;
     a->nruns = nr;
     a->nvox = nv;
-    a->nstored = ns;
+    a->nstored = ns - SW_RLE_VOX_FRONT;
     a->runs = sw_malloc(nr ? 2 * nr : 1, sizeof *a->runs, err);
     a->vox = sw_calloc(ns * (uint64_t)a->vbytes + SW_RLE_VOX_PAD, 1, err);
     if (!a->runs || !a->vox)

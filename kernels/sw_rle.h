@@ -43,8 +43,11 @@
 #include "sw_classify.h"
 
 /* Bytes allocated past the last voxel, zeroed: a 32-byte vector read that
- * starts at any voxel stays inside. */
+ * starts at any voxel stays inside. And voxels of zeros before the first
+ * scanline's (vox_off[0]): a read of eight voxels that ends inside a
+ * scanline stays inside too. */
 #define SW_RLE_VOX_PAD 32
+#define SW_RLE_VOX_FRONT 8
 
 /* Largest span / non-transparent voxels ratio of a dense scanline. */
 #define SW_RLE_DENSE_FACTOR 2
