@@ -320,23 +320,14 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
  * for lane the decode's arithmetic, from the span's stored voxels at vx
  * (voxel lo). The read starts at most seven voxels before the span (the
  * encoding's front pad, SW_RLE_VOX_FRONT) and ends inside its end pad. */
-static inline __attribute__((always_inline)) void SW_CONV(const sw_renderer *r, sw_scratch *s, const uint8_t *vx,
-                                                          int lo, int hi, float dcb, int p, __m256 *oa, __m256 *oc,
-                                                          uint32_t *nvox)
+#define SW_CONV8 SW_CAT(SW_FN, _conv8)
+/* The arithmetic of SW_CONV on eight stored voxels at src (voxel p first);
+ * with `masked`, lanes outside `live` read as zeros. */
+static inline __attribute__((always_inline)) void SW_CONV8(const sw_renderer *r, const uint8_t *src, int p, float dcb,
+                                                           __m256i live, int masked, __m256 *oa, __m256 *oc)
 {
-    (void)s;                            /* used by the traced build's hooks */
     (void)dcb;
-    if (p >= hi || p + 8 <= lo || hi <= lo) {
-        *oa = *oc = _mm256_setzero_ps();
-        return;
-    }
-    const int q0 = SW_MAX(p, lo), q1 = SW_MIN(p + 8, hi);
-    *nvox += (uint32_t)(q1 - q0);
-    SW_TRACE_R(vx + (size_t)(q0 - lo) * SW_VB, (size_t)(q1 - q0) * SW_VB);
-    const uint8_t *src = vx + (ptrdiff_t)(p - lo) * SW_VB;
-    const __m256i lane = _mm256_add_epi32(_mm256_set1_epi32(p), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-    const __m256i live = _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(lo), lane),
-                                             _mm256_cmpgt_epi32(_mm256_set1_epi32(hi), lane));
+    (void)p;
 #if SW_SHADED
     const float *const ctab = r->shade + 3 * SW_NORMAL_COUNT;
     const __m256i raw = _mm256_loadu_si256((const __m256i *)(const void *)src);
@@ -344,25 +335,52 @@ static inline __attribute__((always_inline)) void SW_CONV(const sw_renderer *r, 
         _mm256_permutevar8x32_epi32(raw, _mm256_setr_epi32(0, 1, 2, 3, 3, 4, 5, 6)),
         _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1, 0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8,
                          -1, 9, 10, 11, -1));
-    const __m256 al = _mm256_and_ps(
-        _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(v, 16)), _mm256_set1_ps(255.0f)), _mm256_castsi256_ps(live));
-    const __m256i ci = _mm256_and_si256(_mm256_and_si256(v, _mm256_set1_epi32(0xffff)), live);
+    __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(v, 16)), _mm256_set1_ps(255.0f));
+    __m256i ci = _mm256_and_si256(v, _mm256_set1_epi32(0xffff));
 #else
     const float *const ctab = r->ctab;
     const __m256i v = _mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)src));
-    const __m256 al = _mm256_and_ps(
-        _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_and_si256(v, _mm256_set1_epi32(0xff))), _mm256_set1_ps(255.0f)),
-        _mm256_castsi256_ps(live));
-    const __m256i ci = _mm256_and_si256(_mm256_mullo_epi32(_mm256_srli_epi32(v, 8), _mm256_set1_epi32(3)), live);
+    __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_and_si256(v, _mm256_set1_epi32(0xff))), _mm256_set1_ps(255.0f));
+    __m256i ci = _mm256_mullo_epi32(_mm256_srli_epi32(v, 8), _mm256_set1_epi32(3));
 #endif
+    if (masked) {
+        al = _mm256_and_ps(al, _mm256_castsi256_ps(live));
+        ci = _mm256_and_si256(ci, live);
+    }
     const __m256 col = _mm256_i32gather_ps(ctab, ci, 4);
 #if SW_DEPTHCUE
-    const __m256 w = _mm256_mul_ps(_mm256_mul_ps(al, _mm256_set1_ps(dcb)), _mm256_maskload_ps(r->dc_i + p, live));
+    const __m256 dc = masked ? _mm256_maskload_ps(r->dc_i + p, live) : _mm256_loadu_ps(r->dc_i + p);
+    const __m256 w = _mm256_mul_ps(_mm256_mul_ps(al, _mm256_set1_ps(dcb)), dc);
 #else
     const __m256 w = al;
 #endif
     *oa = al;
     *oc = _mm256_mul_ps(w, col);
+}
+
+static inline __attribute__((always_inline)) void SW_CONV(const sw_renderer *r, sw_scratch *s, const uint8_t *vx,
+                                                          int lo, int hi, float dcb, int p, __m256 *oa, __m256 *oc,
+                                                          uint32_t *nvox)
+{
+    (void)s;                            /* used by the traced build's hooks */
+    const uint8_t *src = vx + (ptrdiff_t)(p - lo) * SW_VB;
+    if (SW_LIKELY(p >= lo && p + 8 <= hi)) {   /* inside the span */
+        *nvox += 8;
+        SW_TRACE_R(src, 8 * SW_VB);
+        SW_CONV8(r, src, p, dcb, _mm256_setzero_si256(), 0, oa, oc);
+        return;
+    }
+    if (p >= hi || p + 8 <= lo || hi <= lo) {
+        *oa = *oc = _mm256_setzero_ps();
+        return;
+    }
+    const int q0 = SW_MAX(p, lo), q1 = SW_MIN(p + 8, hi);
+    *nvox += (uint32_t)(q1 - q0);
+    SW_TRACE_R(vx + (size_t)(q0 - lo) * SW_VB, (size_t)(q1 - q0) * SW_VB);
+    const __m256i lane = _mm256_add_epi32(_mm256_set1_epi32(p), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+    const __m256i live = _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(lo), lane),
+                                             _mm256_cmpgt_epi32(_mm256_set1_epi32(hi), lane));
+    SW_CONV8(r, src, p, dcb, live, 1, oa, oc);
 }
 #else
 #define SW_DIRECT 0
@@ -711,6 +729,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 #undef SW_DECODE
 #undef SW_ZERO
 #undef SW_CONV
+#undef SW_CONV8
 #undef SW_DIRECT
 #undef SW_PSTRIDE
 #undef SW_VB
