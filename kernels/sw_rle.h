@@ -18,13 +18,14 @@
  *           voxel without walking the runs to find it;
  *   sparse: its non-transparent voxels only, in order.
  * Dense when the span scan_hi - scan_lo is at most SW_RLE_DENSE_FACTOR
- * times the scanline's non-transparent voxels (MRI heads: 96-99% of the
- * non-empty scanlines, 89% of those of several runs, 1.3-1.4 times the
- * voxels; hollow shells such as the CT phantom stay mostly sparse, 1.05-1.1
- * times), so an axis never stores more than that
- * factor times its non-transparent voxels. A scanline is dense exactly when
- * it stores as many voxels as its span (sw_rle_scan_dense; a scanline of
- * one run is both). The runs are kept for every scanline either way.
+ * times the scanline's non-transparent voxels (MRI heads: 98-100% of the
+ * non-empty scanlines, 1.3-1.4 times the voxels; hollow shells such as the
+ * CT phantom stay mostly sparse, 1.2 times), so an axis never stores more
+ * than that factor times its non-transparent voxels. (Factor 3 rather than
+ * 2: 0.97 of the frame time on mri-brain-256, 0.92 on colin27-hires, the
+ * phantom unchanged.) A scanline is dense exactly when it stores as many
+ * voxels as its span (sw_rle_scan_dense; a scanline of one run is both).
+ * The runs are kept for every scanline either way.
  *
  * The voxels are packed to the bytes a scene reads (SW_VOX_BYTES): shaded
  * scenes colour by normal and never read the scalar, unshaded ones colour by
@@ -50,7 +51,7 @@
 #define SW_RLE_VOX_FRONT 8
 
 /* Largest span / non-transparent voxels ratio of a dense scanline. */
-#define SW_RLE_DENSE_FACTOR 2
+#define SW_RLE_DENSE_FACTOR 3
 
 /* Bytes of a stored voxel, and where its fields are. */
 #define SW_VOX_BYTES(shaded) ((shaded) ? 3 : 2)

@@ -717,14 +717,14 @@ static void test_rle_layouts(void **state)
                 free(u0);
                 free(u1);
             }
-            if (d == 0 && scene == 0) {   /* the MRI head: most scanlines of several runs dense (89%) */
+            if (d == 0 && scene == 0) {   /* the MRI head: almost every scanline of several runs dense (97%) */
                 const sw_rle_axis *a = &enc[1].axis[2];
                 uint64_t multi = 0;
                 for (size_t s = 0; s < (size_t)a->nj * (size_t)a->nk; s++)
                     multi += a->run_off[s + 1] - a->run_off[s] > 1;
                 fprintf(stderr, "mri-brain-128 axis z: %llu of %llu scanlines of several runs dense, stored %.3f x\n",
                         (unsigned long long)a->ndense, (unsigned long long)multi, (double)a->nstored / (double)a->nvox);
-                assert_true(a->ndense * 100 >= multi * 85);
+                assert_true(a->ndense * 100 >= multi * 95);
                 assert_true(a->nstored > a->nvox);
             }
             for (int f = 1; f < 3; f++)
