@@ -275,17 +275,23 @@ static void SW_WARP_GREY_INTERIOR(const sw_renderer *r, sw_scratch *s, int x0, i
         const __m512 one16 = _mm512_set1_ps(1.0f);
         const __m512i pick_u = _mm512_set_epi32(6, 6, 6, 6, 4, 4, 4, 4, 2, 2, 2, 2, 0, 0, 0, 0);
         const __m512i pick_v = _mm512_set_epi32(7, 7, 7, 7, 5, 5, 5, 5, 3, 3, 3, 3, 1, 1, 1, 1);
-        for (; X + 3 < x1; X += 4) {
-            const __m512d uv = _mm512_add_pd(_mm512_mul_pd(m4, _mm512_set_pd(X + 3, X + 3, X + 2, X + 2, X + 1, X + 1, X, X)), c4);
+        /* the pixels' X as doubles, stepped by 4 (exact), and their source
+         * offsets v0 * iw + u0 in 64-bit lanes (u0, v0 >= 0 here) */
+        const __m512d four = _mm512_set1_pd(4.0);
+        const __m256i iw4 = _mm256_set1_epi64x((long long)iw), lo32 = _mm256_set1_epi64x(0xffffffffll);
+        __m512d xs = _mm512_set_pd(X + 3, X + 3, X + 2, X + 2, X + 1, X + 1, X, X);
+        for (; X + 3 < x1; X += 4, xs = _mm512_add_pd(xs, four)) {
+            const __m512d uv = _mm512_add_pd(_mm512_mul_pd(m4, xs), c4);
             const __m256i t = _mm512_cvttpd_epi32(uv);             /* (u0, v0) of the four pixels */
             const __m256 f = _mm512_cvtpd_ps(_mm512_sub_pd(uv, _mm512_cvtepi32_pd(t)));
             const __m512 ff = _mm512_castps256_ps512(f);
             const __m512 fu = _mm512_permutexvar_ps(pick_u, ff), fv = _mm512_permutexvar_ps(pick_v, ff);
             const __m512 cu16 = _mm512_mask_blend_ps(0xcccc, _mm512_sub_ps(one16, fu), fu);
-            int32_t ti[8];
-            _mm256_storeu_si256((__m256i *)(void *)ti, t);
-            const float *p0 = base + ((size_t)ti[1] * iw + (size_t)ti[0]) * 2, *p1 = base + ((size_t)ti[3] * iw + (size_t)ti[2]) * 2;
-            const float *p2 = base + ((size_t)ti[5] * iw + (size_t)ti[4]) * 2, *p3 = base + ((size_t)ti[7] * iw + (size_t)ti[6]) * 2;
+            int64_t to[4];
+            _mm256_storeu_si256((__m256i *)(void *)to,
+                                _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(t, 32), iw4), _mm256_and_si256(t, lo32)));
+            const float *p0 = base + (size_t)to[0] * 2, *p1 = base + (size_t)to[1] * 2;
+            const float *p2 = base + (size_t)to[2] * 2, *p3 = base + (size_t)to[3] * 2;
             SW_TRACE_R(p0, 4 * sizeof(float));
             SW_TRACE_R(p0 + iw * 2, 4 * sizeof(float));
             SW_TRACE_R(p1, 4 * sizeof(float));
