@@ -528,6 +528,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                         c->run = c->run_end = rle[h];   /* one run over the span */
                         c->pos = ax->scan_lo[scan];
                         c->end = ax->scan_hi[scan];
+                        c->runs = 1;                    /* walked as one */
                     } else {
                         c->run = rl[h];
                         c->run_end = rle[h];

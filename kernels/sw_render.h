@@ -28,7 +28,7 @@
 /* Work done compositing one intermediate row: the kernels' own counts,
  * the equivalent of the paper's basic-block counting. */
 typedef struct sw_row_work {
-    uint32_t runs;        /* runs of the scanlines composited */
+    uint32_t runs;        /* runs walked (a dense scanline, sw_rle.h, is one) */
     uint32_t voxels;      /* stored voxels decoded (classified data read: a dense
                              scanline's transparent voxels inside its span too, sw_rle.h) */
     uint32_t pixels;      /* pixels composited (non-zero resampled opacity) */
