@@ -363,8 +363,8 @@ static inline __attribute__((always_inline)) void SW_CONV(const sw_renderer *r, 
                                                           uint32_t *nvox)
 {
     (void)s;                            /* used by the traced build's hooks */
-    const uint8_t *src = vx + (ptrdiff_t)(p - lo) * SW_VB;
     if (SW_LIKELY(p >= lo && p + 8 <= hi)) {   /* inside the span */
+        const uint8_t *src = vx + (size_t)(p - lo) * SW_VB;
         *nvox += 8;
         SW_TRACE_R(src, 8 * SW_VB);
         SW_CONV8(r, src, p, dcb, _mm256_setzero_si256(), 0, oa, oc);
@@ -380,7 +380,7 @@ static inline __attribute__((always_inline)) void SW_CONV(const sw_renderer *r, 
     const __m256i lane = _mm256_add_epi32(_mm256_set1_epi32(p), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
     const __m256i live = _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(lo), lane),
                                              _mm256_cmpgt_epi32(_mm256_set1_epi32(hi), lane));
-    SW_CONV8(r, src, p, dcb, live, 1, oa, oc);
+    SW_CONV8(r, vx + (ptrdiff_t)(p - lo) * SW_VB, p, dcb, live, 1, oa, oc);
 }
 #else
 #define SW_DIRECT 0
