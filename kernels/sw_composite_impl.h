@@ -181,6 +181,54 @@ static inline void SW_ZERO(float *ca, float *cc, int p, int q)
 #endif
 }
 
+#if SW_NCH == 1 && defined(__AVX2__)
+#define SW_CONV8 SW_CAT(SW_FN, _conv8)
+/* Opacity and premultiplied colour of eight stored voxels at src (voxel p
+ * first), eight lanes of the scalar decode's arithmetic: the opacity as
+ * r->opac[q]'s own expression (float)q / 255.0f (sw_render.c) lane by lane
+ * instead of a table gather (6-10% of a frame; make check-fp compares it
+ * with the scalar loop's table reads), the colour through a table gather.
+ * With `masked`, lanes outside `live` read as zeros (and gather entry 0). */
+static inline __attribute__((always_inline)) void SW_CONV8(const sw_renderer *r, const uint8_t *src, int p, float dcb,
+                                                           __m256i live, int masked, __m256 *oa, __m256 *oc)
+{
+    (void)dcb;
+    (void)p;
+#if SW_SHADED
+    /* eight 3-byte voxels (24 of the 32 bytes read) spread to one 32-bit
+     * lane each: voxels 0-3 from bytes 0-11 in the low half, 4-7 from bytes
+     * 12-23 in the high half, the top byte zero */
+    const float *const ctab = r->shade + 3 * SW_NORMAL_COUNT;
+    const __m256i raw = _mm256_loadu_si256((const __m256i *)(const void *)src);
+    const __m256i v = _mm256_shuffle_epi8(
+        _mm256_permutevar8x32_epi32(raw, _mm256_setr_epi32(0, 1, 2, 3, 3, 4, 5, 6)),
+        _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1, 0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8,
+                         -1, 9, 10, 11, -1));
+    __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(v, 16)), _mm256_set1_ps(255.0f));
+    __m256i ci = _mm256_and_si256(v, _mm256_set1_epi32(0xffff));
+#else
+    const float *const ctab = r->ctab;
+    const __m256i v = _mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)src));
+    __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_and_si256(v, _mm256_set1_epi32(0xff))), _mm256_set1_ps(255.0f));
+    __m256i ci = _mm256_mullo_epi32(_mm256_srli_epi32(v, 8), _mm256_set1_epi32(3));
+#endif
+    if (masked) {
+        al = _mm256_and_ps(al, _mm256_castsi256_ps(live));
+        ci = _mm256_and_si256(ci, live);
+    }
+    const __m256 col = _mm256_i32gather_ps(ctab, ci, 4);
+#if SW_DEPTHCUE
+    const __m256 dc = masked ? _mm256_maskload_ps(r->dc_i + p, live) : _mm256_loadu_ps(r->dc_i + p);
+    const __m256 w = _mm256_mul_ps(_mm256_mul_ps(al, _mm256_set1_ps(dcb)), dc);
+#else
+    const __m256 w = al;
+#endif
+    *oa = al;
+    *oc = _mm256_mul_ps(w, col);
+}
+
+#endif
+
 /* Decodes voxels [max(dec, X - 1), min(X + SW_DECODE_AHEAD, ni)) of cursor
  * cu, transparent ones as zeros. The
  * cursor is copied into locals (the buffer stores could otherwise alias it
@@ -196,9 +244,10 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
     const uint8_t *vox = cu->vox;
     int pos = cu->pos, end = cu->end;
     float *const ca = cu->a, *const cc = cu->c;
-#if !(SW_NCH == 1 && defined(__AVX2__))
+    const float dcb = cu->dcb;          /* 1 unless depth-cued */
+    (void)dcb;
+#if !(SW_NCH == 1 && defined(__AVX2__))  /* else SW_CONV8 reads the tables */
     const float *const opac = r->opac;
-#endif
 #if SW_SHADED
 #if SW_NCH == 1
     const float *const ctab = r->shade + 3 * SW_NORMAL_COUNT;   /* grey copy, stride 1 */
@@ -209,8 +258,8 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
     const float *const ctab = r->ctab;
 #endif
 #if SW_DEPTHCUE
-    const float dcb = cu->dcb;
     const float *const dci = r->dc_i;
+#endif
 #endif
     uint32_t nvox = 0;
     while (p < t) {
@@ -241,39 +290,11 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
          * encoding's zero pad and write positions that the gap zeroing or
          * the next run overwrite, or that lie past t (not yet decoded) */
         for (int i = q0; i < q; i += 8, vx += 8 * SW_VB) {
-#if SW_SHADED
-            /* eight 3-byte voxels (24 of the 32 bytes read) spread to one
-             * 32-bit lane each: voxels 0-3 from bytes 0-11 in the low half,
-             * 4-7 from bytes 12-23 in the high half, the top byte zero */
-            const __m256i raw = _mm256_loadu_si256((const __m256i *)(const void *)vx);
-            const __m256i v = _mm256_shuffle_epi8(
-                _mm256_permutevar8x32_epi32(raw, _mm256_setr_epi32(0, 1, 2, 3, 3, 4, 5, 6)),
-                _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1, 0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8,
-                                 -1, 9, 10, 11, -1));
-#else
-            const __m256i v = _mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)vx));
-#endif
-            /* opacity: r->opac[q] is (float)q / 255.0f (sw_render.c), so the
-             * same correctly rounded quotient lane by lane replaces a table
-             * gather (6-10% of a frame here; make check-fp compares it with
-             * the scalar loop's table reads) */
-#if SW_SHADED
-            const __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(v, 16)), _mm256_set1_ps(255.0f));
-            const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(q - i), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-            const __m256i ci = _mm256_and_si256(_mm256_and_si256(v, _mm256_set1_epi32(0xffff)), live);
-#else
-            const __m256 al =
-                _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_and_si256(v, _mm256_set1_epi32(0xff))), _mm256_set1_ps(255.0f));
-            const __m256i ci = _mm256_mullo_epi32(_mm256_srli_epi32(v, 8), _mm256_set1_epi32(3));
-#endif
-            const __m256 col = _mm256_i32gather_ps(ctab, ci, 4);
-#if SW_DEPTHCUE
-            const __m256 w = _mm256_mul_ps(_mm256_mul_ps(al, _mm256_set1_ps(dcb)), _mm256_loadu_ps(dci + i));
-#else
-            const __m256 w = al;
-#endif
+            __m256 al, cl;
+            SW_CONV8(r, vx, i, dcb, _mm256_cmpgt_epi32(_mm256_set1_epi32(q - i), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)),
+                     1, &al, &cl);
             _mm256_storeu_ps(ca + i + 1, al);
-            _mm256_storeu_ps(cc + i + 1, _mm256_mul_ps(w, col));
+            _mm256_storeu_ps(cc + i + 1, cl);
         }
 #else
         for (int i = q0; i < q; i++, vx += SW_VB) {
@@ -320,44 +341,6 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
  * for lane the decode's arithmetic, from the span's stored voxels at vx
  * (voxel lo). The read starts at most seven voxels before the span (the
  * encoding's front pad, SW_RLE_VOX_FRONT) and ends inside its end pad. */
-#define SW_CONV8 SW_CAT(SW_FN, _conv8)
-/* The arithmetic of SW_CONV on eight stored voxels at src (voxel p first);
- * with `masked`, lanes outside `live` read as zeros. */
-static inline __attribute__((always_inline)) void SW_CONV8(const sw_renderer *r, const uint8_t *src, int p, float dcb,
-                                                           __m256i live, int masked, __m256 *oa, __m256 *oc)
-{
-    (void)dcb;
-    (void)p;
-#if SW_SHADED
-    const float *const ctab = r->shade + 3 * SW_NORMAL_COUNT;
-    const __m256i raw = _mm256_loadu_si256((const __m256i *)(const void *)src);
-    const __m256i v = _mm256_shuffle_epi8(
-        _mm256_permutevar8x32_epi32(raw, _mm256_setr_epi32(0, 1, 2, 3, 3, 4, 5, 6)),
-        _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1, 0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8,
-                         -1, 9, 10, 11, -1));
-    __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(v, 16)), _mm256_set1_ps(255.0f));
-    __m256i ci = _mm256_and_si256(v, _mm256_set1_epi32(0xffff));
-#else
-    const float *const ctab = r->ctab;
-    const __m256i v = _mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)src));
-    __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_and_si256(v, _mm256_set1_epi32(0xff))), _mm256_set1_ps(255.0f));
-    __m256i ci = _mm256_mullo_epi32(_mm256_srli_epi32(v, 8), _mm256_set1_epi32(3));
-#endif
-    if (masked) {
-        al = _mm256_and_ps(al, _mm256_castsi256_ps(live));
-        ci = _mm256_and_si256(ci, live);
-    }
-    const __m256 col = _mm256_i32gather_ps(ctab, ci, 4);
-#if SW_DEPTHCUE
-    const __m256 dc = masked ? _mm256_maskload_ps(r->dc_i + p, live) : _mm256_loadu_ps(r->dc_i + p);
-    const __m256 w = _mm256_mul_ps(_mm256_mul_ps(al, _mm256_set1_ps(dcb)), dc);
-#else
-    const __m256 w = al;
-#endif
-    *oa = al;
-    *oc = _mm256_mul_ps(w, col);
-}
-
 static inline __attribute__((always_inline)) void SW_CONV(const sw_renderer *r, sw_scratch *s, const uint8_t *vx,
                                                           int lo, int hi, float dcb, int p, __m256 *oa, __m256 *oc,
                                                           uint32_t *nvox)
