@@ -16,7 +16,7 @@ CXX   ?= c++
 DEB_PACKAGES := build-essential pkg-config libvolpack1-dev mricron-data \
   libopenexr-dev libopenimageio-dev libpfm4-dev libhwloc-dev libniftiio-dev \
   libznz-dev libjansson-dev libinih-dev libcmocka-dev libnuma-dev zlib1g-dev \
-  gnuplot-nox chromium
+  gnuplot-nox chromium slurm-wlm munge
 
 SANITIZE ?=
 ifeq ($(SANITIZE),)
@@ -80,7 +80,8 @@ TESTS    := $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
 BIN      := $(BUILD)/shearbench
 STAMP    := $(BUILD)/.deps-ok
 
-.PHONY: all deps run test check-tsan bench-serial bench-parallel bench-sim bench-effects check-fp pgo clean
+
+.PHONY: all deps run test check-tsan check-slurm bench-serial bench-parallel bench-sim bench-effects check-fp pgo clean
 all: $(BIN)
 
 # Dependencies: install what is missing (root), or say the one line to run.
@@ -127,6 +128,13 @@ test: $(BIN) $(TESTS)
 check-tsan:
 	$(MAKE) SANITIZE=thread build-tsan/tests/test_variants
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" tests/run.sh build-tsan/tests/test_variants
+
+# A real one-node Slurm cluster (munged, slurmctld, slurmd as root, state in
+# a temporary folder): quick.ini as a job array, a task cancelled and
+# resumed, the merge checked against the matrix's cells; every daemon it
+# started is stopped (tests/slurm/check-slurm.sh).
+check-slurm: $(BIN)
+	tests/slurm/check-slurm.sh $(BIN) harness/matrices/quick.ini
 
 run: $(BIN)
 	$(BIN) matrix harness/matrices/quick.ini --out results/quick

@@ -675,7 +675,7 @@ static json_t *cell_config(const sw_matrix *m, const sw_matrix_cell *c)
 }
 
 static int write_failed(const char *results, const sw_matrix *m, const sw_matrix_cell *c, int round,
-                        const char *reason, json_t *host, sw_error *err)
+                        const char *reason, json_t *host, json_t *extra, sw_error *err)
 {
     char when[64];
     time_t now = time(NULL);
@@ -689,6 +689,8 @@ static int write_failed(const char *results, const sw_matrix *m, const sw_matrix
     json_object_set_new(rec, "rounds", json_integer(m->rounds));
     if (host)
         json_object_set(rec, "host", host);
+    if (extra)
+        json_object_update(rec, extra);
     int rc = sw_record_write(results, rec, 1, err);
     json_decref(rec);
     return rc;
@@ -964,15 +966,24 @@ static void load_dataset(const sw_matrix *m, const sw_matrix_cell *c, loaded_ds 
         snprintf(ds->err, sizeof ds->err, "%s", e2.msg);
 }
 
+/* Whether (cell i, round k) is this run's to do (all of them without `only`). */
+static int unit_mine(const sw_matrix_run_opts *ro, int rounds, int i, int k)
+{
+    return !ro->only || ro->only[(size_t)i * (size_t)rounds + (size_t)k - 1];
+}
+
 int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_run_stats *st, sw_error *err)
 {
     memset(st, 0, sizeof *st);
     char results[2048];
     if (sw_mkdir_p(ro->out_dir, err) != 0)
         return -1;
-    snprintf(results, sizeof results, "%s/results.jsonl", ro->out_dir);
+    if (ro->results)
+        snprintf(results, sizeof results, "%s", ro->results);
+    else
+        snprintf(results, sizeof results, "%s/results.jsonl", ro->out_dir);
     json_t *done = NULL;
-    if (ro->resume) {
+    if (ro->resume || ro->results) {
         if (sw_matrix_read_done(results, 1, &done, err) < 0) {
             json_decref(done);
             return -1;
@@ -991,11 +1002,14 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
             }
         }
     }
-    int rounds = SW_MAX(m->rounds, 1), total = 0;
+    int rounds = SW_MAX(m->rounds, 1), total = 0, mine = 0;
     for (int i = 0; i < m->ncells; i++)
         for (int k = 1; k <= rounds; k++)
-            total += !sw_matrix_done_has(done, m->cells[i].id, k);
-    st->skipped = m->ncells * rounds - total;
+            if (unit_mine(ro, rounds, i, k)) {
+                mine++;
+                total += !sw_matrix_done_has(done, m->cells[i].id, k);
+            }
+    st->skipped = mine - total;
 
     json_t *host = NULL;
     sw_host h;
@@ -1014,7 +1028,7 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
         for (int round = 1; round <= rounds && rc == SW_MATRIX_OK; round++)
             for (int i = g; i < end; i++) {
                 const sw_matrix_cell *c = &m->cells[i];
-                if (sw_matrix_done_has(done, c->id, round))
+                if (!unit_mine(ro, rounds, i, round) || sw_matrix_done_has(done, c->id, round))
                     continue;
                 if ((ro->stop && *ro->stop) || (ro->max_cells > 0 && st->run >= ro->max_cells)) {
                     rc = SW_MATRIX_STOPPED;
@@ -1043,6 +1057,8 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
                 if (out.ok) {
                     json_object_set_new(out.rec, "round", json_integer(round));
                     json_object_set_new(out.rec, "rounds", json_integer(rounds));
+                    if (ro->extra)
+                        json_object_update(out.rec, ro->extra);
                     wrc = sw_record_write(results, out.rec, 1, err);
                     json_t *fm = json_object_get(json_object_get(out.rec, "result"), "frame_ms");
                     ev.median_ms = json_number_value(json_object_get(fm, "median"));
@@ -1051,7 +1067,7 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
                     json_decref(out.rec);
                     st->ok++;
                 } else {
-                    wrc = write_failed(results, m, c, round, out.reason, host, err);
+                    wrc = write_failed(results, m, c, round, out.reason, host, ro->extra, err);
                     st->failed++;
                     ev.reason = out.reason;
                 }

@@ -178,6 +178,11 @@ typedef struct sw_matrix_run_opts {
     int resume;                /* skip (cell, round) pairs with a record */
     int max_cells;             /* test hook: stop (as if interrupted) after N runs, a run being one
                                 * round of one cell; 0 = no limit */
+    const char *results;       /* the records file; NULL: out_dir/results.jsonl. A
+                                * given file is always resumed (a Slurm task's shard) */
+    const unsigned char *only; /* NULL, or ncells * rounds flags: run (cell i, round k)
+                                * only where only[i * rounds + k - 1] (a Slurm task) */
+    json_t *extra;             /* fields set on every record written (e.g. "slurm"); may be NULL */
     volatile sig_atomic_t *stop;  /* set by a signal handler; may be NULL */
     void (*event)(void *ctx, const sw_matrix_event *ev);  /* progress; may be NULL */
     void *ctx;

@@ -2,11 +2,13 @@
 #include <getopt.h>
 #include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "sw_commands.h"
 #include "sw_matrix.h"
+#include "sw_slurm.h"
 
 typedef struct progress_ctx {
     int tty;
@@ -90,7 +92,11 @@ static void on_signal(int sig)
 
 static void usage(void)
 {
-    printf("usage: shearbench matrix FILE [--out DIR] [--resume] [--dry-run]\n\n"
+    printf("usage: shearbench matrix FILE [--out DIR] [--resume] [--dry-run]\n"
+           "       shearbench matrix FILE --slurm [--resume] [--out DIR] [--partition P] [--constraint C]\n"
+           "                         [--time T] [--account A]\n"
+           "       shearbench matrix FILE --collect DIR\n"
+           "       shearbench matrix --status DIR\n\n"
            "Runs every cell of a benchmark matrix (harness/matrices/*.ini) and appends one\n"
            "JSON Lines record per finished cell to DIR/results.jsonl (default\n"
            "results/NAME). With `rounds = N` in the file every cell is run N times,\n"
@@ -103,7 +109,18 @@ static void usage(void)
            "options:\n"
            "      --out DIR        results folder\n"
            "      --resume         skip (cell, round) pairs that already have a record\n"
-           "      --dry-run        list the cells and exit\n"
+           "      --dry-run        list the cells and exit\n\n"
+           "On a Slurm cluster (the folder must be shared by the nodes):\n"
+           "      --slurm          write DIR/slurm/matrix.sbatch, a job array (one task per dataset\n"
+           "                       and round, a whole node each; one per cell for simulated\n"
+           "                       matrices), and submit it with sbatch; each task appends to\n"
+           "                       DIR/shards/TASK.jsonl. With --resume: only the tasks whose\n"
+           "                       cell runs lack a record and that are not pending or running\n"
+           "      --partition P, --constraint C, --time T, --account A   passed to sbatch\n"
+           "      --collect DIR    merge DIR/shards into DIR/results.jsonl (no torn record, no\n"
+           "                       duplicate cell/round/host), list missing and failed cell runs\n"
+           "      --status DIR     progress per task from the shards and squeue/sacct\n"
+           "      --task N         run array task N into DIR/shards/N.jsonl (what the job script runs)\n"
            "  -h, --help           this text\n");
 }
 
@@ -112,11 +129,17 @@ int sw_cmd_matrix(int argc, char **argv)
     static const struct option lo[] = {
         { "out", required_argument, NULL, 'O' }, { "resume", no_argument, NULL, 'R' },
         { "dry-run", no_argument, NULL, 'D' },   { "help", no_argument, NULL, 'h' },
+        { "slurm", no_argument, NULL, 'S' },     { "partition", required_argument, NULL, 'p' },
+        { "constraint", required_argument, NULL, 'c' }, { "time", required_argument, NULL, 't' },
+        { "account", required_argument, NULL, 'a' }, { "collect", required_argument, NULL, 'C' },
+        { "status", required_argument, NULL, 's' }, { "task", required_argument, NULL, 'T' },
         { NULL, 0, NULL, 0 },
     };
     sw_error err = { { 0 }, 0 };
     const char *out = NULL;
-    int resume = 0, dry = 0, c;
+    int resume = 0, dry = 0, slurm = 0, task = -1, c;
+    const char *collect = NULL, *status = NULL;
+    sw_slurm_opts so = { 0 };
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":h", lo, NULL)) != -1) {
@@ -124,6 +147,23 @@ int sw_cmd_matrix(int argc, char **argv)
         case 'O': out = optarg; break;
         case 'R': resume = 1; break;
         case 'D': dry = 1; break;
+        case 'S': slurm = 1; break;
+        case 'p': so.partition = optarg; break;
+        case 'c': so.constraint = optarg; break;
+        case 't': so.time = optarg; break;
+        case 'a': so.account = optarg; break;
+        case 'C': collect = optarg; break;
+        case 's': status = optarg; break;
+        case 'T': {
+            char *end;
+            long v = strtol(optarg, &end, 10);
+            if (!*optarg || *end || v < 0 || v > 1000000) {
+                sw_error_usage(&err, "--task '%s': expected an array task number 0..1000000", optarg);
+                return sw_cmd_fail("matrix", &err);
+            }
+            task = (int)v;
+            break;
+        }
         case 'h': usage(); return 0;
         case ':':
             sw_error_usage(&err, "option '%s' needs a value", argv[optind - 1]);
@@ -133,8 +173,34 @@ int sw_cmd_matrix(int argc, char **argv)
             return sw_cmd_fail("matrix", &err);
         }
     }
+    int modes = slurm + !!collect + !!status + (task >= 0) + dry;
+    if (modes > 1) {
+        sw_error_usage(&err, "--slurm, --collect, --status, --task and --dry-run exclude one another");
+        return sw_cmd_fail("matrix", &err);
+    }
+    if (!slurm && (so.partition || so.constraint || so.time || so.account)) {
+        sw_error_usage(&err, "--partition, --constraint, --time and --account go with --slurm");
+        return sw_cmd_fail("matrix", &err);
+    }
+    if ((collect || status) && (out || resume)) {
+        sw_error_usage(&err, "--%s takes the results folder itself: no --out or --resume", collect ? "collect" : "status");
+        return sw_cmd_fail("matrix", &err);
+    }
+    if (status) {
+        if (optind < argc) {
+            sw_error_usage(&err, "--status DIR reads the matrix from DIR/slurm/matrix.ini: no FILE");
+            return sw_cmd_fail("matrix", &err);
+        }
+        if (sw_slurm_status(status, stdout, &err) != 0)
+            return sw_cmd_fail("matrix", &err);
+        return 0;
+    }
     if (optind != argc - 1) {
         sw_error_usage(&err, optind >= argc ? "missing the matrix FILE" : "one matrix FILE only");
+        return sw_cmd_fail("matrix", &err);
+    }
+    if (task >= 0 && !out) {
+        sw_error_usage(&err, "--task needs --out DIR (the folder of the submission)");
         return sw_cmd_fail("matrix", &err);
     }
     sw_matrix m;
@@ -145,6 +211,22 @@ int sw_cmd_matrix(int argc, char **argv)
         snprintf(dir, sizeof dir, "%s", out);
     else
         snprintf(dir, sizeof dir, "results/%s", m.name);
+    if (collect) {
+        sw_slurm_collect_stats cs;
+        int crc = sw_slurm_collect(&m, argv[optind], collect, stdout, &cs, &err);
+        sw_matrix_free(&m);
+        if (crc != 0)
+            return sw_cmd_fail("matrix", &err);
+        return 0;
+    }
+    if (slurm) {
+        so.resume = resume;
+        int src = sw_slurm_submit(&m, argv[optind], dir, &so, stdout, &err);
+        sw_matrix_free(&m);
+        return src != 0 ? sw_cmd_fail("matrix", &err) : 0;
+    }
+    sw_slurm_task tk;
+    memset(&tk, 0, sizeof tk);
     if (dry) {
         if (m.sim)
             printf("matrix %s: %d simulated cells (%d frames each, image %dx%d) -> %s/results.jsonl\n", m.name,
@@ -173,6 +255,10 @@ int sw_cmd_matrix(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
     progress_ctx pc = { .tty = isatty(STDERR_FILENO) };
     sw_matrix_run_opts ro = { .out_dir = dir, .resume = resume, .stop = &stop, .event = on_event, .ctx = &pc };
+    if (task >= 0 && sw_slurm_task_prepare(&m, argv[optind], dir, task, &tk, &ro, &err) != 0) {
+        sw_matrix_free(&m);
+        return sw_cmd_fail("matrix", &err);
+    }
     sw_matrix_run_stats st;
     int rc = sw_matrix_run(&m, &ro, &st, &err);
     signal(SIGINT, SIG_DFL);
@@ -181,10 +267,16 @@ int sw_cmd_matrix(int argc, char **argv)
     if (pc.tty)
         fprintf(stderr, "\r\033[K");
     sw_matrix_free(&m);
+    const char *res_path = task >= 0 ? tk.results : NULL;
     if (rc < 0)
         return sw_cmd_fail("matrix", &err);
-    printf("matrix: %d cell runs (%d ok, %d failed), %d already recorded; results in %s/results.jsonl\n",
-           st.run, st.ok, st.failed, st.skipped, dir);
+    if (res_path)
+        printf("matrix: %d cell runs (%d ok, %d failed), %d already recorded; records in %s\n", st.run, st.ok,
+               st.failed, st.skipped, res_path);
+    else
+        printf("matrix: %d cell runs (%d ok, %d failed), %d already recorded; results in %s/results.jsonl\n",
+               st.run, st.ok, st.failed, st.skipped, dir);
+    sw_slurm_task_free(&tk);
     if (rc == SW_MATRIX_STOPPED) {
         fprintf(stderr, "shearbench matrix: stopped; every finished cell is recorded, "
                         "run again with --resume to finish\n");
