@@ -1015,6 +1015,7 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
     sw_host h;
     if (sw_host_collect(&h, NULL) == 0)
         host = sw_host_to_json(&h);
+    sw_probe_attach_summary(host);      /* what the report's machines table shows */
 
     loaded_ds ds;
     memset(&ds, 0, sizeof ds);

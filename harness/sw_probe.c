@@ -1258,6 +1258,32 @@ int sw_probe_load_file(const char *path, sw_host_probe *out, sw_error *err)
     return 0;
 }
 
+void sw_probe_attach_summary(json_t *host)
+{
+    if (!json_is_object(host))
+        return;
+    sw_host_probe *p = malloc(sizeof *p);
+    if (!p || sw_probe_load_saved(p, NULL) != 0) {
+        json_object_set_new(host, "probe", json_string(p ? "unavailable:no-probe (run shearbench probe)"
+                                                         : "unavailable:out-of-memory"));
+        free(p);
+        return;
+    }
+    json_t *lat = json_object(), *bw = json_object();
+    for (int i = 0; i < p->nlevels; i++)
+        if (!p->levels[i].unavailable[0])
+            json_object_set_new(lat, p->levels[i].name, json_real(p->levels[i].ns));
+    for (int i = 0; i < p->nbw; i++)
+        if (!strcmp(p->bw[i].kernel, "copy")) {
+            char k[16];
+            snprintf(k, sizeof k, "%d", p->bw[i].threads);
+            json_object_set_new(bw, k, json_real(p->bw[i].gbps));
+        }
+    json_object_set_new(host, "probe", json_pack("{s:I, s:o, s:o}", "created", (json_int_t)p->created_unix,
+                                                 "latency_ns", lat, "copy_gbps", bw));
+    free(p);
+}
+
 int sw_probe_load_saved(sw_host_probe *out, sw_error *err)
 {
     char path[4096];

@@ -228,6 +228,11 @@ int sw_probe_saved_path(const char *hostname, char *out, size_t n, sw_error *err
 int sw_probe_save(const sw_host_probe *p, char *path_out, size_t n, sw_error *err);
 /* Reads this host's saved description. */
 int sw_probe_load_saved(sw_host_probe *out, sw_error *err);
+/* What a result record carries of this host's saved description, as
+ * host.probe: {"created": unix time, "latency_ns": {"L1d": ns, ..., "DRAM":
+ * ns}, "copy_gbps": {"1": GB/s, "2": ...}}, or the string
+ * "unavailable:no-probe (run shearbench probe)". Sets it on `host`. */
+void sw_probe_attach_summary(json_t *host);
 /* Reads a description from a file. */
 int sw_probe_load_file(const char *path, sw_host_probe *out, sw_error *err);
 

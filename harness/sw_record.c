@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "sw_host.h"
+#include "sw_probe.h"
 
 static json_t *stats_json(const double *v, int n)
 {
@@ -81,8 +82,10 @@ json_t *sw_record_build(const sw_opts *o, const sw_volume_info *vi, const sw_run
                             "time", when, "config", cfg, "result", result, "threads", threads);
     if (!host) {
         sw_host h;
-        if (sw_host_collect(&h, NULL) == 0)
+        if (sw_host_collect(&h, NULL) == 0) {
             host = sw_host_to_json(&h);
+            sw_probe_attach_summary(host);
+        }
     } else {
         json_incref(host);
     }

@@ -16,6 +16,7 @@
 #include "sw_image.h"
 #include "sw_record.h"
 #include "sw_report_extra.h"
+#include "sw_report_hosts.h"
 #include "sw_run.h"
 #include "sw_variants.h"
 
@@ -81,6 +82,7 @@ typedef struct rp_round {
 
 typedef struct rp_rec {
     char cell[512], dataset[256], variant[32], label[96], reason[512];
+    char host[128];                     /* native records: the host's name (sw_rhosts_name) */
     char image[1400], checksum[32];    /* last frame file (resolved), its checksum */
     char frame_key[160];                /* what fixes the last frame: frames, step, view, size, effects */
     int ok, vindex, threads, chunk, steal, oversub, frames_timed;
@@ -108,6 +110,7 @@ typedef struct rp_set {
     rp_rec *r;
     int n, cap;
     char host[512];
+    json_t *hosts;                      /* native records' hosts: name -> first host object */
 } rp_set;
 
 static double num(json_t *o, const char *k)
@@ -271,6 +274,8 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
     r->steal = (int)json_integer_value(json_object_get(cfg, "steal_chunk"));
     r->oversub = json_is_true(json_object_get(cfg, "oversubscribed"));
     r->vindex = variant_index(r->variant);
+    if (strcmp(str(j, "kind"), "simulated"))
+        snprintf(r->host, sizeof r->host, "%s", sw_rhosts_name(json_object_get(j, "host")));
     if (!r->dataset[0] || !r->variant[0] || r->threads < 1) {
         snprintf(why, nwhy, "config lacks dataset, variant or threads");
         return -1;
@@ -405,6 +410,8 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
 
 static int same_key(const rp_rec *a, const rp_rec *b)
 {
+    if (strcmp(a->host, b->host))
+        return 0;                       /* the same cell on two hosts is two rows */
     if (a->cell[0] && b->cell[0])
         return !strcmp(a->cell, b->cell);
     return !strcmp(a->dataset, b->dataset) && !strcmp(a->label, b->label) && a->threads == b->threads;
@@ -582,6 +589,8 @@ static void set_free(rp_set *s)
     free(s->r);
     s->r = NULL;
     s->n = s->cap = 0;
+    json_decref(s->hosts);
+    s->hosts = NULL;
 }
 
 static int load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_error *err)
@@ -649,6 +658,13 @@ static int load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_e
                     return sw_error_set(err, "out of memory reading '%s'", path);
                 }
                 sum->records++;
+                if (!r.sim) {
+                    if (!set->hosts)
+                        set->hosts = json_object();
+                    json_t *h = json_object_get(j, "host");
+                    if (set->hosts && !json_object_get(set->hosts, r.host))
+                        json_object_set_new(set->hosts, r.host, json_is_object(h) ? json_deep_copy(h) : json_object());
+                }
                 if (!set->host[0]) {
                     json_t *h = json_object_get(j, "host");
                     if (h)
@@ -2154,6 +2170,91 @@ static int sim_sections(outputs *o, plotter *pl, const rp_set *s, sw_error *err)
 
 /* ---- the whole report ----------------------------------------------------------- */
 
+/* Records of several hosts: every native record's dataset becomes "DATASET
+ * on HOST" (the original kept in base_dataset), so each per-dataset table,
+ * plot and pairing stays within one machine, as simulated rows are kept
+ * apart by machine. */
+static void hosts_apart(rp_set *s)
+{
+    for (int i = 0; i < s->n; i++) {
+        rp_rec *r = &s->r[i];
+        if (r->sim)
+            continue;
+        snprintf(r->base_dataset, sizeof r->base_dataset, "%s", r->dataset);
+        snprintf(r->dataset, sizeof r->dataset, "%.120s on %.120s", r->base_dataset, r->host);
+    }
+}
+
+/* The machines table, and with several hosts new/old (best median over best
+ * median) per dataset and P with the hosts side by side. */
+static int machines_section(outputs *o, const rp_set *s, int nhosts)
+{
+    sw_rx_printf(&o->md, "## Machines\n\n");
+    sw_rx_printf(&o->html, "<h2>Machines</h2>\n");
+    table t;
+    char note[600];
+    if (sw_rhosts_table(s->hosts, &t, note, sizeof note) != 0)
+        return -1;
+    emit(o, nhosts > 1 ? "Machines the records were measured on" : "Machine the records were measured on", &t, note);
+    sw_rx_table_free(&t);
+    if (nhosts < 2)
+        return 0;
+    /* rows: (dataset, P) that some host measured both old and new at */
+    int rows = 0;
+    const char **ds = calloc((size_t)s->n + 1, sizeof *ds);
+    int *ps = calloc((size_t)s->n + 1, sizeof *ps);
+    if (!ds || !ps) {
+        free(ds);
+        free(ps);
+        return -1;
+    }
+    for (int i = 0; i < s->n; i++) {
+        const rp_rec *r = &s->r[i];
+        if (r->sim || !r->ok || strcmp(r->variant, "new") || !isfinite(best_of(s, r->dataset, "old", r->threads)))
+            continue;
+        int k;
+        for (k = 0; k < rows && (strcmp(ds[k], r->base_dataset) || ps[k] != r->threads); k++) {
+        }
+        if (k == rows) {
+            ds[rows] = r->base_dataset;
+            ps[rows++] = r->threads;
+        }
+    }
+    int rc = 0;
+    if (rows > 0) {
+        if (sw_rx_table_init(&t, rows + 1, nhosts + 2, 0x1u) != 0) {
+            rc = -1;
+        } else {
+            sw_rx_table_set(&t, 0, 0, "dataset");
+            sw_rx_table_set(&t, 0, 1, "P");
+            int c = 2;
+            const char *name;
+            json_t *h;
+            json_object_foreach(s->hosts, name, h) {
+                sw_rx_table_set(&t, 0, c, "%s", name);
+                for (int k = 0; k < rows; k++) {
+                    char key[300], x[32];
+                    snprintf(key, sizeof key, "%.120s on %.120s", ds[k], name);
+                    fmt_num(x, sizeof x, best_of(s, key, "new", ps[k]) / best_of(s, key, "old", ps[k]), 3, "-");
+                    sw_rx_table_set(&t, k + 1, c, "%s", x);
+                }
+                c++;
+            }
+            for (int k = 0; k < rows; k++) {
+                sw_rx_table_set(&t, k + 1, 0, "%s", ds[k]);
+                sw_rx_table_set(&t, k + 1, 1, "%d", ps[k]);
+            }
+            emit(o, "new/old per machine: best new median over best old median", &t,
+                 "< 1: new is faster on that machine; '-': that machine has no old and new record at that P. "
+                 "The per-dataset tables below name the machine in their titles.");
+            sw_rx_table_free(&t);
+        }
+    }
+    free(ds);
+    free(ps);
+    return rc;
+}
+
 int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, sw_report_summary *sum,
                     sw_error *err)
 {
@@ -2171,6 +2272,9 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
     }
     for (int i = 0; i < set.n; i++)
         pool_rounds(&set.r[i]);
+    const int nhosts = (int)json_object_size(set.hosts);
+    if (nhosts > 1)
+        hosts_apart(&set);
     for (int i = 0; i < set.n; i++) {
         if (set.r[i].ok)
             sum->ok++;
@@ -2192,7 +2296,9 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
         sw_rx_md(&o.md, inputs[i]);
         sw_rx_printf(&o.md, "`");
     }
-    sw_rx_printf(&o.md, ".%s%s\n\n", set.host[0] ? " Host: " : "", set.host);
+    if (nhosts > 1)
+        snprintf(set.host, sizeof set.host, "%d machines (see Machines)", nhosts);
+    sw_rx_printf(&o.md, ".%s%s\n\n", set.host[0] ? (nhosts > 1 ? " Hosts: " : " Host: ") : "", set.host);
     sw_rx_printf(&o.html, "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
                        "<title>shearbench report</title>\n<style>\n"
                        "body{font-family:sans-serif;margin:2em;max-width:1200px}\n"
@@ -2209,7 +2315,7 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
         sw_rx_printf(&o.html, "</code>");
     }
     if (set.host[0]) {
-        sw_rx_printf(&o.html, ". Host: ");
+        sw_rx_printf(&o.html, nhosts > 1 ? ". Hosts: " : ". Host: ");
         sw_rx_html(&o.html, set.host);
     }
     sw_rx_printf(&o.html, ".</p>\n");
@@ -2219,6 +2325,10 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
                          "memory_provenance,barrier_s,barrier_pct,lock_s,lock_pct,flag_s,flag_pct,idle_s,idle_pct,"
                          "sync_s,sync_provenance,imbalance\n");
 
+    if (nhosts > 0 && machines_section(&o, &set, nhosts) != 0) {
+        sw_error_set(err, "out of memory");
+        goto out;
+    }
     sw_rx_printf(&o.md, "## Speedup\n\n");
     sw_rx_printf(&o.html, "<h2>Speedup</h2>\n");
     sw_rx_printf(&o.csv_paired, "dataset,row,threads,rounds,pooled_ratio,paired_median,paired_min,paired_max\n");
