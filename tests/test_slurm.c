@@ -120,8 +120,21 @@ static void test_submit_refusals(void **state)
     assert_int_equal(json_array_size(json_object_get(man, "jobs")), 0);   /* nothing submitted */
     json_decref(man);
 
-    /* another matrix into the same folder */
+    /* a simulator matrix: a cell a task, one CPU each, several share a node */
     load(dir, "s.ini", SIM, &m2, p2, sizeof p2);
+    char out2[700];
+    snprintf(out2, sizeof out2, "%s/res-sim", dir);
+    submit_without_sbatch(&m2, p2, out2);
+    snprintf(f, sizeof f, "%s/slurm/matrix.sbatch", out2);
+    script = slurp(f);
+    char arr[64];
+    snprintf(arr, sizeof arr, "#SBATCH --array=0-%d\n", m2.ncells - 1);
+    assert_non_null(strstr(script, arr));
+    assert_non_null(strstr(script, "#SBATCH --cpus-per-task=1\n"));
+    assert_null(strstr(script, "--exclusive"));
+    free(script);
+
+    /* another matrix into the first folder */
     sw_slurm_opts so = { 0 };
     assert_int_equal(sw_slurm_submit(&m2, p2, out, &so, stdout, &err), -1);
     assert_non_null(strstr(err.msg, "holds the Slurm run of matrix 'sl'"));

@@ -181,7 +181,16 @@ n=$(grep -c '"slurm":{"job_id":[0-9]*,"array_task_id":[0-9]*,"node":"'"$HOST"'"'
 [ "$n" = "$(grep -c '' "$OUT/results.jsonl")" ] || die "records without their slurm job, task and node"
 say "merged $(grep -c '' "$OUT/results.jsonl") records = $NTASKS cells x $ROUNDS rounds, after one cancelled task"
 
-# 4. a controller that does not answer
+# 4. a submission Slurm refuses (no such partition): its message, nothing recorded
+set +e
+msg=$("$BIN" matrix "$MATRIX" --slurm --out "$T/results-p" --partition no-such-partition 2>&1); rc=$?
+set -e
+[ $rc -ne 0 ] || die "a submission to an unknown partition exited 0"
+grep -q 'sbatch refused the array: .*[Pp]artition' <<<"$msg" || die "unclear error for an unknown partition: $msg"
+grep -q '"jobs": \[\]' "$T/results-p/slurm/manifest.json" || die "a refused submission was recorded as a job"
+say "unknown partition: $msg"
+
+# 5. a controller that does not answer
 kill "$(cat "$T/slurmctld.pid")"; rm -f "$T/slurmctld.pid"
 set +e
 msg=$("$BIN" matrix "$MATRIX" --slurm --out "$T/results-2" 2>&1); rc=$?
