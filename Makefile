@@ -16,7 +16,7 @@ CXX   ?= c++
 DEB_PACKAGES := build-essential pkg-config libvolpack1-dev mricron-data \
   libopenexr-dev libopenimageio-dev libpfm4-dev libhwloc-dev libniftiio-dev \
   libznz-dev libjansson-dev libinih-dev libcmocka-dev libnuma-dev zlib1g-dev \
-  gnuplot-nox chromium slurm-wlm munge
+  gnuplot-nox chromium slurm-wlm munge clang libfuzzer-14-dev
 
 SANITIZE ?=
 ifeq ($(SANITIZE),)
@@ -34,8 +34,13 @@ else ifeq ($(SANITIZE),undefined)
 else ifeq ($(SANITIZE),thread)
   BUILD ?= build-tsan
   SANFLAGS := -fsanitize=thread
+else ifeq ($(SANITIZE),fuzzer)
+  # the library for libFuzzer targets (make fuzz-smoke): clang, coverage
+  # instrumentation without libFuzzer's main, ASan and UBSan (UB aborts)
+  BUILD ?= build-fuzz
+  SANFLAGS := -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
 else
-  $(error unknown SANITIZE='$(SANITIZE)': use address,undefined | address | undefined | thread)
+  $(error unknown SANITIZE='$(SANITIZE)': use address,undefined | address | undefined | thread | fuzzer)
 endif
 
 OPT      ?= -O2
@@ -77,11 +82,17 @@ CXX_SRCS := $(wildcard $(addsuffix /*.cc,$(MODULE_DIRS)))
 OBJS     := $(C_SRCS:%.c=$(BUILD)/%.o) $(CXX_SRCS:%.cc=$(BUILD)/%.o)
 TEST_SRCS:= $(wildcard tests/test_*.c)
 TESTS    := $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
+# Fuzz targets (tests/fuzz/fuzz_NAME.c): with any compiler they link
+# tests/fuzz/driver.c and run their corpus tests/fuzz/corpus/NAME in
+# `make test`; with clang they are libFuzzer programs (fuzz-smoke, fuzz).
+FUZZ_SRCS  := $(wildcard tests/fuzz/fuzz_*.c)
+FUZZ_NAMES := $(FUZZ_SRCS:tests/fuzz/fuzz_%.c=%)
+FUZZ_PLAIN := $(FUZZ_NAMES:%=$(BUILD)/tests/fuzz/fuzz_%)
 BIN      := $(BUILD)/shearbench
 STAMP    := $(BUILD)/.deps-ok
 
 
-.PHONY: all deps run test check-tsan check-slurm bench-serial bench-parallel bench-sim bench-effects check-fp pgo clean
+.PHONY: all deps run test check-tsan check-slurm fuzz-build fuzz-corpus fuzz-smoke fuzz bench-serial bench-parallel bench-sim bench-effects check-fp pgo clean
 all: $(BIN)
 
 # Dependencies: install what is missing (root), or say the one line to run.
@@ -120,8 +131,12 @@ $(BUILD)/tests/%: tests/%.c $(BUILD)/libshearbench.a tests/sw_test.h tests/sw_te
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) $< $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -lcmocka -o $@
 
-test: $(BIN) $(TESTS)
-	@BUILD=$(BUILD) tests/run.sh $(TESTS)
+$(BUILD)/tests/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/driver.c $(wildcard tests/fuzz/*.h) $(BUILD)/libshearbench.a | $(STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) -Itests/fuzz $(CFLAGS) $< tests/fuzz/driver.c $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -o $@
+
+test: $(BIN) $(TESTS) $(FUZZ_PLAIN)
+	@BUILD=$(BUILD) tests/run.sh $(TESTS) $(FUZZ_PLAIN)
 
 # The thread team under ThreadSanitizer: the determinism matrix of the
 # variants (tests/test_variants.c) in a TSan build of its own.
@@ -207,6 +222,40 @@ check-fp:
 bench-sim: $(BIN)
 	$(BIN) sim --bench --machine sim-dsm
 	$(BIN) sim --machine sim-dsm --procs 32 --dataset mri-brain-256 --variant new --frames 1
+
+# Coverage-guided fuzzing (clang, libFuzzer, ASan + UBSan): every target over
+# its seed corpus, then FUZZ_SECONDS of fuzzing each; a crash, leak, UBSan
+# report or timeout fails with the reproducer's path (tests/fuzz/run.sh).
+# `make fuzz TARGET=name [FUZZ_SECONDS=N]` runs one (N = 0: until stopped).
+FUZZ_SECONDS ?= 20
+FUZZ_BIN := build-fuzz/fuzz
+FUZZ_CFLAGS := -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+fuzz-build:
+	$(MAKE) --no-print-directory SANITIZE=fuzzer CC=clang CXX=clang++ ARCH= build-fuzz/libshearbench.a
+	@mkdir -p $(FUZZ_BIN)
+	@for n in $(FUZZ_NAMES); do \
+	  if [ ! $(FUZZ_BIN)/fuzz_$$n -nt tests/fuzz/fuzz_$$n.c ] || [ build-fuzz/libshearbench.a -nt $(FUZZ_BIN)/fuzz_$$n ]; then \
+	    echo "clang fuzz_$$n"; \
+	    clang $(CPPFLAGS) -Itests/fuzz -std=c11 -O1 -g -ffp-contract=off $(FUZZ_CFLAGS) -pthread \
+	      -c tests/fuzz/fuzz_$$n.c -o $(FUZZ_BIN)/fuzz_$$n.o && \
+	    clang++ $(FUZZ_CFLAGS) -pthread $(FUZZ_BIN)/fuzz_$$n.o build-fuzz/libshearbench.a $(LDLIBS) \
+	      -o $(FUZZ_BIN)/fuzz_$$n || exit 1; \
+	  fi; done
+# The seed corpora of the binary and record formats (committed; re-made
+# when a loader's format changes): tests/fuzz/corpus_gen.c.
+fuzz-corpus: $(BUILD)/libshearbench.a
+	@mkdir -p $(BUILD)/tests/fuzz
+	$(CC) $(CPPFLAGS) $(CFLAGS) tests/fuzz/corpus_gen.c $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -o $(BUILD)/tests/fuzz/corpus_gen
+	$(BUILD)/tests/fuzz/corpus_gen tests/fuzz/corpus
+	@for f in harness/matrices/*.ini; do cp "$$f" "tests/fuzz/corpus/matrix/shipped-$$(basename $$f)"; done
+	@for f in datasets/scenes/*.scene; do cp "$$f" "tests/fuzz/corpus/scene/shipped-$$(basename $$f)"; done
+	@for f in machines/*.machine; do cp "$$f" "tests/fuzz/corpus/machine/shipped-$$(basename $$f)"; done
+	@for f in machines/events/*.events; do cp "$$f" "tests/fuzz/corpus/events/shipped-$$(basename $$f)"; done
+fuzz-smoke: fuzz-build
+	tests/fuzz/run.sh $(FUZZ_BIN) $(FUZZ_SECONDS) $(FUZZ_NAMES)
+fuzz: fuzz-build
+	@[ -n "$(TARGET)" ] || { echo "make fuzz TARGET=name: one of $(FUZZ_NAMES)" >&2; exit 2; }
+	tests/fuzz/run.sh $(FUZZ_BIN) $(if $(filter command line,$(origin FUZZ_SECONDS)),$(FUZZ_SECONDS),0) $(TARGET)
 
 clean:
 	rm -rf build build-asan build-ubsan build-tsan build-*

@@ -89,17 +89,19 @@ static inline int32_t sw_skip_find(int32_t *lk, int32_t u)
 typedef float sw_vf __attribute__((vector_size(4 * SW_VW)));
 typedef int32_t sw_vi __attribute__((vector_size(4 * SW_VW)));
 #if SW_VW == 8
+/* lane numbers as a vector; shuffle indices as lists (__builtin_shufflevector,
+ * GCC >= 12 and clang) */
 #define SW_LANES { 0, 1, 2, 3, 4, 5, 6, 7 }
-#define SW_EVEN { 0, 2, 4, 6, 8, 10, 12, 14 }
-#define SW_ODD { 1, 3, 5, 7, 9, 11, 13, 15 }
-#define SW_ZIP_LO { 0, 8, 1, 9, 2, 10, 3, 11 }
-#define SW_ZIP_HI { 4, 12, 5, 13, 6, 14, 7, 15 }
+#define SW_EVEN 0, 2, 4, 6, 8, 10, 12, 14
+#define SW_ODD 1, 3, 5, 7, 9, 11, 13, 15
+#define SW_ZIP_LO 0, 8, 1, 9, 2, 10, 3, 11
+#define SW_ZIP_HI 4, 12, 5, 13, 6, 14, 7, 15
 #else
 #define SW_LANES { 0, 1, 2, 3 }
-#define SW_EVEN { 0, 2, 4, 6 }
-#define SW_ODD { 1, 3, 5, 7 }
-#define SW_ZIP_LO { 0, 4, 1, 5 }
-#define SW_ZIP_HI { 2, 6, 3, 7 }
+#define SW_EVEN 0, 2, 4, 6
+#define SW_ODD 1, 3, 5, 7
+#define SW_ZIP_LO 0, 4, 1, 5
+#define SW_ZIP_HI 2, 6, 3, 7
 #endif
 _Static_assert(SW_VW <= SW_SCRATCH_PAD, "the decode buffers' padding covers a vector");
 _Static_assert(SW_VOX_SHADED_OPACITY == 2 && SW_VOX_SCALAR_OPACITY == 0 && SW_VOX_SCALAR_SCALAR == 1,
@@ -629,7 +631,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                             float *px = row + (size_t)u * 2;
                             SW_TRACE_R(px, 2 * SW_VW * sizeof(float));
                             const sw_vf lo = sw_vf_load(px), hi = sw_vf_load(px + SW_VW);
-                            const sw_vf pa = __builtin_shuffle(lo, hi, (sw_vi)SW_ODD);
+                            const sw_vf pa = __builtin_shufflevector(lo, hi, SW_ODD);
                             const sw_vi in = (sw_vi)SW_LANES < (ue - u), clear = pa < maxop;
                             const sw_vi m = in & clear & (al > 0.0f);
                             const unsigned bits = sw_vi_bits(m);
@@ -641,14 +643,14 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                 const sw_vf cl = wb1 * sw_vf_load(CB + X + 1) + wb0 * sw_vf_load(CB + X) +
                                                  wa1 * sw_vf_load(CA + X + 1) + wa0 * sw_vf_load(CA + X);
 #endif
-                                const sw_vf pc = __builtin_shuffle(lo, hi, (sw_vi)SW_EVEN);
+                                const sw_vf pc = __builtin_shufflevector(lo, hi, SW_EVEN);
                                 const sw_vf t = 1.0f - pa;
                                 sw_vf na_ = pa + t * al;
                                 na_ = sw_vf_select(na_ > 1.0f, (sw_vf){ 0 } + 1.0f, na_);
                                 const sw_vf nc = sw_vf_select(m, pc + t * cl, pc);
                                 const sw_vf nal = sw_vf_select(m, na_, pa);
-                                const sw_vf o0 = __builtin_shuffle(nc, nal, (sw_vi)SW_ZIP_LO);
-                                const sw_vf o1 = __builtin_shuffle(nc, nal, (sw_vi)SW_ZIP_HI);
+                                const sw_vf o0 = __builtin_shufflevector(nc, nal, SW_ZIP_LO);
+                                const sw_vf o1 = __builtin_shufflevector(nc, nal, SW_ZIP_HI);
                                 SW_TRACE_W(px, 2 * SW_VW * sizeof(float));
                                 memcpy(px, &o0, sizeof o0);
                                 memcpy(px + SW_VW, &o1, sizeof o1);

@@ -1,0 +1,18 @@
+/* .den (VolPack's volume files): sw_load_den on a file holding the input. */
+#include "fuzz_volume.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    if (size > FUZZ_MAX_INPUT)
+        return 0;
+    const char *p = fuzz_file("in.den", data, size);
+    sw_volume v;
+    sw_error err = { { 0 }, 0 };
+    if (sw_load_den(p, &v, &err) == 0) {
+        fuzz_check_volume(&v, "den");
+        sw_volume_free(&v);
+    } else {
+        FUZZ_REQUIRE(err.msg[0], "den: failed without a message");
+    }
+    return 0;
+}
