@@ -39,8 +39,12 @@ else ifeq ($(SANITIZE),fuzzer)
   # instrumentation without libFuzzer's main, ASan and UBSan (UB aborts)
   BUILD ?= build-fuzz
   SANFLAGS := -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+else ifeq ($(SANITIZE),coverage)
+  # clang's source-based coverage (make fuzz-coverage)
+  BUILD ?= build-cov
+  SANFLAGS := -fprofile-instr-generate -fcoverage-mapping
 else
-  $(error unknown SANITIZE='$(SANITIZE)': use address,undefined | address | undefined | thread | fuzzer)
+  $(error unknown SANITIZE='$(SANITIZE)': use address,undefined | address | undefined | thread | fuzzer | coverage)
 endif
 
 OPT      ?= -O2
@@ -92,7 +96,7 @@ BIN      := $(BUILD)/shearbench
 STAMP    := $(BUILD)/.deps-ok
 
 
-.PHONY: all deps run test check-tsan check-slurm fuzz-build fuzz-corpus fuzz-smoke fuzz bench-serial bench-parallel bench-sim bench-effects check-fp pgo clean
+.PHONY: all deps run test check-tsan check-slurm fuzz-build fuzz-corpus fuzz-coverage fuzz-smoke fuzz print-fuzz-inc print-ldlibs bench-serial bench-parallel bench-sim bench-effects check-fp pgo clean
 all: $(BIN)
 
 # Dependencies: install what is missing (root), or say the one line to run.
@@ -229,6 +233,7 @@ bench-sim: $(BIN)
 # `make fuzz TARGET=name [FUZZ_SECONDS=N]` runs one (N = 0: until stopped).
 FUZZ_SECONDS ?= 20
 FUZZ_BIN := build-fuzz/fuzz
+FUZZ_INC := -D_GNU_SOURCE $(addprefix -I,$(MODULE_DIRS)) -I/usr/include/nifti -Itests/fuzz
 FUZZ_CFLAGS := -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
 fuzz-build:
 	$(MAKE) --no-print-directory SANITIZE=fuzzer CC=clang CXX=clang++ ARCH= build-fuzz/libshearbench.a
@@ -236,7 +241,7 @@ fuzz-build:
 	@for n in $(FUZZ_NAMES); do \
 	  if [ ! $(FUZZ_BIN)/fuzz_$$n -nt tests/fuzz/fuzz_$$n.c ] || [ build-fuzz/libshearbench.a -nt $(FUZZ_BIN)/fuzz_$$n ]; then \
 	    echo "clang fuzz_$$n"; \
-	    clang $(CPPFLAGS) -Itests/fuzz -std=c11 -O1 -g -ffp-contract=off $(FUZZ_CFLAGS) -pthread \
+	    clang $(FUZZ_INC) -std=c11 -O1 -g -ffp-contract=off $(FUZZ_CFLAGS) -pthread \
 	      -c tests/fuzz/fuzz_$$n.c -o $(FUZZ_BIN)/fuzz_$$n.o && \
 	    clang++ $(FUZZ_CFLAGS) -pthread $(FUZZ_BIN)/fuzz_$$n.o build-fuzz/libshearbench.a $(LDLIBS) \
 	      -o $(FUZZ_BIN)/fuzz_$$n || exit 1; \
@@ -251,6 +256,14 @@ fuzz-corpus: $(BUILD)/libshearbench.a
 	@for f in datasets/scenes/*.scene; do cp "$$f" "tests/fuzz/corpus/scene/shipped-$$(basename $$f)"; done
 	@for f in machines/*.machine; do cp "$$f" "tests/fuzz/corpus/machine/shipped-$$(basename $$f)"; done
 	@for f in machines/events/*.events; do cp "$$f" "tests/fuzz/corpus/events/shipped-$$(basename $$f)"; done
+# Which error messages of the parsers the seed corpora reach (clang coverage).
+fuzz-coverage:
+	$(MAKE) --no-print-directory SANITIZE=coverage CC=clang CXX=clang++ ARCH= OPT=-O0 build-cov/libshearbench.a
+	tests/fuzz/coverage.sh build-cov/libshearbench.a $(FUZZ_NAMES)
+print-fuzz-inc:
+	@echo $(FUZZ_INC)
+print-ldlibs:
+	@echo $(LDLIBS)
 fuzz-smoke: fuzz-build
 	tests/fuzz/run.sh $(FUZZ_BIN) $(FUZZ_SECONDS) $(FUZZ_NAMES)
 fuzz: fuzz-build
