@@ -93,24 +93,43 @@ static int make_temp(const char *path, const char *suffix, char *tmp, size_t n, 
     return 0;
 }
 
-static int commit_temp(const char *tmp, const char *path, sw_error *err)
+/* Makes the temporary file the real one: fsync and close are checked (a
+ * full disk or a quota may only show there), the rename happens only when
+ * both succeeded, and on any failure the temporary file is removed. */
+static int commit_temp(int fd, const char *tmp, const char *path, sw_error *err)
 {
-    if (rename(tmp, path) != 0) {
-        int e = errno;
+    int e = 0;
+    if (fsync(fd) != 0)
+        e = errno;
+    if (close(fd) != 0 && !e)
+        e = errno;
+    if (!e && rename(tmp, path) != 0)
+        e = errno;
+    if (e) {
         unlink(tmp);
-        return sw_error_set(err, "cannot write '%s': rename: %s", path, strerror(e));
+        return sw_error_set(err, "cannot write '%s': %s", path, strerror(e));
     }
     return 0;
+}
+
+/* Gives up on a temporary file: closes and removes it. */
+static void drop_temp(int fd, const char *tmp)
+{
+    close(fd);
+    unlink(tmp);
 }
 
 /* ---- OpenEXR (OpenEXRCore) ---------------------------------------------- */
 
 typedef struct exr_stream {
     int  fd;
-    char msg[512];          /* first message the library reported */
+    int  write_errno;       /* first failed write(2), 0 if none */
+    char msg[512];          /* first message the library or a callback reported */
 } exr_stream;
 
-static void exr_error_cb(exr_const_context_t ctxt, exr_result_t code, const char *msg)
+/* Reading: the library's messages go to the stream's msg. A read context
+ * takes no lock, so asking it for the user data here is safe. */
+static void exr_read_error_cb(exr_const_context_t ctxt, exr_result_t code, const char *msg)
 {
     void *ud = NULL;
     if (exr_get_user_data(ctxt, &ud) != EXR_ERR_SUCCESS || !ud)
@@ -118,6 +137,19 @@ static void exr_error_cb(exr_const_context_t ctxt, exr_result_t code, const char
     exr_stream *s = ud;
     if (!s->msg[0])
         snprintf(s->msg, sizeof s->msg, "%s", msg ? msg : exr_get_default_error_message(code));
+}
+
+/* Writing: OpenEXRCore calls this while it holds the write context's
+ * (non-recursive) lock, e.g. from exr_write_header when our write callback
+ * fails, so it must not call back into the context: exr_get_user_data would
+ * wait on that lock forever. It only keeps the library from printing to
+ * stderr; failed writes leave their errno in the stream themselves
+ * (exr_write_cb), and other failures are told by their result code. */
+static void exr_write_error_cb(exr_const_context_t ctxt, exr_result_t code, const char *msg)
+{
+    (void)ctxt;
+    (void)code;
+    (void)msg;
 }
 
 static int64_t exr_write_cb(exr_const_context_t ctxt, void *ud, const void *buf, uint64_t sz,
@@ -131,7 +163,12 @@ static int64_t exr_write_cb(exr_const_context_t ctxt, void *ud, const void *buf,
         if (w < 0 && errno == EINTR)
             continue;
         if (w <= 0) {
-            error_cb(ctxt, EXR_ERR_WRITE_IO, "write failed: %s", w < 0 ? strerror(errno) : "short write");
+            int e = w < 0 ? errno : EIO;    /* a write of 0 bytes: nothing to wait for */
+            if (!s->write_errno) {
+                s->write_errno = e;
+                snprintf(s->msg, sizeof s->msg, "%s", strerror(e));
+            }
+            error_cb(ctxt, EXR_ERR_WRITE_IO, "write failed: %s", strerror(e));
             return -1;
         }
         p += w;
@@ -196,7 +233,7 @@ static int exr_write(const char *path, const sw_image *img, sw_error *err)
         return -1;
 
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    init.error_handler_fn = exr_error_cb;
+    init.error_handler_fn = exr_write_error_cb;
     init.write_fn = exr_write_cb;
     init.user_data = &s;
     exr_context_t ctx = NULL;
@@ -273,15 +310,13 @@ out:
         exr_encoding_destroy(ctx, &enc);
     if (ctx && (rv = exr_finish(&ctx)) && rc == 0)
         rc = exr_fail(err, "write", path, "finish", rv, &s);
-    if (rc == 0 && fsync(s.fd) != 0)
-        rc = sw_error_set(err, "cannot write '%s': %s", path, strerror(errno));
-    if (close(s.fd) != 0 && rc == 0)
-        rc = sw_error_set(err, "cannot write '%s': %s", path, strerror(errno));
+    if (rc == 0 && s.write_errno)       /* a failed write the library did not pass on */
+        rc = sw_error_set(err, "cannot write '%s': %s", path, strerror(s.write_errno));
     if (rc) {
-        unlink(tmp);
+        drop_temp(s.fd, tmp);
         return -1;
     }
-    return commit_temp(tmp, path, err);
+    return commit_temp(s.fd, tmp, path, err);
 }
 
 static int read_with_oiio(const char *path, sw_image *img, sw_error *err);
@@ -292,7 +327,7 @@ static int exr_read(const char *path, sw_image *img, sw_error *err)
     if (s.fd < 0)
         return sw_error_set(err, "cannot read '%s': %s", path, strerror(errno));
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
-    init.error_handler_fn = exr_error_cb;
+    init.error_handler_fn = exr_read_error_cb;
     init.read_fn = exr_read_cb;
     init.size_fn = exr_size_cb;
     init.user_data = &s;
@@ -452,15 +487,16 @@ static int png_write(const char *path, const sw_image *img, sw_error *err)
         sw_free(buf);
         return -1;
     }
-    close(fd);
-    int rc = sw_oiio_write_u8(tmp, img->width, img->height, nch, buf, err);
+    /* OpenImageIO writes into the temporary file's descriptor through a
+     * checked stream; the real name picks the format and names the file in
+     * messages. */
+    int rc = sw_oiio_write_u8_fd(fd, path, img->width, img->height, nch, buf, err);
     sw_free(buf);
     if (rc) {
-        unlink(tmp);
-        /* The message names the temporary file; name the real one. */
-        return sw_error_prefix(err, "cannot write '%s'", path);
+        drop_temp(fd, tmp);
+        return -1;
     }
-    return commit_temp(tmp, path, err);
+    return commit_temp(fd, tmp, path, err);
 }
 
 static int read_with_oiio(const char *path, sw_image *img, sw_error *err)
@@ -512,6 +548,46 @@ int sw_image_read(const char *path, sw_image *img, sw_error *err)
     if (format_of(path) == FMT_EXR)
         return exr_read(path, img, err);
     return read_with_oiio(path, img, err);
+}
+
+int sw_image_file_matches(const char *path, const sw_image *img, sw_error *err)
+{
+    if (check_image(img, path, err))
+        return -1;
+    image_format f = format_of(path);
+    if (f == FMT_UNKNOWN)
+        return sw_error_usage(err, "'%s': unknown image extension (use .exr or .png)", path);
+    sw_image got = SW_IMAGE_INIT;
+    if (sw_image_read(path, &got, err))
+        return -1;
+    int rc = 0;
+    if (got.width != img->width || got.height != img->height) {
+        rc = sw_error_set(err, "'%s' is %dx%d, the image is %dx%d", path, got.width, got.height,
+                          img->width, img->height);
+    } else if (f == FMT_EXR) {
+        if (sw_image_checksum(&got) != sw_image_checksum(img))
+            rc = sw_error_set(err, "'%s' holds other pixels (checksum %016llx, the image's is %016llx)",
+                              path, (unsigned long long)sw_image_checksum(&got),
+                              (unsigned long long)sw_image_checksum(img));
+    } else {
+        /* 8 bits, unassociated: each sample read back (and re-associated)
+         * is within about one step of the clamped original. */
+        const double tol = 1.0 / 255 + 1e-5;
+        size_t npx = (size_t)img->width * (size_t)img->height;
+        for (size_t i = 0; i < npx && rc == 0; i++) {
+            const float *p = img->rgba + i * 4, *q = got.rgba + i * 4;
+            double a = SW_MIN(SW_MAX((double)p[3], 0.0), 1.0);
+            for (int c = 0; c < 4 && rc == 0; c++) {
+                double want = c == 3 ? a : SW_MIN(SW_MAX((double)p[c], 0.0), a);
+                if (!(fabs((double)q[c] - want) <= tol))
+                    rc = sw_error_set(err, "'%s' holds other pixels (pixel (%zu, %zu) channel %d: %g, "
+                                           "the image has %g)", path, i % (size_t)img->width,
+                                      i / (size_t)img->width, c, (double)q[c], want);
+            }
+        }
+    }
+    sw_image_free(&got);
+    return rc;
 }
 
 int sw_image_compare(const sw_image *a, const sw_image *b, double visible_threshold,

@@ -20,7 +20,9 @@
  * Ownership: sw_image_alloc/sw_image_read fill an sw_image whose `rgba` the
  * caller releases with sw_image_free (safe on a zeroed or freed image).
  * Writes are atomic: a temporary file in the target directory, renamed on
- * success; on failure nothing is left behind.
+ * success; on failure nothing is left behind. Every write(2), the fsync and
+ * the close are checked, so a full disk, a quota, EIO or EFBIG is an error
+ * that carries its errno (never a truncated file renamed into place).
  */
 #ifndef SW_IMAGE_H
 #define SW_IMAGE_H
@@ -53,6 +55,13 @@ int sw_image_write(const char *path, const sw_image *img, sw_error *err);
 
 /* Reads into a freshly allocated image (img's old contents are not freed). */
 int sw_image_read(const char *path, sw_image *img, sw_error *err);
+
+/* 0 when the file at `path` holds `img` as sw_image_write writes it: it
+ * decodes, has img's size, and its pixels are img's (EXR: bit-identical;
+ * PNG: every sample within one 8-bit step of img clamped to [0, 1]). -1
+ * otherwise, with the reason (unreadable, truncated, other size or pixels).
+ * For reusing a file written before instead of writing it again. */
+int sw_image_file_matches(const char *path, const sw_image *img, sw_error *err);
 
 /* Difference between two images of the same size, over R, G and B only:
  * alpha is not counted, because colour is premultiplied and so already

@@ -724,7 +724,9 @@ static void save_image(const char *out_dir, const sw_matrix_cell *c, const sw_im
     sw_error err = { { 0 }, 0 };
     if (sw_mkdir_p(path, &err) == 0) {
         snprintf(path, sizeof path, "%s/%s", out_dir, rel);
-        if (access(path, R_OK) == 0 || sw_image_write(path, img, &err) == 0) {
+        /* a file left by an earlier run (--resume) is reused only when it
+         * holds this image: a full disk may have left it empty or cut */
+        if (sw_image_file_matches(path, img, NULL) == 0 || sw_image_write(path, img, &err) == 0) {
             json_object_set_new(rec, "image", json_string(rel));
             return;
         }

@@ -3,10 +3,15 @@
 // across the C boundary.
 #include "sw_oiio.h"
 
+#include <cerrno>
 #include <cstring>
 #include <exception>
 #include <string>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
@@ -23,14 +28,72 @@ static std::string oiio_message(const std::string &s)
     return m;
 }
 
-extern "C" int sw_oiio_write_u8(const char *path, int w, int h, int nch, const float *pixels,
-                                sw_error *err)
+// Writes go through our own IOProxy on the caller's descriptor: OIIO's
+// file proxy (and libpng behind it) can report success for a file that a
+// full disk cut short, so every write(2) is checked here and the first
+// failure (ENOSPC, EDQUOT, EIO, EFBIG, a short write) is kept with its errno.
+namespace {
+class FdProxy final : public Filesystem::IOProxy {
+public:
+    FdProxy(int fd, const std::string &name) : IOProxy(name, Write), fd_(fd) {}
+    const char *proxytype() const override { return "shearbench-fd"; }
+    void close() override { m_mode = Closed; }     // the caller owns the descriptor
+    bool seek(int64_t offset) override
+    {
+        if (offset < 0)
+            return false;
+        m_pos = offset;
+        return true;
+    }
+    size_t read(void *, size_t) override { return 0; }
+    size_t pread(void *, size_t, int64_t) override { return 0; }
+    size_t write(const void *buf, size_t size) override
+    {
+        size_t w = pwrite(buf, size, m_pos);
+        m_pos += (int64_t)w;
+        return w;
+    }
+    size_t pwrite(const void *buf, size_t size, int64_t offset) override
+    {
+        const char *p = static_cast<const char *>(buf);
+        size_t done = 0;
+        while (done < size) {
+            ssize_t w = ::pwrite(fd_, p + done, size - done, (off_t)offset + (off_t)done);
+            if (w < 0 && errno == EINTR)
+                continue;
+            if (w <= 0) {
+                if (!errno_)
+                    errno_ = w < 0 ? errno : EIO;   // a write of 0 bytes: nothing to wait for
+                break;
+            }
+            done += (size_t)w;
+        }
+        return done;
+    }
+    size_t size() const override
+    {
+        struct stat st;
+        return fstat(fd_, &st) == 0 ? (size_t)st.st_size : 0;
+    }
+    int failed_errno() const { return errno_; }
+
+private:
+    int fd_;
+    int errno_ = 0;
+};
+}  // namespace
+
+extern "C" int sw_oiio_write_u8_fd(int fd, const char *name, int w, int h, int nch,
+                                   const float *pixels, sw_error *err)
 {
     try {
-        auto out = ImageOutput::create(path);
+        auto out = ImageOutput::create(name);
         if (!out)
-            return sw_error_set(err, "cannot write '%s': %s", path,
+            return sw_error_set(err, "cannot write '%s': %s", name,
                                 oiio_message(OIIO::geterror()).c_str());
+        if (!out->supports("ioproxy"))
+            return sw_error_set(err, "cannot write '%s': the %s writer of OpenImageIO cannot write "
+                                     "through a checked stream", name, out->format_name());
         ImageSpec spec(w, h, nch, TypeDesc::UINT8);
         if (nch == 4) {
             spec.alpha_channel = 3;
@@ -38,20 +101,23 @@ extern "C" int sw_oiio_write_u8(const char *path, int w, int h, int nch, const f
             // writer from doing it again (in 8 bits, which loses precision).
             spec.attribute("oiio:UnassociatedAlpha", 1);
         }
-        if (!out->open(path, spec))
-            return sw_error_set(err, "cannot write '%s': %s", path,
-                                oiio_message(out->geterror()).c_str());
-        if (!out->write_image(TypeDesc::FLOAT, pixels)) {
-            std::string m = oiio_message(out->geterror());
-            out->close();
-            return sw_error_set(err, "cannot write '%s': %s", path, m.c_str());
-        }
-        if (!out->close())
-            return sw_error_set(err, "cannot write '%s': %s", path,
-                                oiio_message(out->geterror()).c_str());
+        FdProxy proxy(fd, name);
+        Filesystem::IOProxy *pp = &proxy;
+        spec.attribute("oiio:ioproxy", TypeDesc::PTR, &pp);
+        bool ok = out->open(name, spec) && out->write_image(TypeDesc::FLOAT, pixels);
+        std::string m = ok ? std::string() : oiio_message(out->geterror());
+        // close() flushes the encoder's last bytes, so it runs even after a
+        // failure (it is what writes most of a small PNG).
+        bool closed = out->close();
+        if (ok && !closed)
+            m = oiio_message(out->geterror());
+        if (proxy.failed_errno())
+            return sw_error_set(err, "cannot write '%s': %s", name, strerror(proxy.failed_errno()));
+        if (!ok || !closed)
+            return sw_error_set(err, "cannot write '%s': %s", name, m.c_str());
         return 0;
     } catch (const std::exception &e) {
-        return sw_error_set(err, "cannot write '%s': %s", path, e.what());
+        return sw_error_set(err, "cannot write '%s': %s", name, e.what());
     }
 }
 

@@ -17,10 +17,14 @@ extern "C" {
 #include "sw_util.h"
 
 /* Writes w x h pixels of `nch` interleaved float channels (3 = RGB,
- * 4 = RGBA with unassociated alpha) to `path`, format chosen from the
- * extension, quantized to 8 bits per channel (rounded, clamped to [0,1]). */
-int sw_oiio_write_u8(const char *path, int w, int h, int nch, const float *pixels,
-                     sw_error *err);
+ * 4 = RGBA with unassociated alpha), quantized to 8 bits per channel
+ * (rounded, clamped to [0,1]), into the open descriptor `fd` from offset 0;
+ * `name`'s extension picks the format and names the file in messages. Every
+ * write(2) is checked (the format writers do not always look): a failed or
+ * short write is an error carrying its errno (ENOSPC, EDQUOT, EIO, EFBIG).
+ * fd is neither synced nor closed: the caller does both and checks them. */
+int sw_oiio_write_u8_fd(int fd, const char *name, int w, int h, int nch, const float *pixels,
+                        sw_error *err);
 
 /* Reads the first subimage of `path` as float. *pixels is allocated with
  * sw_malloc (free with sw_free), *nch channels per pixel; *unassociated is
