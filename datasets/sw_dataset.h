@@ -37,16 +37,31 @@
  * from the cache when a valid copy is there (see below). */
 int sw_dataset_load(const char *spec, sw_volume *out, sw_error *err);
 
-/* ---- loaders (one per format); `path` names the file in messages ---- */
+/* ---- loaders (one per format); `path` names the file in messages ----
+ *
+ * Reading is bounded: a loader reads its header first (a text header at
+ * most 1 MiB), checks it, and then reads exactly the bytes it implies, at
+ * most SW_DS_MAX_DATA_BYTES of voxels. A data file must end where the
+ * header says: fewer bytes is a truncated file, more is refused as trailing
+ * data (.den, NIfTI, MetaImage and NRRD alike; none of our writers or the
+ * shipped data leave bytes after the voxels, and a header that undercounts
+ * would give another volume). gzip files are inflated as they are read and
+ * must be whole: a stream without its CRC and length trailer is refused. A
+ * data file named by a header (.mhd, .nhdr, a .hdr/.img pair) may be
+ * absolute or climb with ../; the volume's source then shows the resolved
+ * path, "header (data: /resolved/path)". */
+#define SW_DS_MAX_DATA_BYTES ((size_t)8 << 30)
 
 /* VolPack/SPLASH density file: 62-byte header (version, orig/extr/map
  * min/max/len triples of shorts, warps, map_length), then map_length 8-bit
  * voxels. Either byte order; gzip-compressed files are read transparently.
  * The header's map_len must be >= 1, match map_length, and match the bytes
- * that follow. Spacing 1. */
+ * that follow, exactly. Spacing 1. */
 int sw_load_den(const char *path, sw_volume *out, sw_error *err);
 /* NIfTI-1 single file (.nii, .nii.gz) through nifticlib. dim[0] 1..7, a
- * 3D volume (extra dims must be 1), pixdim[1..3] as spacing (1 where the
+ * 3D volume (extra dims must be 1), vox_offset a whole number >= 352 (the
+ * data follows the 348-byte header and the 4 extension bytes; nifticlib
+ * would read a smaller one from 348), pixdim[1..3] as spacing (1 where the
  * file has 0 or garbage), scl_slope/scl_inter applied (-> float) when set. */
 int sw_load_nifti(const char *path, sw_volume *out, sw_error *err);
 /* MetaImage header (.mhd with ElementDataFile, or .mha with LOCAL data):

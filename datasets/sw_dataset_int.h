@@ -20,9 +20,6 @@ typedef enum sw_raw_type {
 
 size_t sw_raw_size(sw_raw_type t);
 
-/* Reads a whole file (gzip transparently) into a sw_malloc'd buffer. */
-int sw_ds_read_file(const char *path, unsigned char **buf, size_t *len, sw_error *err);
-
 /* Converts n = dim product elements of `t` (big_endian: file byte order)
  * at src into a new volume following the rules in sw_dataset.h, checks
  * float data for NaN/Inf, sets range. `what` names the file in messages. */

@@ -33,54 +33,288 @@ size_t sw_raw_size(sw_raw_type t)
     return 1;
 }
 
-int sw_ds_read_file(const char *path, unsigned char **buf, size_t *len, sw_error *err)
+/* ---------------------------------------------------- bounded reading
+ *
+ * Every loader reads its header first, with a cap, and then exactly the
+ * bytes the header implies plus one (the +1 tells trailing data from a
+ * file that ends where it should). So a file that is endless (/dev/zero),
+ * or a small gzip file that inflates to gigabytes, costs at most what its
+ * header claims, and the header is checked before any voxel is read.
+ * zlib reads plain and gzip files alike; for a gzip stream the read goes
+ * to the stream's end, so its CRC and length trailer are checked (zlib
+ * reports a stream cut short as Z_BUF_ERROR, and gzread still returns the
+ * bytes it had: gzerror and gzclose_r must be looked at). */
+
+/* Text headers (.mhd, .nhdr) are read up to this many bytes. */
+#define DS_HEADER_CAP ((size_t)1 << 20)
+/* NRRD "line skip" skips at most this many bytes. */
+#define DS_LINE_SKIP_CAP ((size_t)1 << 20)
+
+typedef struct ds_in {
+    gzFile      gz;
+    const char *path;
+    int         direct;     /* plain file (not gzip) */
+    int         regular;    /* a regular file: its size is known */
+    uint64_t    size;       /* bytes on disk (regular files) */
+    uint64_t    pos;        /* bytes read (uncompressed) */
+} ds_in;
+
+static int in_open(ds_in *in, const char *path, sw_error *err)
 {
     struct stat st;
-    *buf = NULL;
-    *len = 0;
+    memset(in, 0, sizeof *in);
+    in->path = path;
     if (stat(path, &st) != 0)
         return sw_error_set(err, "cannot open '%s': %s", path, strerror(errno));
     if (S_ISDIR(st.st_mode))
         return sw_error_set(err, "cannot read '%s': is a directory", path);
-    gzFile gz = gzopen(path, "rb");
-    if (!gz)
+    errno = 0;
+    in->gz = gzopen(path, "rb");
+    if (!in->gz)
         return sw_error_set(err, "cannot open '%s': %s", path, strerror(errno ? errno : ENOMEM));
-    size_t cap = (size_t)st.st_size + 1, n = 0;
-    unsigned char *b = malloc(cap);
-    if (!b) {
-        gzclose(gz);
-        return sw_error_set(err, "out of memory reading '%s'", path);
+    in->regular = S_ISREG(st.st_mode);
+    in->size = (uint64_t)st.st_size;
+    /* gzdirect looks at the first bytes: a plain file or a gzip stream */
+    in->direct = gzdirect(in->gz);
+    return 0;
+}
+
+/* The stream's error after a read, as a message; 0 when there is none. */
+static int in_check(ds_in *in, sw_error *err)
+{
+    int e = Z_OK;
+    const char *m = gzerror(in->gz, &e);
+    if (e == Z_OK)
+        return 0;
+    if (e == Z_ERRNO)
+        return sw_error_set(err, "cannot read '%s': %s", in->path, strerror(errno));
+    if (e == Z_BUF_ERROR)
+        return sw_error_set(err, "'%s': truncated gzip stream: it ends before its CRC and length "
+                                 "trailer (%s)", in->path, m);
+    return sw_error_set(err, "'%s': corrupt gzip stream: %s", in->path, m);
+}
+
+/* Reads up to n bytes (fewer only at the end of the data). */
+static int in_read(ds_in *in, void *buf, size_t n, size_t *got, sw_error *err)
+{
+    unsigned char *b = buf;
+    *got = 0;
+    while (*got < n) {
+        unsigned want = (unsigned)SW_MIN(n - *got, (size_t)1 << 30);
+        int r = gzread(in->gz, b + *got, want);
+        if (r < 0)
+            return in_check(in, err) ? -1 : sw_error_set(err, "cannot read '%s'", in->path);
+        *got += (size_t)r;
+        in->pos += (uint64_t)r;
+        if ((unsigned)r < want)
+            break;
     }
-    for (;;) {
-        if (n == cap) {
-            size_t ncap = cap * 2;
-            unsigned char *nb = ncap > cap ? realloc(b, ncap) : NULL;
-            if (!nb) {
-                free(b);
-                gzclose(gz);
-                return sw_error_set(err, "out of memory reading '%s'", path);
+    return in_check(in, err);
+}
+
+/* Closes; a gzip stream that ended in the middle is an error here too. */
+static int in_close(ds_in *in, sw_error *err)
+{
+    if (!in->gz)
+        return 0;
+    int rc = gzclose_r(in->gz);
+    in->gz = NULL;
+    if (rc == Z_OK)
+        return 0;
+    if (rc == Z_BUF_ERROR)
+        return sw_error_set(err, "'%s': truncated gzip stream: it ends before its CRC and length "
+                                 "trailer", in->path);
+    if (rc == Z_ERRNO)
+        return sw_error_set(err, "cannot read '%s': %s", in->path, strerror(errno));
+    return sw_error_set(err, "'%s': corrupt gzip stream (zlib error %d)", in->path, rc);
+}
+
+/* Skips n bytes; the file must hold them. */
+static int in_skip(ds_in *in, uint64_t n, const char *field, sw_error *err)
+{
+    if (in->direct && in->regular) {
+        if (in->pos + n > in->size)
+            return sw_error_set(err, "'%s': truncated data: %s skips %llu bytes, the file has %llu "
+                                     "after byte %llu", in->path, field, (unsigned long long)n,
+                                (unsigned long long)(in->size - in->pos), (unsigned long long)in->pos);
+        if (n > 0 && gzseek(in->gz, (z_off_t)(in->pos + n), SEEK_SET) < 0)
+            return in_check(in, err) ? -1 : sw_error_set(err, "cannot seek in '%s'", in->path);
+        in->pos += n;
+        return 0;
+    }
+    unsigned char scratch[1 << 16];
+    uint64_t left = n;
+    while (left > 0) {
+        size_t got, want = (size_t)SW_MIN(left, (uint64_t)sizeof scratch);
+        if (in_read(in, scratch, want, &got, err) != 0)
+            return -1;
+        if (got < want)
+            return sw_error_set(err, "'%s': truncated data: %s skips %llu bytes, the stream ends "
+                                     "%llu bytes short", in->path, field, (unsigned long long)n,
+                                (unsigned long long)(left - got));
+        left -= got;
+    }
+    return 0;
+}
+
+/* Skips `lines` lines (NRRD "line skip"), at most DS_LINE_SKIP_CAP bytes. */
+static int in_skip_lines(ds_in *in, long long lines, sw_error *err)
+{
+    size_t used = 0;
+    for (long long l = 0; l < lines; l++) {
+        for (;;) {
+            int c = gzgetc(in->gz);
+            if (c < 0) {
+                if (in_check(in, err))
+                    return -1;
+                return sw_error_set(err, "'%s': NRRD line skip %lld runs past the end of the data",
+                                    in->path, lines);
             }
-            b = nb;
-            cap = ncap;
+            in->pos++;
+            if (++used > DS_LINE_SKIP_CAP)
+                return sw_error_set(err, "'%s': NRRD line skip %lld: more than %zu bytes without "
+                                         "finding the lines", in->path, lines, DS_LINE_SKIP_CAP);
+            if (c == '\n')
+                break;
         }
-        size_t want = SW_MIN(cap - n, (size_t)1 << 30);
-        int r = gzread(gz, b + n, (unsigned)want);
-        if (r < 0) {
-            int e;
-            const char *m = gzerror(gz, &e);
+    }
+    return 0;
+}
+
+/* Reads exactly `need` bytes and checks that the data ends there: fewer is
+ * a truncated file, more is trailing data (both refused; see sw_dataset.h).
+ * For a plain regular file the size is checked before anything is
+ * allocated; a stream of unknown length grows its buffer as bytes come,
+ * never past need + 1. *out is malloc'd. `what` says whose bytes these are
+ * ("header field DimSize = 4 4 4 of 'x.mhd'"). */
+static int in_take(ds_in *in, size_t need, const char *what, unsigned char **out, sw_error *err)
+{
+    *out = NULL;
+    if (need > SW_DS_MAX_DATA_BYTES)
+        return sw_error_set(err, "'%s': %s: %zu bytes of voxels, more than the loader reads "
+                                 "(at most %llu GiB)", in->path, what, need,
+                            (unsigned long long)(SW_DS_MAX_DATA_BYTES >> 30));
+    if (in->direct && in->regular) {
+        uint64_t have = in->size - SW_MIN(in->pos, in->size);
+        if (have < need)
+            return sw_error_set(err, "'%s': truncated data: %s needs %zu bytes after byte %llu, the "
+                                     "file has %llu bytes there", in->path, what, need,
+                                (unsigned long long)in->pos, (unsigned long long)have);
+        if (have > need)
+            return sw_error_set(err, "'%s': trailing data: %s needs %zu bytes after byte %llu, the "
+                                     "file has %llu bytes there (%llu more)", in->path, what, need,
+                                (unsigned long long)in->pos, (unsigned long long)have,
+                                (unsigned long long)(have - need));
+    }
+    size_t cap = SW_MIN(need + 1, (size_t)1 << 24), n = 0;
+    unsigned char *b = malloc(cap);
+    if (!b)
+        return sw_error_set(err, "'%s': out of memory for %zu bytes", in->path, cap);
+    for (;;) {
+        size_t got;
+        if (in_read(in, b + n, cap - n, &got, err) != 0) {
             free(b);
-            sw_error_set(err, "cannot read '%s': %s", path,
-                         e == Z_ERRNO ? strerror(errno) : m);
-            gzclose(gz);
             return -1;
         }
-        if (r == 0)
+        n += got;
+        if (n < cap || cap == need + 1)
             break;
-        n += (size_t)r;
+        size_t ncap = SW_MIN(need + 1, cap * 2);
+        unsigned char *nb = realloc(b, ncap);
+        if (!nb) {
+            free(b);
+            return sw_error_set(err, "'%s': out of memory for %zu bytes", in->path, ncap);
+        }
+        b = nb;
+        cap = ncap;
     }
-    gzclose(gz);
+    if (n < need) {
+        free(b);
+        return sw_error_set(err, "'%s': truncated data: %s needs %zu bytes, the %s has %zu",
+                            in->path, what, need, in->direct ? "file" : "gzip stream", n);
+    }
+    if (n > need) {
+        free(b);
+        return sw_error_set(err, "'%s': trailing data: %s needs %zu bytes, the %s has more",
+                            in->path, what, need, in->direct ? "file" : "gzip stream");
+    }
+    *out = b;
+    return 0;
+}
+
+/* The data of a raw volume: opens `path`, skips `skip` bytes (-1: the data
+ * ends the file, which must then be plain and regular), then reads exactly
+ * `need` bytes. `field` names the header field that set skip. */
+static int read_raw(const char *path, uint64_t at, long long skip, const char *field, long long lines,
+                    size_t need, const char *what, unsigned char **out, sw_error *err)
+{
+    ds_in in;
+    *out = NULL;
+    if (in_open(&in, path, err) != 0)
+        return -1;
+    int rc = -1;
+    if (in_skip(&in, at, "the header", err) != 0 || in_skip_lines(&in, lines, err) != 0)
+        goto done;
+    if (skip < 0) {
+        if (!in.direct || !in.regular) {
+            sw_error_set(err, "'%s': %s = -1 (data at the end of the file) needs an uncompressed "
+                              "regular file", path, field);
+            goto done;
+        }
+        uint64_t have = in.size - SW_MIN(in.pos, in.size);
+        if (have < need) {
+            sw_error_set(err, "'%s': truncated data: %s needs %zu bytes, the file has %llu after "
+                              "byte %llu", path, what, need, (unsigned long long)have,
+                         (unsigned long long)in.pos);
+            goto done;
+        }
+        skip = (long long)(have - need);
+    }
+    if (in_skip(&in, (uint64_t)skip, field, err) != 0 || in_take(&in, need, what, out, err) != 0)
+        goto done;
+    rc = 0;
+done:
+    if (in_close(&in, rc ? NULL : err) != 0 && rc == 0)
+        rc = -1;
+    if (rc) {
+        free(*out);
+        *out = NULL;
+    }
+    return rc;
+}
+
+/* A text header: at most DS_HEADER_CAP bytes, NUL-terminated; *complete
+ * says whether that was the whole file. */
+static int read_head(const char *path, unsigned char **buf, size_t *len, int *complete, sw_error *err)
+{
+    ds_in in;
+    *buf = NULL;
+    *len = 0;
+    if (in_open(&in, path, err) != 0)
+        return -1;
+    unsigned char *b = malloc(DS_HEADER_CAP + 2);
+    if (!b) {
+        in_close(&in, NULL);
+        return sw_error_set(err, "out of memory reading '%s'", path);
+    }
+    size_t got;
+    if (in_read(&in, b, DS_HEADER_CAP + 1, &got, err) != 0) {
+        free(b);
+        in_close(&in, NULL);
+        return -1;
+    }
+    *complete = got <= DS_HEADER_CAP;
+    if (*complete && in_close(&in, err) != 0) {
+        free(b);
+        return -1;
+    }
+    if (!*complete) {
+        in_close(&in, NULL);    /* the rest is the data's business, read later */
+        got = DS_HEADER_CAP;
+    }
+    b[got] = '\0';
     *buf = b;
-    *len = n;
+    *len = got;
     return 0;
 }
 
@@ -209,10 +443,20 @@ void sw_ds_base_name(const char *path, char *out, size_t n)
     snprintf(out, n, "%.*s", (int)(end - start), path + start);
 }
 
-static void finish_file_volume(sw_volume *v, const char *path)
+/* Name, source, checksum of a volume loaded from `path`. `data` is the file
+ * the voxels came from when a header named another one: the source then
+ * shows where it resolved to (an absolute path or one that climbs with ../
+ * is allowed, so the user sees what was read). */
+static void finish_file_volume(sw_volume *v, const char *path, const char *data)
 {
     sw_ds_base_name(path, v->name, sizeof v->name);
-    snprintf(v->source, sizeof v->source, "%s", path);
+    if (data) {
+        char real[PATH_MAX];
+        const char *shown = realpath(data, real) ? real : data;
+        snprintf(v->source, sizeof v->source, "%.480s (data: %.500s)", path, shown);
+    } else {
+        snprintf(v->source, sizeof v->source, "%s", path);
+    }
     if (v->grad_scale == 0)
         v->grad_scale = 1;
     sw_volume_update_checksum(v);
@@ -246,37 +490,40 @@ static int32_t den_int(const unsigned char *h, size_t off, int big)
 
 int sw_load_den(const char *path, sw_volume *out, sw_error *err)
 {
-    unsigned char *buf;
+    unsigned char h[DEN_HEADER], *data = NULL;
     size_t len;
+    ds_in in;
     memset(out, 0, sizeof *out);
-    if (sw_ds_read_file(path, &buf, &len, err) != 0)
+    if (in_open(&in, path, err) != 0)
         return -1;
     int rc = -1;
+    if (in_read(&in, h, sizeof h, &len, err) != 0)
+        goto done;
     if (len < DEN_HEADER) {
         sw_error_set(err, "'%s': truncated .den header: %zu bytes, a .den header has %d", path, len,
                      DEN_HEADER);
         goto done;
     }
     int big;
-    if (buf[0] == 1 && buf[1] == 0)
+    if (h[0] == 1 && h[1] == 0)
         big = 0;
-    else if (buf[0] == 0 && buf[1] == 1)
+    else if (h[0] == 0 && h[1] == 1)
         big = 1;
     else {
         sw_error_set(err, "'%s': not a .den file: header field map_version is 0x%02x%02x, expected 1",
-                     path, buf[1], buf[0]);
+                     path, h[1], h[0]);
         goto done;
     }
     int dim[3];
     for (int a = 0; a < 3; a++) {
-        dim[a] = den_short(buf, DEN_MAP_LEN + 2 * (size_t)a, big);
+        dim[a] = den_short(h, DEN_MAP_LEN + 2 * (size_t)a, big);
         if (dim[a] < 1) {
             sw_error_set(err, "'%s': .den header field map_len[%d] = %d: must be at least 1", path,
                          a, dim[a]);
             goto done;
         }
     }
-    int32_t map_length = den_int(buf, DEN_MAP_LENGTH, big);
+    int32_t map_length = den_int(h, DEN_MAP_LENGTH, big);
     long long prod = (long long)dim[0] * dim[1] * dim[2];
     if ((long long)map_length != prod) {
         sw_error_set(err,
@@ -284,27 +531,27 @@ int sw_load_den(const char *path, sw_volume *out, sw_error *err)
                      path, (long)map_length, dim[0], dim[1], dim[2], prod);
         goto done;
     }
-    size_t have = len - DEN_HEADER;
-    if (have < (size_t)prod) {
-        sw_error_set(err,
-                     "'%s': truncated .den file: header map_length says %lld voxels (%dx%dx%d), "
-                     "the file has %zu bytes after the header",
-                     path, prod, dim[0], dim[1], dim[2], have);
+    /* exactly map_length voxels follow the header: fewer is a truncated
+     * file, more a wrong header */
+    char what[128];
+    snprintf(what, sizeof what, "header map_length = %lld voxels (%dx%dx%d)", prod, dim[0], dim[1],
+             dim[2]);
+    if (in_take(&in, (size_t)prod, what, &data, err) != 0) {
+        if (err && strstr(err->msg, "truncated data"))
+            sw_error_prefix(err, "truncated .den file");
+        else if (err && strstr(err->msg, "trailing data"))
+            sw_error_prefix(err, "wrong .den header");
         goto done;
     }
-    if (have > (size_t)prod) {
-        sw_error_set(err,
-                     "'%s': wrong .den header: map_length says %lld voxels (%dx%dx%d), but %zu bytes "
-                     "follow the header",
-                     path, prod, dim[0], dim[1], dim[2], have);
+    if (in_close(&in, err) != 0)
         goto done;
-    }
-    if (sw_ds_raw_to_volume(buf + DEN_HEADER, SW_RAW_U8, 0, dim, path, out, err) != 0)
+    if (sw_ds_raw_to_volume(data, SW_RAW_U8, 0, dim, path, out, err) != 0)
         goto done;
-    finish_file_volume(out, path);
+    finish_file_volume(out, path, NULL);
     rc = 0;
 done:
-    free(buf);
+    in_close(&in, NULL);
+    free(data);
     return rc;
 }
 
@@ -328,14 +575,18 @@ static int nifti_raw_type(int dt, sw_raw_type *t)
 /* nifticlib's own header checks print to stderr and say little; the header
  * is read and checked here first so that bad files get a precise message,
  * and nifticlib then only reads data from a header known to be sane. */
-static int nifti_check_header(const char *path, int dim[3], sw_raw_type *rt, sw_error *err)
+static int nifti_check_header(const char *path, int dim[3], sw_raw_type *rt, uint64_t *offset,
+                              sw_error *err)
 {
     struct nifti_1_header h;
-    znzFile fp = znzopen(path, "rb", 1);
-    if (znz_isnull(fp))
-        return sw_error_set(err, "cannot open '%s': %s", path, strerror(errno ? errno : ENOENT));
-    size_t got = znzread(&h, 1, sizeof h, fp);
-    znzclose(fp);
+    ds_in in;
+    size_t got;
+    if (in_open(&in, path, err) != 0)
+        return -1;
+    int rrc = in_read(&in, &h, sizeof h, &got, err);
+    in_close(&in, NULL);        /* only the header was read: the data read checks the stream */
+    if (rrc != 0)
+        return -1;
     if (got != sizeof h)
         return sw_error_set(err, "'%s': truncated NIfTI header: %zu bytes, need %zu", path, got,
                             sizeof h);
@@ -349,6 +600,18 @@ static int nifti_check_header(const char *path, int dim[3], sw_raw_type *rt, sw_
     }
     if (memcmp(h.magic, "n+1", 4) != 0 && memcmp(h.magic, "ni1", 4) != 0)
         return sw_error_set(err, "'%s': not a NIfTI-1 file: header field magic is not \"n+1\"", path);
+    /* One file (n+1): the data follows the 348-byte header and the 4-byte
+     * extension flag, so vox_offset >= 352 (nifticlib quietly reads from
+     * 348 instead, shifting the volume). A pair (ni1): an offset into the
+     * .img file, >= 0. Either way a whole number of bytes. */
+    int one_file = !memcmp(h.magic, "n+1", 4);
+    double vo = h.vox_offset, lo = one_file ? 352 : 0;
+    if (!isfinite(vo) || vo < lo || vo != floor(vo) || vo > (double)INT_MAX)
+        return sw_error_set(err, "'%s': NIfTI header field vox_offset = %g: %s", path, vo,
+                            one_file ? "a single-file .nii needs a whole number >= 352 (the data "
+                                       "follows the 348-byte header and 4 extension bytes)"
+                                     : "needs a whole number >= 0");
+    *offset = (uint64_t)vo;
     int nd = h.dim[0];
     if (nd < 1 || nd > 7)
         return sw_error_set(err, "'%s': impossible NIfTI dimensions: dim[0] = %d, must be 1..7",
@@ -380,15 +643,17 @@ static int nifti_check_header(const char *path, int dim[3], sw_raw_type *rt, sw_
 }
 
 /* nifticlib parses the header (orientation, pixdim, scaling, byte order);
- * the voxels are read here through its znz layer, because its own data
- * reader silently turns NaN/Inf floats into 0 and zero-fills a truncated
- * file, and both must be errors. */
+ * the voxels are read here, through zlib like the other loaders, because
+ * nifticlib's own data reader silently turns NaN/Inf floats into 0,
+ * zero-fills a truncated file and never looks at a gzip trailer, and all of
+ * these must be errors. Bytes after the volume are refused, as in .den. */
 int sw_load_nifti(const char *path, sw_volume *out, sw_error *err)
 {
     int dim[3];
-    sw_raw_type rt;
+    sw_raw_type rt = SW_RAW_U8;
+    uint64_t offset = 0;
     memset(out, 0, sizeof *out);
-    if (nifti_check_header(path, dim, &rt, err) != 0)
+    if (nifti_check_header(path, dim, &rt, &offset, err) != 0)
         return -1;
     nifti_set_debug_level(0);
     nifti_image *nim = nifti_image_read(path, 0);
@@ -403,23 +668,12 @@ int sw_load_nifti(const char *path, sw_volume *out, sw_error *err)
                      dim[0], dim[1], dim[2]);
         goto done;
     }
-    buf = malloc(bytes ? bytes : 1);
-    if (!buf) {
-        sw_error_set(err, "'%s': out of memory for %zu bytes of voxels", path, bytes);
-        goto done;
-    }
-    znzFile fp = znzopen(nim->iname ? nim->iname : path, "rb", 1);
-    if (znz_isnull(fp)) {
-        sw_error_set(err, "cannot open '%s': %s", nim->iname ? nim->iname : path, strerror(errno));
-        goto done;
-    }
-    size_t got = 0;
-    if (znzseek(fp, (znz_off_t)nim->iname_offset, SEEK_SET) >= 0)  /* gzseek returns the offset */
-        got = znzread(buf, 1, bytes, fp);
-    znzclose(fp);
-    if (got != bytes) {
-        sw_error_set(err, "'%s': cannot read NIfTI data: truncated file (%zu of %zu bytes after "
-                          "vox_offset %d)", path, got, bytes, nim->iname_offset);
+    const char *dfile = nim->iname ? nim->iname : path;
+    char what[160];
+    snprintf(what, sizeof what, "NIfTI dims %dx%dx%d of %s from vox_offset %llu", dim[0], dim[1],
+             dim[2], nifti_datatype_string(nim->datatype), (unsigned long long)offset);
+    if (read_raw(dfile, offset, 0, "vox_offset", 0, bytes, what, &buf, err) != 0) {
+        sw_error_prefix(err, "'%s': cannot read NIfTI data", path);
         goto done;
     }
     if (nim->byteorder != nifti_short_order() && es > 1)
@@ -446,7 +700,7 @@ int sw_load_nifti(const char *path, sw_volume *out, sw_error *err)
     const float *pd = &nim->pixdim[1];
     for (int a = 0; a < 3; a++)
         out->spacing[a] = isfinite(pd[a]) && fabsf(pd[a]) > 1e-6f ? fabs((double)pd[a]) : 1.0;
-    finish_file_volume(out, path);
+    finish_file_volume(out, path, strcmp(dfile, path) ? dfile : NULL);
     rc = 0;
 done:
     free(buf);
@@ -543,41 +797,57 @@ static int data_path(const char *header, const char *file, char *out, size_t n, 
     return 0;
 }
 
-/* Data of `need` bytes in `buf` (len) starting at `skip` (-1: at the end). */
-static int take_data(const char *what, const unsigned char *buf, size_t len, long long skip,
-                     size_t need, const unsigned char **data, sw_error *err)
-{
-    if (skip < 0) {
-        if (len < need)
-            return sw_error_set(err, "'%s': truncated data: need %zu bytes, the file has %zu", what,
-                                need, len);
-        *data = buf + (len - need);
-        return 0;
-    }
-    if ((size_t)skip > len || len - (size_t)skip < need)
-        return sw_error_set(err, "'%s': truncated data: need %zu bytes after %lld, the file has %zu",
-                            what, need, skip, len);
-    *data = buf + skip;
-    return 0;
-}
-
-static int finish_raw(const char *path, const char *dfile, const unsigned char *buf, size_t len,
-                      long long skip, sw_raw_type t, int big, const int dim[3],
-                      const double spacing[3], sw_volume *out, sw_error *err)
+/* Reads the raw data of a text-header volume and makes the volume: `at`
+ * bytes into dfile (the header's own length for attached data), then
+ * `lines` lines, then `skip` bytes (-1: the data ends the file), then
+ * exactly the bytes `dim` x `t` need, and nothing after them: a data file
+ * larger than the header says is refused like a shorter one. */
+static int finish_raw(const char *path, const char *dfile, uint64_t at, long long lines,
+                      long long skip, const char *skip_field, const char *dims_field,
+                      sw_raw_type t, int big, const int dim[3], const double spacing[3],
+                      sw_volume *out, sw_error *err)
 {
     size_t n, need;
-    const unsigned char *data = NULL;
+    unsigned char *data = NULL;
     if (sw_mul_overflow3((size_t)dim[0], (size_t)dim[1], (size_t)dim[2], &n) ||
         __builtin_mul_overflow(n, sw_raw_size(t), &need))
         return sw_error_set(err, "'%s': dims %dx%dx%d overflow", path, dim[0], dim[1], dim[2]);
-    if (take_data(dfile, buf, len, skip, need, &data, err) != 0)
+    char what[300];
+    snprintf(what, sizeof what, "header field %s = %dx%dx%d of %zu-byte elements in '%.200s'",
+             dims_field, dim[0], dim[1], dim[2], sw_raw_size(t), path);
+    if (read_raw(dfile, at, skip, skip_field, lines, need, what, &data, err) != 0)
         return -1;
-    if (sw_ds_raw_to_volume(data, t, big, dim, dfile, out, err) != 0)
+    int rc = sw_ds_raw_to_volume(data, t, big, dim, dfile, out, err);
+    free(data);
+    if (rc != 0)
         return -1;
     for (int a = 0; a < 3; a++)
         out->spacing[a] = spacing[a];
-    finish_file_volume(out, path);
+    finish_file_volume(out, path, strcmp(dfile, path) ? dfile : NULL);
     return 0;
+}
+
+/* The next line of a text header, buf[*pos..len), into line (n bytes, a
+ * trailing '\r' dropped). 1: a line, 0: the end, -1: a line too long for
+ * any field (refused, never cut: a cut value would be another value). */
+static int header_line(const char *path, const unsigned char *buf, size_t len, size_t *pos,
+                       int lineno, char *line, size_t n, sw_error *err)
+{
+    if (*pos >= len)
+        return 0;
+    size_t e = *pos;
+    while (e < len && buf[e] != '\n')
+        e++;
+    size_t ll = e - *pos;
+    if (ll >= n)
+        return sw_error_set(err, "'%s': header line %d is longer than %zu characters", path, lineno,
+                            n - 1);
+    memcpy(line, buf + *pos, ll);
+    line[ll] = '\0';
+    if (ll > 0 && line[ll - 1] == '\r')
+        line[--ll] = '\0';
+    *pos = e < len ? e + 1 : e;
+    return 1;
 }
 
 /* ------------------------------------------------------------ MetaImage */
@@ -608,26 +878,23 @@ int sw_load_mhd(const char *path, sw_volume *out, sw_error *err)
 {
     unsigned char *buf;
     size_t len;
+    int complete;
     memset(out, 0, sizeof *out);
-    if (sw_ds_read_file(path, &buf, &len, err) != 0)
+    if (read_head(path, &buf, &len, &complete, err) != 0)
         return -1;
-    int rc = -1, ndims = 0, have_type = 0, have_dims = 0, msb = 0, nd = 0;
+    int rc = -1, ndims = 0, have_type = 0, have_dims = 0, msb = 0, nd = 0, lineno = 0;
     long long dims[3] = { 1, 1, 1 }, header_size = 0;
     double spacing[3] = { 1, 1, 1 };
     sw_raw_type t = SW_RAW_U8;
-    char datafile[1024] = "";
+    char datafile[2048] = "";
     size_t pos = 0, local_at = 0;
-    unsigned char *dbuf = NULL;
-    size_t dlen = 0;
-    while (pos < len && !datafile[0]) {
-        size_t e = pos;
-        while (e < len && buf[e] != '\n')
-            e++;
+    while (!datafile[0]) {
         char line[2048];
-        size_t ll = SW_MIN(e - pos, sizeof line - 1);
-        memcpy(line, buf + pos, ll);
-        line[ll] = '\0';
-        pos = e < len ? e + 1 : e;
+        int hl = header_line(path, buf, len, &pos, ++lineno, line, sizeof line, err);
+        if (hl < 0)
+            goto done;
+        if (hl == 0)
+            break;
         char *eq = strchr(line, '=');
         char *key = trim(line);
         if (!*key)
@@ -709,9 +976,19 @@ int sw_load_mhd(const char *path, sw_volume *out, sw_error *err)
                                   "file name", path, val);
                 goto done;
             }
+            if (strlen(val) >= sizeof datafile) {
+                sw_error_set(err, "'%s': header field ElementDataFile: a name of %zu characters "
+                                  "(at most %zu)", path, strlen(val), sizeof datafile - 1);
+                goto done;
+            }
             snprintf(datafile, sizeof datafile, "%s", val);
             local_at = pos;
         }
+    }
+    if (!datafile[0] && !complete) {
+        sw_error_set(err, "'%s': no ElementDataFile in the first %zu bytes of the MetaImage header",
+                     path, DS_HEADER_CAP);
+        goto done;
     }
     if (!have_dims || !have_type || !datafile[0]) {
         sw_error_set(err, "'%s': MetaImage header lacks %s", path,
@@ -726,19 +1003,18 @@ int sw_load_mhd(const char *path, sw_volume *out, sw_error *err)
     if (check_dims(path, "DimSize", dims, nd, t, dim, err) != 0)
         goto done;
     if (!strcasecmp(datafile, "LOCAL")) {
-        if (finish_raw(path, path, buf + local_at, len - local_at, header_size, t, msb, dim,
+        if (finish_raw(path, path, local_at, 0, header_size, "HeaderSize", "DimSize", t, msb, dim,
                        spacing, out, err) != 0)
             goto done;
     } else {
         char dp[4096];
         if (data_path(path, datafile, dp, sizeof dp, err) != 0 ||
-            sw_ds_read_file(dp, &dbuf, &dlen, err) != 0 ||
-            finish_raw(path, dp, dbuf, dlen, header_size, t, msb, dim, spacing, out, err) != 0)
+            finish_raw(path, dp, 0, 0, header_size, "HeaderSize", "DimSize", t, msb, dim, spacing,
+                       out, err) != 0)
             goto done;
     }
     rc = 0;
 done:
-    free(dbuf);
     free(buf);
     return rc;
 }
@@ -806,16 +1082,17 @@ static int parse_space_directions(const char *s, double *sp, int max)
 
 int sw_load_nrrd(const char *path, sw_volume *out, sw_error *err)
 {
-    unsigned char *buf, *dbuf = NULL;
-    size_t len, dlen = 0;
+    unsigned char *buf;
+    size_t len;
+    int complete;
     memset(out, 0, sizeof *out);
-    if (sw_ds_read_file(path, &buf, &len, err) != 0)
+    if (read_head(path, &buf, &len, &complete, err) != 0)
         return -1;
-    int rc = -1, dimension = 0, nd = 0, have_type = 0, big = 0, gz = 0;
+    int rc = -1, dimension = 0, nd = 0, have_type = 0, big = 0, gz = 0, lineno = 1, ended = 0;
     long long sizes[3] = { 1, 1, 1 }, byte_skip = 0, line_skip = 0;
     double spacing[3] = { 1, 1, 1 };
     sw_raw_type t = SW_RAW_U8;
-    char datafile[1024] = "";
+    char datafile[2048] = "";
     size_t pos = 0;
     if (len < 8 || memcmp(buf, "NRRD000", 7) != 0) {
         sw_error_set(err, "'%s': not a NRRD file (no NRRD000x magic on the first line)", path);
@@ -825,20 +1102,16 @@ int sw_load_nrrd(const char *path, sw_volume *out, sw_error *err)
         pos++;
     pos++;
     for (;;) {
-        if (pos >= len)
-            break;
-        size_t e = pos;
-        while (e < len && buf[e] != '\n')
-            e++;
         char line[2048];
-        size_t ll = SW_MIN(e - pos, sizeof line - 1);
-        memcpy(line, buf + pos, ll);
-        line[ll] = '\0';
-        pos = e < len ? e + 1 : e;
-        if (ll > 0 && line[ll - 1] == '\r')
-            line[--ll] = '\0';
-        if (ll == 0)
+        int hl = header_line(path, buf, len, &pos, ++lineno, line, sizeof line, err);
+        if (hl < 0)
+            goto done;
+        if (hl == 0)
+            break;
+        if (!line[0]) {
+            ended = 1;
             break;  /* blank line: end of header, attached data follows */
+        }
         if (line[0] == '#')
             continue;
         char *colon = strstr(line, ": ");
@@ -912,6 +1185,11 @@ int sw_load_nrrd(const char *path, sw_volume *out, sw_error *err)
                              val);
                 goto done;
             }
+            if (strlen(val) >= sizeof datafile) {
+                sw_error_set(err, "'%s': NRRD field data file: a name of %zu characters (at most "
+                                  "%zu)", path, strlen(val), sizeof datafile - 1);
+                goto done;
+            }
             snprintf(datafile, sizeof datafile, "%s", val);
         } else if (!strcasecmp(key, "byte skip")) {
             if (parse_ints(val, &byte_skip, 1) != 1 || byte_skip < -1) {
@@ -941,38 +1219,32 @@ int sw_load_nrrd(const char *path, sw_volume *out, sw_error *err)
         sw_error_set(err, "'%s': NRRD byte skip -1 needs raw encoding", path);
         goto done;
     }
-    const char *dname = path;
-    const unsigned char *d = buf + pos;
-    size_t dl = len - pos;
-    char dp[4096];
+    if (!ended && !complete) {
+        sw_error_set(err, "'%s': the NRRD header does not end (no blank line) in its first %zu bytes",
+                     path, DS_HEADER_CAP);
+        goto done;
+    }
     if (datafile[0]) {
+        char dp[4096];
+        /* zlib inflates a gzip data file as it reads it */
         if (data_path(path, datafile, dp, sizeof dp, err) != 0 ||
-            sw_ds_read_file(dp, &dbuf, &dlen, err) != 0)
+            finish_raw(path, dp, 0, line_skip, byte_skip, "byte skip", "sizes", t, big, dim, spacing,
+                       out, err) != 0)
             goto done;
-        /* sw_ds_read_file already inflated a gzip data file. */
-        d = dbuf;
-        dl = dlen;
-        dname = dp;
     } else if (gz) {
         sw_error_set(err, "'%s': attached gzip NRRD data is not supported; use a detached "
                           "header (.nhdr) with a .raw.gz data file", path);
         goto done;
-    }
-    for (long long l = 0; l < line_skip; l++) {
-        const unsigned char *nl = memchr(d, '\n', dl);
-        if (!nl) {
-            sw_error_set(err, "'%s': NRRD line skip %lld runs past the end of the data", dname,
-                         line_skip);
-            goto done;
-        }
-        dl -= (size_t)(nl + 1 - d);
-        d = nl + 1;
-    }
-    if (finish_raw(path, dname, d, dl, byte_skip, t, big, dim, spacing, out, err) != 0)
+    } else if (!ended) {
+        sw_error_set(err, "'%s': NRRD header without a data file field and without attached data "
+                          "(a blank line, then the data)", path);
         goto done;
+    } else if (finish_raw(path, path, pos, line_skip, byte_skip, "byte skip", "sizes", t, big, dim,
+                          spacing, out, err) != 0) {
+        goto done;
+    }
     rc = 0;
 done:
-    free(dbuf);
     free(buf);
     return rc;
 }

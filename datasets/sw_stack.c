@@ -5,6 +5,7 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -117,8 +118,17 @@ static int check_pattern(const char *pat, sw_error *err)
     return 0;
 }
 
+/* How far past the end of a pattern's run of slices we look for more, when
+ * the conversion is in a directory name (in the file name, the directory
+ * is listed instead, which finds every gap). */
+#define PATTERN_LOOKAHEAD 1000
+
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wformat-nonliteral"
+/* The slice paths of a printf pattern: a run of consecutive indices from 0
+ * or 1. A gap (a later index whose file is there) is an error naming the
+ * missing index and how many slices were found: loading the slices before
+ * the gap only would be another volume. */
 static int list_pattern(const char *pat, stack_files *f, sw_error *err)
 {
     if (check_pattern(pat, err) != 0)
@@ -136,17 +146,71 @@ static int list_pattern(const char *pat, stack_files *f, sw_error *err)
         return sw_error_set(err, "slice pattern '%s': no first slice ('%s' or index 1): %s", pat,
                             p, strerror(errno));
     }
-    for (int i = start;; i++) {
-        if (snprintf(p, sizeof p, pat, i) >= (int)sizeof p)
+    int end = start;
+    for (;; end++) {
+        if (snprintf(p, sizeof p, pat, end) >= (int)sizeof p)
             return sw_error_set(err, "slice pattern '%s': path too long", pat);
         if (stat(p, &st) != 0 || !S_ISREG(st.st_mode))
             break;
         if (files_add(f, p, err) != 0)
             return -1;
     }
+    /* end is the first missing index: is any later one there? */
+    long later = -1;
+    const char *slash = strrchr(pat, '/'), *conv = strchr(pat, '%');
+    while (conv && conv[1] == '%')
+        conv = strchr(conv + 2, '%');
+    if (conv && (!slash || conv > slash)) {
+        char dir[4096];
+        snprintf(dir, sizeof dir, "%.*s", slash ? (int)(slash - pat) : 1, slash ? pat : ".");
+        if (slash && slash == pat)
+            snprintf(dir, sizeof dir, "/");
+        DIR *d = opendir(dir);
+        struct dirent *e;
+        while (d && (e = readdir(d)) != NULL) {
+            /* a name is slice k when printing k gives the name back */
+            const char *q = e->d_name;
+            while (*q && (*q < '0' || *q > '9'))
+                q++;
+            for (; *q; q++) {
+                if (*q < '0' || *q > '9' || (q > e->d_name && q[-1] >= '0' && q[-1] <= '9'))
+                    continue;
+                long k = strtol(q, NULL, 10);
+                if (k <= end || k > INT_MAX)
+                    continue;
+                char name[4096];
+                snprintf(name, sizeof name, pat, (int)k);
+                const char *base = strrchr(name, '/');
+                if (!strcmp(base ? base + 1 : name, e->d_name) && (later < 0 || k < later))
+                    later = k;
+            }
+        }
+        if (d)
+            closedir(d);
+    } else {
+        for (int i = end + 1; i <= end + PATTERN_LOOKAHEAD && later < 0; i++) {
+            snprintf(p, sizeof p, pat, i);
+            if (stat(p, &st) == 0)
+                later = i;
+        }
+    }
+    if (later >= 0) {
+        snprintf(p, sizeof p, pat, end);
+        char q[4096];
+        snprintf(q, sizeof q, pat, (int)later);
+        return sw_error_set(err, "slice pattern '%s': a gap: %zu slices from index %d, then '%s' "
+                                 "(index %d) is missing but '%s' (index %ld) is there", pat, f->n,
+                            start, p, end, q, later);
+    }
     return 0;
 }
 #pragma GCC diagnostic pop
+
+/* No image format we read packs one channel's samples into its file at a
+ * ratio much over 1400:1 (deflate 1032:1, LZW about 1365:1); a header whose
+ * pixels would need more is lying, and is refused before the volume is
+ * allocated (a 19-byte PGM header can claim 65535 x 65535). */
+#define STACK_MAX_RATIO 4096
 
 int sw_load_stack(const char *spec, sw_volume *out, sw_error *err)
 {
@@ -173,6 +237,20 @@ int sw_load_stack(const char *spec, sw_volume *out, sw_error *err)
         goto done;
     int dim[3] = { w, h, (int)f.n };
     sw_voxel_type t = bits == 8 ? SW_VOX_U8 : bits == 16 ? SW_VOX_U16 : SW_VOX_F32;
+    {
+        double files = 0, samples = (double)w * h * (bits / 8) * (double)f.n;
+        for (size_t k = 0; k < f.n; k++)
+            if (stat(f.path[k], &st) == 0)
+                files += (double)st.st_size;
+        if (samples > STACK_MAX_RATIO * files + 65536) {
+            sw_error_set(err, "'%s': slice 0 ('%s') says %dx%d pixels of %d bits: %.0f bytes for "
+                              "%zu slice%s, more than %d times the %.0f bytes of the file%s (no "
+                              "image format packs that tight: a wrong header)", spec, f.path[0],
+                         w, h, bits, samples, f.n, f.n == 1 ? "" : "s", STACK_MAX_RATIO, files,
+                         f.n == 1 ? "" : "s");
+            goto done;
+        }
+    }
     if (sw_volume_alloc(out, dim, t, err) != 0) {
         sw_error_prefix(err, "'%s'", spec);
         goto done;
