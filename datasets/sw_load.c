@@ -828,16 +828,19 @@ static int finish_raw(const char *path, const char *dfile, uint64_t at, long lon
 }
 
 /* The next line of a text header, buf[*pos..len), into line (n bytes, a
- * trailing '\r' dropped). 1: a line, 0: the end, -1: a line too long for
+ * trailing '\r' dropped; `complete`: buf is the whole file, else the part
+ * of a line at its end is not one). 1: a line, 0: the end, -1: a line too long for
  * any field (refused, never cut: a cut value would be another value). */
-static int header_line(const char *path, const unsigned char *buf, size_t len, size_t *pos,
-                       int lineno, char *line, size_t n, sw_error *err)
+static int header_line(const char *path, const unsigned char *buf, size_t len, int complete,
+                       size_t *pos, int lineno, char *line, size_t n, sw_error *err)
 {
     if (*pos >= len)
         return 0;
     size_t e = *pos;
     while (e < len && buf[e] != '\n')
         e++;
+    if (e == len && !complete && e - *pos < n)
+        return 0;       /* a line the header cap cut: not a line */
     size_t ll = e - *pos;
     if (ll >= n)
         return sw_error_set(err, "'%s': header line %d is longer than %zu characters", path, lineno,
@@ -890,7 +893,7 @@ int sw_load_mhd(const char *path, sw_volume *out, sw_error *err)
     size_t pos = 0, local_at = 0;
     while (!datafile[0]) {
         char line[2048];
-        int hl = header_line(path, buf, len, &pos, ++lineno, line, sizeof line, err);
+        int hl = header_line(path, buf, len, complete, &pos, ++lineno, line, sizeof line, err);
         if (hl < 0)
             goto done;
         if (hl == 0)
@@ -1103,7 +1106,7 @@ int sw_load_nrrd(const char *path, sw_volume *out, sw_error *err)
     pos++;
     for (;;) {
         char line[2048];
-        int hl = header_line(path, buf, len, &pos, ++lineno, line, sizeof line, err);
+        int hl = header_line(path, buf, len, complete, &pos, ++lineno, line, sizeof line, err);
         if (hl < 0)
             goto done;
         if (hl == 0)

@@ -8,9 +8,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <limits.h>
 #include <nifti1_io.h>
+#include <zlib.h>
 
 #include "sw_test.h"
+#include "sw_test_bounded.h"
 #include "sw_dataset.h"
 
 static char tmpdir[256];
@@ -338,11 +341,398 @@ static void test_bad_stack(void **state)
     expect_fail(p, "fake.png", NULL);
 }
 
+/* ---- bounded reads, whole gzip streams, exact data ---------------------- */
+
+typedef struct load_job {
+    const char *spec;
+} load_job;
+
+/* Loads in a child with its address space limited to what it has plus
+ * 512 MiB (an unbounded read runs into that, instead of into the machine)
+ * and a time limit (an endless read is a failure, not a stuck suite). */
+static int do_load(void *arg, sw_test_child *out)
+{
+    load_job *j = arg;
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+    long pages = 0;
+    FILE *f = fopen("/proc/self/statm", "r");
+    if (f && fscanf(f, "%ld", &pages) == 1) {
+        rlim_t lim = (rlim_t)pages * (rlim_t)sysconf(_SC_PAGESIZE) + ((rlim_t)512 << 20);
+        struct rlimit rl = { lim, lim };
+        setrlimit(RLIMIT_AS, &rl);
+    }
+    if (f)
+        fclose(f);
+#endif
+    sw_volume v;
+    sw_error err = { { 0 }, 0 };
+    int rc = sw_dataset_load(j->spec, &v, &err);
+    snprintf(out->msg, sizeof out->msg, "%s", err.msg);
+    if (rc == 0)
+        sw_volume_free(&v);
+    return rc;
+}
+
+static void expect_fail_bounded(const char *spec, const char *s1, const char *s2)
+{
+    load_job j = { spec };
+    sw_test_child c;
+    if (sw_test_bounded(do_load, &j, 20.0, &c) != -1)
+        fail_msg("loading '%s' succeeded", spec);
+    if (s1 && !strstr(c.msg, s1))
+        fail_msg("message '%s' lacks '%s'", c.msg, s1);
+    if (s2 && !strstr(c.msg, s2))
+        fail_msg("message '%s' lacks '%s'", c.msg, s2);
+}
+
+/* Endless inputs: the header is read first and then only what it implies. */
+static void test_endless_data(void **state)
+{
+    (void)state;
+    char p[512];
+    tpath(p, sizeof p, "zero.den");
+    assert_int_equal(symlink("/dev/zero", p), 0);
+    expect_fail_bounded(p, p, "map_version");
+
+    tpath(p, sizeof p, "zero.mhd");
+    const char *h = "NDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
+                    "ElementDataFile = /dev/zero\n";
+    write_bytes(p, h, strlen(h));
+    expect_fail_bounded(p, "/dev/zero", "trailing data");
+
+    tpath(p, sizeof p, "zero.nhdr");
+    const char *h2 = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: raw\n"
+                     "data file: /dev/zero\n";
+    write_bytes(p, h2, strlen(h2));
+    expect_fail_bounded(p, "/dev/zero", "trailing data");
+
+    /* a header that is all header: no ElementDataFile in the first MiB */
+    tpath(p, sizeof p, "endless.mhd");
+    FILE *f = fopen(p, "wb");
+    assert_non_null(f);
+    for (int i = 0; i < 100000; i++)
+        fputs("Comment = x\n", f);
+    fclose(f);
+    expect_fail_bounded(p, p, "no ElementDataFile in the first");
+}
+
+/* A gzip bomb: a .den.gz whose header says 10x10x10 and whose stream then
+ * inflates to 1 GiB (64 members of 16 MiB of zeros, about 1 MiB on disk). */
+static void test_gzip_bomb(void **state)
+{
+    (void)state;
+    char p[512];
+    tpath(p, sizeof p, "bomb.den.gz");
+    size_t zn = (size_t)16 << 20;
+    unsigned char *zeros = calloc(1, zn);
+    assert_non_null(zeros);
+    uLongf clen = compressBound((uLong)zn);
+    unsigned char *member = malloc(clen + 32);
+    assert_non_null(member);
+    /* one gzip member of zeros, made once through the gzip API in memory */
+    z_stream zs;
+    memset(&zs, 0, sizeof zs);
+    assert_int_equal(deflateInit2(&zs, 9, Z_DEFLATED, 15 + 16, 9, Z_DEFAULT_STRATEGY), Z_OK);
+    zs.next_in = zeros;
+    zs.avail_in = (uInt)zn;
+    zs.next_out = member;
+    zs.avail_out = (uInt)(clen + 32);
+    assert_int_equal(deflate(&zs, Z_FINISH), Z_STREAM_END);
+    size_t mlen = zs.total_out;
+    deflateEnd(&zs);
+    gzFile gz = gzopen(p, "wb");
+    assert_non_null(gz);
+    unsigned char hd[62 + 1000];
+    den_header(hd, 1, 10, 10, 10, 1000);
+    memset(hd + 62, 7, 1000);
+    assert_int_equal(gzwrite(gz, hd, sizeof hd), (int)sizeof hd);
+    assert_int_equal(gzclose(gz), Z_OK);
+    FILE *f = fopen(p, "ab");
+    assert_non_null(f);
+    for (int i = 0; i < 64; i++)
+        assert_int_equal(fwrite(member, 1, mlen, f), mlen);
+    fclose(f);
+    free(member);
+    free(zeros);
+    expect_fail_bounded(p, p, "trailing data");
+}
+
+/* Writes `data` as a gzip file and cuts `cut` bytes off its end (8: the
+ * CRC and length trailer), or flips a bit of the CRC (cut < 0). */
+static void write_gz_damaged(const char *path, const void *data, size_t n, int cut)
+{
+    gzFile gz = gzopen(path, "wb");
+    assert_non_null(gz);
+    assert_int_equal(gzwrite(gz, data, (unsigned)n), (int)n);
+    assert_int_equal(gzclose(gz), Z_OK);
+    struct stat sb;
+    assert_int_equal(stat(path, &sb), 0);
+    if (cut > 0) {
+        assert_int_equal(truncate(path, sb.st_size - cut), 0);
+    } else {
+        FILE *f = fopen(path, "r+b");
+        assert_non_null(f);
+        fseek(f, sb.st_size - 8, SEEK_SET);
+        int c = fgetc(f);
+        fseek(f, sb.st_size - 8, SEEK_SET);
+        fputc(c ^ 1, f);
+        fclose(f);
+    }
+}
+
+static void test_gzip_trailer(void **state)
+{
+    (void)state;
+    char p[512], r[512];
+    unsigned char den[62 + 1000];
+    den_header(den, 1, 10, 10, 10, 1000);
+    for (int i = 0; i < 1000; i++)
+        den[62 + i] = (unsigned char)(i * 7);
+    tpath(p, sizeof p, "cut.den.gz");
+    write_gz_damaged(p, den, sizeof den, 8);
+    expect_fail(p, p, "truncated gzip stream");
+    write_gz_damaged(p, den, sizeof den, 4);
+    expect_fail(p, p, "truncated gzip stream");
+    tpath(p, sizeof p, "crc.den.gz");
+    write_gz_damaged(p, den, sizeof den, -1);
+    expect_fail(p, p, "corrupt gzip stream");
+
+    /* NIfTI through zlib too */
+    int dims[8] = { 3, 10, 10, 10, 1, 1, 1, 1 };
+    nifti_image *nim = nifti_make_new_nim(dims, DT_UINT8, 0);
+    assert_non_null(nim);
+    nim->data = den + 62;
+    tpath(p, sizeof p, "whole.nii");
+    assert_int_equal(nifti_set_filenames(nim, p, 0, 1), 0);
+    nifti_image_write(nim);
+    nim->data = NULL;
+    nifti_image_free(nim);
+    size_t n;
+    char *nii = NULL;
+    {
+        FILE *f = fopen(p, "rb");
+        assert_non_null(f);
+        fseek(f, 0, SEEK_END);
+        n = (size_t)ftell(f);
+        fseek(f, 0, SEEK_SET);
+        nii = malloc(n);
+        assert_int_equal(fread(nii, 1, n, f), n);
+        fclose(f);
+    }
+    sw_volume v;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_dataset_load(p, &v, &err), 0);   /* the whole file loads */
+    sw_volume_free(&v);
+    tpath(p, sizeof p, "cut.nii.gz");
+    write_gz_damaged(p, nii, n, 8);
+    expect_fail(p, p, "truncated gzip stream");
+    free(nii);
+
+    /* a gzip data file of a detached NRRD header */
+    tpath(r, sizeof r, "cut.raw.gz");
+    write_gz_damaged(r, den + 62, 1000, 8);
+    tpath(p, sizeof p, "cut.nhdr");
+    const char *h = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 10 10 10\nencoding: gzip\n"
+                    "data file: cut.raw.gz\n";
+    write_bytes(p, h, strlen(h));
+    expect_fail(p, "cut.raw.gz", "truncated gzip stream");
+}
+
+/* A NIfTI-1 file with the given vox_offset and 8 voxels after byte 352. */
+static void write_nifti_offset(const char *path, float vox_offset, size_t extra)
+{
+    int dims[8] = { 3, 2, 2, 2, 1, 1, 1, 1 };
+    nifti_image *nim = nifti_make_new_nim(dims, DT_UINT8, 1);
+    assert_non_null(nim);
+    nifti_1_header h = nifti_convert_nim2nhdr(nim);
+    memcpy(h.magic, "n+1", 4);
+    h.vox_offset = vox_offset;
+    unsigned char buf[352 + 8 + 16];
+    memset(buf, 0, sizeof buf);
+    memcpy(buf, &h, sizeof h);
+    for (int i = 0; i < 8; i++)
+        buf[352 + i] = (unsigned char)(10 + i);
+    write_bytes(path, buf, 352 + 8 + extra);
+    nifti_image_free(nim);
+}
+
+static void test_nifti_vox_offset(void **state)
+{
+    (void)state;
+    char p[512];
+    static const float bad[] = { 348, 0, -4, 351, 352.5f };
+    for (size_t i = 0; i < SW_ARRAY_LEN(bad); i++) {
+        tpath(p, sizeof p, "off.nii");
+        write_nifti_offset(p, bad[i], 0);
+        expect_fail(p, p, "vox_offset");
+    }
+    write_nifti_offset(p, NAN, 0);
+    expect_fail(p, "vox_offset = nan", ">= 352");
+
+    /* 352 is right: the first voxel is the byte at 352 */
+    write_nifti_offset(p, 352, 0);
+    sw_volume v;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_dataset_load(p, &v, &err), 0);
+    assert_int_equal(((const uint8_t *)v.data)[0], 10);
+    assert_int_equal(((const uint8_t *)v.data)[7], 17);
+    sw_volume_free(&v);
+
+    /* bytes after the volume */
+    write_nifti_offset(p, 352, 3);
+    expect_fail(p, p, "trailing data");
+}
+
+/* Data files larger than the header says are refused, like shorter ones. */
+static void test_trailing_data(void **state)
+{
+    (void)state;
+    char p[512], r[512];
+    unsigned char raw[65];
+    memset(raw, 3, sizeof raw);
+    tpath(r, sizeof r, "big.raw");
+    write_bytes(r, raw, sizeof raw);
+    tpath(p, sizeof p, "big.mhd");
+    const char *h = "NDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\nElementDataFile = big.raw\n";
+    write_bytes(p, h, strlen(h));
+    expect_fail(p, "big.raw", "trailing data");
+    expect_fail(p, "DimSize = 4x4x4", "1 more");
+
+    tpath(p, sizeof p, "big.nhdr");
+    const char *h2 = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: raw\n"
+                     "data file: big.raw\n";
+    write_bytes(p, h2, strlen(h2));
+    expect_fail(p, "big.raw", "trailing data");
+    expect_fail(p, "sizes = 4x4x4", NULL);
+
+    /* attached data: the same in one file */
+    tpath(p, sizeof p, "big.mha");
+    char mha[256 + sizeof raw];
+    const char *h3 = "NDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n";
+    memcpy(mha, h3, strlen(h3));
+    memcpy(mha + strlen(h3), raw, sizeof raw);
+    write_bytes(p, mha, strlen(h3) + sizeof raw);
+    expect_fail(p, p, "trailing data");
+    write_bytes(p, mha, strlen(h3) + 64);      /* exactly right: loads */
+    sw_volume v;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_dataset_load(p, &v, &err), 0);
+    sw_volume_free(&v);
+
+    /* the data at the end of the file (HeaderSize = -1) never trails */
+    tpath(p, sizeof p, "tail.mhd");
+    const char *h4 = "NDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\nHeaderSize = -1\n"
+                     "ElementDataFile = big.raw\n";
+    write_bytes(p, h4, strlen(h4));
+    assert_int_equal(sw_dataset_load(p, &v, &err), 0);
+    sw_volume_free(&v);
+}
+
+/* A data path may be absolute or climb with ../; the source shows where it
+ * resolved to. */
+static void test_resolved_data_path(void **state)
+{
+    (void)state;
+    char p[512], r[512], real[PATH_MAX];
+    unsigned char raw[8] = { 1, 2, 3, 4, 5, 6, 7, 8 };
+    tpath(p, sizeof p, "hdr");
+    assert_int_equal(mkdir(p, 0755), 0);
+    tpath(p, sizeof p, "data");
+    assert_int_equal(mkdir(p, 0755), 0);
+    tpath(r, sizeof r, "data/v.raw");
+    write_bytes(r, raw, sizeof raw);
+    assert_non_null(realpath(r, real));
+    static const char *const names[] = { "../data/v.raw", NULL };
+    for (int k = 0; k < 2; k++) {
+        char h[PATH_MAX + 128];
+        snprintf(h, sizeof h, "NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\n"
+                              "ElementDataFile = %s\n", names[k] ? names[k] : real);
+        tpath(p, sizeof p, "hdr/v.mhd");
+        write_bytes(p, h, strlen(h));
+        sw_volume v;
+        sw_error err = { { 0 }, 0 };
+        assert_int_equal(sw_dataset_load(p, &v, &err), 0);
+        char want[PATH_MAX + 16];
+        snprintf(want, sizeof want, "(data: %s)", real);
+        if (!strstr(v.source, want) || !strstr(v.source, p))
+            fail_msg("source '%s' lacks '%s' or '%s'", v.source, p, want);
+        sw_volume_free(&v);
+    }
+    snprintf(p, sizeof p, "%s/hdr/v.nhdr", tmpdir);
+    const char *h2 = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
+                     "data file: ../data/v.raw\n";
+    write_bytes(p, h2, strlen(h2));
+    sw_volume v;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_dataset_load(p, &v, &err), 0);
+    assert_non_null(strstr(v.source, real));
+    sw_volume_free(&v);
+}
+
+/* Header lines and data file names are refused when too long, never cut. */
+static void test_long_header_lines(void **state)
+{
+    (void)state;
+    char p[512];
+    char h[8192];
+    int n = snprintf(h, sizeof h, "NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\n"
+                                  "ElementDataFile = ");
+    memset(h + n, 'a', 3000);
+    snprintf(h + n + 3000, sizeof h - (size_t)n - 3000, ".raw\n");
+    tpath(p, sizeof p, "long.mhd");
+    write_bytes(p, h, strlen(h));
+    expect_fail(p, p, "line 4 is longer than");
+
+    n = snprintf(h, sizeof h, "NRRD0004\ntype: uchar\n# ");
+    memset(h + n, 'c', 2500);
+    snprintf(h + n + 2500, sizeof h - (size_t)n - 2500, "\ndimension: 3\n");
+    tpath(p, sizeof p, "long.nhdr");
+    write_bytes(p, h, strlen(h));
+    expect_fail(p, p, "line 3 is longer than");
+}
+
+/* A pattern with a gap is refused, naming the missing index and the count;
+ * a tiny slice header claiming a huge image is refused before allocating. */
+static void test_stack_gap_and_size(void **state)
+{
+    (void)state;
+    char p[600];
+    sw_error err = { { 0 }, 0 };
+    uint8_t px[16] = { 0 };
+    static const int idx[] = { 0, 1, 3, 4 };
+    for (int i = 0; i < 4; i++) {
+        snprintf(p, sizeof p, "%s/g%03d.png", tmpdir, idx[i]);
+        assert_int_equal(sw_stack_write_slice(p, 4, 4, SW_VOX_U8, px, &err), 0);
+    }
+    snprintf(p, sizeof p, "%s/g%%03d.png", tmpdir);
+    expect_fail(p, "a gap: 2 slices from index 0", "g002.png' (index 2) is missing");
+    /* filled: all four and the one more load */
+    char q[600];
+    snprintf(q, sizeof q, "%s/g002.png", tmpdir);
+    assert_int_equal(sw_stack_write_slice(q, 4, 4, SW_VOX_U8, px, &err), 0);
+    sw_volume v;
+    assert_int_equal(sw_dataset_load(p, &v, &err), 0);
+    assert_int_equal(v.dim[2], 5);
+    assert_non_null(strstr(v.source, "(5 slices)"));
+    sw_volume_free(&v);
+}
+
+static void test_slice_header_cap(void **state)
+{
+    (void)state;
+    char p[600];
+    tpath(p, sizeof p, "huge.pgm");
+    write_bytes(p, "P5 65535 65535 255\n", 19);
+    expect_fail_bounded(p, "65535x65535", "19 bytes");
+}
+
 #define T(f) cmocka_unit_test_setup_teardown(f, setup, teardown)
 static const struct CMUnitTest tests[] = {
     T(test_den_truncated), T(test_den_wrong_header), T(test_nifti_bad_dims),
     T(test_dims_overflow), T(test_unknown_name), T(test_nan_float), T(test_bad_text_headers),
-    T(test_bad_stack),
+    T(test_bad_stack), T(test_endless_data), T(test_gzip_bomb), T(test_gzip_trailer),
+    T(test_nifti_vox_offset), T(test_trailing_data), T(test_resolved_data_path),
+    T(test_long_header_lines), T(test_stack_gap_and_size), T(test_slice_header_cap),
 };
 
 SW_TEST_MAIN("badinput_datasets", tests)
