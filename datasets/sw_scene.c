@@ -69,21 +69,29 @@ static int parse_bool(scene_ctx *c, const char *s, int *out)
 }
 
 /* Whitespace-separated numbers: exactly `min` or `max` of them. */
+/* Values are split in a copy of their own length: a fixed buffer would cut
+ * a long value and parse another one. */
 static int parse_vec(scene_ctx *c, const char *s, int min, int max, double *out, int *n_out)
 {
-    char buf[512];
-    snprintf(buf, sizeof buf, "%s", s);
-    int n = 0;
-    for (char *save, *tok = strtok_r(buf, " \t", &save); tok; tok = strtok_r(NULL, " \t", &save)) {
-        if (n >= max)
-            return bad(c, "'%s': too many numbers", s);
+    char *buf = strdup(s);
+    if (!buf)
+        return bad(c, "out of memory");
+    int n = 0, rc = 0;
+    for (char *save, *tok = strtok_r(buf, " \t", &save); tok && !rc; tok = strtok_r(NULL, " \t", &save)) {
+        if (n >= max) {
+            rc = bad(c, "'%s': too many numbers", s);
+            break;
+        }
         char *end;
         errno = 0;
         out[n] = strtod(tok, &end);
         if (end == tok || *end || errno || !isfinite(out[n]))
-            return bad(c, "'%s' is not a list of numbers", s);
+            rc = bad(c, "'%s' is not a list of numbers", s);
         n++;
     }
+    free(buf);
+    if (rc)
+        return rc;
     if (n != min && n != max)
         return bad(c, "'%s': expected %d or %d numbers", s, min, max);
     *n_out = n;
@@ -106,32 +114,42 @@ static int parse_color(scene_ctx *c, const char *s, double out[3])
 }
 
 /* "X:Y X:Y ...", X integers strictly increasing in 0..max, Y in [0, 1]. */
+static int ramp_point(scene_ctx *c, const char *s, char *tok, int max, sw_ramp *t)
+{
+    if (t->n >= SW_RAMP_MAX_POINTS)
+        return bad(c, "'%s': at most %d points", s, SW_RAMP_MAX_POINTS);
+    char *colon = strchr(tok, ':'), *end;
+    if (!colon)
+        return bad(c, "point '%s': expected X:Y", tok);
+    *colon = 0;
+    errno = 0;
+    long x = strtol(tok, &end, 10);
+    if (end == tok || *end || errno || x < 0 || x > max)
+        return bad(c, "point x '%s': expected an integer in 0..%d", tok, max);
+    double y = strtod(colon + 1, &end);
+    if (end == colon + 1 || *end || !(y >= 0 && y <= 1))
+        return bad(c, "point y '%s': expected a number in [0, 1]", colon + 1);
+    if (t->n > 0 && x <= t->x[t->n - 1])
+        return bad(c, "'%s': x must increase from point to point", s);
+    t->x[t->n] = (int)x;
+    t->y[t->n] = (float)y;
+    t->n++;
+    return 0;
+}
+
 static int parse_ramp(scene_ctx *c, const char *s, int max, sw_ramp *r)
 {
-    char buf[1024];
-    snprintf(buf, sizeof buf, "%s", s);
+    char *buf = strdup(s);
+    if (!buf)
+        return bad(c, "out of memory");
     sw_ramp t;
     memset(&t, 0, sizeof t);
-    for (char *save, *tok = strtok_r(buf, " \t", &save); tok; tok = strtok_r(NULL, " \t", &save)) {
-        if (t.n >= SW_RAMP_MAX_POINTS)
-            return bad(c, "'%s': at most %d points", s, SW_RAMP_MAX_POINTS);
-        char *colon = strchr(tok, ':'), *end;
-        if (!colon)
-            return bad(c, "point '%s': expected X:Y", tok);
-        *colon = 0;
-        errno = 0;
-        long x = strtol(tok, &end, 10);
-        if (end == tok || *end || errno || x < 0 || x > max)
-            return bad(c, "point x '%s': expected an integer in 0..%d", tok, max);
-        double y = strtod(colon + 1, &end);
-        if (end == colon + 1 || *end || !(y >= 0 && y <= 1))
-            return bad(c, "point y '%s': expected a number in [0, 1]", colon + 1);
-        if (t.n > 0 && x <= t.x[t.n - 1])
-            return bad(c, "'%s': x must increase from point to point", s);
-        t.x[t.n] = (int)x;
-        t.y[t.n] = (float)y;
-        t.n++;
-    }
+    int rc = 0;
+    for (char *save, *tok = strtok_r(buf, " \t", &save); tok && !rc; tok = strtok_r(NULL, " \t", &save))
+        rc = ramp_point(c, s, tok, max, &t);
+    free(buf);
+    if (rc)
+        return rc;
     if (t.n == 0)
         return bad(c, "'%s': no points", s);
     *r = t;
@@ -143,6 +161,8 @@ static int set_key(scene_ctx *c, sw_scene *sc, const char *sec, const char *key,
     sw_render_opts *o = &sc->render;
 #define IS(s, k) (!strcmp(sec, s) && !strcmp(key, k))
     if (IS("scene", "description")) {
+        if (strlen(val) >= sizeof sc->description)
+            return bad(c, "%zu characters: at most %zu", strlen(val), sizeof sc->description - 1);
         snprintf(sc->description, sizeof sc->description, "%s", val);
     } else if (IS("dataset", "name")) {
         if (!*val || strlen(val) >= sizeof sc->dataset)

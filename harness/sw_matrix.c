@@ -1,6 +1,7 @@
 #include "sw_matrix.h"
 #include "sw_scene.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <ini.h>
@@ -36,32 +37,109 @@ typedef struct parse_ctx {
     int failed;
     unsigned seen;           /* bit per key: duplicates are errors */
     int key_line[32];
+    char *buf;               /* the whole current line (see reader) */
+    size_t bufcap;
+    const char *rest;        /* the part of a long line inih did not get, or NULL */
+    int rest_after_space;    /* the character before `rest` was whitespace */
 } parse_ctx;
 
-/* inih does not pass line numbers to handlers in Debian's build
- * (INI_HANDLER_LINENO 0), but it reads one line per reader call, so the
- * reader counts them. */
+/* Debian's inih reads lines into a 200-byte buffer on its stack
+ * (INI_MAX_LINE 200, no realloc): a longer line would reach it in pieces,
+ * each parsed as a line of its own ("syntax error" or "given twice" on the
+ * wrong line). So the reader reads whole lines of any length itself and
+ * hands inih one that fits: the line when it does, else its first part
+ * ended by the marker INI_MORE, keeping the rest. inih still decides what
+ * the line is (section, comment, key = value, continuation) from that part,
+ * which holds the line's start and any key; the handler puts the rest back
+ * where the marker ends the value (full_value). inih does not pass line
+ * numbers to handlers in this build (INI_HANDLER_LINENO 0), but it takes
+ * one line per reader call, so the reader counts them. */
+#define INI_MORE '\x1f'
+
+static ssize_t next_line(parse_ctx *c)
+{
+    if (c->f)
+        return getline(&c->buf, &c->bufcap, c->f);
+    if (!c->text[c->pos])
+        return -1;
+    size_t n = strcspn(c->text + c->pos, "\n");
+    if (c->text[c->pos + n] == '\n')
+        n++;
+    if (n + 1 > c->bufcap) {
+        char *nb = realloc(c->buf, n + 1);
+        if (!nb)
+            return -1;
+        c->buf = nb;
+        c->bufcap = n + 1;
+    }
+    memcpy(c->buf, c->text + c->pos, n);
+    c->buf[n] = '\0';
+    c->pos += n;
+    return (ssize_t)n;
+}
+
 static char *reader(char *str, int num, void *stream)
 {
     parse_ctx *c = stream;
-    if (c->f) {
-        char *s = fgets(str, num, c->f);
-        if (s)
-            c->line++;
-        return s;
-    }
-    if (!c->text[c->pos])
+    c->rest = NULL;
+    ssize_t len = next_line(c);
+    if (len < 0)
         return NULL;
-    int n = 0;
-    while (n < num - 1 && c->text[c->pos]) {
-        char ch = c->text[c->pos++];
-        str[n++] = ch;
-        if (ch == '\n')
-            break;
-    }
-    str[n] = '\0';
     c->line++;
+    char *l = c->buf;
+    if (len > 0 && l[len - 1] == '\n')
+        l[--len] = '\0';
+    if (memchr(l, INI_MORE, (size_t)len) && !c->failed) {
+        sw_error_usage(c->err, "%s:%d: a control character (0x1f) in the line", c->path, c->line);
+        c->failed = 1;
+    }
+    /* leading whitespace only tells a continuation line: one character of
+     * it says the same, and the first part then always holds the start */
+    size_t lead = strspn(l, " \t\r\v\f");
+    if (lead > 1) {
+        memmove(l + 1, l + lead, (size_t)len - lead + 1);
+        len -= (ssize_t)(lead - 1);
+    }
+    if (len < num - 1) {
+        memcpy(str, l, (size_t)len + 1);
+        return str;
+    }
+    size_t k = (size_t)num - 2;     /* the part, the marker and the NUL fill str */
+    memcpy(str, l, k);
+    str[k] = INI_MORE;
+    str[k + 1] = '\0';
+    c->rest = l + k;
+    c->rest_after_space = isspace((unsigned char)l[k - 1]) != 0;
     return str;
+}
+
+/* The whole value of the current line: inih's value, and when the line was
+ * long the rest of it, cut at an inline comment (';' after whitespace, as
+ * inih does) and trimmed. *owned is what to free (NULL when nothing). */
+static const char *full_value(parse_ctx *c, const char *value, char **owned)
+{
+    *owned = NULL;
+    size_t n = strlen(value);
+    if (!c->rest || n == 0 || value[n - 1] != INI_MORE)
+        return value;       /* short, or inih cut the part at a comment */
+    const char *t = c->rest;
+    size_t m = 0;
+    for (int sp = c->rest_after_space; t[m] && !(sp && t[m] == ';'); m++)
+        sp = isspace((unsigned char)t[m]) != 0;
+    char *s = malloc(n + m);
+    if (!s)
+        return NULL;
+    memcpy(s, value, n - 1);
+    memcpy(s + n - 1, t, m);
+    s[n - 1 + m] = '\0';
+    size_t e = n - 1 + m, b = 0;
+    while (e > 0 && isspace((unsigned char)s[e - 1]))
+        s[--e] = '\0';
+    while (isspace((unsigned char)s[b]))
+        b++;
+    memmove(s, s + b, e - b + 1);
+    *owned = s;
+    return s;
 }
 
 static const char *const keys[] = { "name", "datasets", "variants", "threads", "chunk", "steal_chunk",
@@ -161,12 +239,25 @@ static int check_dataset(parse_ctx *c, const char *key, const char *name)
     return 0;
 }
 
+static int handle_key(parse_ctx *c, const char *section, const char *name, const char *value);
+
 static int handler(void *user, const char *section, const char *name, const char *value)
 {
     parse_ctx *c = user;
-    sw_matrix *m = c->m;
     if (c->failed)
         return 0;
+    char *owned;
+    const char *v = full_value(c, value, &owned);
+    if (!v)
+        return fail(c, name, "out of memory");
+    int rc = handle_key(c, section, name, v);
+    free(owned);
+    return rc;
+}
+
+static int handle_key(parse_ctx *c, const char *section, const char *name, const char *value)
+{
+    sw_matrix *m = c->m;
     int in_sim = !strcmp(section, "sim");
     if (strcmp(section, "matrix") && !in_sim)
         return fail(c, name, "in unknown section [%s] (known: [matrix], and [sim] for the simulator keys)",
@@ -389,14 +480,61 @@ static void cell_id(const sw_matrix *m, sw_matrix_cell *c)
              c->dataset, c->variant, c->threads, ch, st, m->frames, m->step, m->image_w, m->image_h, m->view);
 }
 
+/* The cells already made, by id: an open-addressing table of cell indices
+ * (a value given twice in a list makes the same cell twice; it runs once).
+ * Checking each new cell against all earlier ones was quadratic: 33k cells
+ * took 15 s of --dry-run. */
+typedef struct cell_set {
+    int *slot;              /* cell index + 1, 0 = empty */
+    size_t mask;
+} cell_set;
+
+static int cell_set_init(cell_set *h, size_t n, sw_error *err)
+{
+    size_t cap = 16;
+    while (cap < 2 * n)
+        cap *= 2;
+    h->slot = sw_calloc(cap, sizeof *h->slot, err);
+    h->mask = cap - 1;
+    return h->slot ? 0 : -1;
+}
+
+/* 1 when a cell with c's id is in the set, else adds index i and says 0. */
+static int cell_set_seen(cell_set *h, const sw_matrix_cell *cells, int i)
+{
+    const char *id = cells[i].id;
+    size_t k = (size_t)sw_fnv1a(SW_FNV_INIT, id, strlen(id)) & h->mask;
+    for (; h->slot[k]; k = (k + 1) & h->mask)
+        if (!strcmp(cells[h->slot[k] - 1].id, id))
+            return 1;
+    h->slot[k] = i + 1;
+    return 0;
+}
+
 static int expand(sw_matrix *m, sw_error *err)
 {
-    size_t cap = (size_t)m->ndatasets * m->nvariants * m->nthreads * SW_MAX(m->nchunks, 1) * SW_MAX(m->nsteals, 1) *
-                 SW_MAX(m->nmachines, 1) * SW_MAX(m->ncaches, 1) * SW_MAX(m->nlines, 1) * SW_MAX(m->nassocs, 1);
+    /* as many cells as the loops below make (a variant takes the lists it
+     * uses only), not the product of all lists: that was gigabytes */
+    size_t ones = 0, per_geometry = 0;
+    for (int t = 0; t < m->nthreads; t++)
+        ones += m->threads[t] == 1;
+    for (int v = 0; v < m->nvariants; v++) {
+        const char *var = m->variants[v];
+        per_geometry += (!strcmp(var, "serial") ? ones : (size_t)m->nthreads) *
+                        (size_t)(uses_chunk(var) ? m->nchunks : 1) * (size_t)(uses_steal(var) ? m->nsteals : 1);
+    }
+    size_t cap = (size_t)m->ndatasets * per_geometry * SW_MAX(m->nmachines, 1) * SW_MAX(m->ncaches, 1) *
+                 SW_MAX(m->nlines, 1) * SW_MAX(m->nassocs, 1);
     m->cells = sw_calloc(cap ? cap : 1, sizeof *m->cells, err);
     if (!m->cells)
         return -1;
+    cell_set seen;
+    if (cell_set_init(&seen, cap, err) != 0)
+        return -1;
     m->ncells = 0;
+    int dups = 0, has_p1 = 0, has_serial = 0;
+    for (int t = 0; t < m->nthreads; t++)
+        has_p1 |= m->threads[t] == 1;
     int nma = SW_MAX(m->nmachines, 1), nca = SW_MAX(m->ncaches, 1), nli = SW_MAX(m->nlines, 1),
         nas = SW_MAX(m->nassocs, 1);
     for (int d = 0; d < m->ndatasets; d++)
@@ -406,6 +544,7 @@ static int expand(sw_matrix *m, sw_error *err)
                 const char *var = m->variants[v];
                 /* serial has no threads to vary: P = 1 only (once, even when the
                  * threads list lacks 1 or repeats it) */
+                has_serial |= !strcmp(var, "serial");
                 if (!strcmp(var, "serial") && (m->threads[t] != 1))
                     continue;
                 int nc = uses_chunk(var) ? m->nchunks : 1;
@@ -428,16 +567,25 @@ static int expand(sw_matrix *m, sw_error *err)
                             c->assoc = m->assocs[g % nas];
                         }
                         cell_id(m, c);
-                        int dup = 0;
-                        for (int j = 0; j < m->ncells && !dup; j++)
-                            dup = !strcmp(m->cells[j].id, c->id);
-                        if (!dup)
+                        if (cell_set_seen(&seen, m->cells, m->ncells))
+                            dups++;
+                        else
                             m->ncells++;
                     }
             }
+    sw_free(seen.slot);
     if (m->ncells == 0)
         return sw_error_usage(err, "%s: no cells: serial runs at threads = 1 only, and the threads list has no 1",
                               m->path);
+    m->note[0] = '\0';
+    if (has_serial && !has_p1)
+        snprintf(m->note, sizeof m->note, "no serial cells: serial runs at %s = 1 only, and the %s list has no 1",
+                 m->sim ? "procs" : "threads", m->sim ? "procs" : "threads");
+    if (dups) {
+        size_t l = strlen(m->note);
+        snprintf(m->note + l, sizeof m->note - l, "%s%d cell%s listed twice (a value repeated in a list) run%s once",
+                 l ? "; " : "", dups, dups == 1 ? "" : "s", dups == 1 ? "s" : "");
+    }
     return 0;
 }
 
@@ -512,6 +660,9 @@ static int sim_checks(sw_matrix *m, parse_ctx *c)
 static int parse(sw_matrix *m, parse_ctx *c, sw_error *err)
 {
     int rc = ini_parse_stream(reader, c, handler, c);
+    free(c->buf);
+    c->buf = NULL;
+    c->rest = NULL;
     if (c->failed)
         goto bad;
     if (rc > 0) {

@@ -127,6 +127,8 @@ typedef struct sw_matrix {
     uint64_t sweep[SW_MATRIX_SWEEP_MAX];
     sw_matrix_cell *cells;                /* after sw_matrix_expand */
     int ncells;
+    char note[256];                       /* what the expansion left out, or "" (e.g. serial
+                                           * cells when the threads list has no 1) */
 } sw_matrix;
 
 /* Parses a matrix file (or, for tests, text with `path` used in messages).

@@ -153,11 +153,15 @@ int sw_cmd_matrix(int argc, char **argv)
             printf("matrix %s: %d cells x %d round%s (%d frames x %d reps, warm-up %d, image %dx%d) -> "
                    "%s/results.jsonl\n", m.name, m.ncells, m.rounds, m.rounds > 1 ? "s" : "", m.frames, m.reps,
                    m.warmup, m.image_w, m.image_h, dir);
+        if (m.note[0])
+            printf("note: %s\n", m.note);
         for (int i = 0; i < m.ncells; i++)
             printf("  %s\n", m.cells[i].id);
         sw_matrix_free(&m);
         return 0;
     }
+    if (m.note[0])
+        printf("note: %s\n", m.note);
     if (m.sim)
         printf("matrix %s: %d simulated cells, %d frames each -> %s/results.jsonl\n", m.name, m.ncells, m.frames, dir);
     else

@@ -240,6 +240,141 @@ static int fill_round(json_t *j, const rp_rec *r, rp_round *rd)
     return 0;
 }
 
+/* ---- checking a record's fields before reading them ---------------------------- */
+
+/* The fields the tables read, by dotted path, with the type they must have
+ * where present (absent ones are parse_record's business: most are
+ * optional). A wrong type would otherwise read as missing (num() gives NaN,
+ * str() "") and the record vanish with a vague reason, or worse count as
+ * 0. Times are numbers that are finite and >= 0. */
+typedef enum { RF_STR, RF_INT, RF_NUM, RF_TIME, RF_OBJ, RF_ARR, RF_BOOL, RF_NUM_OR_STR } rf_type;
+
+static const struct {
+    const char *path;
+    rf_type type;
+} rec_fields[] = {
+    { "cell", RF_STR }, { "kind", RF_STR }, { "status", RF_STR }, { "reason", RF_STR }, { "image", RF_STR },
+    { "matrix", RF_STR }, { "round", RF_INT }, { "config", RF_OBJ }, { "config.dataset", RF_STR },
+    { "config.variant", RF_STR }, { "config.threads", RF_INT }, { "config.chunk", RF_INT },
+    { "config.steal_chunk", RF_INT }, { "config.frames", RF_INT }, { "config.step_deg", RF_NUM },
+    { "config.view", RF_STR }, { "config.image_w", RF_INT }, { "config.image_h", RF_INT },
+    { "config.chunk_source", RF_STR }, { "config.oversubscribed", RF_BOOL }, { "config.machine", RF_STR },
+    { "config.effects", RF_OBJ }, { "result", RF_OBJ }, { "result.image_checksum", RF_STR },
+    { "result.frame_ms", RF_OBJ }, { "result.frame_ms.median", RF_TIME }, { "result.frame_ms.p25", RF_TIME },
+    { "result.frame_ms.p75", RF_TIME }, { "result.frame_ms.n", RF_INT }, { "result.frame_ms_all", RF_ARR },
+    { "threads", RF_ARR }, { "breakdown", RF_OBJ }, { "stream", RF_OBJ },
+    { "stream.bytes_per_frame", RF_NUM_OR_STR }, { "stream.bandwidth_gbps", RF_NUM_OR_STR },
+    { "sim", RF_OBJ }, { "sim.machine", RF_STR }, { "sim.cache_size", RF_INT }, { "sim.line", RF_INT },
+    { "sim.assoc", RF_INT }, { "sim.override", RF_OBJ }, { "sim.total", RF_OBJ }, { "sim.time_s", RF_OBJ },
+    { "sim.time_s.busy", RF_TIME }, { "sim.time_s.stall", RF_TIME }, { "sim.sweep", RF_ARR }, { "host", RF_OBJ },
+};
+
+static const char *rf_name(rf_type t)
+{
+    static const char *const names[] = { "a string", "an integer", "a number", "a time in seconds or ms (a number >= 0)",
+                                         "an object", "an array", "true or false", "a number or an \"unavailable:...\" string" };
+    return names[t];
+}
+
+static const char *json_kind(const json_t *v)
+{
+    switch (json_typeof(v)) {
+    case JSON_OBJECT: return "an object";
+    case JSON_ARRAY: return "an array";
+    case JSON_STRING: return "a string";
+    case JSON_INTEGER: return "an integer";
+    case JSON_REAL: return "a number";
+    case JSON_TRUE: case JSON_FALSE: return "a boolean";
+    case JSON_NULL: return "null";
+    }
+    return "something else";
+}
+
+/* 0 when v may stand at `path` as type t, else -1 with why naming it. */
+static int rf_check(const json_t *v, const char *path, rf_type t, char *why, size_t nwhy)
+{
+    int ok;
+    switch (t) {
+    case RF_STR: ok = json_is_string(v); break;
+    case RF_INT: ok = json_is_integer(v); break;
+    case RF_NUM: ok = json_is_number(v) && isfinite(json_number_value(v)); break;
+    case RF_TIME: ok = json_is_number(v); break;
+    case RF_OBJ: ok = json_is_object(v); break;
+    case RF_ARR: ok = json_is_array(v); break;
+    case RF_BOOL: ok = json_is_boolean(v); break;
+    default: ok = json_is_number(v) || json_is_string(v); break;
+    }
+    if (!ok) {
+        snprintf(why, nwhy, "field '%s' is %s, expected %s", path, json_kind(v), rf_name(t));
+        return -1;
+    }
+    if (t == RF_TIME && !(json_number_value(v) >= 0 && isfinite(json_number_value(v)))) {
+        snprintf(why, nwhy, "field '%s' = %g: a time cannot be negative or not finite", path,
+                 json_number_value(v));
+        return -1;
+    }
+    return 0;
+}
+
+static int check_fields(json_t *j, char *why, size_t nwhy)
+{
+    for (size_t i = 0; i < SW_ARRAY_LEN(rec_fields); i++) {
+        const char *path = rec_fields[i].path;
+        json_t *v = j;
+        char key[64];
+        for (const char *p = path; v && *p;) {
+            size_t n = strcspn(p, ".");
+            snprintf(key, sizeof key, "%.*s", (int)n, p);
+            v = json_is_object(v) ? json_object_get(v, key) : NULL;
+            p += n + (p[n] == '.');
+        }
+        if (v && rf_check(v, path, rec_fields[i].type, why, nwhy) != 0)
+            return -1;
+    }
+    /* the lists: frame times, and per thread its phases' times and waits */
+    size_t i, k;
+    json_t *v, *t;
+    char path[128];
+    json_array_foreach(json_object_get(json_object_get(j, "result"), "frame_ms_all"), i, v) {
+        snprintf(path, sizeof path, "result.frame_ms_all[%zu]", i);
+        if (rf_check(v, path, RF_TIME, why, nwhy) != 0)
+            return -1;
+    }
+    json_array_foreach(json_object_get(j, "threads"), i, t) {
+        snprintf(path, sizeof path, "threads[%zu]", i);
+        if (rf_check(t, path, RF_OBJ, why, nwhy) != 0)
+            return -1;
+        json_t *idle = json_object_get(t, "idle_s"), *ph = json_object_get(t, "phases");
+        snprintf(path, sizeof path, "threads[%zu].idle_s", i);
+        if (idle && rf_check(idle, path, RF_TIME, why, nwhy) != 0)
+            return -1;
+        snprintf(path, sizeof path, "threads[%zu].phases", i);
+        if (ph && rf_check(ph, path, RF_OBJ, why, nwhy) != 0)
+            return -1;
+        const char *pk;
+        json_t *pv;
+        json_object_foreach(ph, pk, pv) {
+            snprintf(path, sizeof path, "threads[%zu].phases.%.40s", i, pk);
+            if (rf_check(pv, path, RF_OBJ, why, nwhy) != 0)
+                return -1;
+            json_t *tot = json_object_get(pv, "total_s"), *w = json_object_get(pv, "wait_s");
+            snprintf(path, sizeof path, "threads[%zu].phases.%.40s.total_s", i, pk);
+            if (tot && rf_check(tot, path, RF_TIME, why, nwhy) != 0)
+                return -1;
+            snprintf(path, sizeof path, "threads[%zu].phases.%.40s.wait_s", i, pk);
+            if (w && rf_check(w, path, RF_OBJ, why, nwhy) != 0)
+                return -1;
+            for (k = 0; k < K_IDLE; k++) {
+                json_t *x = json_object_get(w, kind_names[k]);
+                snprintf(path, sizeof path, "threads[%zu].phases.%.40s.wait_s.%s", i, pk, kind_names[k]);
+                if (x && rf_check(x, path, RF_TIME, why, nwhy) != 0)
+                    return -1;
+            }
+        }
+    }
+    return 0;
+}
+
 static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t nwhy)
 {
     memset(r, 0, sizeof *r);
@@ -611,6 +746,8 @@ static int load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_e
             snprintf(why, sizeof why, "%s", torn ? "torn last line (no newline)" : je.text);
         } else if (strcmp(str(j, "schema"), SW_RECORD_SCHEMA)) {
             snprintf(why, sizeof why, "schema '%s', expected '%s'", str(j, "schema"), SW_RECORD_SCHEMA);
+        } else if (check_fields(j, why, sizeof why) != 0) {
+            /* why names the field */
         } else {
             rp_rec r;
             rp_round rd;
@@ -2166,7 +2303,11 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
         if (!sw_report_accuracy_detect(inputs[i]) && load_file(inputs[i], &set, sum, err) != 0)
             goto out;
     if (set.n == 0 && !sw_report_accuracy_inputs(inputs, n)) {
-        sw_error_set(err, "no result records in %s%s", inputs[0], n > 1 ? " and the other inputs" : "");
+        /* say why each line was skipped (the warnings are not printed when
+         * the report fails) */
+        size_t wl = strlen(sum->warnings);
+        sw_error_set(err, "no result records in %s%s%s%.*s", inputs[0], n > 1 ? " and the other inputs" : "",
+                     wl ? ":\n" : "", (int)(wl ? wl - 1 : 0), sum->warnings);
         goto out;
     }
     for (int i = 0; i < set.n; i++)
