@@ -99,15 +99,16 @@ static int make_temp(const char *path, const char *suffix, char *tmp, size_t n, 
 static int commit_temp(int fd, const char *tmp, const char *path, sw_error *err)
 {
     int e = 0;
+    const char *step = "fsync";
     if (fsync(fd) != 0)
         e = errno;
     if (close(fd) != 0 && !e)
-        e = errno;
+        e = errno, step = "close";
     if (!e && rename(tmp, path) != 0)
-        e = errno;
+        e = errno, step = "rename";
     if (e) {
         unlink(tmp);
-        return sw_error_set(err, "cannot write '%s': %s", path, strerror(e));
+        return sw_error_set(err, "cannot write '%s': %s: %s", path, step, strerror(e));
     }
     return 0;
 }
