@@ -828,9 +828,10 @@ static int finish_raw(const char *path, const char *dfile, uint64_t at, long lon
 }
 
 /* The next line of a text header, buf[*pos..len), into line (n bytes, a
- * trailing '\r' dropped; `complete`: buf is the whole file, else the part
- * of a line at its end is not one). 1: a line, 0: the end, -1: a line too long for
- * any field (refused, never cut: a cut value would be another value). */
+ * trailing '\r' dropped). `complete`: buf is the whole file; else the
+ * piece of a line at its end is not a line. 1: a line, 0: the end, -1: a
+ * line too long for any field (refused, never cut: a cut value would be
+ * another value). */
 static int header_line(const char *path, const unsigned char *buf, size_t len, int complete,
                        size_t *pos, int lineno, char *line, size_t n, sw_error *err)
 {
