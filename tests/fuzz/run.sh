@@ -8,6 +8,8 @@
 # the target; the reproducer is build-fuzz/artifacts/NAME-*, and the line to
 # replay it is printed. Exits non-zero when any target failed.
 set -u
+export LSAN_OPTIONS="suppressions=$(pwd)/tests/fuzz/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+export ASAN_OPTIONS="fast_unwind_on_malloc=0${ASAN_OPTIONS:+:$ASAN_OPTIONS}"   # leaks inside libraries built without frame pointers get whole stacks, so lsan.supp can name them
 bin=$1 secs=$2; shift 2
 failed=()
 for name in "$@"; do
