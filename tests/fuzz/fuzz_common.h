@@ -46,25 +46,21 @@ int LLVMFuzzerInitialize(int *argc, char ***argv);
         }                                                                         \
     } while (0)
 
-#include <dirent.h>
+#include <ftw.h>
 
 static char fuzz_dir_path[256];
 
+static inline int fuzz_rm_one(const char *p, const struct stat *sb, int flag, struct FTW *ftw)
+{
+    (void)sb;
+    (void)flag;
+    (void)ftw;
+    return remove(p);
+}
+
 static inline void fuzz_dir_remove(void)
 {
-    DIR *d = opendir(fuzz_dir_path);
-    if (!d)
-        return;
-    struct dirent *de;
-    while ((de = readdir(d)) != NULL) {
-        char p[600];
-        if (de->d_name[0] == '.')
-            continue;
-        snprintf(p, sizeof p, "%s/%s", fuzz_dir_path, de->d_name);
-        unlink(p);
-    }
-    closedir(d);
-    rmdir(fuzz_dir_path);
+    nftw(fuzz_dir_path, fuzz_rm_one, 16, FTW_DEPTH | FTW_PHYS);
 }
 
 /* The process's private folder on tmpfs, created on first use and removed

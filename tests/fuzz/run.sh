@@ -29,6 +29,10 @@ for name in "$@"; do
   stats=$(grep -E '^stat::number_of_executed_units|^stat::average_exec_per_sec|^stat::new_units_added' "$log" |
           sed 's/stat:://' | tr '\n' ' ')
   after=$(ls "$art" | grep -c "^$name-" || true)
+  # a target that crashed could not remove its private folder (fuzz_common.h)
+  for d in /dev/shm/shearbench-fuzz-* "${TMPDIR:-/tmp}"/shearbench-fuzz-*; do
+    [ -d "$d" ] && ! kill -0 "${d##*-}" 2>/dev/null && rm -rf "$d"
+  done
   if [ $rc -ne 0 ] || [ "$after" -gt "$before" ]; then
     echo "fuzz: $name FAILED (exit $rc): $(grep -m1 -E 'ERROR|runtime error|fuzz invariant|Timeout|out-of-memory' "$log")"
     for a in $(ls -t "$art" | grep "^$name-" | head -n $((after - before > 0 ? after - before : 1))); do
