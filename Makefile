@@ -1,8 +1,13 @@
 # shearbench — build, install dependencies, test, run, benchmark.
 #
-#   make            install missing Debian packages (as root), build build/shearbench
-#   make run        build, run harness/matrices/quick.ini, print tables, write the report
-#   make test       build, run the whole test suite (prints "N passed, N failed")
+#   make            build build/shearbench (only builds: says which packages
+#                   are missing and the `make deps` to run)
+#   make deps       install the missing Debian packages of harness/debian-packages.txt
+#                   (as root; otherwise prints the one apt-get line and stops)
+#   make run        make deps, build, run harness/matrices/quick.ini, print tables, write the report
+#   make test       make deps, build, run the whole test suite ("tests: N passed, N failed, N skipped")
+#   make check-deps build, then audit the package list against every header,
+#                   library and program the suite uses (tests/check-deps.sh)
 #   make SANITIZE=address,undefined | SANITIZE=thread   sanitizer builds (own build dir)
 #   make BUILD=dir  build into another folder (parallel work trees, helpers)
 #   make pgo        a profile-guided build, build-pgo/shearbench (trained on
@@ -12,11 +17,12 @@ SHELL := /bin/bash
 CC    ?= cc
 CXX   ?= c++
 
-# Debian packages the suite needs; `make deps` installs the missing ones.
-DEB_PACKAGES := build-essential pkg-config libvolpack1-dev mricron-data \
-  libopenexr-dev libopenimageio-dev libpfm4-dev libhwloc-dev libniftiio-dev \
-  libznz-dev libjansson-dev libinih-dev libcmocka-dev libnuma-dev zlib1g-dev \
-  gnuplot-nox chromium
+# Debian packages: one a line in DEB_LIST, "PACKAGE NEED # why" (NEED: build,
+# run or test). `make deps` installs them all; builds check the build ones.
+DEB_LIST     := harness/debian-packages.txt
+DEB_PACKAGES := $(shell sed -e 's/\#.*//' $(DEB_LIST) | awk 'NF { print $$1 }')
+DEB_BUILD    := $(shell sed -e 's/\#.*//' $(DEB_LIST) | awk '$$2 == "build" { print $$1 }')
+deb_missing   = $(shell for p in $(1); do dpkg-query -W -f='$${db:Status-Abbrev}' $$p 2>/dev/null | grep -q '^ii' || echo $$p; done)
 
 SANITIZE ?=
 ifeq ($(SANITIZE),)
@@ -62,7 +68,6 @@ WARN     := -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes \
 CPPFLAGS += -D_GNU_SOURCE -Ikernels -Iharness -Idatasets -Imachines -Ireports \
             -I/usr/include/nifti
 GIT_COMMIT := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
-CPPFLAGS += -DSW_GIT_COMMIT='"$(GIT_COMMIT)"' -DSW_BUILD_FLAGS='"$(strip $(OPT) $(ARCH) $(SANFLAGS) $(PGOFLAGS))"'
 CFLAGS   += -std=c11 $(OPT) $(ARCH) -ffp-contract=off -g $(WARN) $(SANFLAGS) $(PGOFLAGS) -pthread
 CXXFLAGS += -std=c++17 $(OPT) -g -Wall -Wextra $(SANFLAGS) $(PGOFLAGS) -pthread \
             $(shell pkg-config --cflags OpenImageIO 2>/dev/null)
@@ -74,20 +79,20 @@ LDFLAGS  += $(SANFLAGS) $(PGOFLAGS) -pthread
 MODULE_DIRS := kernels harness datasets machines reports
 C_SRCS   := $(filter-out harness/main.c,$(wildcard $(addsuffix /*.c,$(MODULE_DIRS))))
 CXX_SRCS := $(wildcard $(addsuffix /*.cc,$(MODULE_DIRS)))
-OBJS     := $(C_SRCS:%.c=$(BUILD)/%.o) $(CXX_SRCS:%.cc=$(BUILD)/%.o)
+OBJS     := $(C_SRCS:%.c=$(BUILD)/%.o) $(CXX_SRCS:%.cc=$(BUILD)/%.o) $(BUILD)/build-info.o
 TEST_SRCS:= $(wildcard tests/test_*.c)
 TESTS    := $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
 BIN      := $(BUILD)/shearbench
 STAMP    := $(BUILD)/.deps-ok
 
-.PHONY: all deps run test check-tsan bench-serial bench-parallel bench-sim bench-effects check-fp pgo clean
+.PHONY: all deps run test test-only run-only check-deps check-tsan bench-serial bench-parallel bench-sim bench-effects check-fp pgo clean
 all: $(BIN)
 
-# Dependencies: install what is missing (root), or say the one line to run.
-deps: $(STAMP)
-$(STAMP):
-	@missing=$$(for p in $(DEB_PACKAGES); do \
-	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
+# Dependencies. `make deps` installs what is missing (root), or says the one
+# line to run and stops; `make run` and `make test` call it first. Builds
+# only check the build packages (the stamp is remade when the list changes).
+deps:
+	@missing="$(call deb_missing,$(DEB_PACKAGES))"; \
 	if [ -n "$$missing" ]; then \
 	  if [ "$$(id -u)" = 0 ]; then \
 	    echo "installing missing Debian packages:" $$missing; \
@@ -98,15 +103,39 @@ $(STAMP):
 	    echo "  apt-get install -y" $$missing >&2; exit 1; \
 	  fi; \
 	fi
+$(STAMP): $(DEB_LIST)
+	@missing="$(call deb_missing,$(DEB_BUILD))"; \
+	if [ -n "$$missing" ]; then \
+	  echo "shearbench: the build needs Debian packages that are not installed:" $$missing >&2; \
+	  echo "  run \`make deps\` as root (it installs them), or: apt-get install -y" $$missing >&2; exit 1; \
+	fi
 	@mkdir -p $(BUILD) && touch $@
 
-$(BUILD)/%.o: %.c | $(STAMP)
-	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -MMD -MP -c $< -o $@
+# Provenance. The flags stamp holds the compilers' versions and every flag;
+# it is rewritten only when that text changes, and every object depends on
+# it (so `make OPT=-O0` into the same folder rebuilds). The build-info
+# source (harness/build-info.sh: commit, dirty state, compiler, flags) is
+# regenerated on every make and rewritten only when it changes.
+FLAGS_TEXT := $(shell $(CC) --version 2>/dev/null | head -n1) | $(shell $(CXX) --version 2>/dev/null | head -n1) | \
+  $(CPPFLAGS) | $(CFLAGS) | $(CXXFLAGS) | $(LDFLAGS) | $(LDLIBS)
+BUILD_FLAGS := $(strip $(OPT) $(ARCH) $(SANFLAGS) $(PGOFLAGS))
+$(BUILD)/.flags: FORCE | $(STAMP)
+	@printf '%s\n' '$(subst ','\'',$(FLAGS_TEXT))' | cmp -s - $@ 2>/dev/null || \
+	  printf '%s\n' '$(subst ','\'',$(FLAGS_TEXT))' > $@
+$(BUILD)/build-info.c: FORCE | $(STAMP)
+	@harness/build-info.sh '$(BUILD)' '$(BUILD_FLAGS)' '$(subst ','\'',$(FLAGS_TEXT))' > $@.tmp && \
+	  { cmp -s $@.tmp $@ && rm -f $@.tmp || mv -f $@.tmp $@; }
+$(BUILD)/build-info.o: $(BUILD)/build-info.c $(BUILD)/.flags harness/sw_build_info.h
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+FORCE:
 
-$(BUILD)/%.o: %.cc | $(STAMP)
+$(BUILD)/%.o: %.c $(BUILD)/.flags | $(STAMP)
 	@mkdir -p $(dir $@)
-	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -MMD -MP -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) -MD -MP -c $< -o $@
+
+$(BUILD)/%.o: %.cc $(BUILD)/.flags | $(STAMP)
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -MD -MP -c $< -o $@
 
 $(BUILD)/libshearbench.a: $(OBJS)
 	@rm -f $@
@@ -115,12 +144,21 @@ $(BUILD)/libshearbench.a: $(OBJS)
 $(BIN): $(BUILD)/harness/main.o $(BUILD)/libshearbench.a
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
-$(BUILD)/tests/%: tests/%.c $(BUILD)/libshearbench.a tests/sw_test.h tests/sw_test_fs.h | $(STAMP)
+$(BUILD)/tests/%: tests/%.c $(BUILD)/libshearbench.a $(BUILD)/.flags | $(STAMP)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) $< $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -lcmocka -o $@
+	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MD -MP $< $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -lcmocka -o $@
 
-test: $(BIN) $(TESTS)
+# `make test` = `make deps`, then the build and the suite (tests/run.sh: each
+# program in its own HOME and XDG folders, a timeout each, skips with reasons).
+test:
+	@$(MAKE) --no-print-directory deps
+	@$(MAKE) --no-print-directory test-only
+test-only: $(BIN) $(TESTS)
 	@BUILD=$(BUILD) tests/run.sh $(TESTS)
+
+# The package list against what this build read, links and runs.
+check-deps: $(BIN) $(TESTS)
+	tests/check-deps.sh --list $(DEB_LIST) --build $(BUILD) --cc '$(CC)' --cxx '$(CXX)' --libs '$(LDLIBS) -lcmocka'
 
 # The thread team under ThreadSanitizer: the determinism matrix of the
 # variants (tests/test_variants.c) in a TSan build of its own.
@@ -128,7 +166,10 @@ check-tsan:
 	$(MAKE) SANITIZE=thread build-tsan/tests/test_variants
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" tests/run.sh build-tsan/tests/test_variants
 
-run: $(BIN)
+run:
+	@$(MAKE) --no-print-directory deps
+	@$(MAKE) --no-print-directory run-only
+run-only: $(BIN)
 	$(BIN) matrix harness/matrices/quick.ini --out results/quick
 	$(BIN) report results/quick/results.jsonl --out results/quick/report
 
@@ -203,4 +244,4 @@ bench-sim: $(BIN)
 clean:
 	rm -rf build build-asan build-ubsan build-tsan build-*
 
--include $(OBJS:.o=.d) $(BUILD)/harness/main.d
+-include $(OBJS:.o=.d) $(BUILD)/harness/main.d $(TESTS:=.d)

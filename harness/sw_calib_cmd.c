@@ -14,7 +14,10 @@ static void usage(FILE *f)
             "Measures the busy-time model on a cache-resident run (serial variant, one thread):\n"
             "ns per compositing work unit, ns per warped pixel, and CPI_ideal where instructions\n"
             "and cycles count. Saves it as the host's calibration (config dir, calib-HOST.json),\n"
-            "which `run` and `matrix` record with every result (and measure on first need).\n\n"
+            "which `run` and `matrix` record with every result (and measure on first need).\n"
+            "Only a quiet host is calibrated: when the busy-host guard finds other work on the\n"
+            "CPUs during the timed frames, it waits up to 10 s for a quiet host and tries again\n"
+            "(3 attempts), then fails saying what the host was doing.\n\n"
             "  --dataset NAME   calibration dataset (default %s)\n"
             "  --size N         image side in pixels (default %d)\n"
             "  --frames N       timed frames after 4 warm-up frames (default %d)\n"
@@ -37,7 +40,9 @@ static void print_calib(const sw_calib *c)
         printf("  CPI_ideal           -        (%s)\n", lab);
     else
         printf("  CPI_ideal           %.4f   (%s)\n", c->cpi_ideal.v, lab);
-    printf("  when %s on %s\n  how  %s\n", c->when, c->host, c->how);
+    char d[512];
+    sw_calib_describe(c, d, sizeof d);
+    printf("  when %s on %s (%s)\n  build %s\n  how  %s\n", c->when, c->host, d, c->build, c->how);
 }
 
 int sw_cmd_calibrate(int argc, char **argv)
@@ -89,7 +94,7 @@ int sw_cmd_calibrate(int argc, char **argv)
         print_calib(&cal);
         return 0;
     }
-    if (sw_calib_measure(&cal, dataset, size, frames, counters, &err) != 0 || sw_calib_save(&cal, path, &err) != 0)
+    if (sw_calib_take(&cal, 3, 10.0, dataset, size, frames, counters, &err) != 0)
         return sw_cmd_fail("calibrate", &err);
     snprintf(cal.path, sizeof cal.path, "%s", path);
     print_calib(&cal);

@@ -12,9 +12,7 @@
 #include <hwloc.h>
 #include <numa.h>
 
-#ifndef SW_BUILD_FLAGS
-#define SW_BUILD_FLAGS "unknown"
-#endif
+#include "sw_build_info.h"
 
 static void copy_str(char *dst, size_t n, const char *src)
 {
@@ -164,112 +162,19 @@ static int read_topology(sw_host *h, sw_error *err)
 
 /* ---- build and commit --------------------------------------------------- */
 
-#ifndef SW_GIT_COMMIT   /* a build without the commit finds it at run time */
-static int read_line(const char *path, char *out, size_t n)
+/* The build's own provenance (sw_build_info.h): a .git found at run time
+ * might belong to another checkout, so nothing is looked up here. */
+static void read_build(sw_host *h)
 {
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return -1;
-    int ok = fgets(out, (int)n, f) != NULL;
-    fclose(f);
-    if (!ok)
-        return -1;
-    trim(out);
-    return 0;
-}
-
-static int is_hex_sha(const char *s)
-{
-    size_t n = strlen(s);
-    if (n < 40)
-        return 0;
-    for (size_t i = 0; i < 40; i++)
-        if (!isxdigit((unsigned char)s[i]))
-            return 0;
-    return 1;
-}
-
-/* Finds the git directory from the current directory upwards; handles the
- * "gitdir: PATH" file of worktrees and submodules. */
-static int find_git_dir(char *out, size_t n)
-{
-    char dir[4096];
-    if (!getcwd(dir, sizeof dir))
-        return -1;
-    for (int depth = 0; depth < 64; depth++) {
-        char cand[4200], line[4096];
-        snprintf(cand, sizeof cand, "%s/.git/HEAD", dir);
-        if (access(cand, R_OK) == 0) {
-            return snprintf(out, n, "%s/.git", dir) < (int)n ? 0 : -1;
-        }
-        snprintf(cand, sizeof cand, "%s/.git", dir);
-        if (read_line(cand, line, sizeof line) == 0 && !strncmp(line, "gitdir:", 7)) {
-            char *p = line + 7;
-            while (*p == ' ')
-                p++;
-            int w = *p == '/' ? snprintf(out, n, "%s", p) : snprintf(out, n, "%s/%s", dir, p);
-            return w < (int)n ? 0 : -1;
-        }
-        char *slash = strrchr(dir, '/');
-        if (!slash || slash == dir)
-            return -1;
-        *slash = '\0';
-    }
-    return -1;
-}
-#endif
-
-static void read_commit(char *out, size_t n)
-{
-#ifdef SW_GIT_COMMIT
-    /* The build's commit names the binary; a .git found at run time might
-     * belong to another checkout. */
-    copy_str(out, n, SW_GIT_COMMIT);
-#else
-    copy_str(out, n, "unknown");
-    char gitdir[4096], head[4096], path[8400], line[4096];
-    if (find_git_dir(gitdir, sizeof gitdir) != 0)
-        return;
-    snprintf(path, sizeof path, "%s/HEAD", gitdir);
-    if (read_line(path, head, sizeof head) != 0)
-        return;
-    if (is_hex_sha(head)) {
-        snprintf(out, n, "%.40s", head);
-        return;
-    }
-    if (strncmp(head, "ref: ", 5) != 0)
-        return;
-    const char *ref = head + 5;
-    snprintf(path, sizeof path, "%s/%s", gitdir, ref);
-    if (read_line(path, line, sizeof line) == 0 && is_hex_sha(line)) {
-        snprintf(out, n, "%.40s", line);
-        return;
-    }
-    snprintf(path, sizeof path, "%s/packed-refs", gitdir);
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return;
-    size_t rl = strlen(ref);
-    while (fgets(line, sizeof line, f)) {
-        trim(line);
-        if (is_hex_sha(line) && line[40] == ' ' && !strncmp(line + 41, ref, rl) && line[41 + rl] == '\0') {
-            snprintf(out, n, "%.40s", line);
-            break;
-        }
-    }
-    fclose(f);
-#endif
-}
-
-static void compiler_name(char *out, size_t n)
-{
-#if defined(__clang__)
-    snprintf(out, n, "clang %s", __VERSION__);
-#elif defined(__GNUC__)
-    snprintf(out, n, "gcc %s", __VERSION__);
-#else
-    snprintf(out, n, "%s", "unknown");
-#endif
+    const sw_build_info *b = sw_build_info_get();
+    copy_str(h->compiler, sizeof h->compiler, b->compiler);
+    copy_str(h->build_flags, sizeof h->build_flags, b->flags);
+    copy_str(h->commit, sizeof h->commit, b->commit);
+    copy_str(h->build_id, sizeof h->build_id, b->id);
+    copy_str(h->dirty_hash, sizeof h->dirty_hash, b->dirty_hash);
+    copy_str(h->dirty_unavailable, sizeof h->dirty_unavailable, b->dirty_unavailable);
+    copy_str(h->full_flags, sizeof h->full_flags, b->full_flags);
+    h->dirty = b->dirty;
 }
 
 /* ---- timer and perf ------------------------------------------------------ */
@@ -333,9 +238,7 @@ int sw_host_collect(sw_host *h, sw_error *err)
         copy_str(h->hostname, sizeof h->hostname, "unknown");
     h->hostname[sizeof h->hostname - 1] = '\0';
 
-    compiler_name(h->compiler, sizeof h->compiler);
-    copy_str(h->build_flags, sizeof h->build_flags, SW_BUILD_FLAGS);
-    read_commit(h->commit, sizeof h->commit);
+    read_build(h);
     measure_timer(h);
     read_paranoid(h);
     return 0;
@@ -390,6 +293,11 @@ json_t *sw_host_to_json(const sw_host *h)
         "timer_res_ns", h->timer_res_ns, "timer_min_delta_ns", h->timer_min_delta_ns,
         "timer_call_ns", h->timer_call_ns,
         "perf_event_paranoid", paranoid);
+    if (j) {
+        sw_build_info b = { h->commit, h->dirty, h->dirty_hash, h->dirty_unavailable, h->compiler, h->build_flags,
+                            h->full_flags, h->build_id };
+        json_object_set_new(j, "build", sw_build_info_json(&b));
+    }
     return j;
 }
 
@@ -454,6 +362,29 @@ int sw_host_from_json(json_t *j, sw_host *h, sw_error *err)
         || get_num(j, "timer_call_ns", &h->timer_call_ns, err))
         return -1;
 
+    /* the build object is newer than the fields above: a description
+     * without it keeps them and says the rest is unknown */
+    json_t *bj = json_object_get(j, "build");
+    h->dirty = -1;
+    copy_str(h->dirty_unavailable, sizeof h->dirty_unavailable, "not recorded");
+    if (json_is_object(bj)) {
+        json_t *dv = json_object_get(bj, "dirty");
+        const char *id = json_string_value(json_object_get(bj, "id"));
+        const char *dh = json_string_value(json_object_get(bj, "dirty_hash"));
+        const char *ff = json_string_value(json_object_get(bj, "full_flags"));
+        copy_str(h->build_id, sizeof h->build_id, id);
+        copy_str(h->dirty_hash, sizeof h->dirty_hash, dh);
+        copy_str(h->full_flags, sizeof h->full_flags, ff);
+        if (json_is_boolean(dv)) {
+            h->dirty = json_is_true(dv);
+            h->dirty_unavailable[0] = '\0';
+        } else if (json_is_string(dv) && !strncmp(json_string_value(dv), "unavailable:", 12)) {
+            copy_str(h->dirty_unavailable, sizeof h->dirty_unavailable, json_string_value(dv) + 12);
+        } else {
+            return sw_error_set(err, "field 'build.dirty': %s", dv ? "neither true, false nor \"unavailable:<reason>\""
+                                                                    : "missing");
+        }
+    }
     json_t *par = json_object_get(j, "perf_event_paranoid");
     if (json_is_integer(par)) {
         h->perf_event_paranoid = (int)json_integer_value(par);

@@ -3,7 +3,8 @@
  *
  * Every result record carries one sw_host (as JSON, sw_host_to_json) so a
  * report can be rebuilt from the record alone: CPU, cores, NUMA nodes, the
- * cache levels hwloc reports, kernel, compiler and flags, commit, hostname,
+ * cache levels hwloc reports, kernel, the build (sw_build_info.h: commit,
+ * dirty state, compiler, flags, build id), hostname,
  * timer resolution and perf_event_paranoid.
  *
  * A value that could not be read is never written as 0: each such field has
@@ -51,9 +52,15 @@ typedef struct sw_host {
     sw_host_cache caches[SW_HOST_MAX_CACHES]; /* sorted by level, data before instruction */
 
     char kernel[4 * 65 + 4];       /* uname: sysname release version machine */
+    /* the build (sw_build_info.h); JSON: the flat fields and a "build" object */
     char compiler[128];            /* e.g. "gcc 12.2.0" */
-    char build_flags[SW_HOST_STR]; /* SW_BUILD_FLAGS or "unknown" */
-    char commit[64];               /* SW_GIT_COMMIT, else .git, else "unknown" */
+    char build_flags[SW_HOST_STR]; /* optimization, architecture, sanitizer, PGO flags */
+    char commit[64];               /* full hash, or "unknown" */
+    char build_id[16];             /* 12 hex: commit, dirty state, compiler, flags */
+    int  dirty;                    /* 1 dirty tree, 0 clean, -1 unknown (dirty_unavailable) */
+    char dirty_hash[16];
+    char dirty_unavailable[64];
+    char full_flags[1024];         /* compiler versions and every flag */
     char hostname[SW_HOST_STR];
 
     double timer_res_ns;           /* clock_getres(CLOCK_MONOTONIC) */

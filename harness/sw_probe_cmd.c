@@ -80,7 +80,9 @@ static void print_host(const sw_host *h)
            h->logical_cpus, h->logical_cpus == 1 ? "" : "s", h->numa_nodes, h->numa_nodes == 1 ? "" : "s",
            h->numa_source);
     printf("kernel      %s\n", h->kernel);
-    printf("build       %s, flags: %s, commit %s\n", h->compiler, h->build_flags, h->commit);
+    printf("build       %s, flags: %s, commit %s%s%s%s, build %s\n", h->compiler, h->build_flags, h->commit,
+           h->dirty > 0 ? " (dirty " : h->dirty < 0 ? " (dirty state unknown" : "", h->dirty > 0 ? h->dirty_hash : "",
+           h->dirty ? ")" : "", h->build_id[0] ? h->build_id : "unknown");
     printf("timer       clock_getres %.0f ns, smallest step seen %.0f ns, %.1f ns per read\n",
            h->timer_res_ns, h->timer_min_delta_ns, h->timer_call_ns);
     if (h->paranoid_unavailable[0])

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "sw_host.h"
+#include "sw_hostload.h"
 
 static json_t *stats_json(const double *v, int n)
 {
@@ -88,6 +89,14 @@ json_t *sw_record_build(const sw_opts *o, const sw_volume_info *vi, const sw_run
     }
     if (host)
         json_object_set_new(rec, "host", host);
+    /* the busy-host guard (sw_hostload.h): what else ran during the timed frames */
+    if (res->hostload.cpus > 0) {
+        json_object_set_new(rec, "host_load", sw_hostload_json(&res->hostload));
+        json_object_set_new(rec, "contended", json_boolean(res->hostload.contended));
+    } else {
+        /* not a timed native run (the simulator's records): nothing sampled */
+        json_object_set_new(rec, "host_load", json_string("unavailable:not-sampled"));
+    }
     sw_breakdown_record_add(rec, res);   /* issue 4: `breakdown` and `counters` objects */
     return rec;
 }

@@ -3,6 +3,12 @@
  * (jansson): the full configuration, frame-time statistics, per-thread time
  * and waits, and host metadata, so reports can be rebuilt from the file
  * alone. Schema "shearbench.result/1"; one record per line in JSON Lines.
+ *
+ * Trust fields: "host" carries the build (host.build: commit, dirty state,
+ * compiler, flags, id; sw_build_info.h); "host_load" the busy-host guard's
+ * samples around the timed frames and "contended" its verdict
+ * (sw_hostload.h); matrix cells add "host_speed" (the reference loop before
+ * and after the cell, sw_matrix.h).
  */
 #ifndef SW_RECORD_H
 #define SW_RECORD_H

@@ -119,7 +119,9 @@ static int run_breakdown(sw_run_result *res, sw_error *err)
 {
     int measured_now = 0;
     sw_error cerr = { { 0 }, 0 };
-    res->have_calib = sw_calib_get(&res->calib, &measured_now, &cerr) == 0;
+    res->have_calib = sw_calib_get_ex(&res->calib, &measured_now, res->calib_retaken, sizeof res->calib_retaken,
+                                      &cerr) == 0;
+    res->calib_measured_now = measured_now;
     if (!res->have_calib)
         snprintf(res->calib_error, sizeof res->calib_error, "%s", cerr.msg);
     sw_bd_thread_input *in = sw_calloc((size_t)res->threads, sizeof *in, err);
@@ -183,6 +185,8 @@ int sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
             goto fail;
     }
     int done = 0;
+    sw_hostload_sample hb, ha;
+    sw_hostload_sample_now(&hb);
     for (int rep = 0; rep < o->reps; rep++) {
         for (int n = 0; n < o->frames; n++, done++) {
             sw_view_for_frame(&o->view, o->step, n, &view);
@@ -223,6 +227,8 @@ int sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
                 progress(ctx, done + 1, total);
         }
     }
+    sw_hostload_sample_now(&ha);
+    sw_hostload_judge(&res->hostload, P, sw_hostload_cpus(), &hb, &ha);
     res->median_ms = sw_median(res->frame_ms, total);
     res->p25_ms = sw_quantile(res->frame_ms, total, 0.25);
     res->p75_ms = sw_quantile(res->frame_ms, total, 0.75);

@@ -8,6 +8,7 @@
 
 #include "sw_breakdown.h"
 #include "sw_calib.h"
+#include "sw_hostload.h"
 #include "sw_opts.h"
 #include "sw_team.h"
 #include "sw_variants.h"
@@ -52,15 +53,21 @@ typedef struct sw_run_result {
     int have_breakdown;
     sw_calib calib;
     int have_calib;
+    int calib_measured_now;       /* this run took the calibration */
     char calib_error[SW_ERROR_MAX];
+    char calib_retaken[512];      /* why a stored calibration was not used, or "" */
+    /* the busy-host guard around the timed frames (sw_hostload.h) */
+    sw_hostload hostload;
 } sw_run_result;
 
 /* Renders `o->warmup` untimed frames, then o->reps passes over o->frames
  * frames, timing each. progress (may be NULL) is called after each frame.
  * Counters from o->counters are read in every worker around its phases and
- * waits; at the end the time breakdown is computed with the host's
- * calibration (loaded, or measured and saved on first need; a failure
- * there leaves calib_error and the busy figures unavailable). */
+ * waits; the busy-host guard samples the host right before the first and
+ * right after the last timed frame (res->hostload); at the end the time
+ * breakdown is computed with the host's calibration (loaded, or measured
+ * and saved on first need on a quiet host; a failure there leaves
+ * calib_error and the busy figures unavailable). */
 int  sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
                     void (*progress)(void *ctx, int done, int total), void *ctx, sw_error *err);
 void sw_run_result_free(sw_run_result *res);

@@ -4,6 +4,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "sw_build_info.h"
 #include "sw_commands.h"
 #include "sw_dataset.h"
 #include "sw_image.h"
@@ -105,11 +106,13 @@ static void print_breakdown(FILE *f, const sw_run_result *res)
         fprintf(f, "unavailable");
     fprintf(f, ", total - sync %.3f\n", bd->work_imbalance);
     if (res->have_calib) {
-        char lab[64];
+        char lab[64], d[512];
         sw_value_label(&res->calib.cpi_ideal, lab, sizeof lab);
-        fprintf(f, "  calibration: %.3f ns/work unit, %.3f ns/warped pixel, CPI_ideal %s (%s, %s; %s)\n",
-                res->calib.ns_per_unit, res->calib.ns_per_warp_pixel, lab, res->calib.dataset, res->calib.when,
-                res->calib.path);
+        sw_calib_describe(&res->calib, d, sizeof d);
+        fprintf(f, "  calibration: %.3f ns/work unit, %.3f ns/warped pixel, CPI_ideal %s (%s; %s%s%s; %s)\n",
+                res->calib.ns_per_unit, res->calib.ns_per_warp_pixel, lab, res->calib.dataset, d,
+                res->calib_measured_now && res->calib_retaken[0] ? "; retaken: " : "",
+                res->calib_measured_now ? res->calib_retaken : "", res->calib.path);
     } else {
         fprintf(f, "  calibration: unavailable: %s\n", res->calib_error);
     }
@@ -156,6 +159,9 @@ int sw_cmd_run(int argc, char **argv)
     printf("run: %s (%dx%dx%d), variant %s, %d thread%s, %d frames x %d reps, step %g deg, image %dx%d\n",
            vi.name, vi.dim[0], vi.dim[1], vi.dim[2], o.variant, o.threads, o.threads > 1 ? "s" : "",
            o.frames, o.reps, o.step, o.render.image_w, o.render.image_h);
+    char build[1024];
+    sw_build_info_line(sw_build_info_get(), build, sizeof build);
+    printf("build: %s\n", build);
     sw_run_result res;
     int status = 0;
     if (sw_run_measure(eng, &o, &res, o.quiet ? NULL : print_progress, NULL, &err) != 0) {
@@ -164,6 +170,9 @@ int sw_cmd_run(int argc, char **argv)
         sw_image img = { r.opts.image_w, r.opts.image_h, r.final };
         res.image_checksum = sw_image_checksum(&img);
         sw_run_print(stdout, &o, &res);
+        if (res.hostload.contended)
+            printf("warning: the host was busy during the timed frames (%s): these times are not this machine's "
+                   "alone\n", res.hostload.why);
         print_breakdown(stdout, &res);
         if (o.json[0]) {
             json_t *rec = sw_record_build(&o, &vi, &res, NULL);

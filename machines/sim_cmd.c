@@ -6,6 +6,7 @@
 #include "sim_backend.h"
 #include "sim_result.h"
 #include "sim_bench.h"
+#include "sw_build_info.h"
 #include "sw_commands.h"
 #include "sw_dataset.h"
 #include "sw_image.h"
@@ -236,6 +237,9 @@ int sw_cmd_sim(int argc, char **argv)
     printf("sim: %s (%dx%dx%d), variant %s, %d simulated processor%s of %s, %d frame%s, image %dx%d\n", vi.name,
            vi.dim[0], vi.dim[1], vi.dim[2], o.variant, P, P > 1 ? "s" : "", m.name, N, N > 1 ? "s" : "",
            o.render.image_w, o.render.image_h);
+    char build[1024];
+    sw_build_info_line(sw_build_info_get(), build, sizeof build);
+    printf("build: %s\n", build);
     int cl = sim_machine_coherent_level(&m);
     const sim_level *lv = &m.level[cl >= 0 ? cl : m.nlevels - 1];
     printf("machine: %s; coherent %s: %llu B, %u B lines, %u-way; %.0f MHz; busy cycles: %g/sample %g/run "
