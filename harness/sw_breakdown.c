@@ -114,8 +114,8 @@ void sw_breakdown_cell(const sw_bd_input *in, sw_bd_cell *out)
         out->method = SW_BD_MODEL;
         if (!isfinite(in->ns_per_unit)) {
             /* no calibration: say so rather than guess */
-            out->busy = sw_value_unavailable(SW_UNAVAIL_UNDEFINED);
-            out->memory = sw_value_unavailable(SW_UNAVAIL_UNDEFINED);
+            out->busy = sw_value_unavailable(SW_UNAVAIL_NO_CALIBRATION);
+            out->memory = sw_value_unavailable(SW_UNAVAIL_NO_CALIBRATION);
         } else {
             out->busy = val(in->work_units * in->ns_per_unit * 1e-9, SW_PROV_MODELLED, NAN);
             residual_memory(out, sync, SW_PROV_MODELLED, NAN);
@@ -191,6 +191,20 @@ int sw_breakdown_compute(sw_breakdown *bd, const sw_bd_thread_input *in, int thr
         }
         th->sum.total_s += in[t].idle_s;
         th->sum.sync[SW_W_IDLE] = val(in[t].idle_s, SW_PROV_MEASURED, 1.0);
+        /* a phase that took time but whose busy time the model cannot say
+         * (no calibration) leaves the thread's busy and memory unknown: the
+         * phases without a model (profile, partition: busy = their time)
+         * would otherwise read as the thread's whole busy time */
+        for (int p = 0; p < SW_PH_COUNT; p++) {
+            const sw_bd_cell *c = &th->phase[p];
+            if (c->total_s > 0 && c->method == SW_BD_MODEL && c->busy.prov == SW_PROV_UNAVAILABLE) {
+                th->sum.busy = c->busy;
+                th->sum.memory = c->memory;
+                th->sum.clamped = 0;
+                th->sum.residual_s = NAN;
+                break;
+            }
+        }
         sw_bd_cell_add(&bd->cumulative, &th->sum);
         busy[t] = avail(&th->sum.busy) ? th->sum.busy.v : NAN;
         double s = 0;
@@ -198,6 +212,16 @@ int sw_breakdown_compute(sw_breakdown *bd, const sw_bd_thread_input *in, int thr
             s += avail(&th->sum.sync[k]) ? th->sum.sync[k].v : 0;
         work[t] = th->sum.total_s - s;
     }
+    /* the same for the run: one thread's unknown busy time leaves it unknown */
+    for (int t = 0; t < threads; t++)
+        if (bd->thread[t].sum.busy.prov == SW_PROV_UNAVAILABLE &&
+            bd->thread[t].sum.busy.why == SW_UNAVAIL_NO_CALIBRATION) {
+            bd->cumulative.busy = bd->thread[t].sum.busy;
+            bd->cumulative.memory = bd->thread[t].sum.memory;
+            bd->cumulative.clamped = 0;
+            bd->cumulative.residual_s = NAN;
+            break;
+        }
     bd->busy_imbalance = max_over_mean(busy, threads);
     bd->work_imbalance = max_over_mean(work, threads);
     sw_free(busy);

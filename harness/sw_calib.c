@@ -283,7 +283,7 @@ int sw_calib_from_json(sw_calib *c, json_t *j, const char *source, sw_error *err
         c->cpi_ideal.ratio = 1.0;
     } else {
         sw_unavail why = SW_UNAVAIL_UNDEFINED;
-        for (int u = SW_UNAVAIL_NOT_ENCODABLE; u <= SW_UNAVAIL_UNDEFINED; u++)
+        for (int u = SW_UNAVAIL_NOT_ENCODABLE; u <= SW_UNAVAIL_NO_CALIBRATION; u++)
             if (!strncmp(lab, "unavailable:", 12) && !strcmp(lab + 12, sw_unavail_name((sw_unavail)u)))
                 why = (sw_unavail)u;
         c->cpi_ideal = sw_value_unavailable(why);

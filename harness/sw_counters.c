@@ -54,6 +54,7 @@ const char *sw_unavail_name(sw_unavail u)
     case SW_UNAVAIL_DISABLED:      return "disabled";
     case SW_UNAVAIL_NOT_IN_SET:    return "not-in-set";
     case SW_UNAVAIL_UNDEFINED:     return "undefined";
+    case SW_UNAVAIL_NO_CALIBRATION: return "no-calibration";
     }
     return "unknown";
 }

@@ -67,6 +67,7 @@ typedef enum sw_unavail {
     SW_UNAVAIL_DISABLED,        /* --counters none */
     SW_UNAVAIL_NOT_IN_SET,      /* the event set has no event for this role */
     SW_UNAVAIL_UNDEFINED,       /* derived value with a zero denominator */
+    SW_UNAVAIL_NO_CALIBRATION,  /* the busy-time model has no calibration (sw_calib.h) */
 } sw_unavail;
 
 /* A number with its provenance. Unavailable values have v = NAN. */

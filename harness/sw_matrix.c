@@ -14,8 +14,10 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "sw_calib.h"
 #include "sw_dataset.h"
 #include "sw_host.h"
+#include "sw_hostload.h"
 #include "sw_image.h"
 #include "sw_probe.h"
 #include "sw_record.h"
@@ -964,6 +966,61 @@ static void load_dataset(const sw_matrix *m, const sw_matrix_cell *c, loaded_ds 
         snprintf(ds->err, sizeof ds->err, "%s", e2.msg);
 }
 
+/* {"waited_s", "quiet", "why"}: the wait for a quiet host before a cell. */
+static json_t *wait_quiet(int threads, double max_s)
+{
+    sw_hostload last;
+    double waited = 0;
+    int quiet = sw_hostload_wait_quiet(threads, max_s, 0.5, &waited, &last);
+    json_t *o = json_pack("{s:f, s:b, s:f}", "waited_s", waited, "quiet", quiet, "limit_s", max_s);
+    if (o && !quiet)
+        json_object_set_new(o, "why", json_sprintf("gave up after %.1f s: %s", waited, last.why));
+    return o;
+}
+
+static json_t *host_speed_json(double before, double after)
+{
+    json_t *o = sw_hostspeed_json(before);
+    json_t *a = sw_hostspeed_json(after);
+    if (!o || !a) {
+        json_decref(o);
+        json_decref(a);
+        return json_string("unavailable:out-of-memory");
+    }
+    json_object_set(o, "before_giter_s", json_object_get(o, "giter_s"));
+    json_object_set(o, "after_giter_s", json_object_get(a, "giter_s"));
+    json_object_del(o, "giter_s");
+    if (isfinite(before) && isfinite(after) && before > 0)
+        json_object_set_new(o, "drift_pct", json_real(100.0 * (after - before) / before));
+    json_decref(a);
+    return o;
+}
+
+/* The host's calibration before the cells, so they need not each take it:
+ * loaded, or taken now (on a quiet host); with --wait-quiet a busy host is
+ * waited for. What happened goes to st->calib. */
+static void ensure_calibration(const sw_matrix_run_opts *ro, sw_matrix_run_stats *st)
+{
+    sw_calib cal;
+    sw_error cerr = { { 0 }, 0 };
+    char why[512];
+    int measured = 0;
+    int rc = sw_calib_get_ex(&cal, &measured, why, sizeof why, &cerr);
+    if (rc != 0 && ro->wait_quiet_s > 0 && strstr(cerr.msg, "busy")) {
+        cerr.msg[0] = '\0';
+        rc = sw_calib_take(&cal, 2, ro->wait_quiet_s, NULL, 0, 0, NULL, &cerr);
+        measured = 1;
+    }
+    if (rc == 0) {
+        char d[512];
+        sw_calib_describe(&cal, d, sizeof d);
+        snprintf(st->calib, sizeof st->calib, "calibration %.3f ns/unit, %.400s%s%.300s", cal.ns_per_unit, d,
+                 measured ? "; taken now: " : "", measured ? why : "");
+    } else {
+        snprintf(st->calib, sizeof st->calib, "calibration unavailable: %s", cerr.msg);
+    }
+}
+
 int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_run_stats *st, sw_error *err)
 {
     memset(st, 0, sizeof *st);
@@ -1001,16 +1058,20 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
     sw_host h;
     if (sw_host_collect(&h, NULL) == 0)
         host = sw_host_to_json(&h);
+    if (total > 0 && !m->sim)
+        ensure_calibration(ro, st);
 
     loaded_ds ds;
     memset(&ds, 0, sizeof ds);
     int rc = SW_MATRIX_OK, index = 0;
     double t0 = now_s();
+    double speed = NAN;      /* the last host-speed probe, while nothing happened since */
     /* Cells come dataset-major from expand(), so [g, end) is one dataset;
      * its rounds interleave its cells and it is loaded once. */
     for (int g = 0, end; g < m->ncells && rc == SW_MATRIX_OK; g = end) {
         for (end = g + 1; end < m->ncells && !strcmp(m->cells[end].dataset, m->cells[g].dataset); end++) {
         }
+        speed = NAN;
         for (int round = 1; round <= rounds && rc == SW_MATRIX_OK; round++)
             for (int i = g; i < end; i++) {
                 const sw_matrix_cell *c = &m->cells[i];
@@ -1023,19 +1084,56 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
                 load_dataset(m, c, &ds);
                 index++;
                 sw_matrix_event ev = { .index = index, .total = total, .cell = c, .round = round,
-                                       .rounds = rounds, .elapsed_s = now_s() - t0 };
+                                       .rounds = rounds, .elapsed_s = now_s() - t0, .host_giter_s = NAN };
                 if (ro->event)
                     ro->event(ro->ctx, &ev);
                 double c0 = now_s();
                 cell_outcome out;
-                if (!ds.have) {
-                    memset(&out, 0, sizeof out);
-                    snprintf(out.reason, sizeof out.reason, "dataset: %s", ds.err);
-                } else if (run_cell(m, c, &ds.r, &ds.vi, host, ro->out_dir, ro->stop, &out, err) != 0) {
-                    rc = -1;
+                json_t *first = NULL, *wq = NULL;
+                double sp_before = NAN;
+                for (int attempt = 0; attempt < 2; attempt++) {
+                    if (!c->sim && ro->wait_quiet_s > 0) {
+                        json_decref(wq);
+                        wq = wait_quiet(c->threads, ro->wait_quiet_s);
+                        speed = NAN;
+                    }
+                    if (!c->sim && !isfinite(speed))
+                        speed = sw_hostspeed_probe();
+                    sp_before = speed;
+                    if (!ds.have) {
+                        memset(&out, 0, sizeof out);
+                        snprintf(out.reason, sizeof out.reason, "dataset: %s", ds.err);
+                    } else if (run_cell(m, c, &ds.r, &ds.vi, host, ro->out_dir, ro->stop, &out, err) != 0) {
+                        rc = -1;
+                        break;
+                    }
+                    if (out.stopped)
+                        break;
+                    if (!c->sim)
+                        speed = sw_hostspeed_probe();
+                    /* a contended run, when the matrix may wait for a quiet
+                     * host: once more, after waiting */
+                    if (attempt || !out.ok || c->sim || !(ro->wait_quiet_s > 0) ||
+                        !json_is_true(json_object_get(out.rec, "contended")))
+                        break;
+                    json_t *fm = json_object_get(json_object_get(out.rec, "result"), "frame_ms");
+                    first = json_pack("{s:s, s:O, s:O}", "why",
+                                      json_string_value(json_object_get(json_object_get(out.rec, "host_load"), "why")),
+                                      "median_ms", json_object_get(fm, "median"), "host_load",
+                                      json_object_get(out.rec, "host_load"));
+                    json_decref(out.rec);
+                    out.rec = NULL;
+                    st->reruns++;
+                    ev.rerun = 1;
+                }
+                if (rc != SW_MATRIX_OK) {
+                    json_decref(first);
+                    json_decref(wq);
                     break;
                 }
                 if (out.stopped) {
+                    json_decref(first);
+                    json_decref(wq);
                     rc = SW_MATRIX_STOPPED;
                     break;
                 }
@@ -1043,20 +1141,33 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
                 if (out.ok) {
                     json_object_set_new(out.rec, "round", json_integer(round));
                     json_object_set_new(out.rec, "rounds", json_integer(rounds));
+                    if (!c->sim)
+                        json_object_set_new(out.rec, "host_speed", host_speed_json(sp_before, speed));
+                    if (wq)
+                        json_object_set(out.rec, "wait_quiet", wq);
+                    if (first)
+                        json_object_set(out.rec, "rerun", first);
                     wrc = sw_record_write(results, out.rec, 1, err);
                     json_t *fm = json_object_get(json_object_get(out.rec, "result"), "frame_ms");
                     ev.median_ms = json_number_value(json_object_get(fm, "median"));
                     ev.p25_ms = json_number_value(json_object_get(fm, "p25"));
                     ev.p75_ms = json_number_value(json_object_get(fm, "p75"));
-                    json_decref(out.rec);
+                    ev.contended = json_is_true(json_object_get(out.rec, "contended"));
+                    /* the record lives until the event is sent */
+                    ev.contended_why = json_string_value(json_object_get(json_object_get(out.rec, "host_load"), "why"));
+                    ev.host_giter_s = speed;
                     st->ok++;
+                    st->contended += ev.contended;
                 } else {
                     wrc = write_failed(results, m, c, round, out.reason, host, err);
                     st->failed++;
                     ev.reason = out.reason;
                 }
+                json_decref(first);
+                json_decref(wq);
                 st->run++;
                 if (wrc != 0) {
+                    json_decref(out.rec);
                     rc = -1;
                     break;
                 }
@@ -1066,6 +1177,7 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
                 ev.elapsed_s = now_s() - t0;
                 if (ro->event)
                     ro->event(ro->ctx, &ev);
+                json_decref(out.rec);
             }
     }
     if (ds.have)

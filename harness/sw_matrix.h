@@ -73,6 +73,21 @@
  * max_cells, progress) is a (cell id, round) pair; a record without
  * "round" counts as round 1. Simulated cells are deterministic: a
  * simulator matrix takes rounds = 1 only.
+ *
+ * Host drift and load (native cells; sw_hostload.h): the parent times the
+ * host-speed reference loop before a dataset's first cell and after every
+ * cell, so each record's "host_speed" holds the probe right before and
+ * right after it ({"before_giter_s", "after_giter_s", "drift_pct", "prov":
+ * "measured", "loop"}); the report judges a round by the spread of its
+ * cells' probes. The busy-host guard in each cell writes "host_load" and
+ * "contended". With wait_quiet_s > 0 (`matrix --wait-quiet SECONDS`) the
+ * parent waits, before each cell, until the host is quiet for the cell's
+ * threads (at most that long; "wait_quiet" in the record says how long and
+ * whether it gave up), and re-runs a cell the guard found contended once,
+ * after waiting again; the record kept is the re-run's, with "rerun"
+ * holding the first run's verdict and median. Before the first native
+ * cell the parent makes sure the host's calibration is there (taking it if
+ * needed, on a quiet host), so the cells do not each try.
  */
 #ifndef SW_MATRIX_H
 #define SW_MATRIX_H
@@ -171,6 +186,10 @@ typedef struct sw_matrix_event {
     double cell_s;             /* wall seconds of this run of the cell (finished) */
     double elapsed_s;          /* since the matrix started */
     const char *reason;        /* failed cells */
+    int contended;             /* the guard's verdict on the run (finished, ok) */
+    const char *contended_why;
+    int rerun;                 /* 1: a contended first run was re-run (this is the re-run) */
+    double host_giter_s;       /* host-speed probe after the run (NAN: none) */
 } sw_matrix_event;
 
 typedef struct sw_matrix_run_opts {
@@ -179,12 +198,15 @@ typedef struct sw_matrix_run_opts {
     int max_cells;             /* test hook: stop (as if interrupted) after N runs, a run being one
                                 * round of one cell; 0 = no limit */
     volatile sig_atomic_t *stop;  /* set by a signal handler; may be NULL */
+    double wait_quiet_s;       /* > 0: wait for a quiet host before each cell, re-run a contended cell once */
     void (*event)(void *ctx, const sw_matrix_event *ev);  /* progress; may be NULL */
     void *ctx;
 } sw_matrix_run_opts;
 
 typedef struct sw_matrix_run_stats {
     int run, ok, failed, skipped;   /* (cell, round) runs */
+    int contended, reruns;          /* ok runs the guard flagged (after any re-run); re-runs */
+    char calib[SW_ERROR_MAX];       /* the calibration's state before the cells ("" when none ran) */
 } sw_matrix_run_stats;
 
 /* Runs the cells. Returns SW_MATRIX_OK, SW_MATRIX_FAILED_CELLS (all cells

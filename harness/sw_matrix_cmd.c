@@ -7,6 +7,7 @@
 
 #include "sw_commands.h"
 #include "sw_matrix.h"
+#include "sw_opts.h"
 
 typedef struct progress_ctx {
     int tty;
@@ -68,10 +69,13 @@ static void on_event(void *vctx, const sw_matrix_event *ev)
     p->done_s += ev->cell_s;
     if (p->tty)
         fprintf(stderr, "\r\033[K");
-    if (ev->ok)
-        printf("[%d/%d] %-40s median %9.3f ms%s (p25 %.3f, p75 %.3f)  %.1f s\n", ev->index, ev->total, what,
-               ev->median_ms, ev->cell->sim ? " simulated" : "", ev->p25_ms, ev->p75_ms, ev->cell_s);
-    else
+    if (ev->ok) {
+        printf("[%d/%d] %-40s median %9.3f ms%s (p25 %.3f, p75 %.3f)  %.1f s%s\n", ev->index, ev->total, what,
+               ev->median_ms, ev->cell->sim ? " simulated" : "", ev->p25_ms, ev->p75_ms, ev->cell_s,
+               ev->rerun ? "  (re-run: the first run was contended)" : "");
+        if (ev->contended)
+            printf("        host busy during this cell: %s\n", ev->contended_why ? ev->contended_why : "?");
+    } else
         printf("[%d/%d] %-40s FAILED: %s\n", ev->index, ev->total, what, ev->reason ? ev->reason : "?");
     fflush(stdout);
 }
@@ -90,7 +94,7 @@ static void on_signal(int sig)
 
 static void usage(void)
 {
-    printf("usage: shearbench matrix FILE [--out DIR] [--resume] [--dry-run]\n\n"
+    printf("usage: shearbench matrix FILE [--out DIR] [--resume] [--wait-quiet SECONDS] [--dry-run]\n\n"
            "Runs every cell of a benchmark matrix (harness/matrices/*.ini) and appends one\n"
            "JSON Lines record per finished cell to DIR/results.jsonl (default\n"
            "results/NAME). With `rounds = N` in the file every cell is run N times,\n"
@@ -99,10 +103,17 @@ static void usage(void)
            "failed and the matrix goes on. Ctrl-C stops after killing the running cell,\n"
            "leaving only whole records; --resume then runs only the (cell, round) pairs\n"
            "without one.\n"
-           "Without --resume an existing results.jsonl is moved to results.jsonl.prev.\n\n"
+           "Without --resume an existing results.jsonl is moved to results.jsonl.prev.\n"
+           "Every cell records what else the host was doing during its timed frames\n"
+           "(host_load, contended) and the host-speed probe before and after it\n"
+           "(host_speed). With --wait-quiet SECONDS the matrix waits (at most that long)\n"
+           "before each cell for a host quiet enough for its threads, and re-runs a cell\n"
+           "that still came out contended once.\n\n"
            "options:\n"
            "      --out DIR        results folder\n"
            "      --resume         skip (cell, round) pairs that already have a record\n"
+           "      --wait-quiet S   wait up to S seconds for a quiet host before each cell;\n"
+           "                       re-run a contended cell once\n"
            "      --dry-run        list the cells and exit\n"
            "  -h, --help           this text\n");
 }
@@ -112,11 +123,13 @@ int sw_cmd_matrix(int argc, char **argv)
     static const struct option lo[] = {
         { "out", required_argument, NULL, 'O' }, { "resume", no_argument, NULL, 'R' },
         { "dry-run", no_argument, NULL, 'D' },   { "help", no_argument, NULL, 'h' },
+        { "wait-quiet", required_argument, NULL, 'W' },
         { NULL, 0, NULL, 0 },
     };
     sw_error err = { { 0 }, 0 };
     const char *out = NULL;
     int resume = 0, dry = 0, c;
+    double wait_quiet = 0;
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":h", lo, NULL)) != -1) {
@@ -124,6 +137,10 @@ int sw_cmd_matrix(int argc, char **argv)
         case 'O': out = optarg; break;
         case 'R': resume = 1; break;
         case 'D': dry = 1; break;
+        case 'W':
+            if (sw_parse_double("--wait-quiet", optarg, 0, 86400, &wait_quiet, &err) != 0)
+                return sw_cmd_fail("matrix", &err);
+            break;
         case 'h': usage(); return 0;
         case ':':
             sw_error_usage(&err, "option '%s' needs a value", argv[optind - 1]);
@@ -172,7 +189,8 @@ int sw_cmd_matrix(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
     progress_ctx pc = { .tty = isatty(STDERR_FILENO) };
-    sw_matrix_run_opts ro = { .out_dir = dir, .resume = resume, .stop = &stop, .event = on_event, .ctx = &pc };
+    sw_matrix_run_opts ro = { .out_dir = dir, .resume = resume, .stop = &stop, .event = on_event, .ctx = &pc,
+                              .wait_quiet_s = wait_quiet };
     sw_matrix_run_stats st;
     int rc = sw_matrix_run(&m, &ro, &st, &err);
     signal(SIGINT, SIG_DFL);
@@ -185,6 +203,12 @@ int sw_cmd_matrix(int argc, char **argv)
         return sw_cmd_fail("matrix", &err);
     printf("matrix: %d cell runs (%d ok, %d failed), %d already recorded; results in %s/results.jsonl\n",
            st.run, st.ok, st.failed, st.skipped, dir);
+    if (st.calib[0])
+        printf("matrix: %s\n", st.calib);
+    if (st.contended)
+        printf("matrix: the host was busy during %d of %d cell runs%s (marked in the report; "
+               "--wait-quiet SECONDS waits for a quiet host)\n", st.contended, st.ok,
+               st.reruns ? ", after re-runs" : "");
     if (rc == SW_MATRIX_STOPPED) {
         fprintf(stderr, "shearbench matrix: stopped; every finished cell is recorded, "
                         "run again with --resume to finish\n");

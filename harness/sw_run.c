@@ -138,7 +138,7 @@ static int run_breakdown(sw_run_result *res, sw_error *err)
                           : p == SW_PH_WARP      ? (double)rt->warp_pixels : NAN;
             x->ns_per_unit = !res->have_calib      ? NAN
                            : p == SW_PH_COMPOSITE ? res->calib.ns_per_unit : res->calib.ns_per_warp_pixel;
-            x->cpi_ideal = res->have_calib ? res->calib.cpi_ideal : sw_value_unavailable(SW_UNAVAIL_UNDEFINED);
+            x->cpi_ideal = res->have_calib ? res->calib.cpi_ideal : sw_value_unavailable(SW_UNAVAIL_NO_CALIBRATION);
             sw_bd_input_counters(x, res->counters, res->counted ? &rt->counts.work[p] : NULL);
         }
         in[t].idle_s = rt->idle_s;

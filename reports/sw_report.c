@@ -13,6 +13,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "sw_build_info.h"
+#include "sw_hostload.h"
 #include "sw_image.h"
 #include "sw_record.h"
 #include "sw_report_extra.h"
@@ -61,6 +63,13 @@ typedef struct rp_round {
     int ncomp;
     rp_val busy, memory;
     char reason[512];
+    /* trust: the busy-host guard's verdict, the host-speed probes around
+     * the run (NAN: none), and whether the report leaves the round out of
+     * paired ratios (set_round_verdicts) */
+    int contended;
+    char busy_why[200];
+    double speed_before, speed_after;
+    int unclean;
 } rp_round;
 
 /* The frame statistics a round and a cell both carry, under the same names
@@ -102,12 +111,31 @@ typedef struct rp_rec {
      * ones (pool_rounds), the other fields are the latest ok record's */
     rp_round *rounds;
     int nrounds, rcap, nok_rounds;
+    int ncontended;                     /* ok rounds the guard found contended */
 } rp_rec;
+
+/* A round of one dataset across its cells: the spread of the host-speed
+ * probes taken around its cells, and whether any cell was contended. */
+typedef struct rp_rverdict {
+    const char *dataset;
+    int round, ncells, contended;
+    double smin, smax, drift_pct;       /* NAN without probes */
+    int drifted, clean;
+} rp_rverdict;
+
+#define RP_MAX_BUILDS 8
 
 typedef struct rp_set {
     rp_rec *r;
     int n, cap;
     char host[512];
+    /* the builds the records come from (host.build), in order of appearance */
+    int nbuilds, build_more;
+    char build_id[RP_MAX_BUILDS][64];
+    char build_line[RP_MAX_BUILDS][400];
+    int build_records[RP_MAX_BUILDS];
+    rp_rverdict *rv;
+    int nrv;
 } rp_set;
 
 static double num(json_t *o, const char *k)
@@ -205,9 +233,15 @@ static int fill_round(json_t *j, const rp_rec *r, rp_round *rd)
                     ? (int)json_integer_value(rv) : 1;
     rd->ok = r->ok;
     snprintf(rd->reason, sizeof rd->reason, "%s", r->reason);
+    rd->speed_before = rd->speed_after = NAN;
     if (!r->ok)
         return 0;
     RP_COPY_STATS(rd, r);
+    rd->contended = json_is_true(json_object_get(j, "contended"));
+    snprintf(rd->busy_why, sizeof rd->busy_why, "%s", str(json_object_get(j, "host_load"), "why"));
+    json_t *hs = json_object_get(j, "host_speed");
+    rd->speed_before = num(hs, "before_giter_s");
+    rd->speed_after = num(hs, "after_giter_s");
     json_t *fa = json_object_get(json_object_get(j, "result"), "frame_ms_all");
     size_t n = json_array_size(fa), i;
     json_t *v;
@@ -481,6 +515,9 @@ static void pool_rounds(rp_rec *c)
         all_frames &= rd->nframes > 0;
     }
     c->nok_rounds = nok;
+    c->ncontended = 0;
+    for (int i = 0; i < c->nrounds; i++)
+        c->ncontended += c->rounds[i].ok && c->rounds[i].contended;
     if (nok == 0) {
         c->ok = 0;
         if (last_failed >= 0 && !c->reason[0])
@@ -580,8 +617,99 @@ static void set_free(rp_set *s)
         free(s->r[i].rounds);
     }
     free(s->r);
+    free(s->rv);
     s->r = NULL;
-    s->n = s->cap = 0;
+    s->rv = NULL;
+    s->n = s->cap = s->nrv = 0;
+}
+
+/* Counts the record's build (host.build.id) among the set's builds. */
+static void note_build(rp_set *set, json_t *host)
+{
+    char line[400], id[64];
+    sw_build_info_line_json(host, line, sizeof line, id, sizeof id);
+    if (!line[0]) {
+        snprintf(line, sizeof line, "build not recorded");
+        snprintf(id, sizeof id, "?");
+    }
+    int k;
+    for (k = 0; k < set->nbuilds && strcmp(set->build_id[k], id); k++) {
+    }
+    if (k == set->nbuilds) {
+        if (k == RP_MAX_BUILDS) {
+            set->build_more++;
+            return;
+        }
+        snprintf(set->build_id[k], sizeof set->build_id[k], "%s", id);
+        snprintf(set->build_line[k], sizeof set->build_line[k], "%s", line);
+        set->nbuilds++;
+    }
+    set->build_records[k]++;
+}
+
+/* ---- trust: drifted rounds, contended cells ----------------------------------- */
+
+/* A round whose host-speed probes (before and after each of its cells) span
+ * more than this is "drifted"; a round with a contended cell is
+ * "contended". Paired ratios use the other ("clean") rounds when the two
+ * cells share one, else all their rounds (and say so). */
+#define RP_DRIFT_PCT 10.0
+/* At P = 1 a parallel variant does serial's work plus bookkeeping: paired
+ * with serial, more than this apart means the host's speed drifted. */
+#define RP_P1_MARGIN_PCT 15.0
+
+static int set_round_verdicts(rp_set *s)
+{
+    int cap = 0;
+    for (int i = 0; i < s->n; i++)
+        cap += s->r[i].nrounds;
+    free(s->rv);
+    s->nrv = 0;
+    s->rv = calloc((size_t)(cap ? cap : 1), sizeof *s->rv);
+    if (!s->rv)
+        return -1;
+    for (int i = 0; i < s->n; i++) {
+        const rp_rec *r = &s->r[i];
+        if (!r->ok || r->sim)
+            continue;
+        for (int k = 0; k < r->nrounds; k++) {
+            const rp_round *rd = &r->rounds[k];
+            if (!rd->ok)
+                continue;
+            int v;
+            for (v = 0; v < s->nrv && (s->rv[v].round != rd->round || strcmp(s->rv[v].dataset, r->dataset)); v++) {
+            }
+            rp_rverdict *x = &s->rv[v];
+            if (v == s->nrv) {
+                x->dataset = r->dataset;
+                x->round = rd->round;
+                x->smin = x->smax = NAN;
+                s->nrv++;
+            }
+            x->ncells++;
+            x->contended |= rd->contended;
+            const double sp[2] = { rd->speed_before, rd->speed_after };
+            for (int q = 0; q < 2; q++)
+                if (isfinite(sp[q]) && sp[q] > 0) {
+                    x->smin = isfinite(x->smin) ? SW_MIN(x->smin, sp[q]) : sp[q];
+                    x->smax = isfinite(x->smax) ? SW_MAX(x->smax, sp[q]) : sp[q];
+                }
+        }
+    }
+    for (int v = 0; v < s->nrv; v++) {
+        rp_rverdict *x = &s->rv[v];
+        x->drift_pct = isfinite(x->smin) && x->smin > 0 ? 100.0 * (x->smax - x->smin) / x->smin : NAN;
+        x->drifted = isfinite(x->drift_pct) && x->drift_pct > RP_DRIFT_PCT;
+        x->clean = !x->drifted && !x->contended;
+    }
+    for (int i = 0; i < s->n; i++) {
+        rp_rec *r = &s->r[i];
+        for (int k = 0; k < r->nrounds && !r->sim; k++)
+            for (int v = 0; v < s->nrv; v++)
+                if (s->rv[v].round == r->rounds[k].round && !strcmp(s->rv[v].dataset, r->dataset))
+                    r->rounds[k].unclean = !s->rv[v].clean;
+    }
+    return 0;
 }
 
 static int load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_error *err)
@@ -649,6 +777,7 @@ static int load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_e
                     return sw_error_set(err, "out of memory reading '%s'", path);
                 }
                 sum->records++;
+                note_build(set, json_object_get(j, "host"));
                 if (!set->host[0]) {
                     json_t *h = json_object_get(j, "host");
                     if (h)
@@ -918,53 +1047,92 @@ static const rp_rec *best_rec(const rp_set *s, const char *ds, const char *varia
 }
 
 /* The paired ratio of two cells: for every round both measured (ok), a's
- * round median over b's; the median of those (lo, hi: the extremes, *n:
+ * round median over b's; the median of those (lo, hi: the extremes, n:
  * how many rounds). Two cells of one round ran minutes apart at most, so
- * the drift of a noisy host between rounds cancels in each ratio. NAN with
- * *n = 0 when no round pairs. */
-static double paired_ratio(const rp_rec *a, const rp_rec *b, int *n, double *lo, double *hi)
+ * the drift of a noisy host between rounds cancels in each ratio. Rounds
+ * the host drifted in, or in which a cell was contended (set_round_verdicts),
+ * are left out (left_out) while a clean round remains; when none does, all
+ * shared rounds are used and unclean_only says so. m is NAN with n = 0 when
+ * no round pairs. */
+typedef struct rp_paired {
+    double m, lo, hi;
+    int n, left_out, unclean_only;
+} rp_paired;
+
+static rp_paired pair_rounds(const rp_rec *a, const rp_rec *b)
 {
-    *n = 0;
-    *lo = *hi = NAN;
+    rp_paired p = { NAN, NAN, NAN, 0, 0, 0 };
     if (!a || !b || !a->nrounds || !b->nrounds)
-        return NAN;
+        return p;
     double *q = malloc((size_t)a->nrounds * sizeof *q);
     if (!q)
-        return NAN;
-    for (int i = 0; i < a->nrounds; i++) {
-        const rp_round *ra = &a->rounds[i];
-        if (!ra->ok)
-            continue;
-        for (int k = 0; k < b->nrounds; k++) {
-            const rp_round *rb = &b->rounds[k];
-            if (rb->ok && rb->round == ra->round && rb->med > 0 && isfinite(ra->med / rb->med)) {
-                q[*n] = ra->med / rb->med;
-                *lo = *n ? SW_MIN(*lo, q[*n]) : q[*n];
-                *hi = *n ? SW_MAX(*hi, q[*n]) : q[*n];
-                (*n)++;
+        return p;
+    int shared = 0, clean = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        int use_all = pass == 1 && clean == 0;
+        if (pass == 1 && !use_all)
+            break;
+        p.n = 0;
+        for (int i = 0; i < a->nrounds; i++) {
+            const rp_round *ra = &a->rounds[i];
+            if (!ra->ok)
+                continue;
+            for (int k = 0; k < b->nrounds; k++) {
+                const rp_round *rb = &b->rounds[k];
+                if (!rb->ok || rb->round != ra->round || !(rb->med > 0) || !isfinite(ra->med / rb->med))
+                    continue;
+                if (pass == 0)
+                    shared++;
+                if (!use_all && (ra->unclean || rb->unclean))
+                    continue;
+                q[p.n] = ra->med / rb->med;
+                p.lo = p.n ? SW_MIN(p.lo, q[p.n]) : q[p.n];
+                p.hi = p.n ? SW_MAX(p.hi, q[p.n]) : q[p.n];
+                p.n++;
             }
         }
+        if (pass == 0)
+            clean = p.n;
     }
-    double m = *n ? sw_median(q, *n) : NAN;
+    p.left_out = shared - p.n;
+    p.unclean_only = clean == 0 && p.n > 0 && shared > 0;
+    /* unclean_only only when some shared round was unclean */
+    if (p.unclean_only) {
+        int any = 0;
+        for (int i = 0; i < a->nrounds; i++)
+            any |= a->rounds[i].ok && a->rounds[i].unclean;
+        for (int k = 0; k < b->nrounds; k++)
+            any |= b->rounds[k].ok && b->rounds[k].unclean;
+        p.unclean_only = any;
+    }
+    p.m = p.n ? sw_median(q, p.n) : NAN;
     free(q);
-    return m;
+    return p;
 }
 
-static void fmt_paired(char *out, size_t n, double m, int k, double lo, double hi)
+static void fmt_paired(char *out, size_t n, const rp_paired *p)
 {
-    if (k > 0 && isfinite(m))
-        snprintf(out, n, "%.3f (%.3f–%.3f, %d)", m, lo, hi, k);
+    if (p->n > 0 && isfinite(p->m) && p->left_out)
+        snprintf(out, n, "%.3f (%.3f–%.3f, %d of %d)", p->m, p->lo, p->hi, p->n, p->n + p->left_out);
+    else if (p->n > 0 && isfinite(p->m))
+        snprintf(out, n, "%.3f (%.3f–%.3f, %d)%s", p->m, p->lo, p->hi, p->n, p->unclean_only ? " ‡" : "");
     else
         snprintf(out, n, "-");
 }
 
-static void paired_csv(outputs *o, const char *ds, const char *row, int P, double pooled, double m, int k,
-                       double lo, double hi)
+static void paired_csv(outputs *o, const char *ds, const char *row, int P, double pooled, const rp_paired *p)
 {
     sw_rx_csv(&o->csv_paired, ds);
     sw_rx_printf(&o->csv_paired, ",");
     sw_rx_csv(&o->csv_paired, row);
-    sw_rx_printf(&o->csv_paired, ",%d,%d,%.6f,%.6f,%.6f,%.6f\n", P, k, pooled, m, lo, hi);
+    sw_rx_printf(&o->csv_paired, ",%d,%d,%.6f,%.6f,%.6f,%.6f,%d,%s\n", P, p->n, pooled, p->m, p->lo, p->hi,
+                 p->left_out, p->unclean_only ? "yes" : "no");
+}
+
+/* "†" after a cell some of whose runs the busy-host guard found contended. */
+static const char *busy_mark(const rp_rec *r)
+{
+    return r && r->ncontended > 0 ? " †" : "";
 }
 
 /* Per dataset with rounds: speedup over the best serial and new/old,
@@ -996,13 +1164,12 @@ static int paired_table(outputs *o, const rp_set *s, const ds_view *dv)
         sw_rx_table_set(&t, row, 0, "%s", lab);
         for (int c = 0; c < dv->nthreads; c++) {
             const rp_rec *r = find(s, dv->name, dv->labels[l], dv->threads[c]);
-            int k;
-            double lo, hi, m = paired_ratio(ser, r, &k, &lo, &hi);
+            rp_paired pr = pair_rounds(ser, r);
             char x[96];
-            fmt_paired(x, sizeof x, m, k, lo, hi);
+            fmt_paired(x, sizeof x, &pr);
             sw_rx_table_set(&t, row, c + 1, "%s", x);
             if (r)
-                paired_csv(o, dv->name, lab, dv->threads[c], ser->med / r->med, m, k, lo, hi);
+                paired_csv(o, dv->name, lab, dv->threads[c], ser->med / r->med, &pr);
         }
         row++;
     }
@@ -1011,23 +1178,26 @@ static int paired_table(outputs *o, const rp_set *s, const ds_view *dv)
         for (int c = 0; c < dv->nthreads; c++) {
             const rp_rec *nw = best_rec(s, dv->name, "new", dv->threads[c]),
                          *ol = best_rec(s, dv->name, "old", dv->threads[c]);
-            int k;
-            double lo, hi, m = paired_ratio(nw, ol, &k, &lo, &hi);
+            rp_paired pr = pair_rounds(nw, ol);
             char x[96];
-            fmt_paired(x, sizeof x, m, k, lo, hi);
+            fmt_paired(x, sizeof x, &pr);
             sw_rx_table_set(&t, ratio_row, c + 1, "%s", x);
             if (nw && ol)
-                paired_csv(o, dv->name, "new/old", dv->threads[c], nw->med / ol->med, m, k, lo, hi);
+                paired_csv(o, dv->name, "new/old", dv->threads[c], nw->med / ol->med, &pr);
         }
     }
     char title[512];
     snprintf(title, sizeof title, "Paired by round, %s: median over rounds of the round's ratio (min–max, rounds)",
              dv->name);
-    emit(o, title, &t,
-         "Each round r: the ratio of two cells' round-r medians, measured minutes apart at most (rounds "
-         "interleave the cells), so the host's drift between rounds cancels; then the median over the rounds "
-         "both cells have. X over serial: serial's round median over X's (> 1: X is faster). new/old: best "
-         "new over best old (by pooled median) at that P (< 1: new is faster).");
+    char note[1400];
+    snprintf(note, sizeof note,
+             "Each round r: the ratio of two cells' round-r medians, measured minutes apart at most (rounds "
+             "interleave the cells), so the host's drift between rounds cancels; then the median over the rounds "
+             "both cells have (min–max, rounds). X over serial: serial's round median over X's (> 1: X is faster). "
+             "new/old: best new over best old (by pooled median) at that P (< 1: new is faster). Rounds in which "
+             "the host speed moved more than %.0f%% or a cell ran on a busy host are left out (\"k of n\") while "
+             "a clean round remains; ‡: no round was clean, all are used.", RP_DRIFT_PCT);
+    emit(o, title, &t, note);
     sw_rx_table_free(&t);
     return 0;
 }
@@ -1061,17 +1231,15 @@ static int paired_summary(outputs *o, const rp_set *s, const ds_view *v, int nv)
                 continue;
             const rp_rec *ser = dv->best_serial_rec;
             char a[32], b[96], x[32], y[96];
-            int k;
-            double lo, hi;
             fmt_num(a, sizeof a, ser ? ser->med / nw->med : NAN, 3, "-");
-            double m = paired_ratio(ser, nw, &k, &lo, &hi);
-            fmt_paired(b, sizeof b, m, k, lo, hi);
+            rp_paired pr = pair_rounds(ser, nw);
+            fmt_paired(b, sizeof b, &pr);
             fmt_num(x, sizeof x, ol ? nw->med / ol->med : NAN, 3, "-");
-            m = paired_ratio(nw, ol, &k, &lo, &hi);
-            fmt_paired(y, sizeof y, m, k, lo, hi);
+            pr = pair_rounds(nw, ol);
+            fmt_paired(y, sizeof y, &pr);
             sw_rx_table_set(&t, row, 0, "%s", dv->name);
             sw_rx_table_set(&t, row, 1, "%d%s", P, nw->oversub ? "*" : "");
-            sw_rx_table_set(&t, row, 2, "%.2f (%.2f–%.2f)", nw->med, nw->p25, nw->p75);
+            sw_rx_table_set(&t, row, 2, "%.2f (%.2f–%.2f)%s", nw->med, nw->p25, nw->p75, busy_mark(nw));
             sw_rx_table_set(&t, row, 3, "%s", a);
             sw_rx_table_set(&t, row, 4, "%s", b);
             sw_rx_table_set(&t, row, 5, "%s", x);
@@ -1081,7 +1249,8 @@ static int paired_summary(outputs *o, const rp_set *s, const ds_view *v, int nv)
     }
     emit(o, "Summary: new against serial and old, pooled over rounds and paired by round", &t,
          "pooled: ratio of the medians of all rounds' frames; paired by round: median over rounds of the "
-         "per-round ratio (min–max, rounds). Over serial > 1 and new/old < 1: new is faster.");
+         "per-round ratio (min–max, rounds; drifted and busy rounds left out, see above). Over serial > 1 and "
+         "new/old < 1: new is faster. †: the host was busy during some of the cell's runs.");
     sw_rx_table_free(&t);
     return 0;
 }
@@ -1090,7 +1259,11 @@ static int speedup_tables(outputs *o, const rp_set *s, const ds_view *dv)
 {
     table t, u;
     int rows = dv->nlabels + 1, cols = dv->nthreads + 1;
-    int has_new = 0, has_old = 0, any_over = 0;
+    int has_new = 0, has_old = 0, any_over = 0, any_busy = 0;
+    /* with rounds the paired ratios lead: they are what a drifting host
+     * does not skew */
+    if (dv->max_rounds > 1 && paired_table(o, s, dv) != 0)
+        return -1;
     for (int i = 0; i < dv->nlabels; i++) {
         has_new |= dv->lvindex[i] == SW_VAR_NEW;
         has_old |= dv->lvindex[i] == SW_VAR_OLD;
@@ -1119,11 +1292,15 @@ static int speedup_tables(outputs *o, const rp_set *s, const ds_view *dv)
                 sw_rx_table_set(&u, l + 1, c + 1, "-");
                 continue;
             }
-            sw_rx_table_set(&t, l + 1, c + 1, "%.2f (%.2f–%.2f)", r->med, r->p25, r->p75);
+            sw_rx_table_set(&t, l + 1, c + 1, "%.2f (%.2f–%.2f)%s", r->med, r->p25, r->p75, busy_mark(r));
+            any_busy |= r->ncontended > 0;
             char a[32], b2[32];
             fmt_num(a, sizeof a, one ? one->med / r->med : NAN, 2, "n/a");
             fmt_num(b2, sizeof b2, dv->best_serial / r->med, 2, "n/a");
-            sw_rx_table_set(&u, l + 1, c + 1, "%s / %s", a, b2);
+            sw_rx_table_set(&u, l + 1, c + 1, "%s / %s%s", a, b2,
+                            r->ncontended || (one && one->ncontended) || (dv->best_serial_rec &&
+                                                                          dv->best_serial_rec->ncontended)
+                                ? " †" : "");
             sw_rx_csv(&o->csv_speed, dv->name);
             sw_rx_printf(&o->csv_speed, ",");
             sw_rx_csv(&o->csv_speed, lab);
@@ -1176,23 +1353,22 @@ static int speedup_tables(outputs *o, const rp_set *s, const ds_view *dv)
                  dv->name, dv->max_rounds);
     else
         snprintf(title, sizeof title, "Frame time, %s: median ms (p25–p75)", dv->name);
-    snprintf(note, sizeof note, "%s%s%s%s", has_new && has_old ? "new/old: best new over best old median (< 1: new is faster). " : "",
+    snprintf(note, sizeof note, "%s%s%s%s%s", has_new && has_old ? "new/old: best new over best old median (< 1: new is faster). " : "",
              "bandwidth bound: ms a frame needs at least to stream its RLE volume axis and images at the probe's "
              "copy bandwidth",
              strcmp(bw_why, "measured") ? (snprintf(bw_note, sizeof bw_note, " (%s). ", bw_why), bw_note) : ". ",
-             any_over ? "* oversubscribed: more threads than online CPUs." : "");
+             any_over ? "* oversubscribed: more threads than online CPUs. " : "",
+             any_busy ? "†: the host was busy during some of the cell's runs (busy-host guard)." : "");
     emit(o, title, &t, note);
     snprintf(title, sizeof title, "Speedup, %s: self-relative / over the best serial", dv->name);
     if (isfinite(dv->best_serial))
-        snprintf(note, sizeof note, "self-relative: T(P=1)/T(P) of the same row; best serial median %.3f ms.",
-                 dv->best_serial);
+        snprintf(note, sizeof note, "self-relative: T(P=1)/T(P) of the same row; best serial median %.3f ms.%s",
+                 dv->best_serial, any_busy ? " †: a time behind the ratio was taken on a busy host." : "");
     else
         snprintf(note, sizeof note, "no serial record for this dataset: speedup over serial is n/a.");
     emit(o, title, &u, note);
     sw_rx_table_free(&t);
     sw_rx_table_free(&u);
-    if (dv->max_rounds > 1)
-        return paired_table(o, s, dv);
     return 0;
 }
 
@@ -1207,7 +1383,7 @@ static void val_cell(char *out, size_t n, const rp_val *v, double total)
 static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
 {
     table t;
-    int nrows = 0;
+    int nrows = 0, any_busy = 0;
     for (int l = 0; l < dv->nlabels; l++)
         for (int c = 0; c < dv->nthreads; c++)
             nrows += find(s, dv->name, dv->labels[l], dv->threads[c]) != NULL;
@@ -1231,7 +1407,8 @@ static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
             val_cell(b, sizeof b, &r->busy, r->total_s);
             val_cell(m, sizeof m, &r->memory, r->total_s);
             sw_rx_table_set(&t, row, 0, "%s", r->label);
-            sw_rx_table_set(&t, row, 1, "%d%s", r->threads, r->oversub ? "*" : "");
+            sw_rx_table_set(&t, row, 1, "%d%s%s", r->threads, r->oversub ? "*" : "", busy_mark(r));
+            any_busy |= r->ncontended > 0;
             sw_rx_table_set(&t, row, 2, "%.4g", r->total_s);
             sw_rx_table_set(&t, row, 3, "%s", b);
             sw_rx_table_set(&t, row, 4, "%s", m);
@@ -1264,17 +1441,21 @@ static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
         }
     char title[512];
     snprintf(title, sizeof title, "Time breakdown, %s: seconds summed over threads and timed frames", dv->name);
-    emit(o, title, &t,
-         dv->simulated
-             ? "Simulated: busy cycles from the kernels' work counts at the machine's costs, memory stall from "
-               "its latencies (and contention), sync from the simulated waits; seconds at the machine's clock, "
-               "summed over simulated processors. Imbalance: max/mean per-processor composite time."
-             : "Percentages of the total (all phases plus idle, summed over threads). Sync is measured by the "
-               "instrumented waits; busy and memory stall carry their provenance, unavailable:<reason> where the "
-               "record has none. Memory stall 'clamped at 0': in some frames the busy model exceeded the "
-               "measured time, so memory is 0 there and busy keeps the model's value (the row then adds up to "
-               "more than 100%; the record keeps the negative residual). Imbalance: max/mean per-thread "
-               "composite time.");
+    char note[1400];
+    snprintf(note, sizeof note, "%s%s",
+             dv->simulated
+                 ? "Simulated: busy cycles from the kernels' work counts at the machine's costs, memory stall from "
+                   "its latencies (and contention), sync from the simulated waits; seconds at the machine's clock, "
+                   "summed over simulated processors. Imbalance: max/mean per-processor composite time."
+                 : "Percentages of the total (all phases plus idle, summed over threads). Sync is measured by the "
+                   "instrumented waits; busy and memory stall carry their provenance, unavailable:<reason> where the "
+                   "record has none. Memory stall 'clamped at 0': in some frames the busy model exceeded the "
+                   "measured time, so memory is 0 there and busy keeps the model's value (the row then adds up to "
+                   "more than 100%; the record keeps the negative residual). Imbalance: max/mean per-thread "
+                   "composite time.",
+             any_busy ? " †: the host was busy during some of this row's runs (busy-host guard): its seconds include "
+                        "time other work took from it." : "");
+    emit(o, title, &t, note);
     sw_rx_table_free(&t);
     return 0;
 }
@@ -2152,6 +2333,172 @@ static int sim_sections(outputs *o, plotter *pl, const rp_set *s, sw_error *err)
     return 0;
 }
 
+/* ---- trust paragraphs: builds, a busy host, host speed, the P = 1 check --------- */
+
+/* One paragraph in all three texts (terminal: wrapped by nothing, indented). */
+static void para(sw_rx_buf *term, sw_rx_buf *md, sw_rx_buf *html, const char *text)
+{
+    if (term)
+        sw_rx_printf(term, "\n%s\n", text);
+    if (md) {
+        sw_rx_md(md, text);
+        sw_rx_printf(md, "\n\n");
+    }
+    if (html) {
+        sw_rx_printf(html, "<p>");
+        sw_rx_html(html, text);
+        sw_rx_printf(html, "</p>\n");
+    }
+}
+
+static void builds_para(outputs *o, const rp_set *s)
+{
+    sw_rx_buf b = { 0 };
+    if (s->nbuilds == 1 && !s->build_more) {
+        sw_rx_printf(&b, "Build: %s.", s->build_line[0]);
+    } else if (s->nbuilds > 1) {
+        sw_rx_printf(&b, "These records come from %d different builds%s:", s->nbuilds + s->build_more,
+                     s->build_more ? " (the first 8 listed)" : "");
+        for (int k = 0; k < s->nbuilds; k++)
+            sw_rx_printf(&b, "%s %s (%d record%s)", k ? ";" : "", s->build_line[k], s->build_records[k],
+                         s->build_records[k] == 1 ? "" : "s");
+        sw_rx_printf(&b, ". Times of different builds are compared here as if they were one.");
+    }
+    if (b.s)
+        para(&o->term, &o->md, &o->html, b.s);
+    free(b.s);
+}
+
+/* Runs (ok rounds of native cells) and how many the guard flagged. */
+static void busy_para(outputs *o, const rp_set *s, sw_report_summary *sum)
+{
+    int runs = 0, busy = 0;
+    const char *why = NULL;
+    for (int i = 0; i < s->n; i++)
+        for (int k = 0; k < s->r[i].nrounds && !s->r[i].sim; k++) {
+            const rp_round *rd = &s->r[i].rounds[k];
+            if (!rd->ok)
+                continue;
+            runs++;
+            busy += rd->contended;
+            if (rd->contended && !why && rd->busy_why[0])
+                why = rd->busy_why;
+        }
+    sum->contended_runs = busy;
+    if (!busy)
+        return;
+    char text[1400];
+    snprintf(text, sizeof text,
+             "The host was busy during %d of %d cell runs: the busy-host guard found other work on the CPUs "
+             "they used (%s%.200s). Those cells are marked † in every table; their times include other work's, "
+             "and paired ratios leave their rounds out while a clean round remains. Re-run on a quiet host "
+             "(`shearbench matrix FILE --wait-quiet 60` waits for one and re-runs a contended cell once). "
+             "Rule: %s.", busy, runs, why ? "the first: " : "", why ? why : "no reason recorded",
+             SW_HOSTLOAD_RULE);
+    para(&o->term, &o->md, &o->html, text);
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static void speed_para(outputs *o, const rp_set *s, sw_report_summary *sum)
+{
+    int n = 0, cap = 0;
+    for (int i = 0; i < s->n; i++)
+        cap += 2 * s->r[i].nrounds;
+    double *v = cap ? malloc((size_t)cap * sizeof *v) : NULL;
+    if (!v)
+        return;
+    for (int i = 0; i < s->n; i++)
+        for (int k = 0; k < s->r[i].nrounds && s->r[i].ok; k++) {
+            const rp_round *rd = &s->r[i].rounds[k];
+            if (rd->ok && isfinite(rd->speed_before))
+                v[n++] = rd->speed_before;
+            if (rd->ok && isfinite(rd->speed_after))
+                v[n++] = rd->speed_after;
+        }
+    if (n == 0) {
+        free(v);
+        return;
+    }
+    qsort(v, (size_t)n, sizeof *v, cmp_d);
+    sw_rx_buf b = { 0 };
+    sw_rx_printf(&b, "Host speed (a fixed reference loop timed before and after every cell, G iterations/s): "
+                     "%.2f–%.2f across the matrix, median %.2f, spread %.0f%% (%d probes).",
+                 v[0], v[n - 1], sw_median(v, n), 100.0 * (v[n - 1] - v[0]) / v[0], n);
+    free(v);
+    int drifted = 0;
+    for (int r = 0; r < s->nrv; r++)
+        drifted += s->rv[r].drifted;
+    sum->drifted_rounds = drifted;
+    if (drifted) {
+        sw_rx_printf(&b, " %d round%s moved more than %.0f%% while %s ran:", drifted, drifted > 1 ? "s" : "",
+                     RP_DRIFT_PCT, drifted > 1 ? "they" : "it");
+        int shown = 0;
+        for (int r = 0; r < s->nrv && shown < 12; r++)
+            if (s->rv[r].drifted)
+                sw_rx_printf(&b, "%s %s round %d (%.0f%%)", shown++ ? "," : "", s->rv[r].dataset, s->rv[r].round,
+                             s->rv[r].drift_pct);
+        sw_rx_printf(&b, "%s; left out of the paired ratios while a clean round remains.", drifted > shown ? ", ..." : "");
+    } else if (s->nrv) {
+        sw_rx_printf(&b, " No round moved more than %.0f%% while it ran.", RP_DRIFT_PCT);
+    }
+    if (b.s)
+        para(&o->term, &o->md, &o->html, b.s);
+    free(b.s);
+}
+
+/* The check a reader would make first: at P = 1 a parallel variant does
+ * serial's work plus bookkeeping, so its time should be within
+ * RP_P1_MARGIN_PCT of serial's (paired by round when there are rounds). */
+static void sanity_para(sw_rx_buf *term, sw_rx_buf *md, sw_rx_buf *html, const rp_set *s, const ds_view *v,
+                        int nv, sw_report_summary *sum)
+{
+    for (int d = 0; d < nv; d++) {
+        const ds_view *dv = &v[d];
+        const rp_rec *ser = find(s, dv->name, "serial", 1);
+        if (dv->simulated || !ser)
+            continue;
+        char list[600] = "";
+        double worst = 0;
+        int n = 0, paired = dv->max_rounds > 1;
+        for (int l = 0; l < dv->nlabels; l++) {
+            if (dv->lvindex[l] == SW_VAR_SERIAL)
+                continue;
+            const rp_rec *r = find(s, dv->name, dv->labels[l], 1);
+            if (!r)
+                continue;
+            rp_paired pr = pair_rounds(r, ser);
+            double ratio = paired && pr.n > 0 ? pr.m : r->med / ser->med;
+            if (!isfinite(ratio))
+                continue;
+            double dev = 100.0 * (ratio - 1);
+            worst = SW_MAX(worst, fabs(dev));
+            size_t len = strlen(list);
+            snprintf(list + len, sizeof list - len, "%s%s %+.1f%%", n++ ? ", " : "", dv->labels[l], dev);
+        }
+        if (!n)
+            continue;
+        char text[1200];
+        if (worst > RP_P1_MARGIN_PCT) {
+            sum->p1_disagree++;
+            snprintf(text, sizeof text,
+                     "%s: P = 1 variants disagree with serial by %.0f%% — the host's speed drifted (%s against "
+                     "serial%s; at P = 1 a parallel variant does serial's work plus bookkeeping, within %.0f%%). "
+                     "Do not read the speedups of this dataset; re-run on a quiet host.",
+                     dv->name, worst, list, paired ? ", paired by round" : "", RP_P1_MARGIN_PCT);
+        } else {
+            snprintf(text, sizeof text,
+                     "%s: sanity check passed: at P = 1 every parallel variant is within %.0f%% of serial (%s%s).",
+                     dv->name, RP_P1_MARGIN_PCT, list, paired ? ", paired by round" : "");
+        }
+        para(term, md, html, text);
+    }
+}
+
 /* ---- the whole report ----------------------------------------------------------- */
 
 int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, sw_report_summary *sum,
@@ -2171,6 +2518,10 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
     }
     for (int i = 0; i < set.n; i++)
         pool_rounds(&set.r[i]);
+    if (set_round_verdicts(&set) != 0) {
+        sw_error_set(err, "out of memory");
+        goto out;
+    }
     for (int i = 0; i < set.n; i++) {
         if (set.r[i].ok)
             sum->ok++;
@@ -2213,6 +2564,11 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
         sw_rx_html(&o.html, set.host);
     }
     sw_rx_printf(&o.html, ".</p>\n");
+    /* what a reader must know before the numbers: which build, a busy host,
+     * how the host's speed moved */
+    builds_para(&o, &set);
+    busy_para(&o, &set, sum);
+    speed_para(&o, &set, sum);
     sw_rx_printf(&o.csv_speed, "dataset,row,variant,threads,chunk,steal_chunk,oversubscribed,median_ms,p25_ms,p75_ms,"
                             "self_speedup,serial_speedup,cell\n");
     sw_rx_printf(&o.csv_bd, "dataset,row,threads,total_s,busy_s,busy_pct,busy_provenance,memory_s,memory_pct,"
@@ -2221,7 +2577,9 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
 
     sw_rx_printf(&o.md, "## Speedup\n\n");
     sw_rx_printf(&o.html, "<h2>Speedup</h2>\n");
-    sw_rx_printf(&o.csv_paired, "dataset,row,threads,rounds,pooled_ratio,paired_median,paired_min,paired_max\n");
+    sw_rx_printf(&o.csv_paired, "dataset,row,threads,rounds,pooled_ratio,paired_median,paired_min,paired_max,"
+                                "rounds_left_out,no_clean_round\n");
+    sanity_para(NULL, &o.md, &o.html, &set, views, nv, sum);
     for (int d = 0; d < nv; d++)
         if (speedup_tables(&o, &set, &views[d]) != 0) {
             sw_error_set(err, "out of memory");
@@ -2229,6 +2587,7 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
         }
     /* the summary goes with the speedup tables in the files, and last on
      * the terminal, where a benchmark run leaves the reader */
+    sanity_para(&tail.term, NULL, NULL, &set, views, nv, sum);
     if (paired_summary(&tail, &set, views, nv) != 0) {
         sw_error_set(err, "out of memory");
         goto out;

@@ -106,6 +106,9 @@ typedef struct sw_report_summary {
     char warnings[2048];        /* skipped lines etc., one per line */
     char html[2048];            /* path of report.html */
     char *terminal;             /* the speedup and breakdown tables as text (owned) */
+    int contended_runs;         /* ok native runs the busy-host guard flagged */
+    int drifted_rounds;         /* (dataset, round)s whose host speed moved > 10% */
+    int p1_disagree;            /* datasets whose P = 1 variants disagree with serial */
 } sw_report_summary;
 
 /* Reads the records of n files, writes everything listed above. -1 with err

@@ -140,7 +140,27 @@ static void cell_no_model_or_calibration(void **state)
     sw_breakdown_cell(&in, &c);
     assert_int_equal(c.busy.prov, SW_PROV_UNAVAILABLE);
     assert_int_equal(c.memory.prov, SW_PROV_UNAVAILABLE);
+    assert_int_equal(c.busy.why, SW_UNAVAIL_NO_CALIBRATION);
     assert_true(isnan(c.busy.v));
+    /* a run without calibration: the phases without a model (their busy is
+     * their time) must not read as the run's busy time */
+    sw_bd_thread_input th[2];
+    memset(th, 0, sizeof th);
+    for (int t = 0; t < 2; t++)
+        for (int p = 0; p < SW_PH_COUNT; p++) {
+            th[t].phase[p] = base_input();
+            th[t].phase[p].ns_per_unit = NAN;
+            th[t].phase[p].work_units = p <= SW_PH_WARP ? 1e6 : NAN;
+        }
+    sw_breakdown bd;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_breakdown_compute(&bd, th, 2, &err), 0);
+    assert_int_equal(bd.cumulative.busy.prov, SW_PROV_UNAVAILABLE);
+    assert_int_equal(bd.cumulative.busy.why, SW_UNAVAIL_NO_CALIBRATION);
+    assert_int_equal(bd.cumulative.memory.prov, SW_PROV_UNAVAILABLE);
+    assert_int_equal(bd.thread[1].sum.busy.why, SW_UNAVAIL_NO_CALIBRATION);
+    assert_int_equal(bd.cumulative.sync[SW_W_BARRIER].prov, SW_PROV_MEASURED);
+    sw_breakdown_free(&bd);
 }
 
 static void value_sums(void **state)
@@ -270,6 +290,12 @@ static void calib_round_trip(void **state)
     snprintf(c.how, sizeof c.how, "synthetic");
     snprintf(c.host, sizeof c.host, "testhost");
     sw_calib_build(c.build, sizeof c.build);
+    sw_calib_kernel(c.kernel, sizeof c.kernel);
+    c.ns_per_unit_median = 13.0;
+    c.ns_per_warp_pixel_median = 3.5;
+    c.spread_pct = 5.05;
+    c.quiet = 1;
+    snprintf(c.host_load, sizeof c.host_load, "quiet");
     snprintf(c.dataset, sizeof c.dataset, "mri-brain-128");
     c.image = 128;
     c.frames = 7;
@@ -290,11 +316,44 @@ static void calib_round_trip(void **state)
     assert_string_equal(d.build, c.build);
     assert_int_equal(d.frames, 7);
     assert_string_equal(d.path, path);
-    /* sw_calib_get takes this build's file as it is: nothing is measured */
+    assert_string_equal(d.kernel, c.kernel);
+    assert_float_equal(d.ns_per_unit_median, 13.0, 0);
+    assert_float_equal(d.spread_pct, 5.05, 1e-12);
+    assert_true(d.quiet);
+    char desc[512];
+    sw_calib_describe(&d, desc, sizeof desc);
+    assert_non_null(strstr(desc, "days ago"));                /* 2026-01-02 */
+    assert_non_null(strstr(desc, "frames spread 5.0%"));
+    assert_non_null(strstr(desc, c.kernel));
+    /* sw_calib_get takes this build's file made on this kernel as it is: nothing is measured */
     int measured = -1;
     assert_int_equal(sw_calib_get(&d, &measured, &err), 0);
     assert_int_equal(measured, 0);
     assert_float_equal(d.ns_per_unit, 12.375, 0);
+    /* another kernel's (or another build's) file is retaken: measured now,
+     * saved only when the host was quiet, else refused and left as it was */
+    sw_calib other = c;
+    snprintf(other.kernel, sizeof other.kernel, "0.0.0-another-kernel");
+    assert_int_equal(sw_calib_save(&other, path, &err), 0);
+    char why[512];
+    int rc = sw_calib_get_ex(&d, &measured, why, sizeof why, &err);
+    assert_non_null(strstr(why, "another kernel"));
+    assert_int_equal(measured, 1);
+    assert_int_equal(sw_calib_load(&d, path, &err), 0);
+    if (rc == 0) {
+        assert_string_equal(d.kernel, c.kernel);             /* retaken on a quiet host */
+        assert_true(d.quiet);
+        assert_true(d.ns_per_unit != 12.375);
+    } else {
+        assert_non_null(strstr(err.msg, "busy"));           /* refused: the old file stays */
+        assert_string_equal(d.kernel, "0.0.0-another-kernel");
+    }
+    snprintf(other.kernel, sizeof other.kernel, "%s", c.kernel);
+    snprintf(other.build, sizeof other.build, "another build");
+    assert_int_equal(sw_calib_save(&other, path, &err), 0);
+    rc = sw_calib_get_ex(&d, &measured, why, sizeof why, &err);
+    assert_non_null(strstr(why, "another build"));
+    assert_int_equal(sw_calib_save(&c, path, &err), 0);
     /* a measured CPI survives too */
     c.cpi_ideal = meas(0.75);
     c.cpi_ideal.prov = SW_PROV_DERIVED;
@@ -353,7 +412,7 @@ static void team_counts_software_wait(void **state)
     sw_counters ctx;
     assert_int_equal(sw_counters_setup(&ctx, "software", NULL, &err), 0);
     if (ctx.backend == &sw_counters_backend_none)
-        skip();   /* perf_event_open refused even software events (paranoid 3, seccomp) */
+        SW_SKIP("perf_event_open refused even software events (perf_event_paranoid 3, or seccomp)");
     sw_team *t = sw_team_create(2, "none", &err);
     assert_non_null(t);
     assert_ptr_equal(sw_team_of_sync(sw_team_sync(t)), t);
@@ -415,7 +474,7 @@ static void counters_no_pmu_reasons(void **state)
     sw_counters ctx;
     assert_int_equal(sw_counters_setup(&ctx, "generic", NULL, &err), 0);
     if (ctx.have_core_pmu)
-        skip();   /* this machine has a PMU: nothing to report missing */
+        SW_SKIP("this machine has a PMU: no missing counter to report");
     sw_bd_input in;
     sw_bd_input_counters(&in, &ctx, NULL);
     assert_int_equal(in.cycles.prov, SW_PROV_UNAVAILABLE);
@@ -501,17 +560,56 @@ static json_t *run_record(const char *variant, int threads, const char *counters
     return rec;
 }
 
+/* A calibration of this build and kernel in the (temporary) config folder:
+ * runs take it as it is. Calibrations are measured only on a quiet host,
+ * which a shared test machine cannot promise, so the tests that need one
+ * install it (test_hostload checks the refusal on a busy host). */
+static void install_calib(double ns_unit, double ns_px)
+{
+    sw_calib c;
+    memset(&c, 0, sizeof c);
+    c.ns_per_unit = ns_unit;
+    c.ns_per_warp_pixel = ns_px;
+    c.ns_per_unit_median = ns_unit * 1.02;
+    c.ns_per_warp_pixel_median = ns_px * 1.02;
+    c.spread_pct = 2.0;
+    c.cpi_ideal = sw_value_unavailable(SW_UNAVAIL_NO_PMU);
+    c.quiet = 1;
+    time_t now = time(NULL);
+    struct tm tmv;
+    gmtime_r(&now, &tmv);
+    strftime(c.when, sizeof c.when, "%Y-%m-%dT%H:%M:%SZ", &tmv);
+    snprintf(c.how, sizeof c.how, "installed by the test");
+    snprintf(c.host, sizeof c.host, "testhost");
+    snprintf(c.dataset, sizeof c.dataset, "mri-brain-128");
+    snprintf(c.host_load, sizeof c.host_load, "quiet");
+    sw_calib_build(c.build, sizeof c.build);
+    sw_calib_kernel(c.kernel, sizeof c.kernel);
+    c.image = 128;
+    c.frames = 24;
+    c.units = 1e6;
+    c.warp_pixels = 1e5;
+    c.composite_s = c.warp_s = 0.01;
+    char path[1024];
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_calib_path(path, sizeof path, &err), 0);
+    assert_int_equal(sw_calib_save(&c, path, &err), 0);
+}
+
 static void run_record_modelled(void **state)
 {
     (void)state;
     tmp_env env;
     env_enter(&env);
+    install_calib(2.5, 11.0);
     sw_run_result res;
     json_t *rec = run_record("old", 2, "auto", &res);
-    /* the calibration was measured on first need, under the temporary config */
+    /* this build's calibration, under the temporary config, taken as it is */
     assert_true(res.have_calib);
+    assert_int_equal(res.calib_measured_now, 0);
     assert_non_null(strstr(res.calib.path, env.dir));
-    assert_true(res.calib.ns_per_unit > 0);
+    assert_float_equal(res.calib.ns_per_unit, 2.5, 0);
+    assert_float_equal(res.calib.spread_pct, 2.0, 1e-12);
     /* existing fields stay */
     assert_non_null(json_object_get(rec, "threads"));
     assert_non_null(json_object_get(json_object_get(rec, "result"), "frame_ms"));
@@ -565,7 +663,7 @@ static void run_record_software_counts(void **state)
         json_decref(rec);
         sw_run_result_free(&res);
         env_leave(&env);
-        skip();
+        SW_SKIP("perf_event_open refused even software counters: the run fell back to no counters");
     }
     assert_true(res.counted);
     json_t *t0 = json_array_get(json_object_get(cn, "per_thread"), 0);

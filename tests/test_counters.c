@@ -96,7 +96,7 @@ static void hardware_sets_encode_on_their_pmu(void **state)
         { "arm-neoverse", "arm_n2" }, { "arm-neoverse", "arm_v2" },
     };
 #else
-    skip();
+    SW_SKIP("no forced-PMU cases for this architecture (x86-64 and aarch64 only)");
 #endif
     for (size_t i = 0; i < SW_ARRAY_LEN(cases); i++) {
         char path[1200];
@@ -147,7 +147,7 @@ static void hardware_set_reports_reason_not_zero(void **state)
     sw_error err;
     assert_int_equal(sw_counters_setup(&ctx, "generic", NULL, &err), 0);
     if (ctx.have_core_pmu)
-        skip();   /* this machine has a PMU: nothing to check here */
+        SW_SKIP("this machine has a PMU: no missing counter to check");
     assert_string_equal(ctx.backend->name, "perf_event");
     for (int i = 0; i < ctx.set.n_events; i++) {
         assert_int_equal(ctx.set.events[i].why, SW_UNAVAIL_NO_PMU);

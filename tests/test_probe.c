@@ -264,7 +264,7 @@ static void real_curve_shows_private_levels(void **state)
     }
     if (!l1 || !l2 || l2->size > 4 * MiB) {
         free(p);
-        skip();
+        SW_SKIP("hwloc reports no L1 and L2 below 4 MiB: no latency curve to judge");
     }
     uint64_t max = 4 * l2->size;
     sw_probe_chase c;
