@@ -79,7 +79,7 @@ LDFLAGS  += $(SANFLAGS) $(PGOFLAGS) -pthread
 MODULE_DIRS := kernels harness datasets machines reports
 C_SRCS   := $(filter-out harness/main.c,$(wildcard $(addsuffix /*.c,$(MODULE_DIRS))))
 CXX_SRCS := $(wildcard $(addsuffix /*.cc,$(MODULE_DIRS)))
-OBJS     := $(C_SRCS:%.c=$(BUILD)/%.o) $(CXX_SRCS:%.cc=$(BUILD)/%.o) $(BUILD)/build-info.o
+OBJS     := $(C_SRCS:%.c=$(BUILD)/%.o) $(CXX_SRCS:%.cc=$(BUILD)/%.o)
 TEST_SRCS:= $(wildcard tests/test_*.c)
 TESTS    := $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
 BIN      := $(BUILD)/shearbench
@@ -141,12 +141,16 @@ $(BUILD)/libshearbench.a: $(OBJS)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(BIN): $(BUILD)/harness/main.o $(BUILD)/libshearbench.a
+# The binary relinks whenever its build info changes (a commit, an edit, other
+# flags). Test programs link the build info too but only order-only: a change
+# of nothing but the build info (a commit, a README edit) does not relink
+# every test; any code change relinks them through the library anyway.
+$(BIN): $(BUILD)/harness/main.o $(BUILD)/build-info.o $(BUILD)/libshearbench.a
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
-$(BUILD)/tests/%: tests/%.c $(BUILD)/libshearbench.a $(BUILD)/.flags | $(STAMP)
+$(BUILD)/tests/%: tests/%.c $(BUILD)/libshearbench.a $(BUILD)/.flags | $(STAMP) $(BUILD)/build-info.o
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MD -MP $< $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -lcmocka -o $@
+	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MD -MP $< $(BUILD)/build-info.o $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -lcmocka -o $@
 
 # `make test` = `make deps`, then the build and the suite (tests/run.sh: each
 # program in its own HOME and XDG folders, a timeout each, skips with reasons).

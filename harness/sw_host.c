@@ -366,7 +366,8 @@ int sw_host_from_json(json_t *j, sw_host *h, sw_error *err)
      * without it keeps them and says the rest is unknown */
     json_t *bj = json_object_get(j, "build");
     h->dirty = -1;
-    copy_str(h->dirty_unavailable, sizeof h->dirty_unavailable, "not recorded");
+    if (!json_is_object(bj))
+        copy_str(h->dirty_unavailable, sizeof h->dirty_unavailable, "not recorded");
     if (json_is_object(bj)) {
         json_t *dv = json_object_get(bj, "dirty");
         const char *id = json_string_value(json_object_get(bj, "id"));
@@ -377,7 +378,6 @@ int sw_host_from_json(json_t *j, sw_host *h, sw_error *err)
         copy_str(h->full_flags, sizeof h->full_flags, ff);
         if (json_is_boolean(dv)) {
             h->dirty = json_is_true(dv);
-            h->dirty_unavailable[0] = '\0';
         } else if (json_is_string(dv) && !strncmp(json_string_value(dv), "unavailable:", 12)) {
             copy_str(h->dirty_unavailable, sizeof h->dirty_unavailable, json_string_value(dv) + 12);
         } else {

@@ -217,7 +217,9 @@ json_t *sw_hostload_json(const sw_hostload *h)
     json_t *o = json_object();
     if (!o)
         return NULL;
-    json_object_set_new(o, "prov", json_string("measured"));
+    /* a group of figures, all measured (a figure that is not reads
+     * "unavailable:<reason>" in its place) */
+    json_object_set_new(o, "provenance", json_string("measured"));
     json_object_set_new(o, "cpus", json_integer(h->cpus));
     json_object_set_new(o, "threads", json_integer(h->threads));
     json_object_set_new(o, "interval_s", json_real(h->interval_s));
@@ -303,7 +305,6 @@ json_t *sw_hostspeed_json(double giter_s)
 {
     char loop[96];
     snprintf(loop, sizeof loop, "xorshift64 chain, %u iterations, best of %d", SW_HOSTSPEED_ITERS, SW_HOSTSPEED_REPS);
-    return json_pack("{s:o, s:s, s:s}", "giter_s", isfinite(giter_s) ? json_real(giter_s)
-                                                                       : json_string("unavailable:no-clock"),
-                     "prov", "measured", "loop", loop);
+    return json_pack("{s:o, s:s, s:s, s:s}", "v", isfinite(giter_s) ? json_real(giter_s) : json_null(), "prov",
+                     isfinite(giter_s) ? "measured" : "unavailable:no-clock", "unit", "G iterations/s", "loop", loop);
 }

@@ -92,7 +92,7 @@ void sw_hostload_sample_now(sw_hostload_sample *s);
 void sw_hostload_judge(sw_hostload *h, int threads, int cpus, const sw_hostload_sample *before,
                        const sw_hostload_sample *after);
 
-/* {"prov": "measured", "cpus", "threads", "interval_s", "before": {...},
+/* {"provenance": "measured", "cpus", "threads", "interval_s", "before": {...},
  * "after": {...}, "others_cpus", "steal_pct", "psi_cpu_some_pct" (numbers
  * or "unavailable:<reason>"), "p_exceeds_idle_cpus", "contended", "why",
  * "rule"}. */
@@ -108,7 +108,8 @@ int  sw_hostload_wait_quiet(int threads, double max_s, double window_s, double *
  * SW_HOSTSPEED_REPS runs. */
 double sw_hostspeed_probe(void);
 
-/* One probe as a record object: {"giter_s", "prov": "measured", "loop"}. */
+/* One probe as a record object: {"v": G iterations/s, "prov": "measured",
+ * "unit", "loop"} ("v": null, "prov": "unavailable:no-clock" without one). */
 json_t *sw_hostspeed_json(double giter_s);
 
 #endif

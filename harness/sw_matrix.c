@@ -978,21 +978,15 @@ static json_t *wait_quiet(int threads, double max_s)
     return o;
 }
 
+/* {"before": probe, "after": probe, "drift_pct": {"v", "prov": "derived"}} */
 static json_t *host_speed_json(double before, double after)
 {
-    json_t *o = sw_hostspeed_json(before);
-    json_t *a = sw_hostspeed_json(after);
-    if (!o || !a) {
-        json_decref(o);
-        json_decref(a);
-        return json_string("unavailable:out-of-memory");
-    }
-    json_object_set(o, "before_giter_s", json_object_get(o, "giter_s"));
-    json_object_set(o, "after_giter_s", json_object_get(a, "giter_s"));
-    json_object_del(o, "giter_s");
+    json_t *o = json_object();
+    json_object_set_new(o, "before", sw_hostspeed_json(before));
+    json_object_set_new(o, "after", sw_hostspeed_json(after));
     if (isfinite(before) && isfinite(after) && before > 0)
-        json_object_set_new(o, "drift_pct", json_real(100.0 * (after - before) / before));
-    json_decref(a);
+        json_object_set_new(o, "drift_pct", json_pack("{s:f, s:s}", "v", 100.0 * (after - before) / before, "prov",
+                                                      "derived"));
     return o;
 }
 

@@ -77,8 +77,8 @@
  * Host drift and load (native cells; sw_hostload.h): the parent times the
  * host-speed reference loop before a dataset's first cell and after every
  * cell, so each record's "host_speed" holds the probe right before and
- * right after it ({"before_giter_s", "after_giter_s", "drift_pct", "prov":
- * "measured", "loop"}); the report judges a round by the spread of its
+ * right after it ({"before": {"v", "prov": "measured", "unit", "loop"},
+ * "after": {...}, "drift_pct": {"v", "prov": "derived"}}); the report judges a round by the spread of its
  * cells' probes. The busy-host guard in each cell writes "host_load" and
  * "contended". With wait_quiet_s > 0 (`matrix --wait-quiet SECONDS`) the
  * parent waits, before each cell, until the host is quiet for the cell's

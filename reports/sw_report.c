@@ -240,8 +240,8 @@ static int fill_round(json_t *j, const rp_rec *r, rp_round *rd)
     rd->contended = json_is_true(json_object_get(j, "contended"));
     snprintf(rd->busy_why, sizeof rd->busy_why, "%s", str(json_object_get(j, "host_load"), "why"));
     json_t *hs = json_object_get(j, "host_speed");
-    rd->speed_before = num(hs, "before_giter_s");
-    rd->speed_after = num(hs, "after_giter_s");
+    rd->speed_before = num(json_object_get(hs, "before"), "v");
+    rd->speed_after = num(json_object_get(hs, "after"), "v");
     json_t *fa = json_object_get(json_object_get(j, "result"), "frame_ms_all");
     size_t n = json_array_size(fa), i;
     json_t *v;
@@ -2484,7 +2484,8 @@ static void sanity_para(sw_rx_buf *term, sw_rx_buf *md, sw_rx_buf *html, const r
             continue;
         char text[1200];
         if (worst > RP_P1_MARGIN_PCT) {
-            sum->p1_disagree++;
+            if (md)                /* counted once: the call for the files */
+                sum->p1_disagree++;
             snprintf(text, sizeof text,
                      "%s: P = 1 variants disagree with serial by %.0f%% — the host's speed drifted (%s against "
                      "serial%s; at P = 1 a parallel variant does serial's work plus bookkeeping, within %.0f%%). "

@@ -13,7 +13,8 @@
 #              (CC -print-file-name=libX.so)
 #   programs   what the build and the suite run: the compilers, ar,
 #              pkg-config, git (provenance), gnuplot (report plots),
-#              chromium (the HTML report's test), timeout (tests/run.sh)
+#              chromium (the HTML report's test), timeout, unshare and
+#              mount (tests/run.sh)
 # Each item's owning package comes from `dpkg -S` (the path as written, then
 # with symlinks resolved, then its merged-/usr twin). An item passes when
 # its package is listed in FILE, is pulled in by a listed package
@@ -70,12 +71,13 @@ sort -u -o "$tmp/closure" "$tmp/closure"
 nd=0
 for b in "${builds[@]}"; do
   [ -d "$b" ] || { echo "check-deps: no build folder '$b' (run make first)" >&2; exit 2; }
-  while IFS= read -r -d '' d; do
-    nd=$((nd + 1))
-    # "obj: src hdr hdr \" and -MP's "hdr:" lines: every absolute path
-    tr ' \\' '\n\n' < "$d" | sed 's/:$//' | grep '^/' | sort -u \
-      | awk -v who="${d%.d}.o" '{ printf "header\t%s\t%s\n", $0, who }' >> "$tmp/items"
-  done < <(find "$b" -name '*.d' -print0)
+  find "$b" -name '*.d' > "$tmp/dfiles"
+  nd=$((nd + $(wc -l < "$tmp/dfiles")))
+  # "obj: src hdr hdr \" and -MP's "hdr:" lines: every absolute path, with
+  # the object that read it (the .d file's name)
+  [ -s "$tmp/dfiles" ] && xargs -d '\n' awk '
+    { for (i = 1; i <= NF; i++) { w = $i; sub(/:$/, "", w); if (w ~ /^\//) print "header\t" w "\t" FILENAME } }
+  ' < "$tmp/dfiles" | sed -e '/\/tests\/[^/]*\.d$/s/\.d$//' -e 's/\.d$/.o/' >> "$tmp/items"
   for bin in "$b/shearbench" "$b"/tests/test_*; do
     [ -f "$bin" ] && [ -x "$bin" ] || continue
     readelf -d "$bin" 2>/dev/null | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p' > "$tmp/needed"
@@ -100,7 +102,7 @@ for l in $libs; do
     *)  echo "check-deps: the link line's $l: the compiler finds no lib${l#-l}.so"; status=1 ;;
   esac
 done
-for prog in "$cc" "$cxx" ar pkg-config git gnuplot chromium timeout; do
+for prog in "$cc" "$cxx" ar pkg-config git gnuplot chromium timeout unshare mount; do
   path=$(command -v "$prog" 2>/dev/null)
   if [ -z "$path" ]; then
     echo "check-deps: the program '$prog' is not on PATH"
@@ -114,22 +116,17 @@ sort -u -t "$(printf '\t')" -k1,2 -o "$tmp/items" "$tmp/items"
 # ---- owners: one dpkg -S over every candidate path -------------------------
 # candidates of a path: itself (.. folded), symlinks resolved, and the other
 # spelling of merged /usr (/lib <-> /usr/lib, /bin <-> /usr/bin, ...)
-candidates() {
-  local p=$1 q r
-  q=$(realpath -s -m -- "$p")
-  r=$(realpath -e -- "$p" 2>/dev/null || echo "$q")
-  for x in "$q" "$r"; do
-    echo "$x"
-    case $x in
-      /usr/lib/*|/usr/lib64/*|/usr/bin/*|/usr/sbin/*) echo "${x#/usr}" ;;
-      /lib/*|/lib64/*|/bin/*|/sbin/*) echo "/usr$x" ;;
-    esac
-  done
-}
-: > "$tmp/cands"
-while IFS=$'\t' read -r kind path who; do
-  candidates "$path" | awk -v p="$path" '{ printf "%s\t%s\n", p, $0 }' >> "$tmp/cands"
-done < "$tmp/items"
+cut -f2 "$tmp/items" > "$tmp/ipaths"
+xargs -d '\n' realpath -s -m -- < "$tmp/ipaths" > "$tmp/folded"
+xargs -d '\n' realpath -m -- < "$tmp/ipaths" > "$tmp/resolved"
+paste "$tmp/ipaths" "$tmp/folded" "$tmp/resolved" | awk -F'\t' '
+  function twin(x) {
+    if (x ~ /^\/usr\/(lib|lib64|bin|sbin)\//) return substr(x, 5)
+    if (x ~ /^\/(lib|lib64|bin|sbin)\//) return "/usr" x
+    return ""
+  }
+  { print $1 "\t" $2; print $1 "\t" $3; t = twin($2); if (t != "") print $1 "\t" t
+    t = twin($3); if (t != "") print $1 "\t" t }' > "$tmp/cands"
 cut -f2 "$tmp/cands" | sort -u > "$tmp/paths"
 # "pkg[:arch][, pkg...]: /path"; diversions and misses are left out
 xargs -d '\n' dpkg-query -S < "$tmp/paths" 2>/dev/null | grep -v '^diversion' \

@@ -7,8 +7,7 @@
 #   - in a folder of its own: HOME, XDG_CONFIG_HOME and XDG_CACHE_HOME point
 #     into a fresh temporary folder (removed afterwards), so no test reads or
 #     writes the user's configuration (calibrations, tuned chunks, probes) or
-#     caches; SHEARBENCH_SHARED_CACHE (when set) names a dataset cache the
-#     programs may read but never write (tests do not regenerate big volumes);
+#     caches (no test needs a cached dataset: those that cache make their own);
 #   - under a timeout: SW_TEST_TIMEOUT seconds (default 300), then killed
 #     and counted as failed;
 #   - watched: a program that writes into the user's own folders

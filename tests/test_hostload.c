@@ -147,7 +147,7 @@ static void rule_short_interval_and_missing_files(void **state)
     sw_hostload_judge(&h, 1, 2, &b, &a);
     assert_false(h.contended);
     json_t *j = sw_hostload_json(&h);
-    assert_string_equal(json_string_value(json_object_get(j, "prov")), "measured");
+    assert_string_equal(json_string_value(json_object_get(j, "provenance")), "measured");
     assert_string_equal(json_string_value(json_object_get(j, "psi_cpu_some_pct")), "unavailable:no-psi");
     assert_string_equal(json_string_value(json_object_get(j, "others_cpus")), "unavailable:no-proc-stat");
     assert_string_equal(json_string_value(json_object_get(json_object_get(j, "before"), "procs_running")),
@@ -272,7 +272,7 @@ static void live_run_record_flagged(void **state)
     json_decref(host);
     assert_true(json_is_true(json_object_get(rec, "contended")));
     json_t *hl = json_object_get(rec, "host_load");
-    assert_string_equal(json_string_value(json_object_get(hl, "prov")), "measured");
+    assert_string_equal(json_string_value(json_object_get(hl, "provenance")), "measured");
     assert_true(json_integer_value(json_object_get(hl, "threads")) == 1);
     assert_true(strlen(json_string_value(json_object_get(hl, "why"))) > 0);
     json_decref(rec);
@@ -319,12 +319,13 @@ static void host_speed_probe(void **state)
     assert_true(isfinite(a) && a > 0.01 && a < 100);
     assert_true(isfinite(b) && b > 0.01 && b < 100);
     json_t *j = sw_hostspeed_json(a);
-    assert_float_equal(json_real_value(json_object_get(j, "giter_s")), a, 0);
+    assert_float_equal(json_real_value(json_object_get(j, "v")), a, 0);
     assert_string_equal(json_string_value(json_object_get(j, "prov")), "measured");
     assert_non_null(strstr(json_string_value(json_object_get(j, "loop")), "xorshift"));
     json_decref(j);
     j = sw_hostspeed_json(NAN);
-    assert_string_equal(json_string_value(json_object_get(j, "giter_s")), "unavailable:no-clock");
+    assert_true(json_is_null(json_object_get(j, "v")));
+    assert_string_equal(json_string_value(json_object_get(j, "prov")), "unavailable:no-clock");
     json_decref(j);
 }
 

@@ -591,8 +591,14 @@ static void test_shipped_matrices(void **state)
             assert_int_equal(m.rounds, 9);   /* interleaved rounds, one rep each */
             assert_int_equal(m.reps, 1);
             assert_int_equal(m.frames, 60);
+        } else if (m.sim) {
+            assert_int_equal(m.rounds, 1);   /* deterministic */
         } else {
-            assert_int_equal(m.rounds, 1);
+            /* every shipped native matrix runs in interleaved rounds */
+            assert_true(m.rounds >= 3);
+            assert_int_equal(m.reps, 1);
+            if (strstr(files[i].path, "quick"))
+                assert_int_equal(m.rounds, 15);
         }
         sw_matrix_free(&m);
     }

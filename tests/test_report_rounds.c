@@ -116,8 +116,8 @@ static void test_pooled_and_paired(void **state)
 
     snprintf(p, sizeof p, "%s/report/paired.csv", dir);
     char *csv = slurp(p);
-    assert_non_null(strstr(csv, "ds,new over serial,2,3,2.222222,1.904762,1.666667,2.222222\n"));
-    assert_non_null(strstr(csv, "ds,new/old,2,3,0.750000,0.750000,0.750000,0.875000\n"));
+    assert_non_null(strstr(csv, "ds,new over serial,2,3,2.222222,1.904762,1.666667,2.222222,0,no\n"));
+    assert_non_null(strstr(csv, "ds,new/old,2,3,0.750000,0.750000,0.750000,0.875000,0,no\n"));
     free(csv);
     snprintf(p, sizeof p, "%s/report/speedup.csv", dir);
     csv = slurp(p);
@@ -178,9 +178,102 @@ static void test_one_round_unchanged(void **state)
     rm_rf(dir);
 }
 
+/* A round whose median is med, with the trust fields a matrix writes:
+ * the host-speed probes around the cell, the guard's verdict, the build. */
+static void put_trust(FILE *f, const char *variant, int P, int round, double med, double sp_before,
+                      double sp_after, int contended, const char *build)
+{
+    fprintf(f,
+            "{\"schema\":\"shearbench.result/1\",\"kind\":\"native\",\"matrix\":\"mx\",\"round\":%d,"
+            "\"rounds\":3,\"cell\":\"ds/%s/P%d\",\"status\":\"ok\",\"config\":{\"dataset\":\"ds\","
+            "\"variant\":\"%s\",\"threads\":%d,\"chunk\":4,\"steal_chunk\":2,\"chunk_source\":\"model\"},"
+            "\"result\":{\"frame_ms\":{\"median\":%g,\"p25\":%g,\"p75\":%g,\"n\":3},"
+            "\"frame_ms_all\":[%g,%g,%g]},\"threads\":[],"
+            "\"host\":{\"commit\":\"c\",\"build\":{\"id\":\"%s\",\"commit\":\"%s0000\",\"dirty\":false,"
+            "\"dirty_hash\":\"\",\"compiler\":\"gcc 12\",\"flags\":\"-O2\"}},"
+            "\"host_speed\":{\"before\":{\"v\":%g,\"prov\":\"measured\"},\"after\":{\"v\":%g,"
+            "\"prov\":\"measured\"}},"
+            "\"host_load\":{\"provenance\":\"measured\",\"why\":\"%s\"},\"contended\":%s}\n",
+            round, variant, P, variant, P, med, med - 0.5, med + 0.5, med - 1, med, med + 1, build, build,
+            sp_before, sp_after, contended ? "other processes used 1.50 CPUs" : "", contended ? "true" : "false");
+}
+
+static void test_drift_busy_and_sanity(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_rounds_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char in[256];
+    snprintf(in, sizeof in, "%s/results.jsonl", dir);
+    FILE *f = fopen(in, "w");
+    assert_non_null(f);
+    /* round 2: the host's speed fell from 3.0 to 2.0 during old P=1; round
+     * 3: new P=2 ran on a busy host; only round 1 is clean */
+    static const struct { const char *v; int P; double med[3]; } cells[] = {
+        { "serial", 1, { 10, 20, 10 } }, { "old", 1, { 10.5, 40, 10.5 } }, { "new", 1, { 10.2, 20.4, 10.2 } },
+        { "old", 2, { 8, 16, 8 } },      { "new", 2, { 6, 12, 4 } },
+    };
+    for (int r = 1; r <= 3; r++)
+        for (size_t c = 0; c < SW_ARRAY_LEN(cells); c++)
+            put_trust(f, cells[c].v, cells[c].P, r, cells[c].med[r - 1], 3.0,
+                      r == 2 && !strcmp(cells[c].v, "old") && cells[c].P == 1 ? 2.0 : 3.0,
+                      r == 3 && !strcmp(cells[c].v, "new") && cells[c].P == 2, "aaaaaaaaaaaa");
+    fclose(f);
+    sw_report_summary sum = build(dir, in);
+    const char *t = sum.terminal;
+    assert_int_equal(sum.contended_runs, 1);
+    assert_int_equal(sum.drifted_rounds, 1);
+    assert_int_equal(sum.p1_disagree, 0);
+    /* the opening says so */
+    assert_non_null(strstr(t, "The host was busy during 1 of 15 cell runs"));
+    assert_non_null(strstr(t, "other processes used 1.50 CPUs"));
+    assert_non_null(strstr(t, "Host speed (a fixed reference loop"));
+    assert_non_null(strstr(t, "2.00–3.00 across the matrix"));
+    assert_non_null(strstr(t, "1 round moved more than 10% while it ran: ds round 2 (50%)"));
+    assert_non_null(strstr(t, "Build: commit aaaaaaaaaaaa, gcc 12, -O2; build aaaaaaaaaaaa."));
+    /* paired ratios from the clean round only: serial/new at P = 2 = 10/6 */
+    assert_non_null(strstr(t, "1.667 (1.667–1.667, 1 of 3)"));
+    /* the busy cell is marked in the frame-time, summary and breakdown tables */
+    assert_non_null(strstr(t, "6.00 (5.00–11.00) †"));
+    assert_true(count(t, " †") >= 3);
+    /* paired tables lead: before the pooled frame times */
+    assert_true(strstr(t, "Paired by round, ds") < strstr(t, "Frame time, ds"));
+    /* P = 1: old +5%, new +2% (clean round) */
+    assert_non_null(strstr(t, "ds: sanity check passed: at P = 1 every parallel variant is within 15% of serial "
+                              "(old +5.0%, new +2.0%, paired by round)"));
+    sw_report_summary_free(&sum);
+
+    /* new at P = 1 30% slower than serial in every round, and records of
+     * two builds */
+    f = fopen(in, "w");
+    assert_non_null(f);
+    for (int r = 1; r <= 3; r++) {
+        put_trust(f, "serial", 1, r, 10, 3, 3, 0, "aaaaaaaaaaaa");
+        put_trust(f, "new", 1, r, 13, 3, 3, 0, "bbbbbbbbbbbb");
+    }
+    fclose(f);
+    sum = build(dir, in);
+    t = sum.terminal;
+    assert_int_equal(sum.p1_disagree, 1);
+    assert_int_equal(sum.contended_runs, 0);
+    assert_null(strstr(t, "The host was busy"));
+    assert_non_null(strstr(t, "ds: P = 1 variants disagree with serial by 30% — the host's speed drifted"));
+    assert_non_null(strstr(t, "These records come from 2 different builds"));
+    assert_non_null(strstr(t, "(3 records)"));
+    assert_non_null(strstr(t, "No round moved more than 10%"));
+    char p[400];
+    snprintf(p, sizeof p, "%s/report/report.md", dir);
+    char *md = slurp(p);
+    assert_non_null(strstr(md, "P = 1 variants disagree with serial by 30%"));
+    free(md);
+    sw_report_summary_free(&sum);
+    rm_rf(dir);
+}
+
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_pooled_and_paired),
     cmocka_unit_test(test_one_round_unchanged),
+    cmocka_unit_test(test_drift_busy_and_sanity),
 };
 
 SW_TEST_MAIN("report_rounds", tests)
