@@ -971,7 +971,7 @@ static json_t *wait_quiet(int threads, double max_s)
 {
     sw_hostload last;
     double waited = 0;
-    int quiet = sw_hostload_wait_quiet(threads, max_s, 0.5, &waited, &last);
+    int quiet = sw_hostload_wait_quiet(threads, max_s, 0.25, &waited, &last);
     json_t *o = json_pack("{s:f, s:b, s:f}", "waited_s", waited, "quiet", quiet, "limit_s", max_s);
     if (o && !quiet)
         json_object_set_new(o, "why", json_sprintf("gave up after %.1f s: %s", waited, last.why));

@@ -656,7 +656,7 @@ static void note_build(rp_set *set, json_t *host)
 #define RP_DRIFT_PCT 10.0
 /* At P = 1 a parallel variant does serial's work plus bookkeeping: paired
  * with serial, more than this apart means the host's speed drifted. */
-#define RP_P1_MARGIN_PCT 15.0
+#define RP_P1_MARGIN_PCT 10.0
 
 static int set_round_verdicts(rp_set *s)
 {
@@ -2464,7 +2464,7 @@ static void sanity_para(sw_rx_buf *term, sw_rx_buf *md, sw_rx_buf *html, const r
             continue;
         char list[600] = "";
         double worst = 0;
-        int n = 0, paired = dv->max_rounds > 1;
+        int n = 0, paired = dv->max_rounds > 1, unclean = 0;
         for (int l = 0; l < dv->nlabels; l++) {
             if (dv->lvindex[l] == SW_VAR_SERIAL)
                 continue;
@@ -2475,6 +2475,9 @@ static void sanity_para(sw_rx_buf *term, sw_rx_buf *md, sw_rx_buf *html, const r
             double ratio = paired && pr.n > 0 ? pr.m : r->med / ser->med;
             if (!isfinite(ratio))
                 continue;
+            /* judged on rounds that drifted or ran on a busy host only (or,
+             * without rounds, on a busy cell): the check itself is shaky */
+            unclean |= paired ? pr.unclean_only : (r->ncontended || ser->ncontended);
             double dev = 100.0 * (ratio - 1);
             worst = SW_MAX(worst, fabs(dev));
             size_t len = strlen(list);
@@ -2493,8 +2496,9 @@ static void sanity_para(sw_rx_buf *term, sw_rx_buf *md, sw_rx_buf *html, const r
                      dv->name, worst, list, paired ? ", paired by round" : "", RP_P1_MARGIN_PCT);
         } else {
             snprintf(text, sizeof text,
-                     "%s: sanity check passed: at P = 1 every parallel variant is within %.0f%% of serial (%s%s).",
-                     dv->name, RP_P1_MARGIN_PCT, list, paired ? ", paired by round" : "");
+                     "%s: sanity check passed: at P = 1 every parallel variant is within %.0f%% of serial (%s%s)%s.",
+                     dv->name, RP_P1_MARGIN_PCT, list, paired ? ", paired by round" : "",
+                     unclean ? ", but only on rounds in which the host drifted or was busy: it proves little" : "");
         }
         para(term, md, html, text);
     }

@@ -50,6 +50,20 @@
  * cell with ok ones are listed under failed cells as "ID (round R)"; a cell
  * with no ok round is a failed cell.
  *
+ * Trust (docs/trust.md): the report opens with the build the records come
+ * from (host.build; several builds are listed with their record counts), a
+ * paragraph when the busy-host guard flagged runs ("contended"; such cells
+ * carry † in every table), and the spread of the host-speed probes
+ * ("host_speed"). Per (dataset, round) the probes of its cells give the
+ * round's drift; a round that drifted more than 10% or holds a contended
+ * cell is left out of every paired ratio while the two cells share a clean
+ * round ("k of n" rounds), else all are used and marked ‡. With rounds the
+ * paired table leads each dataset's tables. Per dataset a sanity line: the
+ * P = 1 parallel variants against serial (paired by round when there are
+ * rounds); more than 10% apart it reads "P = 1 variants disagree with
+ * serial by N% — the host's speed drifted". paired.csv adds
+ * rounds_left_out and no_clean_round.
+ *
  * Simulated records (kind "simulated", from `shearbench sim --json` and
  * simulated matrix cells) go through the same tables and plots under the
  * dataset name "D on MACHINE[, geometry] (simulated)", with busy and memory

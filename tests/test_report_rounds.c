@@ -239,7 +239,7 @@ static void test_drift_busy_and_sanity(void **state)
     /* paired tables lead: before the pooled frame times */
     assert_true(strstr(t, "Paired by round, ds") < strstr(t, "Frame time, ds"));
     /* P = 1: old +5%, new +2% (clean round) */
-    assert_non_null(strstr(t, "ds: sanity check passed: at P = 1 every parallel variant is within 15% of serial "
+    assert_non_null(strstr(t, "ds: sanity check passed: at P = 1 every parallel variant is within 10% of serial "
                               "(old +5.0%, new +2.0%, paired by round)"));
     sw_report_summary_free(&sum);
 
