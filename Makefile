@@ -165,10 +165,12 @@ check-deps: $(BIN) $(TESTS)
 	tests/check-deps.sh --list $(DEB_LIST) --build $(BUILD) --cc '$(CC)' --cxx '$(CXX)' --libs '$(LDLIBS) -lcmocka'
 
 # The thread team under ThreadSanitizer: the determinism matrix of the
-# variants (tests/test_variants.c) in a TSan build of its own.
+# variants (tests/test_variants.c) in a TSan build of its own (5-15 times
+# slower: a longer timeout).
 check-tsan:
 	$(MAKE) SANITIZE=thread build-tsan/tests/test_variants
-	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" tests/run.sh build-tsan/tests/test_variants
+	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" SW_TEST_TIMEOUT=$${SW_TEST_TIMEOUT:-1800} \
+	  tests/run.sh build-tsan/tests/test_variants
 
 run:
 	@$(MAKE) --no-print-directory deps
