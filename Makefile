@@ -85,7 +85,8 @@ TESTS    := $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
 BIN      := $(BUILD)/shearbench
 STAMP    := $(BUILD)/.deps-ok
 
-.PHONY: all deps run test test-only run-only check-deps check-tsan bench-serial bench-parallel bench-sim bench-effects check-fp pgo clean
+.PHONY: all deps run test test-only run-only check-deps check-tsan check-slurm bench-serial bench-parallel bench-sim \
+        bench-effects check-fp pgo clean
 all: $(BIN)
 
 # Dependencies. `make deps` installs what is missing (root), or says the one
@@ -171,6 +172,13 @@ check-tsan:
 	$(MAKE) SANITIZE=thread build-tsan/tests/test_variants
 	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" SW_TEST_TIMEOUT=$${SW_TEST_TIMEOUT:-1800} \
 	  tests/run.sh build-tsan/tests/test_variants
+
+# A real one-node Slurm cluster (munged, slurmctld, slurmd as root, state in
+# a temporary folder): quick.ini as a job array, a task cancelled and
+# resumed, the merge checked against the matrix's cells; every daemon it
+# started is stopped (tests/slurm/check-slurm.sh).
+check-slurm: $(BIN)
+	tests/slurm/check-slurm.sh $(BIN) harness/matrices/quick.ini
 
 run:
 	@$(MAKE) --no-print-directory deps

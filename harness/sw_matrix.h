@@ -142,6 +142,8 @@ typedef struct sw_matrix {
     uint64_t sweep[SW_MATRIX_SWEEP_MAX];
     sw_matrix_cell *cells;                /* after sw_matrix_expand */
     int ncells;
+    char note[256];                       /* what the expansion left out, or "" (e.g. serial
+                                           * cells when the threads list has no 1) */
 } sw_matrix;
 
 /* Parses a matrix file (or, for tests, text with `path` used in messages).
@@ -197,6 +199,11 @@ typedef struct sw_matrix_run_opts {
     int resume;                /* skip (cell, round) pairs with a record */
     int max_cells;             /* test hook: stop (as if interrupted) after N runs, a run being one
                                 * round of one cell; 0 = no limit */
+    const char *results;       /* the records file; NULL: out_dir/results.jsonl. A
+                                * given file is always resumed (a Slurm task's shard) */
+    const unsigned char *only; /* NULL, or ncells * rounds flags: run (cell i, round k)
+                                * only where only[i * rounds + k - 1] (a Slurm task) */
+    json_t *extra;             /* fields set on every record written (e.g. "slurm"); may be NULL */
     volatile sig_atomic_t *stop;  /* set by a signal handler; may be NULL */
     double wait_quiet_s;       /* > 0: wait for a quiet host before each cell, re-run a contended cell once */
     void (*event)(void *ctx, const sw_matrix_event *ev);  /* progress; may be NULL */

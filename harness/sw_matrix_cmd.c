@@ -2,12 +2,14 @@
 #include <getopt.h>
 #include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "sw_commands.h"
 #include "sw_matrix.h"
 #include "sw_opts.h"
+#include "sw_slurm.h"
 
 typedef struct progress_ctx {
     int tty;
@@ -94,7 +96,11 @@ static void on_signal(int sig)
 
 static void usage(void)
 {
-    printf("usage: shearbench matrix FILE [--out DIR] [--resume] [--wait-quiet SECONDS] [--dry-run]\n\n"
+    printf("usage: shearbench matrix FILE [--out DIR] [--resume] [--wait-quiet SECONDS] [--dry-run]\n"
+           "       shearbench matrix FILE --slurm [--resume] [--out DIR] [--partition P] [--constraint C]\n"
+           "                         [--time T] [--account A]\n"
+           "       shearbench matrix FILE --collect DIR\n"
+           "       shearbench matrix --status DIR\n\n"
            "Runs every cell of a benchmark matrix (harness/matrices/*.ini) and appends one\n"
            "JSON Lines record per finished cell to DIR/results.jsonl (default\n"
            "results/NAME). With `rounds = N` in the file every cell is run N times,\n"
@@ -114,7 +120,18 @@ static void usage(void)
            "      --resume         skip (cell, round) pairs that already have a record\n"
            "      --wait-quiet S   wait up to S seconds for a quiet host before each cell;\n"
            "                       re-run a contended cell once\n"
-           "      --dry-run        list the cells and exit\n"
+           "      --dry-run        list the cells and exit\n\n"
+           "On a Slurm cluster (the folder must be shared by the nodes):\n"
+           "      --slurm          write DIR/slurm/matrix.sbatch, a job array (one task per dataset\n"
+           "                       and round, a whole node each; one per cell for simulated\n"
+           "                       matrices), and submit it with sbatch; each task appends to\n"
+           "                       DIR/shards/TASK.jsonl. With --resume: only the tasks whose\n"
+           "                       cell runs lack a record and that are not pending or running\n"
+           "      --partition P, --constraint C, --time T, --account A   passed to sbatch\n"
+           "      --collect DIR    merge DIR/shards into DIR/results.jsonl (no torn record, no\n"
+           "                       duplicate cell/round/host), list missing and failed cell runs\n"
+           "      --status DIR     progress per task from the shards and squeue/sacct\n"
+           "      --task N         run array task N into DIR/shards/N.jsonl (what the job script runs)\n"
            "  -h, --help           this text\n");
 }
 
@@ -124,11 +141,17 @@ int sw_cmd_matrix(int argc, char **argv)
         { "out", required_argument, NULL, 'O' }, { "resume", no_argument, NULL, 'R' },
         { "dry-run", no_argument, NULL, 'D' },   { "help", no_argument, NULL, 'h' },
         { "wait-quiet", required_argument, NULL, 'W' },
+        { "slurm", no_argument, NULL, 'S' },     { "partition", required_argument, NULL, 'p' },
+        { "constraint", required_argument, NULL, 'c' }, { "time", required_argument, NULL, 't' },
+        { "account", required_argument, NULL, 'a' }, { "collect", required_argument, NULL, 'C' },
+        { "status", required_argument, NULL, 's' }, { "task", required_argument, NULL, 'T' },
         { NULL, 0, NULL, 0 },
     };
     sw_error err = { { 0 }, 0 };
     const char *out = NULL;
-    int resume = 0, dry = 0, c;
+    int resume = 0, dry = 0, slurm = 0, task = -1, c;
+    const char *collect = NULL, *status = NULL;
+    sw_slurm_opts so = { 0 };
     double wait_quiet = 0;
     optind = 1;
     opterr = 0;
@@ -141,6 +164,23 @@ int sw_cmd_matrix(int argc, char **argv)
             if (sw_parse_double("--wait-quiet", optarg, 0, 86400, &wait_quiet, &err) != 0)
                 return sw_cmd_fail("matrix", &err);
             break;
+        case 'S': slurm = 1; break;
+        case 'p': so.partition = optarg; break;
+        case 'c': so.constraint = optarg; break;
+        case 't': so.time = optarg; break;
+        case 'a': so.account = optarg; break;
+        case 'C': collect = optarg; break;
+        case 's': status = optarg; break;
+        case 'T': {
+            char *end;
+            long v = strtol(optarg, &end, 10);
+            if (!*optarg || *end || v < 0 || v > 1000000) {
+                sw_error_usage(&err, "--task '%s': expected an array task number 0..1000000", optarg);
+                return sw_cmd_fail("matrix", &err);
+            }
+            task = (int)v;
+            break;
+        }
         case 'h': usage(); return 0;
         case ':':
             sw_error_usage(&err, "option '%s' needs a value", argv[optind - 1]);
@@ -150,8 +190,34 @@ int sw_cmd_matrix(int argc, char **argv)
             return sw_cmd_fail("matrix", &err);
         }
     }
+    int modes = slurm + !!collect + !!status + (task >= 0) + dry;
+    if (modes > 1) {
+        sw_error_usage(&err, "--slurm, --collect, --status, --task and --dry-run exclude one another");
+        return sw_cmd_fail("matrix", &err);
+    }
+    if (!slurm && (so.partition || so.constraint || so.time || so.account)) {
+        sw_error_usage(&err, "--partition, --constraint, --time and --account go with --slurm");
+        return sw_cmd_fail("matrix", &err);
+    }
+    if ((collect || status) && (out || resume)) {
+        sw_error_usage(&err, "--%s takes the results folder itself: no --out or --resume", collect ? "collect" : "status");
+        return sw_cmd_fail("matrix", &err);
+    }
+    if (status) {
+        if (optind < argc) {
+            sw_error_usage(&err, "--status DIR reads the matrix from DIR/slurm/matrix.ini: no FILE");
+            return sw_cmd_fail("matrix", &err);
+        }
+        if (sw_slurm_status(status, stdout, &err) != 0)
+            return sw_cmd_fail("matrix", &err);
+        return 0;
+    }
     if (optind != argc - 1) {
         sw_error_usage(&err, optind >= argc ? "missing the matrix FILE" : "one matrix FILE only");
+        return sw_cmd_fail("matrix", &err);
+    }
+    if (task >= 0 && !out) {
+        sw_error_usage(&err, "--task needs --out DIR (the folder of the submission)");
         return sw_cmd_fail("matrix", &err);
     }
     sw_matrix m;
@@ -162,6 +228,22 @@ int sw_cmd_matrix(int argc, char **argv)
         snprintf(dir, sizeof dir, "%s", out);
     else
         snprintf(dir, sizeof dir, "results/%s", m.name);
+    if (collect) {
+        sw_slurm_collect_stats cs;
+        int crc = sw_slurm_collect(&m, argv[optind], collect, stdout, &cs, &err);
+        sw_matrix_free(&m);
+        if (crc != 0)
+            return sw_cmd_fail("matrix", &err);
+        return 0;
+    }
+    if (slurm) {
+        so.resume = resume;
+        int src = sw_slurm_submit(&m, argv[optind], dir, &so, stdout, &err);
+        sw_matrix_free(&m);
+        return src != 0 ? sw_cmd_fail("matrix", &err) : 0;
+    }
+    sw_slurm_task tk;
+    memset(&tk, 0, sizeof tk);
     if (dry) {
         if (m.sim)
             printf("matrix %s: %d simulated cells (%d frames each, image %dx%d) -> %s/results.jsonl\n", m.name,
@@ -170,11 +252,15 @@ int sw_cmd_matrix(int argc, char **argv)
             printf("matrix %s: %d cells x %d round%s (%d frames x %d reps, warm-up %d, image %dx%d) -> "
                    "%s/results.jsonl\n", m.name, m.ncells, m.rounds, m.rounds > 1 ? "s" : "", m.frames, m.reps,
                    m.warmup, m.image_w, m.image_h, dir);
+        if (m.note[0])
+            printf("note: %s\n", m.note);
         for (int i = 0; i < m.ncells; i++)
             printf("  %s\n", m.cells[i].id);
         sw_matrix_free(&m);
         return 0;
     }
+    if (m.note[0])
+        printf("note: %s\n", m.note);
     if (m.sim)
         printf("matrix %s: %d simulated cells, %d frames each -> %s/results.jsonl\n", m.name, m.ncells, m.frames, dir);
     else
@@ -191,6 +277,10 @@ int sw_cmd_matrix(int argc, char **argv)
     progress_ctx pc = { .tty = isatty(STDERR_FILENO) };
     sw_matrix_run_opts ro = { .out_dir = dir, .resume = resume, .stop = &stop, .event = on_event, .ctx = &pc,
                               .wait_quiet_s = wait_quiet };
+    if (task >= 0 && sw_slurm_task_prepare(&m, argv[optind], dir, task, &tk, &ro, &err) != 0) {
+        sw_matrix_free(&m);
+        return sw_cmd_fail("matrix", &err);
+    }
     sw_matrix_run_stats st;
     int rc = sw_matrix_run(&m, &ro, &st, &err);
     signal(SIGINT, SIG_DFL);
@@ -199,10 +289,16 @@ int sw_cmd_matrix(int argc, char **argv)
     if (pc.tty)
         fprintf(stderr, "\r\033[K");
     sw_matrix_free(&m);
+    const char *res_path = task >= 0 ? tk.results : NULL;
     if (rc < 0)
         return sw_cmd_fail("matrix", &err);
-    printf("matrix: %d cell runs (%d ok, %d failed), %d already recorded; results in %s/results.jsonl\n",
-           st.run, st.ok, st.failed, st.skipped, dir);
+    if (res_path)
+        printf("matrix: %d cell runs (%d ok, %d failed), %d already recorded; records in %s\n", st.run, st.ok,
+               st.failed, st.skipped, res_path);
+    else
+        printf("matrix: %d cell runs (%d ok, %d failed), %d already recorded; results in %s/results.jsonl\n",
+               st.run, st.ok, st.failed, st.skipped, dir);
+    sw_slurm_task_free(&tk);
     if (st.calib[0])
         printf("matrix: %s\n", st.calib);
     if (st.contended)

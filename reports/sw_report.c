@@ -18,6 +18,7 @@
 #include "sw_image.h"
 #include "sw_record.h"
 #include "sw_report_extra.h"
+#include "sw_report_hosts.h"
 #include "sw_run.h"
 #include "sw_variants.h"
 
@@ -90,6 +91,7 @@ typedef struct rp_round {
 
 typedef struct rp_rec {
     char cell[512], dataset[256], variant[32], label[96], reason[512];
+    char host[128];                     /* native records: the host's name (sw_rhosts_name) */
     char image[1400], checksum[32];    /* last frame file (resolved), its checksum */
     char frame_key[160];                /* what fixes the last frame: frames, step, view, size, effects */
     int ok, vindex, threads, chunk, steal, oversub, frames_timed;
@@ -136,6 +138,7 @@ typedef struct rp_set {
     int build_records[RP_MAX_BUILDS];
     rp_rverdict *rv;
     int nrv;
+    json_t *hosts;                      /* native records' hosts: name -> first host object */
 } rp_set;
 
 static double num(json_t *o, const char *k)
@@ -274,6 +277,141 @@ static int fill_round(json_t *j, const rp_rec *r, rp_round *rd)
     return 0;
 }
 
+/* ---- checking a record's fields before reading them ---------------------------- */
+
+/* The fields the tables read, by dotted path, with the type they must have
+ * where present (absent ones are parse_record's business: most are
+ * optional). A wrong type would otherwise read as missing (num() gives NaN,
+ * str() "") and the record vanish with a vague reason, or worse count as
+ * 0. Times are numbers that are finite and >= 0. */
+typedef enum { RF_STR, RF_INT, RF_NUM, RF_TIME, RF_OBJ, RF_ARR, RF_BOOL, RF_NUM_OR_STR } rf_type;
+
+static const struct {
+    const char *path;
+    rf_type type;
+} rec_fields[] = {
+    { "cell", RF_STR }, { "kind", RF_STR }, { "status", RF_STR }, { "reason", RF_STR }, { "image", RF_STR },
+    { "matrix", RF_STR }, { "round", RF_INT }, { "config", RF_OBJ }, { "config.dataset", RF_STR },
+    { "config.variant", RF_STR }, { "config.threads", RF_INT }, { "config.chunk", RF_INT },
+    { "config.steal_chunk", RF_INT }, { "config.frames", RF_INT }, { "config.step_deg", RF_NUM },
+    { "config.view", RF_STR }, { "config.image_w", RF_INT }, { "config.image_h", RF_INT },
+    { "config.chunk_source", RF_STR }, { "config.oversubscribed", RF_BOOL }, { "config.machine", RF_STR },
+    { "config.effects", RF_OBJ }, { "result", RF_OBJ }, { "result.image_checksum", RF_STR },
+    { "result.frame_ms", RF_OBJ }, { "result.frame_ms.median", RF_TIME }, { "result.frame_ms.p25", RF_TIME },
+    { "result.frame_ms.p75", RF_TIME }, { "result.frame_ms.n", RF_INT }, { "result.frame_ms_all", RF_ARR },
+    { "threads", RF_ARR }, { "breakdown", RF_OBJ }, { "stream", RF_OBJ },
+    { "stream.bytes_per_frame", RF_NUM_OR_STR }, { "stream.bandwidth_gbps", RF_NUM_OR_STR },
+    { "sim", RF_OBJ }, { "sim.machine", RF_STR }, { "sim.cache_size", RF_INT }, { "sim.line", RF_INT },
+    { "sim.assoc", RF_INT }, { "sim.override", RF_OBJ }, { "sim.total", RF_OBJ }, { "sim.time_s", RF_OBJ },
+    { "sim.time_s.busy", RF_TIME }, { "sim.time_s.stall", RF_TIME }, { "sim.sweep", RF_ARR }, { "host", RF_OBJ },
+};
+
+static const char *rf_name(rf_type t)
+{
+    static const char *const names[] = { "a string", "an integer", "a number", "a time in seconds or ms (a number >= 0)",
+                                         "an object", "an array", "true or false", "a number or an \"unavailable:...\" string" };
+    return names[t];
+}
+
+static const char *json_kind(const json_t *v)
+{
+    switch (json_typeof(v)) {
+    case JSON_OBJECT: return "an object";
+    case JSON_ARRAY: return "an array";
+    case JSON_STRING: return "a string";
+    case JSON_INTEGER: return "an integer";
+    case JSON_REAL: return "a number";
+    case JSON_TRUE: case JSON_FALSE: return "a boolean";
+    case JSON_NULL: return "null";
+    }
+    return "something else";
+}
+
+/* 0 when v may stand at `path` as type t, else -1 with why naming it. */
+static int rf_check(const json_t *v, const char *path, rf_type t, char *why, size_t nwhy)
+{
+    int ok;
+    switch (t) {
+    case RF_STR: ok = json_is_string(v); break;
+    case RF_INT: ok = json_is_integer(v); break;
+    case RF_NUM: ok = json_is_number(v) && isfinite(json_number_value(v)); break;
+    case RF_TIME: ok = json_is_number(v); break;
+    case RF_OBJ: ok = json_is_object(v); break;
+    case RF_ARR: ok = json_is_array(v); break;
+    case RF_BOOL: ok = json_is_boolean(v); break;
+    default: ok = json_is_number(v) || json_is_string(v); break;
+    }
+    if (!ok) {
+        snprintf(why, nwhy, "field '%s' is %s, expected %s", path, json_kind(v), rf_name(t));
+        return -1;
+    }
+    if (t == RF_TIME && !(json_number_value(v) >= 0 && isfinite(json_number_value(v)))) {
+        snprintf(why, nwhy, "field '%s' = %g: a time cannot be negative or not finite", path,
+                 json_number_value(v));
+        return -1;
+    }
+    return 0;
+}
+
+static int check_fields(json_t *j, char *why, size_t nwhy)
+{
+    for (size_t i = 0; i < SW_ARRAY_LEN(rec_fields); i++) {
+        const char *path = rec_fields[i].path;
+        json_t *v = j;
+        char key[64];
+        for (const char *p = path; v && *p;) {
+            size_t n = strcspn(p, ".");
+            snprintf(key, sizeof key, "%.*s", (int)n, p);
+            v = json_is_object(v) ? json_object_get(v, key) : NULL;
+            p += n + (p[n] == '.');
+        }
+        if (v && rf_check(v, path, rec_fields[i].type, why, nwhy) != 0)
+            return -1;
+    }
+    /* the lists: frame times, and per thread its phases' times and waits */
+    size_t i, k;
+    json_t *v, *t;
+    char path[128];
+    json_array_foreach(json_object_get(json_object_get(j, "result"), "frame_ms_all"), i, v) {
+        snprintf(path, sizeof path, "result.frame_ms_all[%zu]", i);
+        if (rf_check(v, path, RF_TIME, why, nwhy) != 0)
+            return -1;
+    }
+    json_array_foreach(json_object_get(j, "threads"), i, t) {
+        snprintf(path, sizeof path, "threads[%zu]", i);
+        if (rf_check(t, path, RF_OBJ, why, nwhy) != 0)
+            return -1;
+        json_t *idle = json_object_get(t, "idle_s"), *ph = json_object_get(t, "phases");
+        snprintf(path, sizeof path, "threads[%zu].idle_s", i);
+        if (idle && rf_check(idle, path, RF_TIME, why, nwhy) != 0)
+            return -1;
+        snprintf(path, sizeof path, "threads[%zu].phases", i);
+        if (ph && rf_check(ph, path, RF_OBJ, why, nwhy) != 0)
+            return -1;
+        const char *pk;
+        json_t *pv;
+        json_object_foreach(ph, pk, pv) {
+            snprintf(path, sizeof path, "threads[%zu].phases.%.40s", i, pk);
+            if (rf_check(pv, path, RF_OBJ, why, nwhy) != 0)
+                return -1;
+            json_t *tot = json_object_get(pv, "total_s"), *w = json_object_get(pv, "wait_s");
+            snprintf(path, sizeof path, "threads[%zu].phases.%.40s.total_s", i, pk);
+            if (tot && rf_check(tot, path, RF_TIME, why, nwhy) != 0)
+                return -1;
+            snprintf(path, sizeof path, "threads[%zu].phases.%.40s.wait_s", i, pk);
+            if (w && rf_check(w, path, RF_OBJ, why, nwhy) != 0)
+                return -1;
+            for (k = 0; k < K_IDLE; k++) {
+                json_t *x = json_object_get(w, kind_names[k]);
+                snprintf(path, sizeof path, "threads[%zu].phases.%.40s.wait_s.%s", i, pk, kind_names[k]);
+                if (x && rf_check(x, path, RF_TIME, why, nwhy) != 0)
+                    return -1;
+            }
+        }
+    }
+    return 0;
+}
+
 static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t nwhy)
 {
     memset(r, 0, sizeof *r);
@@ -305,6 +443,8 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
     r->steal = (int)json_integer_value(json_object_get(cfg, "steal_chunk"));
     r->oversub = json_is_true(json_object_get(cfg, "oversubscribed"));
     r->vindex = variant_index(r->variant);
+    if (strcmp(str(j, "kind"), "simulated"))
+        snprintf(r->host, sizeof r->host, "%s", sw_rhosts_name(json_object_get(j, "host")));
     if (!r->dataset[0] || !r->variant[0] || r->threads < 1) {
         snprintf(why, nwhy, "config lacks dataset, variant or threads");
         return -1;
@@ -439,6 +579,8 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
 
 static int same_key(const rp_rec *a, const rp_rec *b)
 {
+    if (strcmp(a->host, b->host))
+        return 0;                       /* the same cell on two hosts is two rows */
     if (a->cell[0] && b->cell[0])
         return !strcmp(a->cell, b->cell);
     return !strcmp(a->dataset, b->dataset) && !strcmp(a->label, b->label) && a->threads == b->threads;
@@ -621,6 +763,8 @@ static void set_free(rp_set *s)
     s->r = NULL;
     s->rv = NULL;
     s->n = s->cap = s->nrv = 0;
+    json_decref(s->hosts);
+    s->hosts = NULL;
 }
 
 /* Counts the record's build (host.build.id) among the set's builds. */
@@ -739,6 +883,8 @@ static int load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_e
             snprintf(why, sizeof why, "%s", torn ? "torn last line (no newline)" : je.text);
         } else if (strcmp(str(j, "schema"), SW_RECORD_SCHEMA)) {
             snprintf(why, sizeof why, "schema '%s', expected '%s'", str(j, "schema"), SW_RECORD_SCHEMA);
+        } else if (check_fields(j, why, sizeof why) != 0) {
+            /* why names the field */
         } else {
             rp_rec r;
             rp_round rd;
@@ -778,6 +924,13 @@ static int load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_e
                 }
                 sum->records++;
                 note_build(set, json_object_get(j, "host"));
+                if (!r.sim) {
+                    if (!set->hosts)
+                        set->hosts = json_object();
+                    json_t *h = json_object_get(j, "host");
+                    if (set->hosts && !json_object_get(set->hosts, r.host))
+                        json_object_set_new(set->hosts, r.host, json_is_object(h) ? json_deep_copy(h) : json_object());
+                }
                 if (!set->host[0]) {
                     json_t *h = json_object_get(j, "host");
                     if (h)
@@ -2506,6 +2659,91 @@ static void sanity_para(sw_rx_buf *term, sw_rx_buf *md, sw_rx_buf *html, const r
 
 /* ---- the whole report ----------------------------------------------------------- */
 
+/* Records of several hosts: every native record's dataset becomes "DATASET
+ * on HOST" (the original kept in base_dataset), so each per-dataset table,
+ * plot and pairing stays within one machine, as simulated rows are kept
+ * apart by machine. */
+static void hosts_apart(rp_set *s)
+{
+    for (int i = 0; i < s->n; i++) {
+        rp_rec *r = &s->r[i];
+        if (r->sim)
+            continue;
+        snprintf(r->base_dataset, sizeof r->base_dataset, "%s", r->dataset);
+        snprintf(r->dataset, sizeof r->dataset, "%.120s on %.120s", r->base_dataset, r->host);
+    }
+}
+
+/* The machines table, and with several hosts new/old (best median over best
+ * median) per dataset and P with the hosts side by side. */
+static int machines_section(outputs *o, const rp_set *s, int nhosts)
+{
+    sw_rx_printf(&o->md, "## Machines\n\n");
+    sw_rx_printf(&o->html, "<h2>Machines</h2>\n");
+    table t;
+    char note[600];
+    if (sw_rhosts_table(s->hosts, &t, note, sizeof note) != 0)
+        return -1;
+    emit(o, nhosts > 1 ? "Machines the records were measured on" : "Machine the records were measured on", &t, note);
+    sw_rx_table_free(&t);
+    if (nhosts < 2)
+        return 0;
+    /* rows: (dataset, P) that some host measured both old and new at */
+    int rows = 0;
+    const char **ds = calloc((size_t)s->n + 1, sizeof *ds);
+    int *ps = calloc((size_t)s->n + 1, sizeof *ps);
+    if (!ds || !ps) {
+        free(ds);
+        free(ps);
+        return -1;
+    }
+    for (int i = 0; i < s->n; i++) {
+        const rp_rec *r = &s->r[i];
+        if (r->sim || !r->ok || strcmp(r->variant, "new") || !isfinite(best_of(s, r->dataset, "old", r->threads)))
+            continue;
+        int k;
+        for (k = 0; k < rows && (strcmp(ds[k], r->base_dataset) || ps[k] != r->threads); k++) {
+        }
+        if (k == rows) {
+            ds[rows] = r->base_dataset;
+            ps[rows++] = r->threads;
+        }
+    }
+    int rc = 0;
+    if (rows > 0) {
+        if (sw_rx_table_init(&t, rows + 1, nhosts + 2, 0x1u) != 0) {
+            rc = -1;
+        } else {
+            sw_rx_table_set(&t, 0, 0, "dataset");
+            sw_rx_table_set(&t, 0, 1, "P");
+            int c = 2;
+            const char *name;
+            json_t *h;
+            json_object_foreach(s->hosts, name, h) {
+                sw_rx_table_set(&t, 0, c, "%s", name);
+                for (int k = 0; k < rows; k++) {
+                    char key[300], x[32];
+                    snprintf(key, sizeof key, "%.120s on %.120s", ds[k], name);
+                    fmt_num(x, sizeof x, best_of(s, key, "new", ps[k]) / best_of(s, key, "old", ps[k]), 3, "-");
+                    sw_rx_table_set(&t, k + 1, c, "%s", x);
+                }
+                c++;
+            }
+            for (int k = 0; k < rows; k++) {
+                sw_rx_table_set(&t, k + 1, 0, "%s", ds[k]);
+                sw_rx_table_set(&t, k + 1, 1, "%d", ps[k]);
+            }
+            emit(o, "new/old per machine: best new median over best old median", &t,
+                 "< 1: new is faster on that machine; '-': that machine has no old and new record at that P. "
+                 "The per-dataset tables below name the machine in their titles.");
+            sw_rx_table_free(&t);
+        }
+    }
+    free(ds);
+    free(ps);
+    return rc;
+}
+
 int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, sw_report_summary *sum,
                     sw_error *err)
 {
@@ -2518,11 +2756,18 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
         if (!sw_report_accuracy_detect(inputs[i]) && load_file(inputs[i], &set, sum, err) != 0)
             goto out;
     if (set.n == 0 && !sw_report_accuracy_inputs(inputs, n)) {
-        sw_error_set(err, "no result records in %s%s", inputs[0], n > 1 ? " and the other inputs" : "");
+        /* say why each line was skipped (the warnings are not printed when
+         * the report fails) */
+        size_t wl = strlen(sum->warnings);
+        sw_error_set(err, "no result records in %s%s%s%.*s", inputs[0], n > 1 ? " and the other inputs" : "",
+                     wl ? ":\n" : "", (int)(wl ? wl - 1 : 0), sum->warnings);
         goto out;
     }
     for (int i = 0; i < set.n; i++)
         pool_rounds(&set.r[i]);
+    const int nhosts = (int)json_object_size(set.hosts);
+    if (nhosts > 1)
+        hosts_apart(&set);
     if (set_round_verdicts(&set) != 0) {
         sw_error_set(err, "out of memory");
         goto out;
@@ -2548,7 +2793,9 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
         sw_rx_md(&o.md, inputs[i]);
         sw_rx_printf(&o.md, "`");
     }
-    sw_rx_printf(&o.md, ".%s%s\n\n", set.host[0] ? " Host: " : "", set.host);
+    if (nhosts > 1)
+        snprintf(set.host, sizeof set.host, "%d machines (see Machines)", nhosts);
+    sw_rx_printf(&o.md, ".%s%s\n\n", set.host[0] ? (nhosts > 1 ? " Hosts: " : " Host: ") : "", set.host);
     sw_rx_printf(&o.html, "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
                        "<title>shearbench report</title>\n<style>\n"
                        "body{font-family:sans-serif;margin:2em;max-width:1200px}\n"
@@ -2565,7 +2812,7 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
         sw_rx_printf(&o.html, "</code>");
     }
     if (set.host[0]) {
-        sw_rx_printf(&o.html, ". Host: ");
+        sw_rx_printf(&o.html, nhosts > 1 ? ". Hosts: " : ". Host: ");
         sw_rx_html(&o.html, set.host);
     }
     sw_rx_printf(&o.html, ".</p>\n");
@@ -2580,6 +2827,10 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
                          "memory_provenance,barrier_s,barrier_pct,lock_s,lock_pct,flag_s,flag_pct,idle_s,idle_pct,"
                          "sync_s,sync_provenance,imbalance\n");
 
+    if (nhosts > 0 && machines_section(&o, &set, nhosts) != 0) {
+        sw_error_set(err, "out of memory");
+        goto out;
+    }
     sw_rx_printf(&o.md, "## Speedup\n\n");
     sw_rx_printf(&o.html, "<h2>Speedup</h2>\n");
     sw_rx_printf(&o.csv_paired, "dataset,row,threads,rounds,pooled_ratio,paired_median,paired_min,paired_max,"

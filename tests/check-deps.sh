@@ -14,7 +14,8 @@
 #   programs   what the build and the suite run: the compilers, ar,
 #              pkg-config, git (provenance), gnuplot (report plots),
 #              chromium (the HTML report's test), timeout, unshare and
-#              mount (tests/run.sh)
+#              mount (tests/run.sh), Slurm's commands and daemons and
+#              munged (`matrix --slurm`, make check-slurm)
 # Each item's owning package comes from `dpkg -S` (the path as written, then
 # with symlinks resolved, then its merged-/usr twin). An item passes when
 # its package is listed in FILE, is pulled in by a listed package
@@ -102,7 +103,8 @@ for l in $libs; do
     *)  echo "check-deps: the link line's $l: the compiler finds no lib${l#-l}.so"; status=1 ;;
   esac
 done
-for prog in "$cc" "$cxx" ar pkg-config git gnuplot chromium timeout unshare mount; do
+for prog in "$cc" "$cxx" ar pkg-config git gnuplot chromium timeout unshare mount \
+            sbatch squeue sacct scancel sinfo slurmctld slurmd munged; do
   path=$(command -v "$prog" 2>/dev/null)
   if [ -z "$path" ]; then
     echo "check-deps: the program '$prog' is not on PATH"
