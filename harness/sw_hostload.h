@@ -23,7 +23,7 @@
  *                the interval's CPU time;
  *   (d) runnable other runnable tasks outnumbered the CPUs the run leaves
  *                idle at both samples (P exceeded the idle CPUs before and
- *                after).
+ *                after; P <= CPUs, as for (a)).
  * (b) and (c) come from jiffies (1/100 s): they are judged only when the
  * interval holds at least SW_HOSTLOAD_MIN_TICKS of CPU time, and are
  * "unavailable" below that; (a) and (d) judge short runs.

@@ -7,7 +7,8 @@
  * themselves: busy loops on every CPU, a run or a calibration under them,
  * which the guard must flag; whether an unloaded host reads quiet cannot be
  * asserted on a machine others use, so it is not. Each live part is bounded
- * (a second or two) and kills its loops. */
+ * (a second or two) and kills its loops: one more than there are CPUs, so
+ * the run (or the calibration) always has a task waiting beside it. */
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -22,6 +23,7 @@
 #include "sw_calib.h"
 #include "sw_dataset.h"
 #include "sw_hostload.h"
+#include "sw_matrix.h"
 #include "sw_record.h"
 #include "sw_run.h"
 
@@ -212,7 +214,7 @@ static void live_busy_loops_are_flagged(void **state)
     (void)state;
     const int cpus = sw_hostload_cpus();
     loops l;
-    loops_start(&l, 2 * cpus);
+    loops_start(&l, cpus + 1);
     sw_hostload_sample b, a;
     sw_hostload_sample_now(&b);
     spin_for(0.6);
@@ -227,7 +229,7 @@ static void live_busy_loops_are_flagged(void **state)
     assert_true(h.why[0]);
     /* at least one of the clauses that see busy loops from here measured them */
     assert_true((isfinite(h.psi_pct) && h.psi_pct > SW_HOSTLOAD_PSI_PCT) ||
-                (isfinite(h.others_cpus) && h.others_cpus > cpus - 1 + SW_HOSTLOAD_TOL_CPUS));
+                (isfinite(h.others_cpus) && h.others_cpus > cpus - 1 + SW_HOSTLOAD_TOL_CPUS) || h.p_exceeds_idle);
     assert_false(quiet);
     assert_true(waited >= 0.25 && waited < 3.0);
 }
@@ -258,7 +260,7 @@ static void live_run_record_flagged(void **state)
     sw_engine *e = sw_engine_create(&r, &vc, &err);
     assert_non_null(e);
     loops l;
-    loops_start(&l, 2 * sw_hostload_cpus());
+    loops_start(&l, sw_hostload_cpus() + 1);
     sw_run_result res;
     int rc = sw_run_measure(e, &o, &res, NULL, NULL, &err);
     loops_stop(&l);
@@ -295,7 +297,7 @@ static void live_calibration_refused_when_busy(void **state)
     assert_int_equal(sw_calib_path(path, sizeof path, &err), 0);
     unlink(path);
     loops l;
-    loops_start(&l, 2 * sw_hostload_cpus());
+    loops_start(&l, sw_hostload_cpus() + 1);
     sw_calib c;
     int rc = sw_calib_take(&c, 1, 0, NULL, 64, 12, "none", &err);
     loops_stop(&l);
@@ -309,6 +311,51 @@ static void live_calibration_refused_when_busy(void **state)
     assert_int_equal(measured, 0);                  /* refused a moment ago: not retried */
     assert_non_null(strstr(err.msg, "refused"));
     assert_string_equal(why, "no calibration yet");
+    rm_rf(cfg);
+}
+
+/* A matrix under busy loops with --wait-quiet: the wait gives up after
+ * its budget, the contended cell is re-run once, and the record keeps the
+ * re-run with the first run's verdict, the wait and the host-speed probes. */
+static void live_matrix_wait_quiet_and_rerun(void **state)
+{
+    (void)state;
+    char cfg[512], out[600];
+    private_config(cfg, sizeof cfg);
+    snprintf(out, sizeof out, "%s/m", cfg);
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_matrix_parse_string(&m, "busy.ini",
+                                            "[matrix]\ndatasets = mri-brain-128\nvariants = serial\nthreads = 1\n"
+                                            "frames = 6\nwarmup = 1\nreps = 1\nsize = 64\ncounters = none\n",
+                                            &err), 0);
+    loops l;
+    loops_start(&l, sw_hostload_cpus() + 1);
+    sw_matrix_run_opts ro = { .out_dir = out, .wait_quiet_s = 0.3 };
+    sw_matrix_run_stats st;
+    int rc = sw_matrix_run(&m, &ro, &st, &err);
+    loops_stop(&l);
+    sw_matrix_free(&m);
+    assert_int_equal(rc, SW_MATRIX_OK);
+    assert_int_equal(st.ok, 1);
+    assert_int_equal(st.reruns, 1);
+    assert_int_equal(st.contended, 1);
+    assert_non_null(strstr(st.calib, "calibration unavailable"));
+    char path[700];
+    snprintf(path, sizeof path, "%s/results.jsonl", out);
+    json_t *rec = json_load_file(path, 0, NULL);
+    assert_non_null(rec);
+    assert_true(json_is_true(json_object_get(rec, "contended")));
+    json_t *rr = json_object_get(rec, "rerun");
+    assert_true(strlen(json_string_value(json_object_get(rr, "why"))) > 0);
+    assert_true(json_is_number(json_object_get(rr, "median_ms")));
+    json_t *wq = json_object_get(rec, "wait_quiet");
+    assert_true(json_is_false(json_object_get(wq, "quiet")));
+    assert_non_null(strstr(json_string_value(json_object_get(wq, "why")), "gave up after"));
+    json_t *hs = json_object_get(rec, "host_speed");
+    assert_string_equal(json_string_value(json_object_get(json_object_get(hs, "before"), "prov")), "measured");
+    assert_true(json_real_value(json_object_get(json_object_get(hs, "after"), "v")) > 0);
+    json_decref(rec);
     rm_rf(cfg);
 }
 
@@ -335,6 +382,7 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(live_busy_loops_are_flagged),
     cmocka_unit_test(live_run_record_flagged),
     cmocka_unit_test(live_calibration_refused_when_busy),
+    cmocka_unit_test(live_matrix_wait_quiet_and_rerun),
     cmocka_unit_test(host_speed_probe),
 };
 
