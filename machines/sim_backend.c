@@ -159,7 +159,7 @@ static uint32_t be_flag_get(void *be, int tid, int idx)
 {
     sim_backend *b = be;
     (void)tid;
-    sim_sched_access(b->sched, b->flags[idx].addr, 4, 0);
+    sim_flag_poll(b->sched, &b->flags[idx]);   /* a read (line machines) or a query (page machines) */
     return b->fval[idx];
 }
 

@@ -16,8 +16,17 @@
  *  - Cached ways remember their line-table slot (stable: chunks never move)
  *    and their shadow node, so a hit probes neither the table nor the
  *    shadow's hash, and the home node is read only for misses and upgrades.
+ *    A way is 16 bytes (line, state, flags and the phase of its miss packed
+ *    in one word), so a 4-way set is one 64-byte host line.
+ *  - Coherence entities are the processors. On page machines the directory
+ *    of a view is only consulted inside a node; the pages themselves are the
+ *    HLRC protocol's (sim_hlrc.c), which calls back page_lost() when an
+ *    acquire invalidates a node's copy.
  */
 #include "sim_cache.h"
+
+#include "sim_hlrc.h"
+#include "sim_wset.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -30,12 +39,25 @@ enum { F_PENDING = 1, F_ESSENTIAL = 2 };
 enum { WHY_REPLACED, WHY_INVALIDATED };
 enum { LOC_LOCAL, LOC_REMOTE2, LOC_REMOTE3 };
 
+/* key = line << 8 | phase << 4 | flags << 2 | state; phase: of the miss
+ * that filled the way; an invalid way is all zero. */
 typedef struct way {
-    uint64_t tag;       /* line number */
+    uint64_t key;
     uint32_t slot;      /* line-table slot (coherent caches only) */
     uint32_t shn;       /* shadow node last holding the line (a hint, checked) */
-    uint8_t state, flags, phase, proc;  /* proc/phase of the miss that filled it */
 } way;
+
+static inline uint64_t w_line(const way *w) { return w->key >> 8; }
+static inline unsigned w_state(const way *w) { return (unsigned)(w->key & 3); }
+static inline unsigned w_flags(const way *w) { return (unsigned)(w->key >> 2 & 3); }
+static inline unsigned w_phase(const way *w) { return (unsigned)(w->key >> 4 & 15); }
+static inline void w_set_state(way *w, unsigned st) { w->key = (w->key & ~3ULL) | st; }
+static inline void w_add_flags(way *w, unsigned f) { w->key |= (uint64_t)f << 2; }
+static inline uint64_t w_make(uint64_t line, unsigned phase, unsigned state)
+{
+    return line << 8 | (uint64_t)phase << 4 | state;
+}
+static inline int w_is(const way *w, uint64_t line) { return (w->key >> 8) == line && (w->key & 3); }
 
 typedef struct cache {
     uint32_t assoc;
@@ -84,8 +106,10 @@ typedef struct vmeta {
 
 typedef struct lchunk {
     uint64_t ever[CHUNK_LINES];     /* entities that ever touched the line */
+    uint64_t wsh[CHUNK_LINES];      /* working sets: who touched it since its last invalidation */
     uint8_t home[CHUNK_LINES];      /* home node, fixed at the line's first touch */
     uint8_t known[CHUNK_LINES];     /* home decided */
+    uint64_t key;                   /* chunk number + 1 */
 } lchunk;
 
 typedef struct view {
@@ -109,8 +133,8 @@ typedef struct filter_level {
 struct sim_ctx {
     sim_machine m;
     int nprocs, nent, nnodes, ppn, is_page;
-    int ent_of[SIM_MAX_PROCS], node_of_proc[SIM_MAX_PROCS], node_of_ent[SIM_MAX_PROCS];
-    uint64_t node_ent_mask[SIM_MAX_PROCS];
+    int node_of_proc[SIM_MAX_PROCS];
+    uint64_t node_ent_mask[SIM_MAX_PROCS];  /* processors of each node */
     int cshift, page_shift;
     uint32_t wpl;               /* 4-byte words per coherence unit */
     uint64_t all;               /* mask of every entity */
@@ -137,6 +161,8 @@ struct sim_ctx {
     uint8_t phase[SIM_MAX_PROCS];
     const uint64_t *clocks;
     uint64_t bus_free, mem_free[SIM_MAX_PROCS];
+    sim_hlrc *h;                /* page machines */
+    sim_wset *ws;               /* working sets, when enabled */
     int failed;
     char errmsg[256];
 };
@@ -186,12 +212,12 @@ static inline way *cache_set(const cache *c, uint64_t line)
 /* Finds line in its set and makes it MRU; NULL on a miss. */
 static inline way *cache_lookup(const cache *c, way *set, uint64_t line)
 {
-    if (set[0].state && set[0].tag == line)
+    if (w_is(&set[0], line))
         return set;
     for (uint32_t i = 1; i < c->assoc; i++) {
-        if (!set[i].state)
+        if (!w_state(&set[i]))
             return NULL;
-        if (set[i].tag == line) {
+        if (w_line(&set[i]) == line) {
             way t = set[i];
             memmove(set + 1, set, i * sizeof *set);
             set[0] = t;
@@ -204,8 +230,8 @@ static inline way *cache_lookup(const cache *c, way *set, uint64_t line)
 static way *cache_find(const cache *c, uint64_t line)
 {
     way *set = cache_set(c, line);
-    for (uint32_t i = 0; i < c->assoc && set[i].state; i++)
-        if (set[i].tag == line)
+    for (uint32_t i = 0; i < c->assoc && w_state(&set[i]); i++)
+        if (w_line(&set[i]) == line)
             return &set[i];
     return NULL;
 }
@@ -213,10 +239,10 @@ static way *cache_find(const cache *c, uint64_t line)
 /* Removes way w (inside its set), keeping valid ways packed at the front. */
 static void cache_remove(const cache *c, way *w)
 {
-    way *set = cache_set(c, w->tag);
+    way *set = cache_set(c, w_line(w));
     uint32_t i = (uint32_t)(w - set);
     memmove(set + i, set + i + 1, (c->assoc - 1 - i) * sizeof *set);
-    set[c->assoc - 1].state = ST_I;
+    set[c->assoc - 1].key = 0;
 }
 
 /* ---- fully associative LRU shadow ---- */
@@ -380,11 +406,9 @@ static int line_home(sim_ctx *s, uint64_t line, int proc)
 {
     if (s->nnodes == 1)
         return 0;
-    uint64_t page = s->is_page ? line : (line << s->cshift) >> s->page_shift;
+    uint64_t page = (line << s->cshift) >> s->page_shift;
     if (s->m.placement == SIM_PLACE_ROUND_ROBIN)
         return (int)(page % (uint64_t)s->nnodes);
-    if (s->is_page)
-        return s->node_of_proc[proc];   /* first touch: the page is the line */
     return page_node(s, page, proc);
 }
 
@@ -455,6 +479,7 @@ static uint32_t chunk_new(sim_ctx *s, uint64_t key)
             m[k] = (vmeta){ 0, 0, NIL, -1 };
         V->vm[id] = m;
     }
+    c->key = key;
     s->ch[id] = c;
     uint32_t j = (uint32_t)(mix(key) & (s->ccap - 1));
     while (s->ckey[j]) j = (j + 1) & (s->ccap - 1);
@@ -494,6 +519,18 @@ static uint32_t table_get(sim_ctx *s, uint64_t line, int proc)
     return id << CHUNK_SHIFT | off;
 }
 
+/* The slot of a line already in the table, or NIL (no allocation). */
+static uint32_t table_find(const sim_ctx *s, uint64_t line)
+{
+    uint64_t key = (line >> CHUNK_SHIFT) + 1;
+    uint32_t mask = s->ccap - 1, j = (uint32_t)(mix(key) & mask);
+    while (s->ckey[j] && s->ckey[j] != key)
+        j = (j + 1) & mask;
+    if (!s->ckey[j])
+        return NIL;
+    return s->cidx[j] << CHUNK_SHIFT | (uint32_t)(line & CHUNK_MASK);
+}
+
 /* ---- per-word masks ---- */
 
 static uint64_t *nw_masks(sim_ctx *s, view *V, vmeta *m)
@@ -524,28 +561,26 @@ static void nw_clear(const sim_ctx *s, const view *V, const vmeta *m, uint64_t b
 
 /* ---- residencies ---- */
 
-/* The filters above the coherent level stay inclusive: when entity e loses
- * the coherent unit, its processors lose every filter line inside it. */
+/* The filters above the coherent level stay inclusive: when processor e
+ * loses the coherent unit, it loses every filter line inside it. */
 static void back_invalidate(sim_ctx *s, int e, uint64_t unit)
 {
-    int p0 = s->is_page ? e * s->ppn : e, p1 = s->is_page ? SW_MIN(p0 + s->ppn, s->nprocs) : e + 1;
     for (int l = 0; l < s->nfilt; l++) {
         filter_level *f = s->f[l];
         int d = s->cshift - f->shift;
         uint64_t first = unit << d, n = 1ULL << d;
-        for (int p = p0; p < p1; p++)
-            for (uint64_t k = 0; k < n; k++) {
-                way *w = cache_find(&f->c[p], first + k);
-                if (w)
-                    cache_remove(&f->c[p], w);
-            }
+        for (uint64_t k = 0; k < n; k++) {
+            way *w = cache_find(&f->c[e], first + k);
+            if (w)
+                cache_remove(&f->c[e], w);
+        }
     }
 }
 
 static void end_life(sim_ctx *s, view *V, int vi, int e, const way *w, int why)
 {
-    if (w->flags & F_PENDING)
-        V->st.c[w->proc][w->phase].kind[(w->flags & F_ESSENTIAL) ? SIM_TRUE_SHARING : SIM_FALSE_SHARING]++;
+    if (w_flags(w) & F_PENDING)
+        V->st.c[e][w_phase(w)].kind[(w_flags(w) & F_ESSENTIAL) ? SIM_TRUE_SHARING : SIM_FALSE_SHARING]++;
     if (V->vm) {
         vmeta *m = vm_of(V, w->slot);
         uint64_t bit = 1ULL << e;
@@ -555,16 +590,15 @@ static void end_life(sim_ctx *s, view *V, int vi, int e, const way *w, int why)
             m->owner = -1;
     }
     if (vi == 0 && s->nfilt)
-        back_invalidate(s, e, w->tag);
+        back_invalidate(s, e, w_line(w));
 }
 
+/* Where a line machine's miss is served (see sim_cache.h). */
 static int locate(const sim_ctx *s, int proc, int e, uint32_t slot, const vmeta *m)
 {
     int mynode = s->node_of_proc[proc], home = chunk_of(s, slot)->home[slot & CHUNK_MASK];
-    if (s->is_page)
-        return home == mynode ? LOC_LOCAL : LOC_REMOTE2;
     if (m && m->owner >= 0 && m->owner != e) {
-        int on = s->node_of_ent[m->owner];
+        int on = s->node_of_proc[m->owner];
         if (on == mynode)
             return LOC_LOCAL;
         return (home == mynode || home == on) ? LOC_REMOTE2 : LOC_REMOTE3;
@@ -599,7 +633,7 @@ static int filter_access(sim_ctx *s, int proc, uint64_t lo, uint64_t hi, int wr)
             if (wr && f->write_through)
                 continue;
             memmove(set + 1, set, (c->assoc - 1) * sizeof *set);
-            set[0] = (way){ .tag = line, .state = ST_S };
+            set[0] = (way){ .key = w_make(line, 0, ST_S) };
         }
         if (lvl > served)
             served = lvl;
@@ -607,21 +641,87 @@ static int filter_access(sim_ctx *s, int proc, uint64_t lo, uint64_t hi, int wr)
     return served;
 }
 
-/* One reference piece inside coherence unit `line`, words w0..w1. */
-static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, uint64_t hi,
-                            uint32_t w0, uint32_t w1, int wr, uint64_t now)
+/* ---- working sets ---- */
+
+/* Processor e touched line (slot): it now holds it at every working-set
+ * size where it fits. */
+static inline void ws_touch(sim_ctx *s, int e, int ph, uint64_t line, uint32_t slot)
 {
-    const int e = s->ent_of[proc], ph = s->phase[proc];
+    chunk_of(s, slot)->wsh[slot & CHUNK_MASK] |= 1ULL << e;
+    sim_wset_touch(s->ws, e, e, ph, line, slot);
+}
+
+/* The working-set caches of the processors in `targets` lose line (slot). */
+static void ws_drop(sim_ctx *s, uint64_t targets, uint64_t line, uint32_t slot)
+{
+    uint64_t *h = &chunk_of(s, slot)->wsh[slot & CHUNK_MASK];
+    targets &= *h;
+    *h &= ~targets;
+    while (targets) {
+        int q = __builtin_ctzll(targets);
+        targets &= targets - 1;
+        sim_wset_drop(s->ws, q, line, slot);
+    }
+}
+
+/* ---- page machines ---- */
+
+/* The HLRC protocol invalidated `node`'s copy of `page`: every processor of
+ * the node loses the page's lines, in every view and working-set size. */
+static void page_lost(void *ctx, int node, uint64_t page)
+{
+    sim_ctx *s = ctx;
+    uint64_t procs = s->node_ent_mask[node];
+    int d = s->page_shift - s->cshift;
+    uint64_t first = page << d, n = 1ULL << d;
+    for (uint64_t k = 0; k < n; k++) {
+        uint64_t line = first + k;
+        uint32_t slot = table_find(s, line);
+        if (slot == NIL)
+            continue;               /* never touched by anybody */
+        for (int vi = 0; vi < s->nviews && s->v[vi]->vm; vi++) {
+            view *V = s->v[vi];
+            vmeta *m = vm_of(V, slot);
+            uint64_t t = m->sharers & procs;
+            while (t) {
+                int q = __builtin_ctzll(t);
+                t &= t - 1;
+                way *qw = cache_find(&V->c[q], line);
+                if (qw) {
+                    end_life(s, V, vi, q, qw, WHY_INVALIDATED);
+                    cache_remove(&V->c[q], qw);
+                }
+                shadow_drop(&V->sh[q], line);
+            }
+            m->sharers &= ~procs;
+        }
+        if (s->ws)
+            ws_drop(s, procs, line, slot);
+    }
+}
+
+/* ---- the access path ---- */
+
+/* One reference piece inside coherence unit `line`, bytes lo..hi (words
+ * w0..w1 of the line), `words` 4-byte words. */
+static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, uint64_t hi,
+                            uint32_t w0, uint32_t w1, uint64_t words, int wr, uint64_t now)
+{
+    const int e = proc, ph = s->phase[proc];
     const uint64_t bit = 1ULL << e;
     const int served = s->nfilt ? filter_access(s, proc, lo, hi, wr) : 0;
-    uint32_t slot = NIL, lat = 0;
-    int cold = 0;
+    const int mynode = s->node_of_proc[proc];
+    /* on a page machine the hardware keeps coherence inside the node only */
+    const uint64_t domain = s->is_page ? s->node_ent_mask[mynode] : ~0ULL;
+    uint32_t slot = NIL, lat = 0, fault = 0;
+    int cold = 0, fetched = 0, ws_inval = 0;
 
     for (int vi = 0; vi < s->nviews; vi++) {
         view *V = s->v[vi];
         sim_counts *cnt = &V->st.c[proc][ph];
-        cnt->refs++;
-        cnt->writes += (uint64_t)wr;
+        cnt->refs += words;
+        if (wr)
+            cnt->writes += words;
         shadow *sh = &V->sh[e];
         cache *c = &V->c[e];
         way *set = cache_set(c, line);
@@ -643,11 +743,11 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 cold = !(chunk_of(s, slot)->ever[slot & CHUNK_MASK] & bit);
             }
             way *victim = &set[c->assoc - 1];
-            if (victim->state)
+            if (w_state(victim))
                 end_life(s, V, vi, e, victim, WHY_REPLACED);
             memmove(set + 1, set, (c->assoc - 1) * sizeof *set);
             w = set;
-            *w = (way){ .tag = line, .slot = slot, .shn = shn, .state = ST_S, .phase = (uint8_t)ph, .proc = (uint8_t)proc };
+            *w = (way){ .key = w_make(line, (unsigned)ph, ST_S), .slot = slot, .shn = shn };
             cnt->misses++;
             vmeta *m = V->vm ? vm_of(V, slot) : NULL;
             if (cold) {
@@ -655,45 +755,66 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 if (m && m->nw != NIL)
                     nw_clear(s, V, m, bit);
             } else if (m && (m->lost & bit)) {
-                w->flags = F_PENDING;   /* true or false sharing: decided at end of life */
+                w_add_flags(w, F_PENDING);  /* true or false sharing: decided at end of life */
             } else {
                 cnt->kind[fa_hit ? SIM_CONFLICT : SIM_CAPACITY]++;
             }
-            loc = locate(s, proc, e, slot, m);
+            if (s->is_page) {
+                if (vi == 0 && s->h)
+                    fault = sim_hlrc_miss(s->h, proc, lo >> s->page_shift, now, cnt, &fetched);
+                loc = vi == 0 && fetched ? LOC_REMOTE2 : LOC_LOCAL;
+                if (m) {
+                    /* a node mate holding it modified supplies it and keeps a shared copy */
+                    uint64_t mates = m->sharers & domain & ~bit;
+                    while (mates) {
+                        int q = __builtin_ctzll(mates);
+                        mates &= mates - 1;
+                        way *qw = cache_find(&V->c[q], line);
+                        if (qw && w_state(qw) == ST_M)
+                            w_set_state(qw, ST_S);
+                    }
+                    if (m->owner >= 0 && (domain >> m->owner & 1))
+                        m->owner = -1;
+                    m->sharers |= bit;
+                }
+            } else {
+                loc = locate(s, proc, e, slot, m);
+                if (m) {
+                    if (m->owner >= 0 && m->owner != e) {
+                        way *ow = cache_find(&V->c[m->owner], line);
+                        if (ow)
+                            w_set_state(ow, ST_S);
+                        m->owner = -1;
+                    }
+                    m->sharers |= bit;
+                }
+            }
             if (loc == LOC_LOCAL) cnt->local++;
             else if (loc == LOC_REMOTE2) cnt->remote_2hop++;
             else cnt->remote_3hop++;
-            if (m) {
-                if (m->owner >= 0 && m->owner != e) {
-                    way *ow = cache_find(&V->c[m->owner], line);
-                    if (ow)
-                        ow->state = ST_S;
-                    m->owner = -1;
-                }
-                m->sharers |= bit;
-            }
         }
         if (s->nent > 1) {
-            int judging = (w->flags & (F_PENDING | F_ESSENTIAL)) == F_PENDING;
+            int judging = (w_flags(w) & (F_PENDING | F_ESSENTIAL)) == F_PENDING;
             if (judging || wr) {
                 vmeta *m = vm_of(V, w->slot);
                 if (judging && m->nw != NIL) {
                     const uint64_t *nw = V->nwpool + (size_t)m->nw * s->wpl;
                     for (uint32_t k = w0; k <= w1; k++)
                         if (nw[k] & bit) {
-                            w->flags |= F_ESSENTIAL;
+                            w_add_flags(w, F_ESSENTIAL);
                             nw_clear(s, V, m, bit);
                             break;
                         }
                 }
                 if (wr) {
-                    if (w->state != ST_M) {
-                        uint64_t others = m->sharers & ~bit;
+                    if (w_state(w) != ST_M) {
+                        uint64_t others = m->sharers & domain & ~bit;
                         if (others && hit) {
                             upg = 1;
                             upg_others = others;
                             cnt->upgrades++;
                         }
+                        m->sharers &= ~others;
                         while (others) {
                             int q = __builtin_ctzll(others);
                             others &= others - 1;
@@ -704,9 +825,11 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                             }
                             shadow_drop(&V->sh[q], line);
                         }
-                        m->sharers = bit;
+                        m->sharers |= bit;
                         m->owner = e;
-                        w->state = ST_M;
+                        w_set_state(w, ST_M);
+                        if (vi == 0)
+                            ws_inval = 1;
                     }
                     uint64_t *nw = nw_masks(s, V, m);
                     if (nw) {
@@ -717,29 +840,22 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 }
             }
         } else if (wr) {
-            w->state = ST_M;
+            w_set_state(w, ST_M);
         }
 
         if (vi == 0) {
             const sim_machine *mc = &s->m;
-            /* The home node matters only for misses and upgrades: looked up
-             * only then, so a plain hit touches no line-table memory. */
-            int home = hit && !upg && !(s->contention && s->is_page) ? 0 : chunk_of(s, w->slot)->home[w->slot & CHUNK_MASK];
-            int mynode = s->node_of_proc[proc];
+            slot = w->slot;
             uint32_t wait = 0;
             if (hit) {
                 lat = served < s->nfilt ? s->f[served]->hit : s->coh_hit;
-                if (s->contention && s->is_page && served == s->nfilt && mc->contention.memory_occupancy)
-                    wait += occupy(&s->mem_free[mynode], now, mc->contention.memory_occupancy);
             } else if (s->is_page) {
-                lat = loc == LOC_LOCAL ? mc->lat.local : mc->lat.page_fetch;
-                if (s->contention) {
-                    if (loc != LOC_LOCAL && mc->contention.page_occupancy)
-                        wait += occupy(&s->mem_free[home], now, mc->contention.page_occupancy);
-                    else if (mc->contention.memory_occupancy)
-                        wait += occupy(&s->mem_free[mynode], now, mc->contention.memory_occupancy);
-                }
+                /* the page fault (if any), then the line from the node's memory */
+                lat = fault + mc->lat.local;
+                wait += sim_hlrc_bus(s->h, proc, 1u << s->cshift, now + fault);
             } else {
+                /* The home node matters only for misses and upgrades. */
+                int home = chunk_of(s, w->slot)->home[w->slot & CHUNK_MASK];
                 lat = loc == LOC_LOCAL ? mc->lat.local : loc == LOC_REMOTE2 ? mc->lat.remote_2hop : mc->lat.remote_3hop;
                 if (s->contention) {
                     if (mc->contention.bus_occupancy)
@@ -749,20 +865,38 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 }
             }
             if (upg) {
-                int remote = home != mynode || (upg_others & ~s->node_ent_mask[mynode]);
-                lat += remote ? mc->lat.upgrade : mc->lat.local;
-                if (s->contention && mc->contention.bus_occupancy)
-                    wait += occupy(&s->bus_free, now, mc->contention.bus_occupancy);
+                if (s->is_page) {
+                    lat += mc->lat.upgrade;
+                    wait += sim_hlrc_bus(s->h, proc, 8, now + lat);
+                } else {
+                    int home = chunk_of(s, w->slot)->home[w->slot & CHUNK_MASK];
+                    int remote = home != mynode || (upg_others & ~s->node_ent_mask[mynode]);
+                    lat += remote ? mc->lat.upgrade : mc->lat.local;
+                    if (s->contention && mc->contention.bus_occupancy)
+                        wait += occupy(&s->bus_free, now, mc->contention.bus_occupancy);
+                }
+            }
+            if (wr && s->is_page) {
+                uint32_t pm = (1u << s->page_shift) - 1;
+                lat += sim_hlrc_write(s->h, proc, lo >> s->page_shift, (uint32_t)(lo & pm) >> 2,
+                                      (uint32_t)(hi & pm) >> 2, now + lat + wait, cnt);
             }
             lat += wait;
             cnt->stall_cycles += lat;
             cnt->contention_cycles += wait;
             if (served < s->nfilt)
-                cnt->filter_hits++;
+                cnt->filter_hits += words;
         }
     }
     if (cold)
         chunk_of(s, slot)->ever[slot & CHUNK_MASK] |= bit;
+    if (s->ws) {
+        if (ws_inval)
+            ws_drop(s, domain & ~bit, line, slot);
+        ws_touch(s, e, ph, line, slot);
+    }
+    if (s->h && sim_hlrc_failed(s->h))
+        fail(s, "page table");
     return lat;
 }
 
@@ -773,12 +907,16 @@ uint32_t sim_access(sim_ctx *s, int proc, uintptr_t addr, uint32_t bytes, int is
     uint64_t a = addr, end = a + bytes - 1;
     uint64_t first = a >> s->cshift, last = end >> s->cshift;
     uint64_t now = s->clocks ? s->clocks[proc] : 0;
+    if (first == last) {
+        uint32_t w0 = (uint32_t)(a >> 2) & (s->wpl - 1), w1 = (uint32_t)(end >> 2) & (s->wpl - 1);
+        return access_unit(s, proc, first, a, end, w0, w1, w1 - w0 + 1, is_write != 0, now);
+    }
     uint32_t stall = 0;
     for (uint64_t line = first; line <= last; line++) {
         uint64_t lo = line == first ? a : line << s->cshift;
         uint64_t hi = line == last ? end : ((line + 1) << s->cshift) - 1;
         uint32_t w0 = (uint32_t)(lo >> 2) & (s->wpl - 1), w1 = (uint32_t)(hi >> 2) & (s->wpl - 1);
-        stall += access_unit(s, proc, line, lo, hi, w0, w1, is_write != 0, now + stall);
+        stall += access_unit(s, proc, line, lo, hi, w0, w1, w1 - w0 + 1, is_write != 0, now + stall);
     }
     return stall;
 }
@@ -821,6 +959,8 @@ void sim_destroy(sim_ctx *s)
     free(s->ch);
     sw_free(s->ckey); sw_free(s->cidx);
     sw_free(s->pkey); sw_free(s->pnode);
+    sim_hlrc_destroy(s->h);
+    sim_wset_destroy(s->ws);
     sw_free(s);
 }
 
@@ -842,36 +982,22 @@ sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views
     s->ppn = m->procs_per_node;
     s->is_page = m->coherence == SIM_COHERENCE_PAGE;
     s->nnodes = (nprocs + s->ppn - 1) / s->ppn;
-    s->nent = s->is_page ? s->nnodes : nprocs;
+    s->nent = nprocs;
     s->all = s->nent == 64 ? ~0ULL : (1ULL << s->nent) - 1;
     for (int p = 0; p < nprocs; p++) {
         s->node_of_proc[p] = p / s->ppn;
-        s->ent_of[p] = s->is_page ? p / s->ppn : p;
-    }
-    for (int e = 0; e < s->nent; e++) {
-        s->node_of_ent[e] = s->is_page ? e : e / s->ppn;
-        s->node_ent_mask[s->node_of_ent[e]] |= 1ULL << e;
+        s->node_ent_mask[p / s->ppn] |= 1ULL << p;
     }
     s->page_shift = log2u(m->page_size);
-    s->contention = m->contention.bus_occupancy || m->contention.memory_occupancy || m->contention.page_occupancy;
+    s->contention = !s->is_page && (m->contention.bus_occupancy || m->contention.memory_occupancy);
 
-    /* The coherent level and the filters above it. */
-    uint64_t csize;
-    uint32_t cline, cassoc;
-    if (s->is_page) {
-        csize = m->node_memory;
-        cline = m->page_size;
-        cassoc = 8;
-        s->nfilt = m->nlevels;
-        s->coh_hit = m->lat.local;
-    } else {
-        const sim_level *cl = &m->level[m->nlevels - 1];
-        csize = cl->size;
-        cline = cl->line;
-        cassoc = cl->assoc;
-        s->nfilt = m->nlevels - 1;
-        s->coh_hit = cl->hit;
-    }
+    /* The coherent (classified) level is the last one; the levels above
+     * filter latency. */
+    const sim_level *cl = &m->level[m->nlevels - 1];
+    uint64_t csize = cl->size;
+    uint32_t cline = cl->line, cassoc = cl->assoc;
+    s->nfilt = m->nlevels - 1;
+    s->coh_hit = cl->hit;
     s->cshift = log2u(cline);
     s->wpl = cline / 4;
     for (int l = 0; l < s->nfilt; l++) {
@@ -886,13 +1012,15 @@ sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views
             if (cache_init(&f->c[p], lv->size, lv->line, lv->assoc, err))
                 goto fail;
     }
+    if (s->is_page && !(s->h = sim_hlrc_create(m, nprocs, page_lost, s, err)))
+        goto fail;
 
     s->ccap = 1u << 8;
     s->ckey = sw_calloc(s->ccap, sizeof *s->ckey, err);
     s->cidx = sw_malloc(s->ccap, sizeof *s->cidx, err);
     if (!s->ckey || !s->cidx)
         goto fail;
-    if (!s->is_page && m->placement == SIM_PLACE_FIRST_TOUCH && s->nnodes > 1) {
+    if (m->placement == SIM_PLACE_FIRST_TOUCH && s->nnodes > 1) {
         s->pcap = 1u << 12;
         s->pkey = sw_calloc(s->pcap, sizeof *s->pkey, err);
         s->pnode = sw_malloc(s->pcap, 1, err);
@@ -948,6 +1076,8 @@ void sim_contention_reset(sim_ctx *s)
 {
     s->bus_free = 0;
     memset(s->mem_free, 0, sizeof s->mem_free);
+    if (s->h)
+        sim_hlrc_reset_time(s->h);
 }
 const char *sim_error(const sim_ctx *s) { return s->failed ? s->errmsg : NULL; }
 int sim_nviews(const sim_ctx *s) { return s->nviews; }
@@ -963,8 +1093,8 @@ void sim_stats_get(const sim_ctx *s, int view_index, sim_stats *out)
         uint64_t n = (uint64_t)V->nlines;
         for (uint64_t i = 0; i < n; i++) {
             const way *w = &c->w[i];
-            if (w->state && (w->flags & F_PENDING))
-                out->c[w->proc][w->phase].kind[(w->flags & F_ESSENTIAL) ? SIM_TRUE_SHARING : SIM_FALSE_SHARING]++;
+            if (w_state(w) && (w_flags(w) & F_PENDING))
+                out->c[e][w_phase(w)].kind[(w_flags(w) & F_ESSENTIAL) ? SIM_TRUE_SHARING : SIM_FALSE_SHARING]++;
         }
     }
 }
@@ -983,6 +1113,14 @@ static void counts_add(sim_counts *a, const sim_counts *b)
     a->filter_hits += b->filter_hits;
     a->stall_cycles += b->stall_cycles;
     a->contention_cycles += b->contention_cycles;
+    a->page_faults += b->page_faults;
+    a->twins += b->twins;
+    a->diffs += b->diffs;
+    a->diff_bytes += b->diff_bytes;
+    a->page_invals += b->page_invals;
+    a->messages += b->messages;
+    a->data_cycles += b->data_cycles;
+    a->diff_cycles += b->diff_cycles;
 }
 
 void sim_stats_sum(const sim_stats *st, int phase, sim_counts *out)
@@ -1033,5 +1171,71 @@ uint64_t sim_memory_bytes(const sim_ctx *s)
     }
     for (int l = 0; l < s->nfilt; l++)
         b += (uint64_t)s->nprocs * (s->f[l]->c[0].setmask + 1) * s->f[l]->c[0].assoc * sizeof(way);
+    if (s->h)
+        b += sim_hlrc_memory_bytes(s->h);
+    if (s->ws)
+        b += sim_wset_memory_bytes(s->ws);
     return b;
+}
+
+/* ---- working sets ---- */
+
+int sim_enable_working_sets(sim_ctx *s, const uint64_t *sizes, int nsizes, uint32_t assoc, sw_error *err)
+{
+    if (s->ws)
+        return sw_error_usage(err, "working sets are already counted in this simulation");
+    if (s->nchunks)
+        return sw_error_usage(err, "working sets must be enabled before the first reference");
+    s->ws = sim_wset_create(s->nent, 1u << s->cshift, assoc ? assoc : s->v[0]->assoc, sizes, nsizes, err);
+    return s->ws ? 0 : -1;
+}
+
+int sim_working_sets_get(const sim_ctx *s, sim_wset_stats *out)
+{
+    memset(out, 0, sizeof *out);
+    if (!s->ws)
+        return 0;
+    sim_wset_stats_get(s->ws, out);
+    return out->nsizes;
+}
+
+/* ---- software coherence ---- */
+
+int sim_is_hlrc(const sim_ctx *s) { return s->h != NULL; }
+int sim_node_of(const sim_ctx *s, int proc) { return s->node_of_proc[proc]; }
+int sim_nnodes(const sim_ctx *s) { return s->nnodes; }
+
+uint64_t sim_release(sim_ctx *s, int proc, uint64_t now)
+{
+    if (!s->h || s->failed)
+        return 0;
+    uint64_t c = sim_hlrc_release(s->h, proc, now, &s->v[0]->st.c[proc][s->phase[proc]]);
+    if (sim_hlrc_failed(s->h))
+        fail(s, "write notices");
+    return c;
+}
+
+uint64_t sim_acquire(sim_ctx *s, int proc, const uint32_t *vc, uint64_t now)
+{
+    if (!s->h || s->failed)
+        return 0;
+    uint64_t c = sim_hlrc_acquire(s->h, proc, vc, now, &s->v[0]->st.c[proc][s->phase[proc]]);
+    if (sim_hlrc_failed(s->h))
+        fail(s, "page table");
+    return c;
+}
+
+void sim_vector_time(const sim_ctx *s, int proc, uint32_t *out)
+{
+    if (s->h)
+        memcpy(out, sim_hlrc_vc(s->h, proc), (size_t)s->nprocs * sizeof *out);
+    else
+        memset(out, 0, (size_t)s->nprocs * sizeof *out);
+}
+
+uint64_t sim_message(sim_ctx *s, int proc, int from, int to, uint32_t bytes, uint64_t now)
+{
+    if (!s->h)
+        return now;
+    return sim_hlrc_message(s->h, from, to, bytes, now, &s->v[0]->st.c[proc][s->phase[proc]]);
 }

@@ -3,7 +3,9 @@
  *
  * One sim_ctx simulates P virtual processors (1..64) of a machine
  * (sim_machine.h): per-processor set-associative LRU caches, a directory
- * with invalidation (sharers mask, owner), and the miss classification of
+ * with invalidation (sharers mask, owner) or, on page machines, snooping
+ * inside SMP nodes and the HLRC protocol between them (sim_hlrc.h), and the
+ * miss classification of
  * ../shared/MISS-CLASSIFICATION.md (Dubois et al. 1993; Woo et al. 1995):
  * cold, capacity, conflict, true sharing, false sharing; upgrades apart.
  *
@@ -21,6 +23,12 @@
  *
  * Choices made where the notes leave room (stated here once):
  *  - Words are 4 bytes; an access marks every word it covers.
+ *  - References are counted per word: an access of n bytes is as many
+ *    references as the 4-byte words it covers (a 16-byte pixel is 4, a
+ *    scanline range of 256 bytes 64), as the loads and stores of a 1997
+ *    processor would be. Misses and latencies are per line touched: the
+ *    first word of a line pays the miss, the others hit. A hit costs the
+ *    serving level's hit cycles once per line touched by the access.
  *  - A replacement miss that then touches a freshly written word is counted
  *    as capacity/conflict, not sharing (the notes' rule).
  *  - Reads and writes both can make a coherence residency essential.
@@ -31,29 +39,37 @@
  *  - The coherent level sees every reference, also those that hit in a
  *    filter level above it (so its LRU order is that of the whole stream).
  *    Filter levels are kept inclusive: losing a line at the coherent level
- *    drops it from the filters of the processors that held it.
+ *    drops it from the filters of the processor that held it.
  *  - Write-through filter levels do not allocate on a write miss; stores are
  *    otherwise charged like loads (no write buffer model).
- *  - Location of a miss: local when the home node is the requester's and no
- *    other node holds the line dirty, or when a cache of the requester's own
- *    node holds it dirty (cache-to-cache inside the node); 3-hop when a node
- *    that is neither the home nor the requester holds it dirty; 2-hop
- *    otherwise. An upgrade costs `upgrade` cycles when the home is remote or
- *    another node shares the line, `local` otherwise.
- *  - Page machines (coherence = page): coherence is kept between nodes, at
- *    page granularity; the node's page store (node_memory bytes, 8-way LRU)
- *    is the coherent "cache", so sharers and classification are per node. A
- *    page miss at the home node costs `local` (the home copy is always
- *    valid in HLRC), elsewhere `page_fetch`. Invalidation is eager (at the
- *    write), not lazy at the next acquire as in HLRC: an upper bound on
- *    coherence traffic. Hardware caches inside a node are not kept coherent
- *    with each other (intra-node sharing costs no extra misses).
- *  - Contention (only when the machine has occupancies): a miss holds the
- *    bus (bus machines) and its home node's memory for the given cycles;
- *    requests queue first come first served on each resource's free time,
- *    with arrival time = the processor's simulated clock (sim_bind_clocks).
- *    Because processors run up to a quantum apart, arrival order is
- *    approximate within a quantum (as in Tango-Lite-style simulators).
+ *  - Location of a miss (line machines): local when the home node is the
+ *    requester's and no other node holds the line dirty, or when a cache of
+ *    the requester's own node holds it dirty (cache-to-cache inside the
+ *    node); 3-hop when a node that is neither the home nor the requester
+ *    holds it dirty; 2-hop otherwise. An upgrade costs `upgrade` cycles when
+ *    the home is remote or another node shares the line, `local` otherwise.
+ *  - Page machines (coherence = page, sim_hlrc.h): the last cache level is
+ *    the classified one, kept coherent by hardware only among the
+ *    processors of a node (a write invalidates the node mates' copies and
+ *    nobody else's; other nodes keep stale copies until an acquire, as lazy
+ *    release consistency allows), and between nodes by the HLRC protocol:
+ *    an acquire that invalidates a page drops its lines from the node's
+ *    caches, a coherence loss like any other (so sharing misses mean
+ *    page-level sharing too). A miss is "local" when the node held the page
+ *    and "remote" (counted as 2-hop) when it needed a page fault. A line
+ *    fill holds the node's memory bus for the line's transfer time.
+ *  - Contention on line machines (only when the machine has occupancies): a
+ *    miss holds the bus (bus machines) and its home node's memory for the
+ *    given cycles; requests queue first come first served on each resource's
+ *    free time, with arrival time = the processor's simulated clock
+ *    (sim_bind_clocks). Because processors run up to a quantum apart,
+ *    arrival order is approximate within a quantum (as in Tango-Lite-style
+ *    simulators).
+ *
+ * Working sets (sim_enable_working_sets, sim_wset.h): besides the views, the
+ * misses of a whole sweep of cache sizes (up to SIM_WSET_MAX powers of two,
+ * one associativity, the coherent line) for the same execution, counted in
+ * one pass by LRU inclusion; equal to a view of each size.
  *
  * Per-line metadata lives in chunks of 256 consecutive coherence units,
  * allocated on first touch and found through a small hash of chunk numbers
@@ -74,6 +90,7 @@
 #include "sw_util.h"
 
 #define SIM_MAX_VIEWS 16
+#define SIM_WSET_MAX 24
 
 typedef enum {
     SIM_COLD, SIM_CAPACITY, SIM_CONFLICT, SIM_TRUE_SHARING, SIM_FALSE_SHARING, SIM_NKINDS
@@ -88,7 +105,7 @@ const char *sim_kind_name(sim_kind k);      /* "cold", "capacity", ... */
 const char *sim_phase_name(sim_phase p);    /* "composite", "warp", ... */
 
 typedef struct sim_counts {
-    uint64_t refs, writes;
+    uint64_t refs, writes;          /* 4-byte words loaded and stored */
     uint64_t misses;                /* at the coherent level */
     uint64_t kind[SIM_NKINDS];      /* sums to misses once stats are read */
     uint64_t upgrades;              /* write hits that invalidated others */
@@ -96,6 +113,15 @@ typedef struct sim_counts {
     uint64_t filter_hits;           /* references served above the coherent level */
     uint64_t stall_cycles;          /* latency charged (primary view) */
     uint64_t contention_cycles;     /* part of stall_cycles spent queueing */
+    /* page machines (HLRC), primary view only */
+    uint64_t page_faults;           /* remote page fetches */
+    uint64_t twins;                 /* write faults that made a twin */
+    uint64_t diffs, diff_bytes;     /* diffs sent to homes (releases and flushes) */
+    uint64_t page_invals;           /* node copies invalidated by write notices */
+    uint64_t messages;              /* protocol messages sent */
+    uint64_t data_cycles;           /* part of stall_cycles waiting for remote pages */
+    uint64_t diff_cycles;           /* write faults, twins, diffs at releases (part of the
+                                     * stall of accesses, the rest of the releaser's time) */
 } sim_counts;
 
 typedef struct sim_stats {
@@ -156,5 +182,42 @@ int sim_stats_check(const sim_stats *st, sw_error *err);
 
 /* Host memory the context holds, in bytes (tables, caches, shadows). */
 uint64_t sim_memory_bytes(const sim_ctx *s);
+
+/* ---- working sets in one pass ---- */
+
+typedef struct sim_wset_stats {
+    int nsizes;
+    uint32_t line, assoc;
+    uint64_t size[SIM_WSET_MAX];
+    uint64_t misses[SIM_WSET_MAX][SIM_NPHASES];         /* all processors */
+    uint64_t proc_misses[SIM_WSET_MAX][SIM_MAX_PROCS];  /* all phases */
+} sim_wset_stats;
+
+/* Counts the misses of every size in `sizes` (ascending powers of two, at
+ * most SIM_WSET_MAX) of an `assoc`-way cache (0: the coherent level's) with
+ * the coherent line, at the coherent level's place, for the execution that
+ * follows. Call before the first access. 0 or -1 with err. */
+int sim_enable_working_sets(sim_ctx *s, const uint64_t *sizes, int nsizes, uint32_t assoc, sw_error *err);
+/* 0 when working sets are off. */
+int sim_working_sets_get(const sim_ctx *s, sim_wset_stats *out);
+
+/* ---- software coherence (page machines), for the scheduler ---- */
+
+/* 1 on a page machine (HLRC): synchronization is by messages and
+ * releases/acquires below; 0 on line machines (sync is memory references). */
+int sim_is_hlrc(const sim_ctx *s);
+int sim_node_of(const sim_ctx *s, int proc);
+int sim_nnodes(const sim_ctx *s);
+/* A release by proc at `now` (closes its interval, sends its diffs):
+ * cycles it takes. 0 on line machines. */
+uint64_t sim_release(sim_ctx *s, int proc, uint64_t now);
+/* An acquire of a release whose vector time is vc (NULL: nothing new):
+ * cycles of the invalidations it applies. */
+uint64_t sim_acquire(sim_ctx *s, int proc, const uint32_t *vc, uint64_t now);
+/* proc's vector time now (nprocs entries), copied into out. */
+void sim_vector_time(const sim_ctx *s, int proc, uint32_t *out);
+/* Arrival time at node `to` of a protocol message of `bytes` payload that
+ * node `from` sends at `now` (counted for proc, in its current phase). */
+uint64_t sim_message(sim_ctx *s, int proc, int from, int to, uint32_t bytes, uint64_t now);
 
 #endif

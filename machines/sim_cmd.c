@@ -236,13 +236,12 @@ int sw_cmd_sim(int argc, char **argv)
     printf("sim: %s (%dx%dx%d), variant %s, %d simulated processor%s of %s, %d frame%s, image %dx%d\n", vi.name,
            vi.dim[0], vi.dim[1], vi.dim[2], o.variant, P, P > 1 ? "s" : "", m.name, N, N > 1 ? "s" : "",
            o.render.image_w, o.render.image_h);
-    int cl = sim_machine_coherent_level(&m);
-    const sim_level *lv = &m.level[cl >= 0 ? cl : m.nlevels - 1];
-    printf("machine: %s; coherent %s: %llu B, %u B lines, %u-way; %.0f MHz; busy cycles: %g/sample %g/run "
-           "%g/skipped pixel %g/warped pixel\n",
-           m.description, cl >= 0 ? "cache" : "page store", (unsigned long long)(cl >= 0 ? lv->size : m.node_memory),
-           cl >= 0 ? lv->line : m.page_size, cl >= 0 ? lv->assoc : 8u, m.clock_mhz, m.busy.voxel, m.busy.run,
-           m.busy.pixel_skipped, m.busy.pixel_warped);
+    const sim_level *lv = &m.level[m.nlevels - 1];
+    printf("machine: %s; classified cache L%d: %llu B, %u B lines, %u-way%s; %.0f MHz; busy cycles: %g/sample "
+           "%g/run %g/skipped pixel %g/warped pixel\n",
+           m.description, m.nlevels, (unsigned long long)lv->size, lv->line, lv->assoc,
+           m.coherence == SIM_COHERENCE_PAGE ? ", coherent inside nodes; pages kept coherent between nodes by HLRC" : "",
+           m.clock_mhz, m.busy.voxel, m.busy.run, m.busy.pixel_skipped, m.busy.pixel_warped);
     sw_run_result res;
     memset(&res, 0, sizeof res);
     res.frames = N;

@@ -14,9 +14,9 @@
 #include <string.h>
 #include <sys/stat.h>
 
-enum { SEC_MACHINE, SEC_LEVEL, SEC_LATENCY, SEC_CONTENTION, SEC_BUSY, SEC_N };
+enum { SEC_MACHINE, SEC_LEVEL, SEC_LATENCY, SEC_CONTENTION, SEC_SVM, SEC_BUSY, SEC_N };
 static const char *const section_names[SEC_N] = {
-    "machine", "L*", "latency", "contention", "busy",
+    "machine", "L*", "latency", "contention", "svm", "busy",
 };
 
 typedef enum { K_STR, K_DOUBLE, K_INT, K_U32, K_SIZE, K_COHERENCE, K_PLACEMENT, K_POLICY } key_type;
@@ -27,7 +27,8 @@ typedef struct key_spec {
     key_type type;
     size_t offset;      /* in sim_machine, or in sim_level for SEC_LEVEL */
     size_t size;        /* buffer size for K_STR */
-    int required;       /* 1: required; 2: required on page machines only */
+    int required;       /* 1: required; 2: on page machines only (refused on line
+                         * machines); 3: on line machines only (refused on page ones) */
     double min, max;    /* accepted range for numbers */
 } key_spec;
 
@@ -43,20 +44,29 @@ static const key_spec keys[] = {
     { SEC_MACHINE, "coherence", K_COHERENCE, M_OFF(coherence), 0, 1, 0, 0 },
     { SEC_MACHINE, "placement", K_PLACEMENT, M_OFF(placement), 0, 1, 0, 0 },
     { SEC_MACHINE, "page_size", K_SIZE, M_OFF(page_size), 0, 1, 64, 1 << 30 },
-    { SEC_MACHINE, "node_memory", K_SIZE, M_OFF(node_memory), 0, 0, 4096, 1e15 },
     { SEC_LEVEL, "size", K_SIZE, L_OFF(size), 0, 1, 64, 1e13 },
     { SEC_LEVEL, "line", K_SIZE, L_OFF(line), 0, 1, 4, 1 << 20 },
     { SEC_LEVEL, "assoc", K_U32, L_OFF(assoc), 0, 1, 1, 1 << 20 },
     { SEC_LEVEL, "write_policy", K_POLICY, L_OFF(write_policy), 0, 1, 0, 0 },
     { SEC_LEVEL, "hit", K_U32, L_OFF(hit), 0, 1, 0, 1e7 },
     { SEC_LATENCY, "local", K_U32, M_OFF(lat.local), 0, 1, 0, 1e8 },
-    { SEC_LATENCY, "remote_2hop", K_U32, M_OFF(lat.remote_2hop), 0, 1, 0, 1e8 },
-    { SEC_LATENCY, "remote_3hop", K_U32, M_OFF(lat.remote_3hop), 0, 1, 0, 1e8 },
+    { SEC_LATENCY, "remote_2hop", K_U32, M_OFF(lat.remote_2hop), 0, 3, 0, 1e8 },
+    { SEC_LATENCY, "remote_3hop", K_U32, M_OFF(lat.remote_3hop), 0, 3, 0, 1e8 },
     { SEC_LATENCY, "upgrade", K_U32, M_OFF(lat.upgrade), 0, 0, 0, 1e8 },
-    { SEC_LATENCY, "page_fetch", K_U32, M_OFF(lat.page_fetch), 0, 2, 0, 1e9 },
     { SEC_CONTENTION, "bus_occupancy", K_U32, M_OFF(contention.bus_occupancy), 0, 0, 0, 1e7 },
     { SEC_CONTENTION, "memory_occupancy", K_U32, M_OFF(contention.memory_occupancy), 0, 0, 0, 1e7 },
-    { SEC_CONTENTION, "page_occupancy", K_U32, M_OFF(contention.page_occupancy), 0, 0, 0, 1e9 },
+    { SEC_SVM, "memory_bus_mb_s", K_DOUBLE, M_OFF(svm.mem_bus_mb_s), 0, 2, 1, 1e7 },
+    { SEC_SVM, "memory_bus_width", K_U32, M_OFF(svm.mem_bus_width), 0, 2, 1, 4096 },
+    { SEC_SVM, "io_bus_mb_s", K_DOUBLE, M_OFF(svm.io_bus_mb_s), 0, 2, 1, 1e7 },
+    { SEC_SVM, "io_bus_width", K_U32, M_OFF(svm.io_bus_width), 0, 2, 1, 4096 },
+    { SEC_SVM, "fault_trap", K_U32, M_OFF(svm.fault_trap), 0, 2, 0, 1e8 },
+    { SEC_SVM, "send_overhead", K_U32, M_OFF(svm.send_overhead), 0, 2, 0, 1e8 },
+    { SEC_SVM, "receive_overhead", K_U32, M_OFF(svm.receive_overhead), 0, 2, 0, 1e8 },
+    { SEC_SVM, "network_latency", K_U32, M_OFF(svm.network_latency), 0, 2, 0, 1e8 },
+    { SEC_SVM, "protect", K_U32, M_OFF(svm.protect), 0, 2, 0, 1e8 },
+    { SEC_SVM, "diff_word", K_DOUBLE, M_OFF(svm.diff_word), 0, 2, 0, 1e4 },
+    { SEC_SVM, "apply_word", K_DOUBLE, M_OFF(svm.apply_word), 0, 2, 0, 1e4 },
+    { SEC_SVM, "header", K_U32, M_OFF(svm.header), 0, 2, 0, 65536 },
     { SEC_BUSY, "voxel", K_DOUBLE, M_OFF(busy.voxel), 0, 1, 0, 1e6 },
     { SEC_BUSY, "pixel_warped", K_DOUBLE, M_OFF(busy.pixel_warped), 0, 1, 0, 1e6 },
     { SEC_BUSY, "run", K_DOUBLE, M_OFF(busy.run), 0, 1, 0, 1e6 },
@@ -145,9 +155,7 @@ static int set_value(const key_spec *k, void *base, const char *val, const char 
                                 k->name, val, k->min, k->max);
         if (!is_pow2(v))
             return sw_error_set(err, "%s:%d: key '%s': %s is not a power of two", file, line, k->name, val);
-        if (k->offset == M_OFF(node_memory) && k->section == SEC_MACHINE)
-            *(uint64_t *)(void *)p = v;
-        else if (k->section == SEC_LEVEL && k->offset == L_OFF(size))
+        if (k->section == SEC_LEVEL && k->offset == L_OFF(size))
             *(uint64_t *)(void *)p = v;
         else
             *(uint32_t *)(void *)p = (uint32_t)v;
@@ -175,7 +183,7 @@ static int set_value(const key_spec *k, void *base, const char *val, const char 
 
 int sim_machine_coherent_level(const sim_machine *m)
 {
-    return m->coherence == SIM_COHERENCE_LINE ? m->nlevels - 1 : -1;
+    return m->nlevels - 1;
 }
 
 /* Whole-machine consistency; `where` names the file for the messages. */
@@ -199,9 +207,9 @@ static int validate(sim_machine *m, const char *where, const int *level_line, sw
             return sw_error_set(err, "%s:%d: key 'line': L%d line (%u) is longer than the page (%u)",
                                 where, ln, i + 1, l->line, m->page_size);
     }
-    if (m->coherence == SIM_COHERENCE_LINE && m->nlevels == 0)
-        return sw_error_set(err, "%s: a line-coherent machine needs at least a section [L1]", where);
-    if (m->coherence == SIM_COHERENCE_LINE) {
+    if (m->nlevels == 0)
+        return sw_error_set(err, "%s: a machine needs at least a section [L1]", where);
+    {
         int c = m->nlevels - 1;
         if (m->level[c].line > 4096)
             return sw_error_set(err, "%s:%d: key 'line': the coherent level's line (%u) is over 4096 bytes; use coherence = page",
@@ -209,9 +217,14 @@ static int validate(sim_machine *m, const char *where, const int *level_line, sw
         if (m->level[c].assoc > 64)
             return sw_error_set(err, "%s:%d: key 'assoc': the coherent level's associativity (%u) is over 64",
                                 where, level_line[c], m->level[c].assoc);
-    } else if (m->node_memory < m->page_size * 8ULL) {
-        return sw_error_set(err, "%s: key 'node_memory': %llu bytes holds fewer than 8 pages", where,
-                            (unsigned long long)m->node_memory);
+    }
+    if (m->coherence == SIM_COHERENCE_PAGE) {
+        if (m->page_size > (1u << 16) || m->page_size < 256)
+            return sw_error_set(err, "%s: key 'page_size': %u bytes; a page machine's pages are 256 B to 64 KB", where,
+                                m->page_size);
+        if (m->placement != SIM_PLACE_ROUND_ROBIN)
+            return sw_error_set(err, "%s: key 'placement': page machines place homes round-robin (HLRC as the paper)",
+                                where);
     }
     return 0;
 }
@@ -222,7 +235,6 @@ int sim_machine_parse(const char *text, const char *file, sim_machine *m, sw_err
     if (!ps)
         return -1;
     memset(m, 0, sizeof *m);
-    m->node_memory = 256ULL << 20;
     snprintf(m->path, sizeof m->path, "%s", file);
     ps->file = file;
 
@@ -269,7 +281,7 @@ int sim_machine_parse(const char *text, const char *file, sim_machine *m, sw_err
                     if (i != SEC_LEVEL && !strcmp(name, section_names[i]))
                         sec = i;
                 if (sec < 0) {
-                    sw_error_set(err, "%s:%d: unknown section [%s] (expected machine, L1..L%d, latency, contention, busy)",
+                    sw_error_set(err, "%s:%d: unknown section [%s] (expected machine, L1..L%d, latency, contention, svm, busy)",
                                  file, lineno, name, SIM_MAX_LEVELS);
                     goto out;
                 }
@@ -324,6 +336,12 @@ int sim_machine_parse(const char *text, const char *file, sim_machine *m, sw_err
         void *base = sec == SEC_LEVEL ? (void *)&m->level[lev] : (void *)m;
         if (set_value(k, base, val, file, lineno, err))
             goto out;
+        if ((k->required == 2 && m->coherence != SIM_COHERENCE_PAGE) ||
+            (k->required == 3 && m->coherence == SIM_COHERENCE_PAGE)) {
+            sw_error_set(err, "%s:%d: key '%s': only for %s machines (coherence = %s; set coherence first)", file,
+                         lineno, key, k->required == 2 ? "page" : "line", k->required == 2 ? "page" : "line");
+            goto out;
+        }
         ps->seen[inst][ki] = lineno;
         if (k->offset == M_OFF(lat.upgrade) && sec == SEC_LATENCY)
             upgrade_set = 1;
@@ -333,7 +351,8 @@ int sim_machine_parse(const char *text, const char *file, sim_machine *m, sw_err
      * them (or at the end of the file when the section is absent). */
     for (size_t ki = 0; ki < NKEYS; ki++) {
         const key_spec *k = &keys[ki];
-        int need = k->required == 1 || (k->required == 2 && m->coherence == SIM_COHERENCE_PAGE);
+        int need = k->required == 1 || (k->required == 2 && m->coherence == SIM_COHERENCE_PAGE) ||
+                   (k->required == 3 && m->coherence == SIM_COHERENCE_LINE);
         if (!need)
             continue;
         if (k->section == SEC_LEVEL) {
@@ -350,7 +369,12 @@ int sim_machine_parse(const char *text, const char *file, sim_machine *m, sw_err
         }
     }
     if (!upgrade_set)
-        m->lat.upgrade = m->lat.remote_2hop;
+        m->lat.upgrade = m->coherence == SIM_COHERENCE_PAGE ? m->lat.local : m->lat.remote_2hop;
+    if (m->coherence == SIM_COHERENCE_PAGE && ps->sec_line[SEC_CONTENTION]) {
+        sw_error_set(err, "%s:%d: section [contention]: page machines model contention from the buses of [svm]", file,
+                     ps->sec_line[SEC_CONTENTION]);
+        goto out;
+    }
     if (m->max_procs % m->procs_per_node) {
         sw_error_set(err, "%s:%d: key 'max_procs': %d is not a multiple of procs_per_node (%d)", file,
                      ps->seen[0][4], m->max_procs, m->procs_per_node);

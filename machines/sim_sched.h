@@ -10,13 +10,38 @@
  * - and every count of the simulation - is a pure function of the program,
  * the machine and the parameters.
  *
- * Synchronization is simulated. Each barrier, lock, flag and atomic owns a
- * line of a reserved address range (one coherence unit apart, so two objects
- * never share a line; on page machines every object is its own page, so a
- * lock handed between nodes costs a page fetch - an upper bound on HLRC's
- * message-based locks), and every operation on it is a sim_access on that
- * line charged to phase `sync`: contention on queues and locks shows as
- * coherence misses. A wait advances the waiter's clock to the release time
+ * Switching: on x86-64 a processor is switched by saving its callee-saved
+ * registers on its own stack (no signal mask system call, unlike
+ * swapcontext); elsewhere, and in sanitizer builds, ucontext.
+ *
+ * Synchronization is simulated. On line machines each barrier, lock, flag
+ * and atomic owns a line of a reserved address range (one coherence unit
+ * apart, so two objects never share a line), and every operation on it is a
+ * sim_access on that line charged to phase `sync`: contention on queues and
+ * locks shows as coherence misses. On page machines (HLRC, sim_hlrc.h)
+ * synchronization is by messages, with release and acquire semantics:
+ *  - lock: a release sends the holder's diffs (sim_release) and keeps its
+ *    vector time; an acquire asks the lock's manager node (lock address
+ *    page modulo the nodes), which forwards to the last holder's node, whose
+ *    grant carries the write notices (sim_acquire); a lock last held in the
+ *    acquirer's own node is granted locally;
+ *  - barrier: each arrival releases and sends a message to the manager
+ *    (node 0); when the last arrival message has been received the manager
+ *    sends one release message to every node (they queue on its buses), and
+ *    each processor leaves when its node's message arrives, then acquires
+ *    the merged vector time of all arrivals;
+ *  - flag: a set releases and the flag then lives at the setter's node; a
+ *    wait or a poll from another node is a round trip of messages to it, and
+ *    sees the setter's vector time (acquire);
+ *  - atomics are local (the variants do not use them);
+ *  - a run's end is a release and its start an acquire of everything
+ *    released before (the thread team's fork and join).
+ * Message times include the queueing on the buses the messages cross, so
+ * synchronization waits behind the communication that page faults and diffs
+ * cause. The time waited and the protocol's work at a sync point are
+ * charged as that wait's kind; diffs at releases as memory stall.
+ *
+ * A wait advances the waiter's clock to the release time
  * (the time of the releasing operation on the releaser's clock) and the
  * difference is accumulated per processor, per phase, by kind. Causality
  * holds for blocking objects: a lock released or a flag set "later" in
@@ -51,18 +76,28 @@ typedef struct sim_barrier {
     int count, arrived;
     int head, tail;             /* waiting processors (FIFO via the scheduler) */
     uint64_t generation;
+    /* page machines */
+    uint64_t last_arrival;      /* latest arrival message at the manager */
+    uint32_t vc_acc[SIM_MAX_PROCS], vc_done[SIM_MAX_PROCS];
+    uint64_t leave[SIM_MAX_PROCS];  /* per processor: when it may leave */
 } sim_barrier;
 
 typedef struct sim_lock {
     uintptr_t addr;
     int held, holder, head, tail;
     uint64_t free_time;         /* clock at the last release */
+    /* page machines */
+    int last_node, manager;
+    uint32_t vc[SIM_MAX_PROCS]; /* the last releaser's vector time */
 } sim_lock;
 
 typedef struct sim_flag {
     uintptr_t addr;
     int set, head, tail;
     uint64_t set_time;
+    /* page machines */
+    int node;                   /* where it lives: its last setter's node */
+    uint32_t vc[SIM_MAX_PROCS]; /* the setter's vector time */
 } sim_flag;
 
 typedef struct sim_atomic {
@@ -104,6 +139,8 @@ void sim_flag_init(sim_sched *s, sim_flag *f);
 void sim_flag_set(sim_sched *s, sim_flag *f);
 void sim_flag_wait(sim_sched *s, sim_flag *f);
 void sim_flag_reset(sim_sched *s, sim_flag *f);
+/* Reads a flag without waiting (acquire when set): 1 when set. */
+int sim_flag_poll(sim_sched *s, sim_flag *f);
 void sim_atomic_init(sim_sched *s, sim_atomic *a, uint64_t value);
 uint64_t sim_fetch_add(sim_sched *s, sim_atomic *a, uint64_t delta);
 

@@ -213,6 +213,8 @@ static void test_local_remote_two_nodes(void **st)
 
 /* ---- page coherence ---- */
 
+/* Page machines: hardware coherence inside a node, HLRC between nodes
+ * (the protocol's own cases are in test_sim_hlrc.c). */
 static void test_svm_page_granularity(void **st)
 {
     (void)st;
@@ -223,35 +225,33 @@ static void test_svm_page_granularity(void **st)
     sim_ctx *s = sim_create(&m, 8, NULL, 1, &err);      /* 2 nodes of 4 */
     if (!s)
         fail_msg("%s", err.msg);
+    uint64_t clocks[8] = { 0 };
+    sim_bind_clocks(s, clocks);
     uintptr_t page = BASE;                  /* even page: home node 0 */
-    assert_true(sim_access(s, 0, page, 4, 1) < m.lat.page_fetch);          /* home node: local */
-    assert_true(sim_access(s, 4, page + 2048, 4, 0) >= m.lat.page_fetch);  /* node 1 fetches the page */
-    assert_true(sim_access(s, 5, page + 3072, 4, 0) < m.lat.page_fetch);   /* same node: page present */
-    sim_access(s, 0, page, 4, 1);           /* write hit at home: node 1 shares the page -> upgrade */
-    sim_access(s, 4, page + 2048, 4, 0);    /* node 1 again: a coherence miss on words never written */
+    assert_true(sim_access(s, 0, page, 4, 1) < m.svm.fault_trap);          /* home node: local */
+    assert_true(sim_access(s, 4, page + 2048, 4, 0) > 2 * m.svm.fault_trap); /* node 1 fetches the page */
+    clocks[5] = 1000000;                    /* after the page's transfer */
+    assert_true(sim_access(s, 5, page + 3072, 4, 0) < m.svm.fault_trap);   /* same node: page present */
+    sim_access(s, 0, page, 4, 1);           /* write hit at home: nobody in node 0 shares the line */
+    assert_int_equal(sim_access(s, 4, page + 2048, 4, 0), m.level[0].hit);  /* node 1 keeps its copy: lazy */
     sim_counts c = total(s, 0);
-    assert_int_equal(c.upgrades, 1);
-    assert_int_equal(c.kind[SIM_COLD], 2);
-    assert_int_equal(c.kind[SIM_FALSE_SHARING], 1);
+    assert_int_equal(c.upgrades, 0);
+    assert_int_equal(c.kind[SIM_COLD], 3);
     assert_int_equal(c.misses, 3);
-
-    sim_stats stats;
-    sim_stats_get(s, 0, &stats);
-    uint64_t p5 = 0;
-    for (int ph = 0; ph < SIM_NPHASES; ph++)
-        p5 += stats.c[5][ph].misses;
-    assert_int_equal(p5, 0);
+    assert_int_equal(c.page_faults, 1);
+    assert_int_equal(c.remote_2hop, 1);     /* the miss that needed a page fault */
+    assert_int_equal(c.local, 2);
     sim_destroy(s);
 
-    /* The same references on a line machine share nothing. */
-    s = synthetic(64 << 10, 32, 2, 4, 8);
+    /* Inside a node the hardware is coherent: a node mate's write
+     * invalidates, the next read is a sharing miss (words 0 and 1 of a line). */
+    s = sim_create(&m, 8, NULL, 1, &err);
+    assert_non_null(s);
+    sim_access(s, 1, page + 4, 4, 0);
     sim_access(s, 0, page, 4, 1);
-    sim_access(s, 4, page + 2048, 4, 0);
-    sim_access(s, 0, page, 4, 1);
-    sim_access(s, 4, page + 2048, 4, 0);
+    sim_access(s, 1, page + 4, 4, 0);
     c = total(s, 0);
-    assert_int_equal(c.kind[SIM_FALSE_SHARING] + c.kind[SIM_TRUE_SHARING], 0);
-    assert_int_equal(c.upgrades, 0);
+    assert_int_equal(c.kind[SIM_FALSE_SHARING], 1);
     sim_destroy(s);
 }
 
@@ -345,7 +345,10 @@ static void test_shipped_machines(void **st)
     assert_int_equal(m.level[0].write_policy, SIM_WRITE_THROUGH);
     assert_int_equal(m.level[1].size, 512 << 10);
     assert_int_equal(m.level[1].line, 32);
-    assert_true(m.lat.page_fetch > 1000);
+    assert_int_equal(m.level[1].assoc, 2);
+    assert_int_equal(m.clock_mhz, 200);
+    assert_true(m.svm.mem_bus_mb_s == 400 && m.svm.mem_bus_width == 8);
+    assert_true(m.svm.io_bus_mb_s == 100 && m.svm.io_bus_width == 4);
 
     assert_int_equal(sim_machine_load("no-such-machine", &m, &err), -1);
     assert_non_null(strstr(err.msg, "no-such-machine"));
