@@ -27,16 +27,29 @@ int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer 
         sim_machine_load(c->machine, &mach, err) != 0 ||
         sim_machine_override(&mach, c->cache_size, c->line, c->assoc, err) != 0)
         return -1;
-    sim_view_spec views[SIM_MAX_VIEWS];
-    int nviews = 1 + m->nsweep;
-    memset(views, 0, sizeof views);
-    for (int i = 0; i < m->nsweep; i++)
-        views[1 + i].size = m->sweep[i];
     const int P = c->threads, N = m->frames;
     sim_sched_config scfg = { 0, 0, 0 };
-    sim_backend *b = sim_backend_create(&mach, P, nviews > 1 ? views : NULL, nviews, &scfg, err);
+    sim_backend *b = sim_backend_create(&mach, P, NULL, 1, &scfg, err);
     if (!b)
         return -1;
+    if (m->nsweep) {
+        /* the one-pass working-set sweep: sizes ascending, the machine's associativity */
+        uint64_t sizes[SW_MATRIX_SWEEP_MAX];
+        int n = 0;
+        for (int i = 0; i < m->nsweep; i++) {
+            int at = n;
+            while (at > 0 && sizes[at - 1] > m->sweep[i]) {
+                sizes[at] = sizes[at - 1];
+                at--;
+            }
+            sizes[at] = m->sweep[i];
+            n++;
+        }
+        if (sim_enable_working_sets(sim_backend_cache(b), sizes, n, 0, err) != 0) {
+            sim_backend_destroy(b);
+            return sw_error_prefix(err, "matrix '%s': sweep_cache", m->name);
+        }
+    }
     sw_engine *e = sw_engine_new(r, &vc, sim_backend_sync(b), err);
     if (!e) {
         sim_backend_destroy(b);
@@ -45,6 +58,8 @@ int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer 
     sim_backend_attach(b, e, r);
     int rc = -1;
     sim_stats *st = NULL;
+    sim_frames fr;
+    memset(&fr, 0, sizeof fr);
     sw_run_result res;
     memset(&res, 0, sizeof res);
     res.frames = N;
@@ -57,22 +72,8 @@ int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer 
         sw_error_set(err, "out of memory for %d frames on %d processors", N, P);
         goto done;
     }
-    uint64_t t0 = sw_now_ns();
-    for (int n = 0; n < N; n++) {
-        sw_view view;
-        sw_view_for_frame(&o.view, o.step, n, &view);
-        if (sw_engine_render(e, &view, err) != 0) {
-            if (sim_backend_error(b)[0])
-                sw_error_prefix(err, "%s", sim_backend_error(b));
-            goto done;
-        }
-        if (sim_error(sim_backend_cache(b))) {
-            sw_error_set(err, "%s", sim_error(sim_backend_cache(b)));
-            goto done;
-        }
-        sim_result_add_frame(&res, n, &mach, b, e);
-    }
-    double host_s = (sw_now_ns() - t0) / 1e9;
+    if (sim_render_frames(e, b, &o, N, &res, &fr, err) != 0)
+        goto done;
     sim_phase_cycles pc;
     sim_result_finish(&res, N, &mach, b, &pc);
     sw_image img = { r->opts.image_w, r->opts.image_h, r->final };
@@ -83,7 +84,7 @@ int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer 
 
     json_t *rec = sw_record_build(&o, vi, &res, NULL);
     json_object_set_new(rec, "kind", json_string("simulated"));
-    json_t *sim = sim_result_json(&mach, b, P, N, nviews, &pc, host_s);
+    json_t *sim = sim_result_json(&mach, b, P, N, &pc, &fr);
     if (!sim) {
         json_decref(rec);
         sw_error_set(err, "out of memory for the simulated record");
@@ -96,6 +97,7 @@ int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer 
     rc = 0;
 done:
     free(st);
+    sim_frames_free(&fr);
     sw_run_result_free(&res);
     sw_engine_free(e);
     sim_backend_destroy(b);

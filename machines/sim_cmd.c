@@ -18,10 +18,54 @@ typedef struct sim_cmd_opts {
     uint64_t cache_size;
     uint32_t line, assoc;
     int nsweep;
-    uint64_t sweep[SIM_MAX_VIEWS - 1];
+    uint64_t sweep[SIM_WSET_MAX];
+    uint32_t sweep_assoc;
     uint64_t quantum;
     int bench;
 } sim_cmd_opts;
+
+static int cmp_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* "1K,2K,...,1M" or "1K..16M" (every power of two between): sorted. */
+static int parse_sweep(const char *v, sim_cmd_opts *so, sw_error *err)
+{
+    char buf[1024];
+    snprintf(buf, sizeof buf, "%s", v);
+    so->nsweep = 0;
+    char *dots = strstr(buf, "..");
+    if (dots) {
+        uint64_t lo, hi;
+        *dots = 0;
+        if (sim_parse_size(buf, &lo) || sim_parse_size(dots + 2, &hi) || !lo || lo > hi || (lo & (lo - 1)) ||
+            (hi & (hi - 1)))
+            return sw_error_usage(err, "--sweep-cache '%s': expected a range of powers of two like 1K..16M", v);
+        for (uint64_t x = lo; x <= hi; x *= 2) {
+            if (so->nsweep == SIM_WSET_MAX)
+                return sw_error_usage(err, "--sweep-cache '%s': at most %d sizes in one pass", v, SIM_WSET_MAX);
+            so->sweep[so->nsweep++] = x;
+        }
+        return 0;
+    }
+    for (char *save = NULL, *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        uint64_t x;
+        if (so->nsweep >= SIM_WSET_MAX)
+            return sw_error_usage(err, "--sweep-cache: at most %d sizes in one pass", SIM_WSET_MAX);
+        if (sim_parse_size(t, &x) != 0 || x == 0 || (x & (x - 1)))
+            return sw_error_usage(err, "--sweep-cache '%s': expected powers of two like 1K,2K,...,1M", t);
+        so->sweep[so->nsweep++] = x;
+    }
+    if (!so->nsweep)
+        return sw_error_usage(err, "--sweep-cache '%s': no sizes", v);
+    qsort(so->sweep, (size_t)so->nsweep, sizeof *so->sweep, cmp_u64);
+    for (int i = 1; i < so->nsweep; i++)
+        if (so->sweep[i] == so->sweep[i - 1])
+            return sw_error_usage(err, "--sweep-cache '%s': %llu twice", v, (unsigned long long)so->sweep[i]);
+    return 0;
+}
 
 static int parse_u32_size(const char *opt, const char *v, uint32_t *out, sw_error *err)
 {
@@ -40,7 +84,7 @@ static int take_sim_opts(int argc, char **argv, sim_cmd_opts *so, sw_error *err)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *names[] = { "--machine", "--procs", "--cache-size", "--line", "--assoc", "--sweep-cache",
-                                "--quantum" };
+                                "--quantum", "--sweep-assoc" };
         int k = -1;
         for (int j = 0; j < (int)SW_ARRAY_LEN(names); j++)
             if (!strcmp(a, names[j]))
@@ -58,7 +102,6 @@ static int take_sim_opts(int argc, char **argv, sim_cmd_opts *so, sw_error *err)
         if (i + 1 >= argc)
             return sw_error_usage(err, "option '%s' needs a value", a);
         const char *v = argv[++i];
-        uint64_t x;
         switch (k) {
         case 0:
             if (strlen(v) >= sizeof so->machine)
@@ -84,19 +127,15 @@ static int take_sim_opts(int argc, char **argv, sim_cmd_opts *so, sw_error *err)
             so->assoc = (uint32_t)as;
             break;
         }
-        case 5: {
-            char buf[1024];
-            snprintf(buf, sizeof buf, "%s", v);
-            so->nsweep = 0;
-            for (char *save = NULL, *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
-                if (so->nsweep >= SIM_MAX_VIEWS - 1)
-                    return sw_error_usage(err, "--sweep-cache: at most %d sizes in one pass", SIM_MAX_VIEWS - 1);
-                if (sim_parse_size(t, &x) != 0 || x == 0)
-                    return sw_error_usage(err, "--sweep-cache '%s': expected sizes like 1K,2K,...,1M", t);
-                so->sweep[so->nsweep++] = x;
-            }
-            if (!so->nsweep)
-                return sw_error_usage(err, "--sweep-cache '%s': no sizes", v);
+        case 5:
+            if (parse_sweep(v, so, err) != 0)
+                return -1;
+            break;
+        case 7: {
+            int as;
+            if (sw_parse_int("--sweep-assoc", v, 1, 64, &as, err) != 0)
+                return -1;
+            so->sweep_assoc = (uint32_t)as;
             break;
         }
         default:
@@ -122,11 +161,17 @@ static void usage(void)
                   "      --cache-size S            override the coherent cache size (e.g. 256K)\n"
                   "      --line L                  override its line size in bytes\n"
                   "      --assoc A                 override its associativity\n"
-                  "      --sweep-cache S1,S2,...   also count misses for these cache sizes, in the\n"
-                  "                                same pass (working-set curve; at most 15)\n"
+                  "      --sweep-cache S1,S2,...   also count misses for these cache sizes (powers of\n"
+                  "                                two, or a range like 1K..16M), in the same pass\n"
+                  "                                (working-set curve; at most 24; the knee is printed)\n"
+                  "      --sweep-assoc A           the sweep's associativity (default: the machine's)\n"
                   "      --quantum C               cycles a processor may run ahead (default 1000)\n"
                   "      --bench                   simulator speed: synthetic references/s at P = 1\n"
-                  "                                and 32 with full classification");
+                  "                                and 32 with full classification\n\n"
+                  "References are 4-byte words loaded or stored (a 16-byte pixel is 4); misses are\n"
+                  "per line touched. The first --warmup frames (default 1) are reported apart from\n"
+                  "the steady ones. On a page machine (svm) the time splits as the paper's Figures\n"
+                  "21-22: busy, data wait (remote page faults), diffs, local memory, barrier, lock.");
 }
 
 static double pct(uint64_t a, uint64_t b)
@@ -197,14 +242,6 @@ int sw_cmd_sim(int argc, char **argv)
     if (sim_machine_load(so.machine, &m, &err) != 0 ||
         sim_machine_override(&m, so.cache_size, so.line, so.assoc, &err) != 0)
         return sw_cmd_fail("sim", &err);
-    sim_view_spec views[SIM_MAX_VIEWS];
-    int nviews = 1 + so.nsweep;
-    views[0].size = 0;
-    views[0].assoc = 0;
-    for (int i = 0; i < so.nsweep; i++) {
-        views[1 + i].size = so.sweep[i];
-        views[1 + i].assoc = 0;
-    }
     sw_variant_config vc;
     if (sw_variant_config_from_opts(&vc, &o, &err) != 0)
         return sw_cmd_fail("sim", &err);
@@ -220,8 +257,9 @@ int sw_cmd_sim(int argc, char **argv)
         return sw_cmd_fail("sim", &err);
     vi.nonempty = r.rle.nonempty;
     sim_sched_config scfg = { so.quantum, 0, 0 };
-    sim_backend *b = sim_backend_create(&m, so.procs, nviews > 1 ? views : NULL, nviews, &scfg, &err);
-    if (!b) {
+    sim_backend *b = sim_backend_create(&m, so.procs, NULL, 1, &scfg, &err);
+    if (!b || (so.nsweep && sim_enable_working_sets(sim_backend_cache(b), so.sweep, so.nsweep, so.sweep_assoc, &err))) {
+        sim_backend_destroy(b);
         sw_renderer_free(&r);
         return sw_cmd_fail("sim", &err);
     }
@@ -232,7 +270,7 @@ int sw_cmd_sim(int argc, char **argv)
         return sw_cmd_fail("sim", &err);
     }
     sim_backend_attach(b, e, &r);
-    const int P = so.procs, N = o.frames;
+    const int P = so.procs, N = o.frames, page = m.coherence == SIM_COHERENCE_PAGE;
     printf("sim: %s (%dx%dx%d), variant %s, %d simulated processor%s of %s, %d frame%s, image %dx%d\n", vi.name,
            vi.dim[0], vi.dim[1], vi.dim[2], o.variant, P, P > 1 ? "s" : "", m.name, N, N > 1 ? "s" : "",
            o.render.image_w, o.render.image_h);
@@ -240,8 +278,8 @@ int sw_cmd_sim(int argc, char **argv)
     printf("machine: %s; classified cache L%d: %llu B, %u B lines, %u-way%s; %.0f MHz; busy cycles: %g/sample "
            "%g/run %g/skipped pixel %g/warped pixel\n",
            m.description, m.nlevels, (unsigned long long)lv->size, lv->line, lv->assoc,
-           m.coherence == SIM_COHERENCE_PAGE ? ", coherent inside nodes; pages kept coherent between nodes by HLRC" : "",
-           m.clock_mhz, m.busy.voxel, m.busy.run, m.busy.pixel_skipped, m.busy.pixel_warped);
+           page ? ", coherent inside nodes; pages kept coherent between nodes by HLRC" : "", m.clock_mhz, m.busy.voxel,
+           m.busy.run, m.busy.pixel_skipped, m.busy.pixel_warped);
     sw_run_result res;
     memset(&res, 0, sizeof res);
     res.frames = N;
@@ -249,52 +287,33 @@ int sw_cmd_sim(int argc, char **argv)
     res.threads = P;
     res.frame_ms = calloc((size_t)N, sizeof *res.frame_ms);
     res.thread = calloc((size_t)P, sizeof *res.thread);
+    sim_frames fr;
+    memset(&fr, 0, sizeof fr);
+    sim_stats *st = calloc(1, sizeof *st);
     int status = 0;
-    if (!res.frame_ms || !res.thread) {
+    if (!res.frame_ms || !res.thread || !st) {
         sw_error_set(&err, "out of memory for %d frames", N);
         status = sw_cmd_fail("sim", &err);
         goto done;
     }
-    uint64_t t0 = sw_now_ns();
-    for (int n = 0; n < N; n++) {
-        sw_view view;
-        sw_view_for_frame(&o.view, o.step, n, &view);
-        if (sw_engine_render(e, &view, &err) != 0) {
-            if (sim_backend_error(b)[0])
-                sw_error_prefix(&err, "%s", sim_backend_error(b));
-            status = sw_cmd_fail("sim", &err);
-            goto done;
-        }
-        if (sim_error(sim_backend_cache(b))) {
-            sw_error_set(&err, "%s", sim_error(sim_backend_cache(b)));
-            status = sw_cmd_fail("sim", &err);
-            goto done;
-        }
-        sim_result_add_frame(&res, n, &m, b, e);
+    if (sim_render_frames(e, b, &o, N, &res, &fr, &err) != 0) {
+        status = sw_cmd_fail("sim", &err);
+        goto done;
     }
-    double host_s = (sw_now_ns() - t0) / 1e9;
-    /* time per phase, summed over processors */
     sim_phase_cycles pc;
     sim_result_finish(&res, N, &m, b, &pc);
-    uint64_t *busy = pc.busy, *stall = pc.stall, *sync = pc.sync, idle = pc.idle;
     sw_image img = { r.opts.image_w, r.opts.image_h, r.final };
     res.image_checksum = sw_image_checksum(&img);
-
-    sim_stats *st = calloc(1, sizeof *st);
-    if (!st) {
-        sw_error_set(&err, "out of memory for statistics");
-        status = sw_cmd_fail("sim", &err);
-        goto done;
-    }
     sim_stats_get(sim_backend_cache(b), 0, st);
     if (sim_stats_check(st, &err) != 0) {
-        free(st);
         status = sw_cmd_fail("sim", &err);
         goto done;
     }
-    printf("\nmemory references and misses at the coherent level, all processors, %d frame%s:\n", N, N > 1 ? "s" : "");
+    printf("\nmemory references (4-byte words) and misses at the classified level, all processors, %d frame%s:\n", N,
+           N > 1 ? "s" : "");
     printf("  %-10s %12s %10s %7s %9s %9s %9s %9s %9s %8s | %9s %9s %9s\n", "phase", "refs", "misses", "rate",
-           "cold", "capacity", "conflict", "true-sh", "false-sh", "upgrades", "local", "2-hop", "3-hop");
+           "cold", "capacity", "conflict", "true-sh", "false-sh", "upgrades", "local", page ? "remote" : "2-hop",
+           "3-hop");
     sim_counts tot;
     for (int ph = 0; ph < SIM_NPHASES; ph++) {
         sim_counts c;
@@ -304,53 +323,131 @@ int sw_cmd_sim(int argc, char **argv)
     }
     sim_stats_sum(st, -1, &tot);
     print_counts("total", &tot);
-    uint64_t tb = 0, ts = 0, tw = 0;
+    if (fr.first > 0 && fr.first < N) {
+        sim_counts f1, f2;
+        memset(&f1, 0, sizeof f1);
+        memset(&f2, 0, sizeof f2);
+        for (int n = 0; n < N; n++) {
+            sim_counts *d = n < fr.first ? &f1 : &f2;
+            d->refs += fr.tot[n].refs;
+            d->misses += fr.tot[n].misses;
+            for (int k = 0; k < SIM_NKINDS; k++)
+                d->kind[k] += fr.tot[n].kind[k];
+        }
+        printf("  first %d frame%s: %.3f%% (cold %.3f%%); steady %d frame%s: %.3f%% (cold %.3f%%)\n", fr.first,
+               fr.first > 1 ? "s" : "", pct(f1.misses, f1.refs), pct(f1.kind[SIM_COLD], f1.refs), N - fr.first,
+               N - fr.first > 1 ? "s" : "", pct(f2.misses, f2.refs), pct(f2.kind[SIM_COLD], f2.refs));
+    }
+    uint64_t tb = 0, ts = 0, tw = 0, idle = pc.idle;
     printf("\nsimulated time, processor-seconds summed over %d processors (%.0f MHz):\n", P, m.clock_mhz);
-    printf("  %-10s %12s %12s %12s\n", "phase", "busy", "mem stall", "sync");
+    if (page) {
+        printf("  %-10s %11s %11s %11s %11s %11s %11s %11s\n", "phase", "busy", "data wait", "diffs", "memory",
+               "barrier", "lock", "flag");
+    } else {
+        printf("  %-10s %12s %12s %12s\n", "phase", "busy", "mem stall", "sync");
+    }
     for (int ph = 0; ph < SIM_NPHASES; ph++) {
-        if (!busy[ph] && !stall[ph] && !sync[ph])
+        if (!pc.busy[ph] && !pc.stall[ph] && !pc.sync[ph])
             continue;
-        printf("  %-10s %12.6f %12.6f %12.6f\n", sim_phase_name((sim_phase)ph), sim_cycles_to_s(&m, busy[ph]),
-               sim_cycles_to_s(&m, stall[ph]), sim_cycles_to_s(&m, sync[ph]));
-        tb += busy[ph];
-        ts += stall[ph];
-        tw += sync[ph];
+        if (page) {
+            sim_counts c;
+            sim_stats_sum(st, ph, &c);
+            uint64_t mem = pc.stall[ph] > c.data_cycles + c.diff_cycles ? pc.stall[ph] - c.data_cycles - c.diff_cycles : 0;
+            printf("  %-10s %11.6f %11.6f %11.6f %11.6f %11.6f %11.6f %11.6f\n", sim_phase_name((sim_phase)ph),
+                   sim_cycles_to_s(&m, pc.busy[ph]), sim_cycles_to_s(&m, c.data_cycles),
+                   sim_cycles_to_s(&m, c.diff_cycles), sim_cycles_to_s(&m, mem),
+                   sim_cycles_to_s(&m, pc.wait[ph][SIM_WAIT_BARRIER]), sim_cycles_to_s(&m, pc.wait[ph][SIM_WAIT_LOCK]),
+                   sim_cycles_to_s(&m, pc.wait[ph][SIM_WAIT_FLAG]));
+        } else {
+            printf("  %-10s %12.6f %12.6f %12.6f\n", sim_phase_name((sim_phase)ph), sim_cycles_to_s(&m, pc.busy[ph]),
+                   sim_cycles_to_s(&m, pc.stall[ph]), sim_cycles_to_s(&m, pc.sync[ph]));
+        }
+        tb += pc.busy[ph];
+        ts += pc.stall[ph];
+        tw += pc.sync[ph];
     }
     uint64_t all = tb + ts + tw + idle;
-    printf("  %-10s %12.6f %12.6f %12.6f   + idle %.6f\n", "total", sim_cycles_to_s(&m, tb), sim_cycles_to_s(&m, ts),
-           sim_cycles_to_s(&m, tw), sim_cycles_to_s(&m, idle));
-    printf("  breakdown (simulated): busy %.1f%%, memory stall %.1f%%, sync %.1f%%, idle %.1f%%\n", pct(tb, all),
-           pct(ts, all), pct(tw, all), pct(idle, all));
+    if (page) {
+        uint64_t wb = 0, wl = 0, wf = 0;
+        for (int ph = 0; ph < SIM_NPHASES; ph++) {
+            wb += pc.wait[ph][SIM_WAIT_BARRIER];
+            wl += pc.wait[ph][SIM_WAIT_LOCK];
+            wf += pc.wait[ph][SIM_WAIT_FLAG];
+        }
+        uint64_t mem = ts > tot.data_cycles + tot.diff_cycles ? ts - tot.data_cycles - tot.diff_cycles : 0;
+        printf("  %-10s %11.6f %11.6f %11.6f %11.6f %11.6f %11.6f %11.6f   + idle %.6f\n", "total",
+               sim_cycles_to_s(&m, tb), sim_cycles_to_s(&m, tot.data_cycles), sim_cycles_to_s(&m, tot.diff_cycles),
+               sim_cycles_to_s(&m, mem), sim_cycles_to_s(&m, wb), sim_cycles_to_s(&m, wl), sim_cycles_to_s(&m, wf),
+               sim_cycles_to_s(&m, idle));
+        printf("  breakdown (simulated): busy %.1f%%, data wait %.1f%%, diffs %.1f%%, memory %.1f%%, barrier %.1f%%, "
+               "lock %.1f%%, flag %.1f%%, idle %.1f%%\n",
+               pct(tb, all), pct(tot.data_cycles, all), pct(tot.diff_cycles, all), pct(mem, all), pct(wb, all),
+               pct(wl, all), pct(wf, all), pct(idle, all));
+        printf("  protocol: %llu page faults, %llu twins, %llu diffs (%.1f KB), %llu pages invalidated, %llu messages\n",
+               (unsigned long long)tot.page_faults, (unsigned long long)tot.twins, (unsigned long long)tot.diffs,
+               tot.diff_bytes / 1024.0, (unsigned long long)tot.page_invals, (unsigned long long)tot.messages);
+    } else {
+        printf("  %-10s %12.6f %12.6f %12.6f   + idle %.6f\n", "total", sim_cycles_to_s(&m, tb),
+               sim_cycles_to_s(&m, ts), sim_cycles_to_s(&m, tw), sim_cycles_to_s(&m, idle));
+        printf("  breakdown (simulated): busy %.1f%%, memory stall %.1f%%, sync %.1f%%, idle %.1f%%\n", pct(tb, all),
+               pct(ts, all), pct(tw, all), pct(idle, all));
+    }
     double frame_s = sim_cycles_to_s(&m, sim_backend_cycles(b)) / N;
     printf("simulated frame time: %.3f ms (mean of %d; median %.3f ms)\n", frame_s * 1e3, N, res.median_ms);
     printf("speedup basis: busy + stall summed over processors %.3f ms a frame (efficiency %.1f%% of %d x frame "
            "time); speedup = this variant's frame time at --procs 1 / the frame time above\n",
            sim_cycles_to_s(&m, tb + ts) / N * 1e3, pct(tb + ts, (uint64_t)P * (sim_backend_cycles(b))), P);
-    if (so.nsweep) {
-        printf("\nworking-set sweep (same execution, %d cache sizes, %u B lines):\n", so.nsweep, st->line);
-        printf("  %10s %6s %10s %7s %9s %9s %9s %9s %9s\n", "size", "assoc", "misses", "rate", "cold", "capacity",
-               "conflict", "true-sh", "false-sh");
+    sim_wset_stats ws;
+    int nz = sim_working_sets_get(sim_backend_cache(b), &ws);
+    if (nz) {
+        int use_steady = fr.first < N;
+        printf("\nworking sets (one pass, %d sizes, %u-way, %u B lines), misses over references:\n", nz, ws.assoc,
+               ws.line);
+        printf("  %10s %11s %9s %9s %9s\n", "size", "misses", "all", "first", "steady");
+        double rate[SIM_WSET_MAX];
+        for (int k = 0; k < nz; k++) {
+            uint64_t m1 = 0, r1 = 0, m2 = 0, r2 = 0;
+            for (int n = 0; n < N; n++) {
+                if (n < fr.first) {
+                    m1 += fr.ws[n][k];
+                    r1 += fr.tot[n].refs;
+                } else {
+                    m2 += fr.ws[n][k];
+                    r2 += fr.tot[n].refs;
+                }
+            }
+            rate[k] = use_steady ? (r2 ? (double)m2 / (double)r2 : 0) : (r1 ? (double)m1 / (double)r1 : 0);
+            char sz[32];
+            if (ws.size[k] >= (1u << 20))
+                snprintf(sz, sizeof sz, "%llu MB", (unsigned long long)(ws.size[k] >> 20));
+            else
+                snprintf(sz, sizeof sz, "%llu KB", (unsigned long long)(ws.size[k] >> 10));
+            printf("  %10s %11llu %8.3f%% %8.3f%% %8.3f%%\n", sz, (unsigned long long)(m1 + m2), pct(m1 + m2, r1 + r2),
+                   pct(m1, r1), pct(m2, r2));
+        }
+        double fall;
+        uint64_t knee = sim_working_set_knee(ws.size, rate, nz, &fall);
+        if (knee)
+            printf("  working set: %llu KB (%s curve, %.3f points below the chord). Rule: %s.\n",
+                   (unsigned long long)(knee >> 10), use_steady ? "steady" : "first", 100 * fall, sim_working_set_rule);
+        else
+            printf("  working set: unavailable (no swept size lies below the chord)\n");
     }
-    for (int v = 1; v < nviews; v++) {
-        sim_stats *sv = calloc(1, sizeof *sv);
-        if (!sv)
-            break;
-        sim_stats_get(sim_backend_cache(b), v, sv);
-        sim_counts c;
-        sim_stats_sum(sv, -1, &c);
-        printf("  %10llu %6u %10llu %6.3f%% %9llu %9llu %9llu %9llu %9llu\n", (unsigned long long)sv->cache_size,
-               sv->assoc, (unsigned long long)c.misses, pct(c.misses, c.refs), (unsigned long long)c.kind[SIM_COLD],
-               (unsigned long long)c.kind[SIM_CAPACITY], (unsigned long long)c.kind[SIM_CONFLICT],
-               (unsigned long long)c.kind[SIM_TRUE_SHARING], (unsigned long long)c.kind[SIM_FALSE_SHARING]);
-        free(sv);
-    }
-    printf("host: %.2f s for %llu references (%.1f M refs/s), simulator state %.1f MiB; image checksum %016llx\n",
-           host_s, (unsigned long long)tot.refs, host_s > 0 ? tot.refs / host_s / 1e6 : 0.0,
+    printf("host: %.2f s wall, %.2f s CPU for %llu references (%.1f M refs per CPU second), simulator state %.1f MiB; "
+           "image checksum %016llx\n",
+           fr.host_s, fr.host_cpu_s, (unsigned long long)tot.refs,
+           fr.host_cpu_s > 0 ? tot.refs / fr.host_cpu_s / 1e6 : 0.0,
            sim_memory_bytes(sim_backend_cache(b)) / 1048576.0, (unsigned long long)res.image_checksum);
     if (o.json[0]) {
         json_t *rec = sw_record_build(&o, &vi, &res, NULL);
         json_object_set_new(rec, "kind", json_string("simulated"));
-        json_t *sim = sim_result_json(&m, b, P, N, nviews, &pc, host_s);
+        json_t *sim = sim_result_json(&m, b, P, N, &pc, &fr);
+        if (!sim) {
+            json_decref(rec);
+            sw_error_set(&err, "out of memory for the simulated record");
+            status = sw_cmd_fail("sim", &err);
+            goto done;
+        }
         json_object_set_new(rec, "sim", sim);
         if (sw_record_write(o.json, rec, 0, &err) != 0)
             status = sw_cmd_fail("sim", &err);
@@ -358,8 +455,9 @@ int sw_cmd_sim(int argc, char **argv)
             printf("record: %s\n", o.json);
         json_decref(rec);
     }
-    free(st);
 done:
+    free(st);
+    sim_frames_free(&fr);
     sw_run_result_free(&res);
     sw_engine_free(e);
     sim_backend_destroy(b);
