@@ -41,9 +41,23 @@ typedef struct hproc {
     uint32_t niv, ivcap, ivbase;
 } hproc;
 
+/* A bus as capacity per time slot: a transfer takes the free cycles of
+ * the slots from its arrival on, so requests that arrive out of host order
+ * still find the capacity left at their own time, and a long transfer
+ * shares the bus with short ones slot by slot instead of holding it whole.
+ * A ring of slots covers BUS_SLOTS * BUS_SLOT cycles; a slot's tag is its
+ * absolute number (older entries are recycled; a request older than the
+ * ring finds the bus free). */
+#define BUS_SLOT 64
+#define BUS_SLOTS 16384
+typedef struct bus {
+    uint64_t tag[BUS_SLOTS];
+    uint16_t used[BUS_SLOTS];
+} bus;
+
 typedef struct hnode {
     uint32_t applied[SIM_MAX_PROCS];    /* intervals of each processor applied here */
-    uint64_t mem_free, io_free;         /* the buses' next free times */
+    bus *mem, *io;                      /* the node's memory bus and I/O bus */
 } hnode;
 
 struct sim_hlrc {
@@ -95,6 +109,8 @@ void sim_hlrc_destroy(sim_hlrc *h)
         free(h->p[i].wl);
         free(h->p[i].np);
         free(h->p[i].ivend);
+        sw_free(h->n[i].mem);
+        sw_free(h->n[i].io);
     }
     sw_free(h);
 }
@@ -124,7 +140,64 @@ sim_hlrc *sim_hlrc_create(const sim_machine *m, int nprocs, sim_hlrc_drop_fn dro
         sim_hlrc_destroy(h);
         return NULL;
     }
+    for (int n = 0; n < h->nnodes; n++)
+        if (!(h->n[n].mem = sw_calloc(1, sizeof(bus), err)) || !(h->n[n].io = sw_calloc(1, sizeof(bus), err))) {
+            sim_hlrc_destroy(h);
+            return NULL;
+        }
     return h;
+}
+
+/* The slot entry for absolute slot k, or NULL when k is older than the
+ * ring (then the bus counts as free). */
+static inline uint16_t *slot_at(bus *b, uint64_t k)
+{
+    uint32_t i = (uint32_t)(k % BUS_SLOTS);
+    if (b->tag[i] == k + 1)
+        return &b->used[i];
+    if (b->tag[i] > k + 1)
+        return NULL;
+    b->tag[i] = k + 1;
+    b->used[i] = 0;
+    return &b->used[i];
+}
+
+/* A transfer of `dur` cycles arriving at t takes the free cycles of the
+ * slots from t on; returns when its last cycle is served. */
+static uint64_t bus_take(bus *b, uint64_t t, uint64_t dur)
+{
+    uint64_t k = t / BUS_SLOT, end = t;
+    while (dur) {
+        uint64_t s0 = k * BUS_SLOT, from = t > s0 ? t - s0 : 0;
+        uint16_t *u = slot_at(b, k);
+        uint64_t used = u ? *u : 0, start = used > from ? used : from;
+        if (start < BUS_SLOT) {
+            uint64_t take = SW_MIN(dur, BUS_SLOT - start);
+            if (u)
+                *u = (uint16_t)(start + take > used ? SW_MIN(BUS_SLOT, used + take) : used);
+            dur -= take;
+            end = s0 + start + take;
+        }
+        k++;
+    }
+    return end;
+}
+
+/* `cycles` of a bus spread evenly over [t0, t1) (a stream at another
+ * bus's rate): capacity taken where free, not delayed. */
+static void bus_spread(bus *b, uint64_t t0, uint64_t t1, uint64_t cycles)
+{
+    if (t1 <= t0 || !cycles)
+        return;
+    uint64_t k0 = t0 / BUS_SLOT, k1 = (t1 - 1) / BUS_SLOT, n = k1 - k0 + 1;
+    uint64_t per = (cycles + n - 1) / n;
+    for (uint64_t k = k0; k <= k1 && cycles; k++) {
+        uint16_t *u = slot_at(b, k);
+        uint64_t take = SW_MIN(per, cycles);
+        if (u)
+            *u = (uint16_t)SW_MIN(BUS_SLOT, *u + take);
+        cycles -= take;
+    }
 }
 
 /* Cycles a bus of `cpb` cycles a byte and `width` bytes a bus cycle is held
@@ -140,24 +213,25 @@ static uint64_t io_cycles(const sim_hlrc *h, uint64_t bytes) { return bus_cycles
 
 static inline uint64_t max64(uint64_t a, uint64_t b) { return a > b ? a : b; }
 
-/* Holds the memory bus of node n for `dur` from t at the earliest: the end. */
+/* node n's memory bus for `dur` cycles from t (a processor's transfer). */
 static uint64_t hold_mem(sim_hlrc *h, int n, uint64_t t, uint64_t dur)
 {
-    uint64_t start = max64(t, h->n[n].mem_free);
-    h->n[n].mem_free = start + dur;
-    return start + dur;
+    return bus_take(h->n[n].mem, t, dur);
 }
 
-/* A DMA of `bytes` between node n's memory and its network interface: both
- * buses from one start (the bridge streams); returns the end. */
+/* A DMA of `bytes` between node n's memory and its network interface: the
+ * I/O bus carries it, the memory bus streams it at the I/O bus's pace (the
+ * bridge); returns the end. */
 static uint64_t dma(sim_hlrc *h, int n, uint64_t bytes, uint64_t t)
 {
     hnode *x = &h->n[n];
-    uint64_t start = max64(t, max64(x->mem_free, x->io_free));
-    uint64_t me = start + mem_cycles(h, bytes), ie = start + io_cycles(h, bytes);
-    x->mem_free = me;
-    x->io_free = ie;
-    return max64(me, ie);
+    uint64_t io = io_cycles(h, bytes), mem = mem_cycles(h, bytes);
+    uint64_t end = bus_take(x->io, t, io);
+    uint64_t start = end > io ? end - io : 0;
+    if (mem > io)   /* a memory bus slower than the I/O bus: it paces */
+        return bus_take(x->mem, start, mem);
+    bus_spread(x->mem, start, end, mem);
+    return end;
 }
 
 uint64_t sim_hlrc_message(sim_hlrc *h, int from, int to, uint32_t bytes, uint64_t now, sim_counts *c)
@@ -176,8 +250,10 @@ uint64_t sim_hlrc_message(sim_hlrc *h, int from, int to, uint32_t bytes, uint64_
 
 void sim_hlrc_reset_time(sim_hlrc *h)
 {
-    for (int n = 0; n < h->nnodes; n++)
-        h->n[n].mem_free = h->n[n].io_free = 0;
+    for (int n = 0; n < h->nnodes; n++) {
+        memset(h->n[n].mem, 0, sizeof(bus));
+        memset(h->n[n].io, 0, sizeof(bus));
+    }
     for (uint32_t i = 0; i < h->nchunks; i++)
         for (uint32_t k = 0; k < PCHUNK; k++)
             h->ch[i]->p[k].ready = 0;
@@ -430,10 +506,9 @@ uint32_t sim_hlrc_write(sim_hlrc *h, int proc, uint64_t page, uint32_t w0, uint3
 
 uint32_t sim_hlrc_bus(sim_hlrc *h, int proc, uint32_t bytes, uint64_t now)
 {
-    int n = sim_hlrc_node(h, proc);
-    uint64_t dur = mem_cycles(h, bytes), start = max64(now, h->n[n].mem_free);
-    h->n[n].mem_free = start + dur;
-    return (uint32_t)(start - now);
+    uint64_t dur = mem_cycles(h, bytes);
+    uint64_t end = bus_take(h->n[sim_hlrc_node(h, proc)].mem, now, dur);
+    return (uint32_t)(end - now - dur);
 }
 
 /* ---- synchronization ---- */
@@ -524,7 +599,7 @@ uint64_t sim_hlrc_acquire(sim_hlrc *h, int proc, const uint32_t *vc, uint64_t no
 uint64_t sim_hlrc_memory_bytes(const sim_hlrc *h)
 {
     uint64_t b = sizeof *h + (uint64_t)h->nchunks * sizeof(pchunk) + (uint64_t)h->ccap * 12 +
-                 (uint64_t)h->tcap * h->tsize;
+                 (uint64_t)h->tcap * h->tsize + (uint64_t)h->nnodes * 2 * sizeof(bus);
     for (int q = 0; q < h->nprocs; q++)
         b += h->p[q].wlcap * 8ULL + h->p[q].npcap * 8 + h->p[q].ivcap * 8ULL;
     return b;

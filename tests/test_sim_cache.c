@@ -295,6 +295,152 @@ static void test_views_match_separate_runs(void **st)
     sim_destroy(all);
 }
 
+/* ---- references per word ---- */
+
+/* An access is as many references as the 4-byte words it covers; a line it
+ * touches misses once at most. */
+static void test_refs_are_words(void **st)
+{
+    (void)st;
+    sim_ctx *s = synthetic(64 << 10, 64, 4, 1, 1);
+    sim_access(s, 0, BASE, 16, 0);              /* a pixel: 4 words, line 0 */
+    sim_counts c = total(s, 0);
+    assert_int_equal(c.refs, 4);
+    assert_int_equal(c.misses, 1);
+    sim_access(s, 0, BASE + 8, 256, 0);         /* words 2..65: lines 0..4 */
+    c = total(s, 0);
+    assert_int_equal(c.refs, 4 + 64);
+    assert_int_equal(c.misses, 1 + 4);
+    sim_access(s, 0, BASE + 3, 2, 0);           /* bytes 3 and 4: words 0 and 1 */
+    sim_access(s, 0, BASE + 64 * 8, 12, 1);     /* a store of 3 words, a new line */
+    c = total(s, 0);
+    assert_int_equal(c.refs, 4 + 64 + 2 + 3);
+    assert_int_equal(c.writes, 3);
+    assert_int_equal(c.misses, 6);
+    sim_destroy(s);
+
+    /* With a filter level, its hits are counted in words too. */
+    sim_machine m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sim_machine_load("dash", &m, &err), 0);    /* 16 B lines at L1 and L2 */
+    s = sim_create(&m, 1, NULL, 1, &err);
+    assert_non_null(s);
+    sim_access(s, 0, BASE, 64, 0);              /* 4 lines: 4 misses, 16 words */
+    sim_access(s, 0, BASE, 64, 0);              /* again: 16 words served by L1 */
+    c = total(s, 0);
+    assert_int_equal(c.refs, 32);
+    assert_int_equal(c.misses, 4);
+    assert_int_equal(c.filter_hits, 16);
+    sim_destroy(s);
+}
+
+/* ---- working sets in one pass ---- */
+
+/* Runs the mixed stream on machine m (P processors; on page machines with
+ * a release and an acquire of everybody's vector time every 20000
+ * references, so write notices invalidate pages too). */
+static void drive_sync(sim_ctx *s, int nprocs, int n, uint64_t seed)
+{
+    for (int part = 0; part < n / 20000; part++) {
+        drive(s, nprocs, 20000, seed + (uint64_t)part);
+        if (!sim_is_hlrc(s))
+            continue;
+        uint32_t all[SIM_MAX_PROCS] = { 0 };
+        for (int p = 0; p < nprocs; p++) {
+            sim_release(s, p, 0);
+            uint32_t vc[SIM_MAX_PROCS];
+            sim_vector_time(s, p, vc);
+            for (int q = 0; q < nprocs; q++)
+                if (vc[q] > all[q])
+                    all[q] = vc[q];
+        }
+        for (int p = 0; p < nprocs; p++)
+            sim_acquire(s, p, all, 0);
+    }
+}
+
+/* The one-pass sweep counts, at every size, exactly the misses of a
+ * separate simulation of that size (same stream), per processor and per
+ * phase; checked at three sizes, on a directory machine and on the page
+ * machine (coherence inside nodes, invalidations by write notices). */
+static void test_working_sets_match_separate_runs(void **st)
+{
+    (void)st;
+    const char *machines[2] = { "sim-dsm", "svm" };
+    const int procs[2] = { 4, 8 };
+    for (int mi = 0; mi < 2; mi++) {
+        sim_machine m;
+        sw_error err = { { 0 }, 0 };
+        if (sim_machine_load(machines[mi], &m, &err))
+            fail_msg("%s", err.msg);
+        const int P = procs[mi];
+        uint64_t sizes[11];
+        for (int k = 0; k < 11; k++)
+            sizes[k] = 1024ULL << k;            /* 1 KB .. 1 MB */
+        sim_ctx *all = sim_create(&m, P, NULL, 1, &err);
+        assert_non_null(all);
+        assert_int_equal(sim_enable_working_sets(all, sizes, 11, 0, &err), 0);
+        drive_sync(all, P, 160000, 9);
+        sim_wset_stats ws;
+        assert_int_equal(sim_working_sets_get(all, &ws), 11);
+        if (sim_is_hlrc(all))
+            assert_true(total(all, 0).page_invals > 0);
+        const int check[3] = { 2, 6, 9 };     /* 4 KB, 64 KB, 512 KB */
+        uint64_t prev = UINT64_MAX;
+        for (int i = 0; i < 3; i++) {
+            int k = check[i];
+            const sim_view_spec one = { sizes[k], 0 };
+            sim_ctx *sep = sim_create(&m, P, &one, 1, &err);
+            assert_non_null(sep);
+            drive_sync(sep, P, 160000, 9);
+            sim_stats a;
+            sim_stats_get(sep, 0, &a);
+            uint64_t sum = 0;
+            for (int ph = 0; ph < SIM_NPHASES; ph++) {
+                sim_counts c;
+                sim_stats_sum(&a, ph, &c);
+                if (c.misses != ws.misses[k][ph])
+                    fail_msg("%s, %llu B, phase %s: one pass %llu misses, separate %llu", machines[mi],
+                             (unsigned long long)sizes[k], sim_phase_name((sim_phase)ph),
+                             (unsigned long long)ws.misses[k][ph], (unsigned long long)c.misses);
+                sum += c.misses;
+            }
+            for (int p = 0; p < P; p++) {
+                uint64_t mp = 0;
+                for (int ph = 0; ph < SIM_NPHASES; ph++)
+                    mp += a.c[p][ph].misses;
+                assert_int_equal(ws.proc_misses[k][p], mp);
+            }
+            assert_true(sum < prev);            /* larger caches miss less here */
+            prev = sum;
+            sim_destroy(sep);
+        }
+        /* the machine's own size is the primary cache itself */
+        int own = -1;
+        for (int k = 0; k < 11; k++)
+            if (sizes[k] == m.level[m.nlevels - 1].size)
+                own = k;
+        if (own >= 0) {
+            uint64_t sum = 0;
+            for (int ph = 0; ph < SIM_NPHASES; ph++)
+                sum += ws.misses[own][ph];
+            assert_int_equal(sum, total(all, 0).misses);
+        }
+        sim_destroy(all);
+    }
+    /* sizes must ascend and hold the associativity */
+    sim_machine m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sim_machine_load("sim-dsm", &m, &err), 0);
+    sim_ctx *s = sim_create(&m, 2, NULL, 1, &err);
+    const uint64_t bad[2] = { 4096, 2048 };
+    assert_int_equal(sim_enable_working_sets(s, bad, 2, 0, &err), -1);
+    const uint64_t tiny[1] = { 128 };
+    assert_int_equal(sim_enable_working_sets(s, tiny, 1, 0, &err), -1);
+    assert_non_null(strstr(err.msg, "128"));
+    sim_destroy(s);
+}
+
 /* ---- machine files ---- */
 
 static void test_shipped_machines(void **st)
@@ -473,6 +619,8 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_local_remote_two_nodes),
     cmocka_unit_test(test_svm_page_granularity),
     cmocka_unit_test(test_views_match_separate_runs),
+    cmocka_unit_test(test_refs_are_words),
+    cmocka_unit_test(test_working_sets_match_separate_runs),
     cmocka_unit_test(test_shipped_machines),
     cmocka_unit_test(test_machine_file_errors),
     cmocka_unit_test(test_parse_size),

@@ -193,11 +193,61 @@ static void test_categories_sum(void **state)
     assert_true(s.total.kind[SIM_COLD] > 0);
 }
 
+/* References are the kernels' loads and stores in 4-byte words: the warp
+ * stores every final pixel (4 floats) exactly once a frame, whether it
+ * samples the intermediate image or fills zeros, in bulk ranges or a pixel
+ * at a time; so its stores are 4 x width x height words a frame. */
+static void test_refs_count_accesses(void **state)
+{
+    (void)state;
+    sim_machine m;
+    load_dsm(&m);
+    const sw_variant_kind kinds[3] = { SW_VAR_SERIAL, SW_VAR_OLD, SW_VAR_NEW };
+    const int procs[3] = { 1, 4, 3 };
+    for (int i = 0; i < 3; i++) {
+        sim_result s;
+        simulate("mri-brain-128", kinds[i], procs[i], &m, &s);
+        const sim_counts *w = &s.phase[SIM_PHASE_WARP];
+        if (w->writes != (uint64_t)FRAMES * IMG * IMG * 4)
+            fail_msg("%s at P = %d: %llu words stored by the warp, expected %d", sw_variant_names[kinds[i]], procs[i],
+                     (unsigned long long)w->writes, FRAMES * IMG * IMG * 4);
+        assert_true(w->refs > w->writes);      /* and it reads the intermediate image */
+    }
+}
+
+/* The page machine (HLRC) renders the same images, with page faults and
+ * diffs, deterministically. */
+static void test_svm_deterministic(void **state)
+{
+    (void)state;
+    sim_machine m;
+    sw_error err = { { 0 }, 0 };
+    if (sim_machine_load("machines/svm.machine", &m, &err) != 0)
+        fail_msg("%s", err.msg);
+    uint64_t ref[FRAMES];
+    native_serial("mri-brain-128", ref);
+    sim_result a, b;
+    simulate("mri-brain-128", SW_VAR_NEW, 8, &m, &a);
+    simulate("mri-brain-128", SW_VAR_NEW, 8, &m, &b);
+    for (int n = 0; n < FRAMES; n++)
+        assert_int_equal(a.checksum[n], ref[n]);
+    assert_int_equal(a.cycles, b.cycles);
+    assert_memory_equal(&a.total, &b.total, sizeof a.total);
+    if (a.check_rc != 0)
+        fail_msg("%s", a.check_msg);
+    assert_true(a.total.page_faults > 0);
+    assert_true(a.total.diffs > 0);
+    assert_true(a.total.page_invals > 0);
+    assert_true(a.total.data_cycles > 0);
+}
+
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_images_bit_identical),
     cmocka_unit_test(test_deterministic),
     cmocka_unit_test(test_p1_no_sharing),
     cmocka_unit_test(test_categories_sum),
+    cmocka_unit_test(test_refs_count_accesses),
+    cmocka_unit_test(test_svm_deterministic),
 };
 
 SW_TEST_MAIN("sim_render", tests)
