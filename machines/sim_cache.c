@@ -10,12 +10,15 @@
  *  - Caches are arrays of ways per set kept in MRU-first order, valid ways
  *    packed at the front; a set scan is at most `assoc` (<= 64) entries and
  *    the MRU way is checked first, which is where streaming hits land.
- *  - The fully associative LRU shadow (capacity vs conflict) is a chained
- *    hash over a node pool plus an access log for the LRU order: O(1)
- *    amortized per touch.
- *  - Cached ways remember their line-table slot (stable: chunks never move)
- *    and their shadow node, so a hit probes neither the table nor the
- *    shadow's hash, and the home node is read only for misses and upgrades.
+ *  - The fully associative LRU shadow (capacity vs conflict) keeps its LRU
+ *    order as an access log (see shadow); a line that is also in the
+ *    set-associative cache keeps its shadow state in its way, so a hit
+ *    touches the way, the log's tail and a bit of a small bitmap only; the
+ *    lines the cache lost but the shadow still holds are in an
+ *    open-addressing table, probed on misses. O(1) amortized per touch.
+ *  - Cached ways remember their line-table slot (stable: chunks never move),
+ *    so a hit probes neither the table nor the shadow's, and the home node
+ *    is read only for misses and upgrades.
  *    A way is 16 bytes (line, state, flags and the phase of its miss packed
  *    in one word), so a 4-way set is one 64-byte host line.
  *  - Coherence entities are the processors. On page machines the directory
@@ -44,7 +47,8 @@ enum { LOC_LOCAL, LOC_REMOTE2, LOC_REMOTE3 };
 typedef struct way {
     uint64_t key;
     uint32_t slot;      /* line-table slot (coherent caches only) */
-    uint32_t shn;       /* shadow node last holding the line (a hint, checked) */
+    uint32_t lpos;      /* coherent caches: the shadow log position of the line's
+                         * latest touch, NIL when the shadow no longer holds it */
 } way;
 
 static inline uint64_t w_line(const way *w) { return w->key >> 8; }
@@ -65,26 +69,29 @@ typedef struct cache {
     way *w;             /* (setmask + 1) * assoc ways */
 } cache;
 
-/* The shadow's LRU order is an access log instead of a linked list: a touch
- * appends the node to the log and records where (its newest entry is the
- * live one, older ones are stale), and the LRU line is the oldest live
- * entry. A touch then writes one node and the log's tail instead of the
- * three or four scattered nodes a list splice touches; the log is
- * compacted in place when full (at most cap live entries of 2 cap + 64, so
- * amortized ~2 sequential reads a touch). Same order as a list, exactly. */
-typedef struct snode {
-    uint64_t key;
-    uint32_t hnext;     /* hash chain; freelist link when free */
-    uint32_t pos;       /* index of its live log entry; NIL when free */
-} snode;
+/* The fully associative LRU shadow of one cache (same number of lines).
+ * Its LRU order is an access log: a touch appends the line and marks the
+ * position live (clearing the line's previous position), so the LRU line is
+ * the oldest live entry. Where a line's latest position is kept: in its way
+ * while the cache holds the line (a hit touches nothing else), in `tab`
+ * (open addressing on the line, backward-shift deletion) when only the
+ * shadow does. The log is compacted in place when full: at most cap live
+ * entries of 8 cap + 64, so a compaction's lookups are a seventh of the
+ * touches since the last one at most. Same order as a list, exactly. */
+typedef struct fent {
+    uint64_t key;       /* line; FREE when empty */
+    uint32_t lpos, pad;
+} fent;
+
+#define FREE UINT64_MAX
 
 typedef struct shadow {
-    uint32_t cap, used, freelist;
+    uint32_t cap, count;            /* lines it can hold, lines it holds */
+    uint64_t tmask;
+    fent *tab;
+    uint64_t *log;                  /* the line of each touch */
+    uint64_t *live;                 /* bit per log position */
     uint32_t lhead, ltail, lcap;    /* live entries lie in log[lhead, ltail) */
-    uint64_t bmask;
-    uint32_t *bucket;
-    snode *node;
-    uint32_t *log;
 } shadow;
 
 typedef struct vmeta {
@@ -253,109 +260,182 @@ static int shadow_init(shadow *h, uint32_t cap, sw_error *err)
     while (nb < (uint64_t)cap * 2)
         nb <<= 1;
     h->cap = cap;
-    h->used = 0;
-    h->freelist = NIL;
+    h->count = 0;
     h->lhead = h->ltail = 0;
-    h->lcap = 2 * cap + 64;
-    h->bmask = nb - 1;
-    h->bucket = sw_malloc(nb, sizeof(uint32_t), err);
-    h->node = sw_malloc(cap, sizeof(snode), err);
-    h->log = sw_malloc(h->lcap, sizeof(uint32_t), err);
-    if (!h->bucket || !h->node || !h->log)
+    h->lcap = 8 * cap + 64;
+    h->tmask = nb - 1;
+    h->tab = sw_malloc(nb, sizeof(fent), err);
+    h->log = sw_malloc(h->lcap, sizeof(uint64_t), err);
+    h->live = sw_calloc((h->lcap + 63) / 64, sizeof(uint64_t), err);
+    if (!h->tab || !h->log || !h->live)
         return -1;
-    memset(h->bucket, 0xff, nb * sizeof(uint32_t));
+    for (uint64_t i = 0; i < nb; i++)
+        h->tab[i].key = FREE;
     return 0;
 }
 
-static void log_compact(shadow *h)
+static inline int live_get(const shadow *h, uint32_t j) { return (int)(h->live[j >> 6] >> (j & 63) & 1); }
+static inline void live_set(shadow *h, uint32_t j) { h->live[j >> 6] |= 1ULL << (j & 63); }
+static inline void live_clear(shadow *h, uint32_t j) { h->live[j >> 6] &= ~(1ULL << (j & 63)); }
+
+static inline fent *tab_find(const shadow *h, uint64_t key)
+{
+    for (uint64_t i = mix(key) & h->tmask;; i = (i + 1) & h->tmask) {
+        fent *e = &h->tab[i];
+        if (e->key == key)
+            return e;
+        if (e->key == FREE)
+            return NULL;
+    }
+}
+
+static void tab_insert(shadow *h, uint64_t key, uint32_t lpos)
+{
+    uint64_t i = mix(key) & h->tmask;
+    while (h->tab[i].key != FREE)
+        i = (i + 1) & h->tmask;
+    h->tab[i].key = key;
+    h->tab[i].lpos = lpos;
+}
+
+/* Removes e, shifting later entries of its probe run back (no tombstones). */
+static void tab_delete(shadow *h, fent *e)
+{
+    uint64_t i = (uint64_t)(e - h->tab);
+    for (uint64_t j = (i + 1) & h->tmask;; j = (j + 1) & h->tmask) {
+        uint64_t k = h->tab[j].key;
+        if (k == FREE)
+            break;
+        uint64_t home = mix(k) & h->tmask;
+        /* j's entry may move to i when its home is not in (i, j] (cyclically) */
+        if ((j > i && (home <= i || home > j)) || (j < i && home <= i && home > j)) {
+            h->tab[i] = h->tab[j];
+            i = j;
+        }
+    }
+    h->tab[i].key = FREE;
+}
+
+/* The line's position record: its way in c, else its table entry. */
+static inline uint32_t *lpos_of(shadow *h, const cache *c, uint64_t line, uint32_t j)
+{
+    way *w = cache_find(c, line);
+    if (w && w->lpos == j)
+        return &w->lpos;
+    fent *e = tab_find(h, line);
+    return e ? &e->lpos : NULL;
+}
+
+static void log_compact(shadow *h, const cache *c)
 {
     uint32_t n = 0;
     for (uint32_t j = h->lhead; j < h->ltail; j++) {
-        uint32_t i = h->log[j];
-        if (h->node[i].pos == j) {
-            h->log[n] = i;
-            h->node[i].pos = n++;
-        }
+        if (!live_get(h, j))
+            continue;
+        uint64_t line = h->log[j];
+        uint32_t *pp = lpos_of(h, c, line, j);
+        live_clear(h, j);
+        h->log[n] = line;
+        live_set(h, n);
+        if (pp)
+            *pp = n;
+        n++;
     }
     h->lhead = 0;
     h->ltail = n;
 }
 
-/* Makes node i the most recently used. */
-static inline void log_push(shadow *h, uint32_t i)
+/* Appends a touch of line: its position. */
+static inline uint32_t log_push(shadow *h, const cache *c, uint64_t line)
 {
     if (h->ltail == h->lcap)
-        log_compact(h);
-    h->log[h->ltail] = i;
-    h->node[i].pos = h->ltail++;
+        log_compact(h, c);
+    h->log[h->ltail] = line;
+    live_set(h, h->ltail);
+    return h->ltail++;
 }
 
-/* The least recently used node (the shadow is not empty). */
-static inline uint32_t log_lru(shadow *h)
+/* Drops the least recently used lines while the shadow is over capacity. */
+static void shadow_trim(shadow *h, const cache *c)
 {
-    for (;;) {
-        uint32_t i = h->log[h->lhead];
-        if (h->node[i].pos == h->lhead)
-            return i;
-        h->lhead++;
-    }
-}
-
-static void hash_unlink(shadow *h, uint32_t i)
-{
-    uint32_t *pp = &h->bucket[mix(h->node[i].key) & h->bmask];
-    while (*pp != i)
-        pp = &h->node[*pp].hnext;
-    *pp = h->node[i].hnext;
-}
-
-/* Touches key; *fa_hit = 1 when the fully associative cache held it.
- * hint: a node that may hold key (NIL: none). Returns key's node. */
-static inline uint32_t shadow_touch(shadow *h, uint64_t key, uint32_t hint, int *fa_hit)
-{
-    if (hint != NIL && hint < h->used && h->node[hint].key == key && h->node[hint].pos != NIL) {
-        if (h->node[hint].pos != h->ltail - 1)
-            log_push(h, hint);
-        *fa_hit = 1;
-        return hint;
-    }
-    uint32_t b = (uint32_t)(mix(key) & h->bmask);
-    for (uint32_t i = h->bucket[b]; i != NIL; i = h->node[i].hnext)
-        if (h->node[i].key == key) {
-            if (h->node[i].pos != h->ltail - 1)
-                log_push(h, i);
-            *fa_hit = 1;
-            return i;
+    while (h->count > h->cap) {
+        uint32_t j = h->lhead;
+        while (!live_get(h, j))
+            j++;
+        h->lhead = j + 1;
+        live_clear(h, j);
+        h->count--;
+        uint64_t line = h->log[j];
+        way *w = cache_find(c, line);
+        if (w && w->lpos == j) {
+            w->lpos = NIL;          /* still cached, no longer in the shadow */
+        } else {
+            fent *e = tab_find(h, line);
+            if (e)
+                tab_delete(h, e);
         }
-    uint32_t i;
-    if (h->freelist != NIL) {
-        i = h->freelist;
-        h->freelist = h->node[i].hnext;
-    } else if (h->used < h->cap) {
-        i = h->used++;
-    } else {
-        i = log_lru(h);
-        hash_unlink(h, i);
     }
-    h->node[i].key = key;
-    h->node[i].hnext = h->bucket[b];
-    h->bucket[b] = i;
-    log_push(h, i);
-    *fa_hit = 0;
-    return i;
 }
 
+/* A hit in the cache c: way w becomes the shadow's most recent line. */
+static inline void shadow_hit(shadow *h, const cache *c, way *w)
+{
+    if (w->lpos != NIL) {
+        if (w->lpos == h->ltail - 1)
+            return;                 /* already the most recent */
+        live_clear(h, w->lpos);
+    } else {
+        h->count++;                 /* back into the shadow */
+    }
+    w->lpos = log_push(h, c, w_line(w));
+    if (h->count > h->cap)
+        shadow_trim(h, c);
+}
+
+/* A miss of the cache c on line (its way not yet in c): *fa_hit = 1 when the
+ * shadow held it (never when `first`: the line's first touch by this
+ * processor, which no shadow can hold). Returns the position to keep in the
+ * line's new way. */
+static uint32_t shadow_miss(shadow *h, const cache *c, uint64_t line, int first, int *fa_hit)
+{
+    fent *e = first ? NULL : tab_find(h, line);
+    if (e) {
+        *fa_hit = 1;
+        live_clear(h, e->lpos);
+        tab_delete(h, e);
+    } else {
+        *fa_hit = 0;
+        h->count++;
+    }
+    uint32_t p = log_push(h, c, line);
+    if (h->count > h->cap)
+        shadow_trim(h, c);
+    return p;
+}
+
+/* Way v leaves the cache (replaced or invalidated): the shadow keeps the
+ * line when replaced, drops it when invalidated. */
+static void shadow_leave(shadow *h, const way *v, int keep)
+{
+    if (v->lpos == NIL)
+        return;
+    if (keep) {
+        tab_insert(h, w_line(v), v->lpos);
+    } else {
+        live_clear(h, v->lpos);
+        h->count--;
+    }
+}
+
+/* The shadow loses a line the cache does not hold (invalidation). */
 static void shadow_drop(shadow *h, uint64_t key)
 {
-    uint32_t b = (uint32_t)(mix(key) & h->bmask);
-    for (uint32_t i = h->bucket[b]; i != NIL; i = h->node[i].hnext)
-        if (h->node[i].key == key) {
-            hash_unlink(h, i);
-            h->node[i].pos = NIL;
-            h->node[i].hnext = h->freelist;
-            h->freelist = i;
-            return;
-        }
+    fent *e = tab_find(h, key);
+    if (e) {
+        live_clear(h, e->lpos);
+        h->count--;
+        tab_delete(h, e);
+    }
 }
 
 /* ---- line table ---- */
@@ -689,9 +769,11 @@ static void page_lost(void *ctx, int node, uint64_t page)
                 way *qw = cache_find(&V->c[q], line);
                 if (qw) {
                     end_life(s, V, vi, q, qw, WHY_INVALIDATED);
+                    shadow_leave(&V->sh[q], qw, 0);
                     cache_remove(&V->c[q], qw);
+                } else {
+                    shadow_drop(&V->sh[q], line);
                 }
-                shadow_drop(&V->sh[q], line);
             }
             m->sharers &= ~procs;
         }
@@ -725,14 +807,11 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
         shadow *sh = &V->sh[e];
         cache *c = &V->c[e];
         way *set = cache_set(c, line);
-        /* The set first: on a hit its way names the shadow node, so the
-         * shadow's hash is not probed. */
         way *w = cache_lookup(c, set, line);
         const int hit = w != NULL;
-        int fa_hit;
-        uint32_t shn = shadow_touch(sh, line, hit ? w->shn : NIL, &fa_hit);
+        int fa_hit = 0;
         if (hit)
-            w->shn = shn;
+            shadow_hit(sh, c, w);       /* its shadow state is in the way */
         int loc = LOC_LOCAL, upg = 0;
         uint64_t upg_others = 0;
         if (!hit) {
@@ -743,11 +822,14 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 cold = !(chunk_of(s, slot)->ever[slot & CHUNK_MASK] & bit);
             }
             way *victim = &set[c->assoc - 1];
-            if (w_state(victim))
+            if (w_state(victim)) {
                 end_life(s, V, vi, e, victim, WHY_REPLACED);
+                shadow_leave(sh, victim, 1);
+            }
             memmove(set + 1, set, (c->assoc - 1) * sizeof *set);
             w = set;
-            *w = (way){ .key = w_make(line, (unsigned)ph, ST_S), .slot = slot, .shn = shn };
+            *w = (way){ .key = w_make(line, (unsigned)ph, ST_S), .slot = slot, .lpos = NIL };
+            w->lpos = shadow_miss(sh, c, line, cold, &fa_hit);
             cnt->misses++;
             vmeta *m = V->vm ? vm_of(V, slot) : NULL;
             if (cold) {
@@ -821,9 +903,11 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                             way *qw = cache_find(&V->c[q], line);
                             if (qw) {
                                 end_life(s, V, vi, q, qw, WHY_INVALIDATED);
+                                shadow_leave(&V->sh[q], qw, 0);
                                 cache_remove(&V->c[q], qw);
+                            } else {
+                                shadow_drop(&V->sh[q], line);
                             }
-                            shadow_drop(&V->sh[q], line);
                         }
                         m->sharers |= bit;
                         m->owner = e;
@@ -929,9 +1013,9 @@ static void view_free(const sim_ctx *s, view *V)
         return;
     for (int e = 0; e < s->nent; e++) {
         sw_free(V->c[e].w);
-        sw_free(V->sh[e].bucket);
-        sw_free(V->sh[e].node);
+        sw_free(V->sh[e].tab);
         sw_free(V->sh[e].log);
+        sw_free(V->sh[e].live);
     }
     if (V->vm)
         for (uint32_t i = 0; i < s->nchunks; i++)
@@ -1162,8 +1246,8 @@ uint64_t sim_memory_bytes(const sim_ctx *s)
                  (uint64_t)s->pcap * 9;
     for (int v = 0; v < s->nviews; v++) {
         const view *V = s->v[v];
-        uint64_t per = (uint64_t)V->nlines * (sizeof(way) + sizeof(snode)) + (V->sh[0].bmask + 1) * 4 +
-                       (uint64_t)V->sh[0].lcap * 4;
+        uint64_t per = (uint64_t)V->nlines * sizeof(way) + (V->sh[0].tmask + 1) * sizeof(fent) +
+                       (uint64_t)V->sh[0].lcap * (sizeof(uint64_t) + 1.0 / 8);
         b += sizeof *V + per * (uint64_t)s->nent;
         if (V->vm)
             b += (uint64_t)s->nchunks * CHUNK_LINES * sizeof(vmeta);

@@ -48,8 +48,8 @@ typedef struct hproc {
  * A ring of slots covers BUS_SLOTS * BUS_SLOT cycles; a slot's tag is its
  * absolute number (older entries are recycled; a request older than the
  * ring finds the bus free). */
-#define BUS_SLOT 64
-#define BUS_SLOTS 16384
+#define BUS_SLOT 256
+#define BUS_SLOTS 8192
 typedef struct bus {
     uint64_t tag[BUS_SLOTS];
     uint16_t used[BUS_SLOTS];

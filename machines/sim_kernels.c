@@ -8,8 +8,8 @@
  * knows which processor runs; trace->proc is kept for checks and debugging. */
 static inline void sim_trace_ref(const sw_scratch *s, const void *p, size_t n, int is_write)
 {
-    const sim_trace *t = s->trace;
-    sim_sched_access(t->sched, sim_addr_map_translate(t->map, (uintptr_t)p), (uint32_t)n, is_write);
+    sim_trace *t = s->trace;
+    sim_sched_access(t->sched, sim_addr_map_translate(t->map, (uintptr_t)p, &t->hint), (uint32_t)n, is_write);
 }
 
 static void add_region(sim_addr_map *m, const void *p, size_t bytes)

@@ -35,11 +35,18 @@ typedef struct sim_addr_map {
  * after buffers may have grown (every frame). */
 void sim_addr_map_renderer(sim_addr_map *m, const sw_renderer *r);
 
-static inline uintptr_t sim_addr_map_translate(const sim_addr_map *m, uintptr_t a)
+/* *hint: the region found last time (kept per caller: consecutive
+ * references mostly stay in one region). */
+static inline uintptr_t sim_addr_map_translate(const sim_addr_map *m, uintptr_t a, int *hint)
 {
+    int h = *hint;
+    if (h < m->n && a - m->r[h].lo < m->r[h].len)
+        return m->r[h].base + (a - m->r[h].lo);
     for (int i = 0; i < m->n; i++)
-        if (a - m->r[i].lo < m->r[i].len)
+        if (a - m->r[i].lo < m->r[i].len) {
+            *hint = i;
             return m->r[i].base + (a - m->r[i].lo);
+        }
     return a;
 }
 
@@ -48,6 +55,7 @@ typedef struct sim_trace {
     sim_sched *sched;
     const sim_addr_map *map;
     int proc;
+    int hint;           /* the address map's region of the last reference */
 } sim_trace;
 
 sw_composite_fn sim_composite_select(int rgb, int shaded, int depth_cue);

@@ -652,13 +652,25 @@ int sim_sched_run(sim_sched *s, int nprocs, void (*fn)(void *, int), void *arg, 
             sim_set_phase(s->cache, i, SIM_PHASE_OTHER);
     }
     for (;;) {
+        /* the runnable processor with the smallest clock (ties: the lowest
+         * id) and the smallest clock of the other runnable ones, in one pass */
         int pick = -1, live = 0;
+        uint64_t best = UINT64_MAX, other = UINT64_MAX;
         for (int i = 0; i < nprocs; i++) {
-            if (s->p[i].state == P_DONE)
+            int st = s->p[i].state;
+            if (st == P_DONE)
                 continue;
             live++;
-            if (s->p[i].state == P_RUN && (pick < 0 || s->clock[i] < s->clock[pick]))
+            if (st != P_RUN)
+                continue;
+            uint64_t c = s->clock[i];
+            if (pick < 0 || c < best) {
+                other = best;
+                best = c;
                 pick = i;
+            } else if (c < other) {
+                other = c;
+            }
         }
         if (!live)
             break;
@@ -672,10 +684,6 @@ int sim_sched_run(sim_sched *s, int nprocs, void (*fn)(void *, int), void *arg, 
             s->current = -1;
             return sw_error_set(err, "deadlock: every live virtual processor is blocked: %s", who);
         }
-        uint64_t other = UINT64_MAX;
-        for (int i = 0; i < nprocs; i++)
-            if (i != pick && s->p[i].state == P_RUN && s->clock[i] < other)
-                other = s->clock[i];
         s->limit = other == UINT64_MAX ? UINT64_MAX : other + s->quantum;
         s->current = pick;
         if (s->trace)
