@@ -195,10 +195,22 @@ check-fp:
 	exit $$status
 
 # Simulator speed: synthetic references/s at P = 1 and 32 (full
-# classification), then one mri-brain-256 frame at P = 32 on sim-dsm.
+# classification); then the real renderer's references (4-byte words) per
+# host CPU second at P = 32: old and new, 10 mri-brain-256 frames on sim-dsm
+# and svm, one-pass working sets on; and one mri-brain-512 frame (512^2
+# image) on sim-dsm, the whole command timed (loading and classifying
+# included).
 bench-sim: $(BIN)
 	$(BIN) sim --bench --machine sim-dsm
-	$(BIN) sim --machine sim-dsm --procs 32 --dataset mri-brain-256 --variant new --frames 1
+	@set -e; for m in sim-dsm svm; do for v in old new; do \
+	  echo "$$m, $$v, P = 32, mri-brain-256, 10 frames:"; \
+	  $(BIN) sim --machine $$m --procs 32 --dataset mri-brain-256 --variant $$v --frames 10 | grep '^host:'; \
+	done; done
+	@echo "sim-dsm, new, P = 32, mri-brain-256, 10 frames, working sets 1K..16M in one pass:"
+	@$(BIN) sim --machine sim-dsm --procs 32 --dataset mri-brain-256 --variant new --frames 10 --sweep-cache 1K..16M | grep '^host:'
+	@echo "sim-dsm, new, P = 32, one mri-brain-512 frame, 512x512 image (the whole command):"
+	@TIMEFORMAT='  whole command: %R s wall, %U s user CPU, %S s system'; \
+	  time $(BIN) sim --machine sim-dsm --procs 32 --dataset mri-brain-512 --size 512 --variant new --frames 1 | grep '^host:'
 
 clean:
 	rm -rf build build-asan build-ubsan build-tsan build-*

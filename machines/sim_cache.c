@@ -365,14 +365,16 @@ static void shadow_trim(shadow *h, const cache *c)
         h->lhead = j + 1;
         live_clear(h, j);
         h->count--;
+        /* the shadow's oldest line has mostly left the cache already: the
+         * table first */
         uint64_t line = h->log[j];
-        way *w = cache_find(c, line);
-        if (w && w->lpos == j) {
-            w->lpos = NIL;          /* still cached, no longer in the shadow */
+        fent *e = tab_find(h, line);
+        if (e && e->lpos == j) {
+            tab_delete(h, e);
         } else {
-            fent *e = tab_find(h, line);
-            if (e)
-                tab_delete(h, e);
+            way *w = cache_find(c, line);
+            if (w && w->lpos == j)
+                w->lpos = NIL;      /* still cached, no longer in the shadow */
         }
     }
 }

@@ -14,8 +14,9 @@
  * beyond busy time is never returned: a hit costs the level's hit cycles).
  *
  * Views. A context holds 1..SIM_MAX_VIEWS cache configurations ("views") fed
- * by the same reference stream, so one execution yields e.g. the 11 points of
- * a working-set curve. View 0 is the primary one: only its latencies are
+ * by the same reference stream, each with the full classification (a few
+ * configurations side by side; a working-set curve over many sizes is
+ * cheaper with sim_enable_working_sets). View 0 is the primary one: only its latencies are
  * returned (and so only it drives the simulated clocks and the interleaving);
  * the other views count misses for that same interleaving. All views share
  * the machine's line size, node layout and page placement; they differ in

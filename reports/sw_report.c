@@ -97,7 +97,8 @@ typedef struct rp_rec {
     unsigned line, assoc;
     double refs, misses, kind[SW_RSIM_KINDS], upgrades;
     int nsweep;
-    double sw_size[SW_RSIM_SWEEP], sw_rate[SW_RSIM_SWEEP];
+    double sw_size[SW_RSIM_SWEEP], sw_rate[SW_RSIM_SWEEP];  /* steady frames' rate when recorded */
+    double ws_knee;             /* the record's sim.working_set.bytes; NAN when it has none */
     /* the rounds of this cell; med ... memory above are pooled over the ok
      * ones (pool_rounds), the other fields are the latest ok record's */
     rp_round *rounds;
@@ -243,6 +244,7 @@ static int fill_round(json_t *j, const rp_rec *r, rp_round *rd)
 static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t nwhy)
 {
     memset(r, 0, sizeof *r);
+    r->ws_knee = NAN;
     const char *img = str(j, "image");
     if (*img)
         snprintf(r->image, sizeof r->image, "%s%s%s", img[0] == '/' ? "" : dir, img[0] == '/' ? "" : "/", img);
@@ -314,11 +316,14 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
             r->kind[k] = num(tot, sim_kinds[k]);
         size_t i;
         json_t *v;
+        r->ws_knee = num(json_object_get(sim, "working_set"), "bytes");
         json_array_foreach(json_object_get(sim, "sweep"), i, v) {
             if (r->nsweep == SW_RSIM_SWEEP)
                 break;
             r->sw_size[r->nsweep] = num(v, "cache_size");
-            r->sw_rate[r->nsweep] = num(v, "miss_rate");
+            /* the steady frames' curve when the record splits the first frames off */
+            json_t *sd = json_object_get(v, "steady");
+            r->sw_rate[r->nsweep] = num(sd, "frames") > 0 ? num(sd, "miss_rate") : num(v, "miss_rate");
             if (isfinite(r->sw_size[r->nsweep]) && isfinite(r->sw_rate[r->nsweep]))
                 r->nsweep++;
         }
@@ -1822,12 +1827,14 @@ static int sim_miss_tables(outputs *o, plotter *pl, const rp_set *s, int by, int
     return 0;
 }
 
-/* A record's working set: the smallest swept cache size that removes 90% of
- * the misses the sweep can remove (from its smallest to its largest size).
- * Scale-free, so cold misses that grow with P do not move it. NAN without a
- * sweep of at least two sizes. */
+/* A record's working set: the knee it recorded (sim.working_set, the rule
+ * stated there); for records without one, the smallest swept cache size
+ * that removes 90% of the misses the sweep can remove (from its smallest to
+ * its largest size). NAN without a sweep of at least two sizes. */
 static double working_set(const rp_rec *r)
 {
+    if (isfinite(r->ws_knee))
+        return r->ws_knee;
     if (r->nsweep < 2)
         return NAN;
     double lo = INFINITY, hi = -INFINITY, at_lo = NAN, at_hi = NAN;
@@ -1951,10 +1958,12 @@ static int sim_workingset_tables(outputs *o, plotter *pl, const rp_set *s, int *
         snprintf(title, sizeof title, "Miss rate vs cache size, %s on %s (%u B lines, %u-way) [simulated]",
                  r0->base_dataset, r0->machine, r0->line, r0->assoc);
         emit(o, title, &t,
-             "Misses over references at the coherent level, per-processor cache of the given size, from one "
-             "simulated execution counted for every size at once (the paper's Figures 9 and 18). Working set: "
-             "the smallest size that removes 90% of the misses removable between the smallest and the largest "
-             "size swept.");
+             "Misses over references (4-byte words) at the classified level, per-processor cache of the given "
+             "size, from one simulated execution counted for every size at once (the paper's Figures 9 and 18); "
+             "the steady frames' rates where the records give the first frames apart. Working set: the knee each "
+             "record gives (sim.working_set: the size farthest below the chord of the curve, miss rate against "
+             "log2 size), or for records without one the smallest size that removes 90% of the misses removable "
+             "between the smallest and the largest size swept.");
         sw_rx_table_free(&t);
         char dat[1600], base[64], vars[2048], tt[400];
         snprintf(base, sizeof base, "sim-workingset-%d", *index);
@@ -2084,8 +2093,9 @@ static void sim_findings(sw_rx_buf *b, const rp_set *s)
             }
         }
         if (v == 0)
-            sw_rx_printf(b, "(b) New's working set shrinks with P (working set: the smallest swept size removing 90%% "
-                         "of the removable misses; shrinking: smaller at the largest P than at the smallest): ");
+            sw_rx_printf(b, "(b) New's working set shrinks with P (working set: the knee each record gives, or the "
+                         "smallest swept size removing 90%% of the removable misses for records without one; "
+                         "shrinking: smaller at the largest P than at the smallest): ");
         else
             sw_rx_printf(b, "(c) Old's working set does not shrink with P (same measure): ");
         if (!groups)
