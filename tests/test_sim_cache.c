@@ -295,6 +295,125 @@ static void test_views_match_separate_runs(void **st)
     sim_destroy(all);
 }
 
+/* ---- the fully associative shadow against a plain LRU list ---- */
+
+/* A naive model of one processor's caches: an A-way LRU cache of C lines
+ * and a fully associative LRU list of C lines, for capacity vs conflict. */
+typedef struct naive {
+    int C, A, nfa;
+    uint64_t sa[64][64];    /* per set, MRU first; 0 = empty (lines are + 1) */
+    uint64_t fa[64];
+    uint64_t cold, capacity, conflict, coherence;
+    uint64_t seen[4096], lost[4096];
+} naive;
+
+static int list_touch(uint64_t *l, int n, int cap, uint64_t x, int *hit)
+{
+    int i = 0;
+    while (i < n && l[i] != x)
+        i++;
+    *hit = i < n;
+    if (i == n) {
+        if (n < cap)
+            n++;
+        i = n - 1;
+    }
+    memmove(l + 1, l, (size_t)i * sizeof *l);
+    l[0] = x;
+    return n;
+}
+
+static void list_drop(uint64_t *l, int *n, uint64_t x)
+{
+    for (int i = 0; i < *n; i++)
+        if (l[i] == x) {
+            memmove(l + i, l + i + 1, (size_t)(*n - 1 - i) * sizeof *l);
+            (*n)--;
+            return;
+        }
+}
+
+static void naive_ref(naive *m, uint64_t line)
+{
+    uint64_t x = line + 1;
+    int nsets = m->C / m->A, set = (int)(line % (uint64_t)nsets), n = 0, sa_hit, fa_hit;
+    while (n < m->A && m->sa[set][n])
+        n++;
+    list_touch(m->sa[set], n, m->A, x, &sa_hit);
+    m->nfa = list_touch(m->fa, m->nfa, m->C, x, &fa_hit);
+    if (sa_hit)
+        return;
+    if (!m->seen[line])
+        m->cold++;
+    else if (m->lost[line])
+        m->coherence++;
+    else if (fa_hit)
+        m->conflict++;
+    else
+        m->capacity++;
+    m->seen[line] = 1;
+    m->lost[line] = 0;
+}
+
+static void naive_invalidate(naive *m, uint64_t line)
+{
+    uint64_t x = line + 1;
+    int nsets = m->C / m->A, set = (int)(line % (uint64_t)nsets), n = 0;
+    while (n < m->A && m->sa[set][n])
+        n++;
+    int had = 0;
+    for (int i = 0; i < n; i++)
+        had |= m->sa[set][i] == x;
+    if (!had)
+        return;             /* not a sharer: nothing to invalidate (the shadow keeps it too) */
+    list_drop(m->sa[set], &n, x);
+    m->sa[set][n] = 0;
+    list_drop(m->fa, &m->nfa, x);
+    m->lost[line] = 1;
+}
+
+/* Processor 0 reads a skewed random stream over 1000 lines through a
+ * 32-line 2-way cache (the shadow compacts its log every few hundred
+ * touches); processor 1 writes now and then, invalidating processor 0's
+ * copy when it has one (then the shadow drops the line too, as the notes
+ * say). Capacity, conflict and cold misses of processor 0 must be the plain
+ * model's; its coherence misses are the sharing ones. */
+static void test_shadow_is_exact_lru(void **st)
+{
+    (void)st;
+    static naive m;
+    memset(&m, 0, sizeof m);
+    m.C = 32;
+    m.A = 2;
+    sim_ctx *s = synthetic(32 * 64, 64, 2, 1, 2);
+    uint64_t x = 12345;
+    for (int i = 0; i < 200000; i++) {
+        uint64_t r = xorshift(&x);
+        /* mostly a hot set of 48 lines, sometimes anywhere in 1000 */
+        uint64_t line = (r & 3) ? (r >> 8) % 48 : (r >> 8) % 1000;
+        if ((r >> 40) % 50 == 0) {
+            sim_access(s, 1, BASE + line * 64, 4, 1);
+            naive_invalidate(&m, line);
+        } else {
+            sim_access(s, 0, BASE + line * 64, 4, 0);
+            naive_ref(&m, line);
+        }
+    }
+    sim_stats stt;
+    sim_stats_get(s, 0, &stt);
+    sim_counts c = { 0 };
+    for (int ph = 0; ph < SIM_NPHASES; ph++) {
+        for (int k = 0; k < SIM_NKINDS; k++)
+            c.kind[k] += stt.c[0][ph].kind[k];
+    }
+    assert_true(m.capacity > 1000 && m.conflict > 1000 && m.coherence > 100);
+    assert_int_equal(c.kind[SIM_COLD], m.cold);
+    assert_int_equal(c.kind[SIM_CAPACITY], m.capacity);
+    assert_int_equal(c.kind[SIM_CONFLICT], m.conflict);
+    assert_int_equal(c.kind[SIM_TRUE_SHARING] + c.kind[SIM_FALSE_SHARING], m.coherence);
+    sim_destroy(s);
+}
+
 /* ---- references per word ---- */
 
 /* An access is as many references as the 4-byte words it covers; a line it
@@ -620,6 +739,7 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_svm_page_granularity),
     cmocka_unit_test(test_views_match_separate_runs),
     cmocka_unit_test(test_refs_are_words),
+    cmocka_unit_test(test_shadow_is_exact_lru),
     cmocka_unit_test(test_working_sets_match_separate_runs),
     cmocka_unit_test(test_shipped_machines),
     cmocka_unit_test(test_machine_file_errors),

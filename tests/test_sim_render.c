@@ -9,6 +9,7 @@
 #include "sim_selftest.h"
 #include "sw_dataset.h"
 #include "sw_image.h"
+#include "sw_matrix.h"
 #include "sw_run.h"
 
 #define FRAMES 2
@@ -241,7 +242,28 @@ static void test_svm_deterministic(void **state)
     assert_true(a.total.data_cycles > 0);
 }
 
+/* The working-set recipes: the paper's four MRI heads, P = 1..32, at least
+ * 10 frames, 1 KB..16 MB in one pass (15 sizes). */
+static void test_workingset_recipes(void **state)
+{
+    (void)state;
+    const char *files[2] = { "harness/matrices/sim-fig9.ini", "harness/matrices/sim-fig18.ini" };
+    for (int i = 0; i < 2; i++) {
+        sw_matrix mx;
+        sw_error err = { { 0 }, 0 };
+        if (sw_matrix_load(&mx, files[i], &err) != 0)
+            fail_msg("%s: %s", files[i], err.msg);
+        assert_int_equal(mx.ncells, 4 * 6);
+        assert_true(mx.frames >= 10);
+        assert_int_equal(mx.nsweep, 15);
+        assert_int_equal(mx.sweep[0], 1024);
+        assert_int_equal(mx.sweep[14], 16 << 20);
+        sw_matrix_free(&mx);
+    }
+}
+
 static const struct CMUnitTest tests[] = {
+    cmocka_unit_test(test_workingset_recipes),
     cmocka_unit_test(test_images_bit_identical),
     cmocka_unit_test(test_deterministic),
     cmocka_unit_test(test_p1_no_sharing),
