@@ -275,9 +275,22 @@ json_t *sim_result_json(const sim_machine *m, sim_backend *b, int procs, int fra
                                                       "pixel_warped", m->busy.pixel_warped));
     json_object_set_new(sim, "total", sim_counts_json(&tot, page));
     json_object_set_new(sim, "phases", phases);
-    json_object_set_new(sim, "time_s", json_pack("{s:f, s:f, s:f, s:f}", "busy", sim_cycles_to_s(m, tb), "stall",
-                                                 sim_cycles_to_s(m, ts), "sync", sim_cycles_to_s(m, tw), "idle",
-                                                 sim_cycles_to_s(m, pc->idle)));
+    json_t *tj = json_pack("{s:f, s:f, s:f, s:f}", "busy", sim_cycles_to_s(m, tb), "stall", sim_cycles_to_s(m, ts),
+                           "sync", sim_cycles_to_s(m, tw), "idle", sim_cycles_to_s(m, pc->idle));
+    uint64_t wk[SIM_NWAITS] = { 0 };
+    for (int ph = 0; ph < SIM_NPHASES; ph++)
+        for (int k = 0; k < SIM_NWAITS; k++)
+            wk[k] += pc->wait[ph][k];
+    for (int k = 0; k < SIM_WAIT_IDLE; k++)
+        json_object_set_new(tj, sim_wait_name((sim_wait_kind)k), json_real(sim_cycles_to_s(m, wk[k])));
+    if (page) {
+        /* the paper's Figures 21-22: the stall as data wait, diffs and local memory */
+        uint64_t mem = ts > tot.data_cycles + tot.diff_cycles ? ts - tot.data_cycles - tot.diff_cycles : 0;
+        json_object_set_new(tj, "data", json_real(sim_cycles_to_s(m, tot.data_cycles)));
+        json_object_set_new(tj, "diff", json_real(sim_cycles_to_s(m, tot.diff_cycles)));
+        json_object_set_new(tj, "memory", json_real(sim_cycles_to_s(m, mem)));
+    }
+    json_object_set_new(sim, "time_s", tj);
     json_object_set_new(sim, "frame_s", json_real(sim_cycles_to_s(m, sim_backend_cycles(b)) / frames));
     json_object_set_new(sim, "host_s", json_real(fr->host_s));
     json_object_set_new(sim, "host_cpu_s", json_real(fr->host_cpu_s));

@@ -99,6 +99,7 @@ typedef struct rp_rec {
     int nsweep;
     double sw_size[SW_RSIM_SWEEP], sw_rate[SW_RSIM_SWEEP];  /* steady frames' rate when recorded */
     double ws_knee;             /* the record's sim.working_set.bytes; NAN when it has none */
+    double sim_data, sim_diff;  /* page machines: data wait and diffs within memory stall (s); NAN else */
     /* the rounds of this cell; med ... memory above are pooled over the ok
      * ones (pool_rounds), the other fields are the latest ok record's */
     rp_round *rounds;
@@ -245,6 +246,7 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
 {
     memset(r, 0, sizeof *r);
     r->ws_knee = NAN;
+    r->sim_data = r->sim_diff = NAN;
     const char *img = str(j, "image");
     if (*img)
         snprintf(r->image, sizeof r->image, "%s%s%s", img[0] == '/' ? "" : dir, img[0] == '/' ? "" : "/", img);
@@ -400,6 +402,8 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
             r->busy = (rp_val){ 1, b, "simulated" };
             r->memory = (rp_val){ 1, m, "simulated" };
         }
+        r->sim_data = num(ts, "data");
+        r->sim_diff = num(ts, "diff");
         if (!isfinite(r->refs) || !isfinite(r->misses)) {
             snprintf(why, nwhy, "simulated record without sim.total.refs and misses");
             return -1;
@@ -1239,7 +1243,10 @@ static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
             sw_rx_table_set(&t, row, 1, "%d%s", r->threads, r->oversub ? "*" : "");
             sw_rx_table_set(&t, row, 2, "%.4g", r->total_s);
             sw_rx_table_set(&t, row, 3, "%s", b);
-            sw_rx_table_set(&t, row, 4, "%s", m);
+            if (isfinite(r->sim_data) && isfinite(r->sim_diff))    /* page machines: the paper's split */
+                sw_rx_table_set(&t, row, 4, "%s (data wait %.4g, diffs %.4g)", m, r->sim_data, r->sim_diff);
+            else
+                sw_rx_table_set(&t, row, 4, "%s", m);
             for (int k = 0; k < K_COUNT; k++)
                 sw_rx_table_set(&t, row, 5 + k, "%.4g %.1f%%", r->sync_s[k],
                           r->total_s > 0 ? 100 * r->sync_s[k] / r->total_s : 0.0);
@@ -1273,7 +1280,9 @@ static int breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
          dv->simulated
              ? "Simulated: busy cycles from the kernels' work counts at the machine's costs, memory stall from "
                "its latencies (and contention), sync from the simulated waits; seconds at the machine's clock, "
-               "summed over simulated processors. Imbalance: max/mean per-processor composite time."
+               "summed over simulated processors. On page machines (SVM) the memory stall holds the data wait "
+               "(remote page faults) and the diffs (write faults, twins, diffs at releases), as the paper's "
+               "Figures 21-22. Imbalance: max/mean per-processor composite time."
              : "Percentages of the total (all phases plus idle, summed over threads). Sync is measured by the "
                "instrumented waits; busy and memory stall carry their provenance, unavailable:<reason> where the "
                "record has none. Memory stall 'clamped at 0': in some frames the busy model exceeded the "
