@@ -50,6 +50,20 @@
  * cell with ok ones are listed under failed cells as "ID (round R)"; a cell
  * with no ok round is a failed cell.
  *
+ * Trust (docs/trust.md): the report opens with the build the records come
+ * from (host.build; several builds are listed with their record counts), a
+ * paragraph when the busy-host guard flagged runs ("contended"; such cells
+ * carry † in every table), and the spread of the host-speed probes
+ * ("host_speed"). Per (dataset, round) the probes of its cells give the
+ * round's drift; a round that drifted more than 10% or holds a contended
+ * cell is left out of every paired ratio while the two cells share a clean
+ * round ("k of n" rounds), else all are used and marked ‡. With rounds the
+ * paired table leads each dataset's tables. Per dataset a sanity line: the
+ * P = 1 parallel variants against serial (paired by round when there are
+ * rounds); more than 10% apart it reads "P = 1 variants disagree with
+ * serial by N% — the host's speed drifted". paired.csv adds
+ * rounds_left_out and no_clean_round.
+ *
  * Simulated records (kind "simulated", from `shearbench sim --json` and
  * simulated matrix cells) go through the same tables and plots under the
  * dataset name "D on MACHINE[, geometry] (simulated)", with busy and memory
@@ -106,6 +120,9 @@ typedef struct sw_report_summary {
     char warnings[2048];        /* skipped lines etc., one per line */
     char html[2048];            /* path of report.html */
     char *terminal;             /* the speedup and breakdown tables as text (owned) */
+    int contended_runs;         /* ok native runs the busy-host guard flagged */
+    int drifted_rounds;         /* (dataset, round)s whose host speed moved > 10% */
+    int p1_disagree;            /* datasets whose P = 1 variants disagree with serial */
 } sw_report_summary;
 
 /* Reads the records of n files, writes everything listed above. -1 with err

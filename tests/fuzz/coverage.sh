@@ -4,9 +4,9 @@
 # with clang's source-based coverage, runs each over its corpus, and lists,
 # per parser file, every line that raises an error (sw_error_set,
 # sw_error_usage, the parsers' fail helpers) that no seed executed.
-#   tests/fuzz/coverage.sh LIB NAME...   (LIB: a coverage build of libshearbench.a)
+#   tests/fuzz/coverage.sh LIB BUILDINFO NAME...   (a coverage build of libshearbench.a and its build-info.o)
 set -u
-lib=$1; shift
+lib=$1 info=$2; shift 2
 out=build-cov/fuzz
 mkdir -p "$out/prof"
 rm -f "$out"/prof/*.profraw
@@ -17,7 +17,7 @@ for n in "$@"; do
   clang $CPP -std=c11 -O0 -g -fprofile-instr-generate -fcoverage-mapping -c "tests/fuzz/fuzz_$n.c" \
     -o "$out/fuzz_$n.o" || exit 1
   clang -fprofile-instr-generate -c tests/fuzz/driver.c $CPP -o "$out/driver.o" || exit 1
-  clang++ -fprofile-instr-generate "$out/fuzz_$n.o" "$out/driver.o" "$lib" $LIBS -pthread -o "$out/fuzz_$n" || exit 1
+  clang++ -fprofile-instr-generate "$out/fuzz_$n.o" "$out/driver.o" "$info" "$lib" $LIBS -pthread -o "$out/fuzz_$n" || exit 1
   LLVM_PROFILE_FILE="$out/prof/$n-%p.profraw" "$out/fuzz_$n" > "$out/$n.log" 2>&1 ||
     echo "coverage: fuzz_$n failed on its corpus (see $out/$n.log)"
   bins+=(-object "$out/fuzz_$n")
