@@ -15,7 +15,8 @@
 #              pkg-config, git (provenance), gnuplot (report plots),
 #              chromium (the HTML report's test), timeout, unshare and
 #              mount (tests/run.sh), Slurm's commands and daemons and
-#              munged (`matrix --slurm`, make check-slurm)
+#              munged (`matrix --slurm`, make check-slurm), clang, clang++,
+#              llvm-profdata-14 and llvm-cov-14 (make fuzz-smoke, fuzz-coverage)
 # Each item's owning package comes from `dpkg -S` (the path as written, then
 # with symlinks resolved, then its merged-/usr twin). An item passes when
 # its package is listed in FILE, is pulled in by a listed package
@@ -104,7 +105,7 @@ for l in $libs; do
   esac
 done
 for prog in "$cc" "$cxx" ar pkg-config git gnuplot chromium timeout unshare mount \
-            sbatch squeue sacct scancel sinfo slurmctld slurmd munged; do
+            sbatch squeue sacct scancel sinfo slurmctld slurmd munged clang clang++ llvm-profdata-14 llvm-cov-14; do
   path=$(command -v "$prog" 2>/dev/null)
   if [ -z "$path" ]; then
     echo "check-deps: the program '$prog' is not on PATH"

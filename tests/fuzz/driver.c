@@ -3,7 +3,8 @@
  * through LLVMFuzzerTestOneInput once. Without arguments the target runs its
  * own corpus, tests/fuzz/corpus/NAME (NAME: the program's name without
  * "fuzz_"), from the repository root. Prints the closing line tests/run.sh
- * reads: "suite fuzz_NAME: N tests, 0 failed" (a finding aborts instead). */
+ * reads, counting the corpus run as one test: "suite fuzz_NAME: 1 tests, 0
+ * failed" (a finding aborts instead), after a line with the number of files. */
 #include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -97,6 +98,7 @@ int main(int argc, char **argv)
             count++;
         }
     }
-    printf("suite fuzz_%s: %d tests, %d failed\n", name, count, rc ? 1 : 0);
+    printf("fuzz_%s: %d corpus file%s, each through LLVMFuzzerTestOneInput once\n", name, count, count == 1 ? "" : "s");
+    printf("suite fuzz_%s: 1 tests, %d failed\n", name, rc ? 1 : 0);
     return rc ? 1 : 0;
 }

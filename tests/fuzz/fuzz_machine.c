@@ -27,7 +27,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         int small = 1;
         for (int l = 0; l < m.nlevels; l++)
             small &= m.level[l].size <= (64u << 20);
-        if (small && m.node_memory <= (256ull << 20)) {
+        if (small) {
             sim_ctx *s = sim_create(&m, SW_MIN(m.max_procs, 4), NULL, 0, &err);
             FUZZ_REQUIRE(s, "machine: parsed, but the simulator refuses it: %s", err.msg);
             sim_access(s, 0, 4096, 8, 0);
