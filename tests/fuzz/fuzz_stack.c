@@ -29,6 +29,21 @@ static void slices(void)
     mkdir(p, 0700);
 }
 
+static void load(const char *spec, int want_slices);
+
+/* OpenImageIO loads its plugins on first use: once here, so no input's time
+ * (and timeout) includes it. */
+int LLVMFuzzerInitialize(int *argc, char ***argv)
+{
+    (void)argc;
+    (void)argv;
+    slices();
+    char spec[600];
+    snprintf(spec, sizeof spec, "%s/d", fuzz_dir());
+    load(spec, 2);
+    return 0;
+}
+
 static void load(const char *spec, int want_slices)
 {
     sw_volume v;
