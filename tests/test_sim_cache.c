@@ -679,6 +679,16 @@ static void test_machine_file_errors(void **st)
     expect_error(dir, replace(good_machine, "[busy]", "[bus]"), "19: unknown section [bus]");
     expect_error(dir, replace(good_machine, "assoc = 2", "assoc = 2048"), "9: key 'size'");
     expect_error(dir, replace(good_machine, "[latency]\n", "[latency]\nlocal = 5\n"), "17: key 'local': repeated");
+    /* found by fuzz_machine (tests/fuzz/corpus/machine/finding-page-machine-without-levels):
+     * a machine without any cache section used to parse, with 0 levels */
+    {
+        char *nolevels = strdup(replace(good_machine, "[L1]\nsize = 32K\nline = 32\nassoc = 2\nwrite_policy = back\nhit = 1\n", ""));
+        sim_machine m2;
+        char p2[512];
+        assert_int_equal(load_text(dir, nolevels, &m2, &err, p2, sizeof p2), -1);
+        assert_non_null(strstr(err.msg, "needs at least a section [L1]"));
+        free(nolevels);
+    }
 
     /* Overrides for sweeps. */
     assert_int_equal(sim_machine_load("sim-dsm", &m, &err), 0);
