@@ -40,8 +40,17 @@ else ifeq ($(SANITIZE),undefined)
 else ifeq ($(SANITIZE),thread)
   BUILD ?= build-tsan
   SANFLAGS := -fsanitize=thread
+else ifeq ($(SANITIZE),fuzzer)
+  # the library for libFuzzer targets (make fuzz-smoke): clang, coverage
+  # instrumentation without libFuzzer's main, ASan and UBSan (UB aborts)
+  BUILD ?= build-fuzz
+  SANFLAGS := -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+else ifeq ($(SANITIZE),coverage)
+  # clang's source-based coverage (make fuzz-coverage)
+  BUILD ?= build-cov
+  SANFLAGS := -fprofile-instr-generate -fcoverage-mapping
 else
-  $(error unknown SANITIZE='$(SANITIZE)': use address,undefined | address | undefined | thread)
+  $(error unknown SANITIZE='$(SANITIZE)': use address,undefined | address | undefined | thread | fuzzer | coverage)
 endif
 
 OPT      ?= -O2
@@ -82,11 +91,17 @@ CXX_SRCS := $(wildcard $(addsuffix /*.cc,$(MODULE_DIRS)))
 OBJS     := $(C_SRCS:%.c=$(BUILD)/%.o) $(CXX_SRCS:%.cc=$(BUILD)/%.o)
 TEST_SRCS:= $(wildcard tests/test_*.c)
 TESTS    := $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
+# Fuzz targets (tests/fuzz/fuzz_NAME.c): with any compiler they link
+# tests/fuzz/driver.c and run their corpus tests/fuzz/corpus/NAME in
+# `make test`; with clang they are libFuzzer programs (fuzz-smoke, fuzz).
+FUZZ_SRCS  := $(wildcard tests/fuzz/fuzz_*.c)
+FUZZ_NAMES := $(FUZZ_SRCS:tests/fuzz/fuzz_%.c=%)
+FUZZ_PLAIN := $(FUZZ_NAMES:%=$(BUILD)/tests/fuzz/fuzz_%)
 BIN      := $(BUILD)/shearbench
 STAMP    := $(BUILD)/.deps-ok
 
 .PHONY: all deps run test test-only run-only check-deps check-tsan check-slurm bench-serial bench-parallel bench-sim \
-        bench-effects check-fp pgo clean
+        bench-effects check-fp pgo clean fuzz-build fuzz-corpus fuzz-coverage fuzz-smoke fuzz print-fuzz-inc print-ldlibs
 all: $(BIN)
 
 # Dependencies. `make deps` installs what is missing (root), or says the one
@@ -153,13 +168,17 @@ $(BUILD)/tests/%: tests/%.c $(BUILD)/libshearbench.a $(BUILD)/.flags | $(STAMP) 
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MD -MP $< $(BUILD)/build-info.o $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -lcmocka -o $@
 
+$(BUILD)/tests/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/driver.c $(wildcard tests/fuzz/*.h) $(BUILD)/libshearbench.a | $(STAMP) $(BUILD)/build-info.o
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) -Itests/fuzz $(CFLAGS) $< tests/fuzz/driver.c $(BUILD)/build-info.o $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -o $@
+
 # `make test` = `make deps`, then the build and the suite (tests/run.sh: each
 # program in its own HOME and XDG folders, a timeout each, skips with reasons).
 test:
 	@$(MAKE) --no-print-directory deps
 	@$(MAKE) --no-print-directory test-only
-test-only: $(BIN) $(TESTS)
-	@BUILD=$(BUILD) tests/run.sh $(TESTS)
+test-only: $(BIN) $(TESTS) $(FUZZ_PLAIN)
+	@BUILD=$(BUILD) tests/run.sh $(TESTS) $(FUZZ_PLAIN)
 
 # The package list against what this build read, links and runs.
 check-deps: $(BIN) $(TESTS)
@@ -266,6 +285,49 @@ bench-sim: $(BIN)
 	@echo "sim-dsm, new, P = 32, one mri-brain-512 frame, 512x512 image (the whole command):"
 	@TIMEFORMAT='  whole command: %R s wall, %U s user CPU, %S s system'; \
 	  time $(BIN) sim --machine sim-dsm --procs 32 --dataset mri-brain-512 --size 512 --variant new --frames 1 | grep '^host:'
+
+# Coverage-guided fuzzing (clang, libFuzzer, ASan + UBSan): every target over
+# its seed corpus, then FUZZ_SECONDS of fuzzing each; a crash, leak, UBSan
+# report or timeout fails with the reproducer's path (tests/fuzz/run.sh).
+# `make fuzz TARGET=name [FUZZ_SECONDS=N]` runs one (N = 0: until stopped).
+FUZZ_SECONDS ?= 20
+FUZZ_BIN := build-fuzz/fuzz
+FUZZ_INC := -D_GNU_SOURCE $(addprefix -I,$(MODULE_DIRS)) -I/usr/include/nifti -Itests/fuzz
+FUZZ_CFLAGS := -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+fuzz-build:
+	$(MAKE) --no-print-directory SANITIZE=fuzzer CC=clang CXX=clang++ ARCH= build-fuzz/libshearbench.a build-fuzz/build-info.o
+	@mkdir -p $(FUZZ_BIN)
+	@for n in $(FUZZ_NAMES); do \
+	  if [ ! $(FUZZ_BIN)/fuzz_$$n -nt tests/fuzz/fuzz_$$n.c ] || [ build-fuzz/libshearbench.a -nt $(FUZZ_BIN)/fuzz_$$n ]; then \
+	    echo "clang fuzz_$$n"; \
+	    clang $(FUZZ_INC) -std=c11 -O1 -g -ffp-contract=off $(FUZZ_CFLAGS) -pthread \
+	      -c tests/fuzz/fuzz_$$n.c -o $(FUZZ_BIN)/fuzz_$$n.o && \
+	    clang++ $(FUZZ_CFLAGS) -pthread $(FUZZ_BIN)/fuzz_$$n.o build-fuzz/build-info.o build-fuzz/libshearbench.a $(LDLIBS) \
+	      -o $(FUZZ_BIN)/fuzz_$$n || exit 1; \
+	  fi; done
+# The seed corpora of the binary and record formats (committed; re-made
+# when a loader's format changes): tests/fuzz/corpus_gen.c.
+fuzz-corpus: $(BUILD)/libshearbench.a $(BUILD)/build-info.o
+	@mkdir -p $(BUILD)/tests/fuzz
+	$(CC) $(CPPFLAGS) $(CFLAGS) tests/fuzz/corpus_gen.c $(BUILD)/build-info.o $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -o $(BUILD)/tests/fuzz/corpus_gen
+	$(BUILD)/tests/fuzz/corpus_gen tests/fuzz/corpus
+	@for f in harness/matrices/*.ini; do cp "$$f" "tests/fuzz/corpus/matrix/shipped-$$(basename $$f)"; done
+	@for f in datasets/scenes/*.scene; do cp "$$f" "tests/fuzz/corpus/scene/shipped-$$(basename $$f)"; done
+	@for f in machines/*.machine; do cp "$$f" "tests/fuzz/corpus/machine/shipped-$$(basename $$f)"; done
+	@for f in machines/events/*.events; do cp "$$f" "tests/fuzz/corpus/events/shipped-$$(basename $$f)"; done
+# Which error messages of the parsers the seed corpora reach (clang coverage).
+fuzz-coverage:
+	$(MAKE) --no-print-directory SANITIZE=coverage CC=clang CXX=clang++ ARCH= OPT=-O0 build-cov/libshearbench.a build-cov/build-info.o
+	tests/fuzz/coverage.sh build-cov/libshearbench.a build-cov/build-info.o $(FUZZ_NAMES)
+print-fuzz-inc:
+	@echo $(FUZZ_INC)
+print-ldlibs:
+	@echo $(LDLIBS)
+fuzz-smoke: fuzz-build
+	tests/fuzz/run.sh $(FUZZ_BIN) $(FUZZ_SECONDS) $(FUZZ_NAMES)
+fuzz: fuzz-build
+	@[ -n "$(TARGET)" ] || { echo "make fuzz TARGET=name: one of $(FUZZ_NAMES)" >&2; exit 2; }
+	tests/fuzz/run.sh $(FUZZ_BIN) $(if $(filter command line,$(origin FUZZ_SECONDS)),$(FUZZ_SECONDS),0) $(TARGET)
 
 clean:
 	rm -rf build build-asan build-ubsan build-tsan build-*
