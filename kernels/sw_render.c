@@ -59,6 +59,7 @@ int sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts 
     r->composite = sw_composite_select(opts->rgb, opts->shading, opts->depth_cue);
     r->warp_band = warp_band_native;
     r->warp_rect = warp_rect_native;
+    r->warp_clear = warp_band_native_clear;
     return 0;
 }
 
@@ -209,6 +210,11 @@ void sw_warp_band(sw_renderer *r, int b0, int b1)
 void sw_warp_rect(sw_renderer *r, int x0, int y0, int x1, int y1)
 {
     warp_rect_native(r, NULL, x0, y0, x1, y1);
+}
+
+uint64_t sw_warp_clear(sw_renderer *r, int y0, int y1)
+{
+    return warp_band_native_clear(r, NULL, y0, y1);
 }
 
 void sw_render_frame_serial(sw_renderer *r, sw_scratch *s)

@@ -67,9 +67,14 @@ struct sw_renderer;
 typedef void (*sw_composite_fn)(struct sw_renderer *r, sw_scratch *s, int v0, int v1);
 /* Warps as called by the variants (sw_warp_impl.h): the caller's scratch
  * carries the simulator's trace context; they return the final pixels
- * computed from the intermediate image (the warp's work count). */
+ * sampled from the intermediate image: the warp's work count, one unit a
+ * pixel whatever the traversal (band or rectangle). A final pixel set to
+ * zero without sampling (outside the composited rows' columns, outside the
+ * footprint) is a store, not warp work: it counts no unit, and the
+ * simulator charges it as the memory references it makes. */
 typedef uint64_t (*sw_warp_band_fn)(struct sw_renderer *r, sw_scratch *s, int b0, int b1);
 typedef uint64_t (*sw_warp_rect_fn)(struct sw_renderer *r, sw_scratch *s, int x0, int y0, int x1, int y1);
+typedef uint64_t (*sw_warp_clear_fn)(struct sw_renderer *r, sw_scratch *s, int y0, int y1);
 
 typedef struct sw_renderer {
     sw_render_opts opts;
@@ -101,6 +106,7 @@ typedef struct sw_renderer {
     sw_composite_fn composite;
     sw_warp_band_fn warp_band;    /* native unless the simulator installs its traced build */
     sw_warp_rect_fn warp_rect;
+    sw_warp_clear_fn warp_clear;
     float *final;                 /* image_w * image_h RGBA (premultiplied) */
     uint64_t frame;               /* frames begun */
 } sw_renderer;
@@ -125,13 +131,22 @@ static inline void sw_composite_rows(sw_renderer *r, sw_scratch *s, int v0, int 
     r->composite(r, s, v0, v1);
 }
 
-/* Warps the final pixels whose source row floor(v), clamped to
- * [0, ih - 1], lies in [b0, b1); they read intermediate rows [b0, b1]. */
+/* Warps the final pixels whose key lies in [b0, b1): a pixel's key is
+ * floor(v) of its source (u, v), clamped to [row_lo - 2, row_hi]. Keys
+ * row_lo - 1 .. row_hi - 1 make the composited footprint (key k reads
+ * intermediate rows k and k + 1, so the band reads rows [b0, b1]); the keys
+ * row_lo - 2 and row_hi are everything outside it, exactly zero. Any
+ * partition of the keys gives every final pixel exactly one owner, at every
+ * view (sw_warp_impl.h: the pixels of a key range are found exactly). */
 void sw_warp_band(sw_renderer *r, int b0, int b1);
 /* Warps the final pixels of the rectangle [x0, x1) x [y0, y1). */
 void sw_warp_rect(sw_renderer *r, int x0, int y0, int x1, int y1);
+/* Zeroes the pixels of final rows [y0, y1) outside the footprint (keys
+ * row_lo - 2 and row_hi): with bands over keys row_lo - 1 .. row_hi - 1,
+ * the whole image. Returns the pixels zeroed. */
+uint64_t sw_warp_clear(sw_renderer *r, int y0, int y1);
 
-/* The same two through r's warp functions on the caller's scratch (what
+/* The same three through r's warp functions on the caller's scratch (what
  * the variants call, so the simulator can substitute its traced build). */
 static inline uint64_t sw_warp_band_on(sw_renderer *r, sw_scratch *s, int b0, int b1)
 {
@@ -140,6 +155,10 @@ static inline uint64_t sw_warp_band_on(sw_renderer *r, sw_scratch *s, int b0, in
 static inline uint64_t sw_warp_rect_on(sw_renderer *r, sw_scratch *s, int x0, int y0, int x1, int y1)
 {
     return r->warp_rect(r, s, x0, y0, x1, y1);
+}
+static inline uint64_t sw_warp_clear_on(sw_renderer *r, sw_scratch *s, int y0, int y1)
+{
+    return r->warp_clear(r, s, y0, y1);
 }
 
 /* The whole frame on one thread: composite the covered rows, warp all. */

@@ -16,6 +16,7 @@ const char *const sw_wait_names[SW_W_COUNT] = { "barrier", "lock", "flag", "idle
 
 #define WARP_BLOCK 16          /* rows of a new-variant warp step between flag checks */
 #define OWN_BLOCK 8            /* rows an owner takes from its own range at a time */
+#define CLEAR_BLOCK 4          /* final rows a thread clears outside the footprint at a time */
 
 int sw_variant_parse(const char *name, sw_variant_kind *out, sw_error *err)
 {
@@ -200,6 +201,7 @@ static void do_rows(sw_engine *e, int tid, int v0, int v1, int set_flags)
 /* Reports a warp step's pixels to a backend that turns work into time. */
 static void warp_work(sw_engine *e, int tid, uint64_t pixels)
 {
+    e->work[tid].warped += pixels;
     if (e->sync.ops->work) {
         sw_work_count wc = { 0, 0, 0, 0, pixels };
         e->sync.ops->work(e->sync.be, tid, &wc);
@@ -365,13 +367,16 @@ static int new_partition(sw_engine *e, int tid)
     return 0;
 }
 
-/* Composite ranges clamped to this frame's covered rows, and warp bands:
- * the pixels between the last row of range t-1 and the first of range t go
- * to whichever of the two has fewer lines. */
+/* Composite ranges clamped to this frame's covered rows, and warp bands
+ * of keys (sw_render.h): thread t warps the keys [wbounds[t], wbounds[t+1])
+ * of the footprint, row_lo - 1 .. row_hi - 1. The pixels between the last
+ * row of range t-1 and the first of range t (key bounds[t] - 1, reading
+ * both rows) go to whichever of the two has fewer lines. The area outside
+ * the footprint is cleared by all threads, in interleaved final rows. */
 static void new_bounds(sw_engine *e)
 {
     sw_renderer *r = e->r;
-    const int P = e->P, lo = r->row_lo, hi = r->row_hi, ih = r->f.ih;
+    const int P = e->P, lo = r->row_lo, hi = r->row_hi;
     int prev = lo;
     for (int t = 0; t <= P; t++) {
         int b = t == 0 ? lo : t == P ? hi : e->raw_bounds[t];
@@ -379,12 +384,12 @@ static void new_bounds(sw_engine *e)
         e->bounds[t] = b;
         prev = b;
     }
-    e->wbounds[0] = 0;
-    e->wbounds[P] = ih;
+    e->wbounds[0] = lo - 1;
+    e->wbounds[P] = hi;
     for (int t = 1; t < P; t++) {
         int b = e->bounds[t];
         int left = b - e->bounds[t - 1], right = e->bounds[t + 1] - b;
-        int wb = (left <= right || b <= 0) ? b : b - 1;
+        int wb = left <= right ? b : b - 1;
         if (wb < e->wbounds[t - 1])
             wb = e->wbounds[t - 1];
         e->wbounds[t] = wb;
@@ -457,8 +462,15 @@ static int new_frame(sw_engine *e, int tid)
             }
         }
     }
-    /* warp my band, waiting for rows composited elsewhere */
+    /* warp: my share of the area outside the footprint (CLEAR_BLOCK final
+     * rows in every P * CLEAR_BLOCK), then my band, waiting for rows
+     * composited elsewhere */
     ops->phase(be, tid, SW_PH_WARP);
+    {
+        const int H = r->opts.image_h;
+        for (int y = tid * CLEAR_BLOCK; y < H; y += P * CLEAR_BLOCK)
+            e->work[tid].cleared += sw_warp_clear_on(r, &e->scratch[tid], y, SW_MIN(H, y + CLEAR_BLOCK));
+    }
     const int b0 = e->wbounds[tid], b1 = e->wbounds[tid + 1];
     for (int c0 = b0; c0 < b1;) {
         /* as many blocks as are composited already, in one warp call (a

@@ -76,7 +76,9 @@ int sw_partition_equal_cost(const uint64_t *cost, int n, int P, int *bounds);
 typedef struct sw_thread_work {
     uint64_t rows, steals, steal_rows, tiles;
     uint64_t work_units;       /* sw_row_cost of the rows it composited */
-    char pad[24];
+    uint64_t warped;           /* final pixels sampled (the warp kernels' count) */
+    uint64_t cleared;          /* new: final pixels zeroed outside the footprint */
+    char pad[8];
 } sw_thread_work;
 
 typedef struct sw_frame_info {

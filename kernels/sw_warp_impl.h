@@ -7,12 +7,32 @@
  * Hooks SW_TRACE_R/W(ptr, bytes): on the intermediate-image reads and the
  * final-image writes; `s` (the caller's sw_scratch) is in scope wherever a
  * hook is used. Both functions return the number of final pixels they
- * computed from the intermediate image (the warp's work count).
+ * sampled from the intermediate image (the warp's work count; zero fills
+ * are not work, sw_render.h). Hook SW_WARP_WORK(n): after each row segment
+ * of n sampled pixels (the traced build charges their busy time there).
+ *   SW_WARP_CLEAR_FN  name of the outside clear (sw_warp_clear_fn; default
+ *                     SW_WARP_BAND_FN##_clear)
+ *
+ * Ownership. A final pixel's key is floor(v) of its source (u, v), clamped
+ * to [row_lo - 2, row_hi]; keys row_lo - 1 .. row_hi - 1 read composited
+ * rows (key k reads rows k and k + 1), the two others are the area outside
+ * the composited footprint, exactly zero. The band warp takes the pixels of
+ * a key range, the outside clear the two outside keys, so any partition of
+ * the keys gives every pixel one owner. v is computed as the pixel computes
+ * it, and that value is monotone in X and in Y (IEEE rounding is monotone),
+ * so the pixels of a key range in a row form one interval. Its ends come
+ * from the inverse map with two pixels of slack, shrunk to the exact ends;
+ * where the map is nearly flat (|slope| < SW_WARP_FLAT) rounding can move
+ * an end by any distance (at 90 degrees a slope is 6e-17: v is the same
+ * double along a row) and the ends are searched for exactly instead.
  */
 
 #ifndef SW_TRACE_R
 #define SW_TRACE_R(p, n) ((void)0)
 #define SW_TRACE_W(p, n) ((void)0)
+#endif
+#ifndef SW_WARP_WORK
+#define SW_WARP_WORK(n) ((void)0)
 #endif
 
 #ifndef SW_WARP_COMMON
@@ -42,13 +62,51 @@ static inline void sw_warp_cols(const sw_renderer *r, sw_scratch *s, int y0, int
     *uhi = hi;
 }
 
+/* Slopes of the inverse map below which rounding, not the slope, decides
+ * where along a row (or column) a bound is crossed. Above it the error of
+ * a computed source coordinate (a few ulps of values below 2^20, < 1e-9)
+ * moves a crossing by less than 1e-3 pixels, well inside the two pixels of
+ * slack the estimates carry. */
+#define SW_WARP_FLAT 1e-6
+
+/* The first X in [0, n) (n if none) where `a X + c`, computed as the pixel
+ * computes it, compares to `b` as op says (0: >=, 1: >, 2: <, 3: <=); the
+ * caller picks op so that the test is false, then true, along X (the value
+ * is monotone in X). Binary search: the exact path, for flat maps only. */
+static int sw_warp_first(double a, double c, int n, double b, int op)
+{
+    int f = -1, t = n;
+    while (t - f > 1) {
+        const int m = f + (t - f) / 2;
+        const double v = a * m + c;
+        if (op == 0 ? v >= b : op == 1 ? v > b : op == 2 ? v < b : v <= b) t = m; else f = m;
+    }
+    return t;
+}
+
+/* The X in [0, n) with lo <= a X + c < hi (lo < ... when lo_open), exactly:
+ * an interval, the value being monotone in X. */
+static void sw_warp_exact_range(double a, double c, int n, double lo, int lo_open, double hi, int *x0, int *x1)
+{
+    if (a * (n - 1) + c >= c) {         /* non-decreasing (constant included) */
+        *x0 = sw_warp_first(a, c, n, lo, lo_open ? 1 : 0);
+        *x1 = SW_MAX(*x0, sw_warp_first(a, c, n, hi, 0));
+    } else {                            /* non-increasing */
+        *x0 = sw_warp_first(a, c, n, hi, 2);
+        *x1 = SW_MAX(*x0, sw_warp_first(a, c, n, lo, lo_open ? 3 : 2));
+    }
+}
+
 /* The range of X in row Y whose source can be non-zero: a 2x2 footprint
- * meeting columns [ulo, uhi) of the composited rows (a superset by two
- * pixels; pixels outside are exactly zero, so skipping them changes no bit). */
+ * meeting columns [ulo, uhi) of the composited rows, v in (-1, row_hi) (a
+ * superset by up to two pixels; pixels outside are exactly zero, so
+ * skipping them changes no bit). */
 static void sw_warp_row_span(const sw_renderer *r, int Y, int ulo, int uhi, int *xa, int *xb)
 {
     const double *inv = r->f.inv;
-    double lo = 0, hi = r->opts.image_w;
+    const int W = r->opts.image_w;
+    double lo = 0, hi = W;
+    int ea = 0, eb = W;                 /* exact bounds of the flat dimensions */
     if (ulo >= uhi) {
         *xa = *xb = 0;
         return;
@@ -56,8 +114,12 @@ static void sw_warp_row_span(const sw_renderer *r, int Y, int ulo, int uhi, int 
     const double bounds[2][2] = { { ulo - 1.0, (double)uhi }, { -1.0, (double)r->row_hi } };
     for (int d = 0; d < 2; d++) {
         double a = inv[3 * d], c = inv[3 * d + 1] * Y + inv[3 * d + 2];
-        if (a == 0) {
-            if (!(c > bounds[d][0] && c < bounds[d][1])) { *xa = *xb = 0; return; }
+        if (!(fabs(a) >= SW_WARP_FLAT)) {
+            /* u >= ulo - 1 (a footprint reaching column ulo), v > -1 */
+            int x0, x1;
+            sw_warp_exact_range(a, c, W, bounds[d][0], d == 1, bounds[d][1], &x0, &x1);
+            ea = SW_MAX(ea, x0);
+            eb = SW_MIN(eb, x1);
             continue;
         }
         double x1 = (bounds[d][0] - c) / a, x2 = (bounds[d][1] - c) / a;
@@ -65,13 +127,14 @@ static void sw_warp_row_span(const sw_renderer *r, int Y, int ulo, int uhi, int 
         hi = fmin(hi, fmax(x1, x2) + 2.0);
     }
     if (!(lo < hi)) { *xa = *xb = 0; return; }
-    *xa = (int)lo;
-    *xb = (int)ceil(hi);
-    if (*xb > r->opts.image_w) *xb = r->opts.image_w;
+    *xa = SW_MAX((int)lo, ea);
+    *xb = SW_MIN((int)ceil(hi), eb);
+    if (*xb > W) *xb = W;
+    if (*xb < *xa) *xa = *xb = 0;
 }
 
 /* The row-constant parts of a final pixel's source (u, v) = (inv[0] X + cu,
- * inv[3] X + cv): every traversal and sw_warp_band_of take them from here,
+ * inv[3] X + cv): every traversal and the ownership tests take them from here,
  * so a pixel's source is the same double whoever computes it. */
 static inline void sw_warp_row_terms(const double *inv, int Y, double *cu, double *cv)
 {
@@ -79,17 +142,84 @@ static inline void sw_warp_row_terms(const double *inv, int Y, double *cu, doubl
     *cv = inv[4] * Y + inv[5];
 }
 
-static inline int sw_warp_band_of(const sw_renderer *r, int X, int Y)
+/* The source-v bounds [*lo_v, *hi_v) of keys [k0, k1) (ownership, above):
+ * the outside keys row_lo - 2 and row_hi stand for everything beyond. */
+static inline void sw_warp_key_bounds(const sw_renderer *r, int k0, int k1, double *lo_v, double *hi_v)
+{
+    *lo_v = k0 <= r->row_lo - 2 ? -INFINITY : (double)k0;
+    *hi_v = k1 > r->row_hi ? INFINITY : (double)k1;
+}
+
+/* The pixels [*px0, *px1) of the row with terms cv whose v lies in [lo_v,
+ * hi_v), exactly: estimated from the inverse map with slack and shrunk to
+ * the exact ends, or searched for where the map is flat. */
+static void sw_warp_key_cols(const sw_renderer *r, double cv, double lo_v, double hi_v, int *px0, int *px1)
+{
+    const int W = r->opts.image_w;
+    const double a = r->f.inv[3];
+    if (!(fabs(a) >= SW_WARP_FLAT)) {
+        sw_warp_exact_range(a, cv, W, lo_v, 0, hi_v, px0, px1);
+        return;
+    }
+    const double e1 = (lo_v - cv) / a, e2 = (hi_v - cv) / a;
+    const double lo = fmax(0.0, fmin(e1, e2) - 2.0), hi = fmin((double)W, fmax(e1, e2) + 2.0);
+    int x0 = lo < hi ? (int)lo : 0, x1 = lo < hi ? (int)ceil(hi) : 0;
+    for (double v; x0 < x1 && !((v = a * x0 + cv) >= lo_v && v < hi_v);)
+        x0++;
+    for (double v; x1 > x0 && !((v = a * (x1 - 1) + cv) >= lo_v && v < hi_v);)
+        x1--;
+    *px0 = x0;
+    *px1 = x1;
+}
+
+/* First Y in [0, H) (H if none) where the row's extreme v (op 0: its
+ * largest >= b; 1: its smallest < b; 2: its smallest >= b; 3: its largest
+ * < b) holds, for a test that is false, then true, down the image. A row's
+ * v is monotone in X, so its extremes are at X = 0 and W - 1, and both are
+ * monotone in Y. */
+static int sw_warp_first_row(const sw_renderer *r, double b, int op)
 {
     const double *inv = r->f.inv;
-    double cu, cv;
-    sw_warp_row_terms(inv, Y, &cu, &cv);
-    double v = floor(inv[3] * X + cv);
-    if (!(v > 0))
-        return 0;
-    if (v >= r->f.ih - 1)
-        return r->f.ih - 1;
-    return (int)v;
+    const int W = r->opts.image_w;
+    int f = -1, t = r->opts.image_h;
+    while (t - f > 1) {
+        const int m = f + (t - f) / 2;
+        double cu, cv;
+        sw_warp_row_terms(inv, m, &cu, &cv);
+        const double e = inv[3] * (W - 1) + cv, vmx = fmax(cv, e), vmn = fmin(cv, e);
+        const int ok = op == 0 ? vmx >= b : op == 1 ? vmn < b : op == 2 ? vmn >= b : vmx < b;
+        if (ok) t = m; else f = m;
+    }
+    return t;
+}
+
+/* Final rows [*ya, *yb) that can hold a pixel whose v lies in [lo_v, hi_v)
+ * (a superset, exact where the map is flat down the image). */
+static void sw_warp_key_rows(const sw_renderer *r, double lo_v, double hi_v, int *ya, int *yb)
+{
+    const double *inv = r->f.inv;
+    const int W = r->opts.image_w, H = r->opts.image_h;
+    if (fabs(inv[4]) >= SW_WARP_FLAT) {
+        /* v spans [c + min(0, inv3 (W - 1)), c + max(...)] along a row, c
+         * linear in Y; two rows of slack each side */
+        const double span = inv[3] * (W - 1), vmn = fmin(0.0, span), vmx = fmax(0.0, span);
+        const double y1 = (lo_v - inv[5] - vmx) / inv[4], y2 = (hi_v - inv[5] - vmn) / inv[4];
+        const double a = fmin((double)H, fmax(0.0, floor(fmin(y1, y2)) - 2.0));
+        const double b = fmax(0.0, fmin((double)H, ceil(fmax(y1, y2)) + 3.0));
+        *ya = (int)a;
+        *yb = SW_MAX(*ya, (int)b);
+        return;
+    }
+    double cu, c0, cH;
+    sw_warp_row_terms(inv, 0, &cu, &c0);
+    sw_warp_row_terms(inv, H - 1, &cu, &cH);
+    if (cH >= c0) {                     /* v does not fall down the image */
+        *ya = sw_warp_first_row(r, lo_v, 0);
+        *yb = SW_MAX(*ya, sw_warp_first_row(r, hi_v, 2));
+    } else {
+        *ya = sw_warp_first_row(r, hi_v, 1);
+        *yb = SW_MAX(*ya, sw_warp_first_row(r, lo_v, 3));
+    }
 }
 
 /* Non-zero columns of the intermediate rows that final pixels [x0, x1) x
@@ -144,9 +274,9 @@ SW_WARP_PIXEL(const sw_renderer *r, sw_scratch *s, int X, double cu, double cv, 
         out[0] = out[1] = out[2] = out[3] = 0.0f;
         return;
     }
-    /* exact floor without a libm call (u, v > -1 here). It must agree with
-     * sw_warp_band_of to the last bit: the new variant waits only for the
-     * rows of a pixel's band, so a pixel must never read the row after. */
+    /* exact floor without a libm call (u, v > -1 here): the pixel's key
+     * (ownership, above) is floor of this same v, and the new variant waits
+     * only for the rows of a pixel's key, so it never reads the row after. */
     const int ut = (int)u, vt = (int)v;
     const int u0 = ut - (u < ut), v0 = vt - (v < vt);
     const float fu = (float)(u - u0), fv = (float)(v - v0);
@@ -421,27 +551,16 @@ static void SW_WARP_ROW(const sw_renderer *r, sw_scratch *s, int Y, int xa, int 
 
 static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
 {
-    const int W = r->opts.image_w, H = r->opts.image_h, ih = r->f.ih;
+    const int W = r->opts.image_w;
     const double *inv = r->f.inv;
     uint64_t n = 0;
     if (b0 >= b1)
         return 0;
-    /* final rows that can hold a pixel of the band: v spans
-     * [c + min(0, inv3 (W - 1)), c + max(0, inv3 (W - 1))] along a row, with
-     * c linear in Y (two rows of slack each side). The first and last bands
-     * also own every pixel above or below the image (clamped), so they take
-     * all rows. */
-    int ya = 0, yb = H;
-    if (b0 > 0 && b1 < ih) {
-        const double span = inv[3] * (W - 1), vmn = fmin(0.0, span), vmx = fmax(0.0, span);
-        if (inv[4] != 0) {
-            const double y1 = (b0 - inv[5] - vmx) / inv[4], y2 = (b1 - inv[5] - vmn) / inv[4];
-            ya = (int)fmax(0.0, floor(fmin(y1, y2)) - 2.0);
-            yb = (int)fmin((double)H, ceil(fmax(y1, y2)) + 3.0);
-        } else if (!(inv[5] + vmx >= b0 - 1.0 && inv[5] + vmn < b1 + 1.0)) {
-            return 0;
-        }
-    }
+    double lo_v, hi_v;
+    sw_warp_key_bounds(r, b0, b1, &lo_v, &hi_v);
+    /* final rows that can hold a pixel of the keys */
+    int ya, yb;
+    sw_warp_key_rows(r, lo_v, hi_v, &ya, &yb);
     for (int ys = ya, ye; ys < yb; ys = ye) {
         /* strips of 16 rows (as the rectangle warp), first the band's
          * interval of each row, then the strip in tiles of SW_WARP_TILE_W
@@ -450,22 +569,10 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
         ye = SW_MIN(yb, (ys / 16 + 1) * 16);
         int bx0[16], bx1[16], smin = W, smax = 0;
         for (int Y = ys; Y < ye; Y++) {
-            /* the pixels of row Y whose band lies in [b0, b1) form an interval
-             * (v is linear in X): estimated, then made exact at its two ends, so
-             * the interior needs no per-pixel band test */
-            int x0 = 0, x1 = W;
-            if (inv[3] != 0) {
-                double c = inv[4] * Y + inv[5];
-                double lo_v = b0 > 0 ? (double)b0 : -INFINITY, hi_v = b1 < ih ? (double)b1 : INFINITY;
-                double e1 = (lo_v - c) / inv[3], e2 = (hi_v - c) / inv[3];
-                double lo = fmax(0.0, fmin(e1, e2) - 2.0), hi = fmin((double)W, fmax(e1, e2) + 2.0);
-                x0 = lo < hi ? (int)lo : 0;
-                x1 = lo < hi ? (int)ceil(hi) : 0;
-            }
-            while (x0 < x1 && !(sw_warp_band_of(r, x0, Y) >= b0 && sw_warp_band_of(r, x0, Y) < b1))
-                x0++;
-            while (x1 > x0 && !(sw_warp_band_of(r, x1 - 1, Y) >= b0 && sw_warp_band_of(r, x1 - 1, Y) < b1))
-                x1--;
+            double cu, cv;
+            sw_warp_row_terms(inv, Y, &cu, &cv);
+            int x0, x1;
+            sw_warp_key_cols(r, cv, lo_v, hi_v, &x0, &x1);
             bx0[Y - ys] = x0;
             bx1[Y - ys] = x1;
             if (x0 < x1) {
@@ -489,13 +596,50 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
                 xb = SW_MAX(SW_MIN(xb, x1), xa);
                 float *out = r->final + (size_t)Y * (size_t)W * 4;
                 memset(out + 4 * (size_t)x0, 0, (size_t)(xa - x0) * 4 * sizeof(float));
-                SW_TRACE_W(out + 4 * (size_t)x0, (size_t)(xa - x0) * 4 * sizeof(float));
+                if (xa > x0)
+                    SW_TRACE_W(out + 4 * (size_t)x0, (size_t)(xa - x0) * 4 * sizeof(float));
                 SW_WARP_ROW(r, s, Y, xa, xb, out);
                 memset(out + 4 * (size_t)xb, 0, (size_t)(x1 - xb) * 4 * sizeof(float));
-                SW_TRACE_W(out + 4 * (size_t)xb, (size_t)(x1 - xb) * 4 * sizeof(float));
-                n += (uint64_t)(x1 - x0);
+                if (x1 > xb)
+                    SW_TRACE_W(out + 4 * (size_t)xb, (size_t)(x1 - xb) * 4 * sizeof(float));
+                n += (uint64_t)(xb - xa);
+                SW_WARP_WORK(xb - xa);
             }
         }
+    }
+    return n;
+}
+
+#ifndef SW_WARP_CLEAR_FN
+#define SW_WARP_CLEAR_FN SW_WCAT(SW_WARP_BAND_FN, _clear)
+#endif
+
+/* The pixels of final rows [y0, y1) outside the composited footprint (keys
+ * row_lo - 2 and row_hi: v < row_lo - 1 or v >= row_hi), set to zero: with
+ * the band warps of keys row_lo - 1 .. row_hi - 1 every pixel once.
+ * Returns the number of pixels zeroed. */
+static uint64_t SW_WARP_CLEAR_FN(sw_renderer *r, sw_scratch *s, int y0, int y1)
+{
+    (void)s;
+    const int W = r->opts.image_w;
+    uint64_t n = 0;
+    for (int Y = y0; Y < y1; Y++) {
+        double cu, cv;
+        sw_warp_row_terms(r->f.inv, Y, &cu, &cv);
+        int x0, x1;
+        sw_warp_key_cols(r, cv, (double)(r->row_lo - 1), (double)r->row_hi, &x0, &x1);
+        if (x0 >= x1)
+            x0 = x1 = W;
+        float *out = r->final + (size_t)Y * (size_t)W * 4;
+        if (x0 > 0) {
+            memset(out, 0, (size_t)x0 * 4 * sizeof(float));
+            SW_TRACE_W(out, (size_t)x0 * 4 * sizeof(float));
+        }
+        if (x1 < W) {
+            memset(out + 4 * (size_t)x1, 0, (size_t)(W - x1) * 4 * sizeof(float));
+            SW_TRACE_W(out + 4 * (size_t)x1, (size_t)(W - x1) * 4 * sizeof(float));
+        }
+        n += (uint64_t)(x0 + (W - x1));
     }
     return n;
 }
@@ -524,6 +668,7 @@ static uint64_t SW_WARP_STRIP(sw_renderer *r, sw_scratch *s, int x0, int y0, int
             SW_TRACE_W(out + 4 * (size_t)x0, (size_t)(xa - x0) * 4 * sizeof(float));
         SW_WARP_ROW(r, s, Y, xa, xb, out);
         n += (uint64_t)(xb - xa);
+        SW_WARP_WORK(xb - xa);
         memset(out + 4 * (size_t)xb, 0, (size_t)(x1 - xb) * 4 * sizeof(float));
         if (x1 > xb)
             SW_TRACE_W(out + 4 * (size_t)xb, (size_t)(x1 - xb) * 4 * sizeof(float));
@@ -550,5 +695,6 @@ static uint64_t SW_WARP_RECT_FN(sw_renderer *r, sw_scratch *s, int x0, int y0, i
 
 #undef SW_WARP_PIXEL
 #undef SW_WARP_STRIP
+#undef SW_WARP_CLEAR_FN
 #undef SW_WARP_GREY_INTERIOR
 #undef SW_WARP_ROW

@@ -70,4 +70,5 @@ void sim_kernels_install(sw_renderer *r)
     r->composite = sim_composite_select(r->opts.rgb, r->opts.shading, r->opts.depth_cue);
     r->warp_band = sim_warp_band;
     r->warp_rect = sim_warp_rect;
+    r->warp_clear = sim_warp_band_clear;
 }

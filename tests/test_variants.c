@@ -1,7 +1,9 @@
 /* Tests for kernels/sw_variants on the native team: every parallel variant,
  * thread count and chunk size renders images bit-identical to serial over a
  * view path that crosses all three principal axes in both compositing
- * directions; edge cases (more threads than rows, empty volume, chunks larger
+ * directions, and at the exact views where a final row maps onto an
+ * intermediate-row boundary; the area outside the footprint cleared by every
+ * thread; edge cases (more threads than rows, empty volume, chunks larger
  * than a partition, one thread); a failing worker stops the frame without a
  * hang; the new variant's profile dump. Also run under TSan
  * (make SANITIZE=thread test). */
@@ -256,6 +258,77 @@ static void test_more_threads_than_rows(void **state)
     }
 }
 
+/* The exact views where a final row maps exactly onto an intermediate-row
+ * boundary (the inverse map's slopes are 6e-17 there), on the native team:
+ * every variant at P = 2, 3, 5 against serial (tests/test_views.c sweeps
+ * 360 frames about several axes on a deterministic backend). At 256 x 256
+ * the brain's partition boundaries fall on such rows. */
+static void test_exact_views(void **state)
+{
+    (void)state;
+    static const char *const views[] = {
+        "90,90", "180,180", "270,-90", "45,180", "150,180", "165,180", "210,180", "0,90", "56,90",
+    };
+    refset rs;
+    sw_render_opts o;
+    opts_for_test(&o, 0);
+    o.image_w = o.image_h = 256;
+    refset_init(&rs, "mri-brain-128", &o, views, (int)SW_ARRAY_LEN(views));
+    static const int Ps[] = { 2, 3, 5 };
+    for (size_t k = 0; k < SW_ARRAY_LEN(par_kinds); k++)
+        for (size_t p = 0; p < SW_ARRAY_LEN(Ps); p++) {
+            sw_variant_config cfg;
+            sw_variant_config_default(&cfg);
+            cfg.kind = par_kinds[k];
+            cfg.threads = Ps[p];
+            cfg.profile_every = 0;
+            char what[160];
+            snprintf(what, sizeof what, "exact views %s P=%d", sw_variant_names[cfg.kind], Ps[p]);
+            check_config(&rs, &cfg, what);
+        }
+    refset_free(&rs);
+}
+
+/* The final-image area outside the composited footprint is cleared by every
+ * thread (interleaved final rows), not by the first and last band's owners;
+ * the warp's work count is sampled pixels only, never those zero fills. */
+static void test_outside_spread(void **state)
+{
+    (void)state;
+    static const char *const views[] = { "0,0", "130,-15" };
+    refset rs;
+    sw_render_opts o;
+    opts_for_test(&o, 0);
+    o.image_w = o.image_h = 256;
+    refset_init(&rs, "mri-brain-128", &o, views, (int)SW_ARRAY_LEN(views));
+    for (int i = 0; i < rs.nviews; i++) {
+        sw_variant_config cfg;
+        sw_variant_config_default(&cfg);
+        cfg.kind = SW_VAR_NEW;
+        cfg.threads = 4;
+        sw_error err = { { 0 }, 0 };
+        sw_engine *e = sw_engine_create(&rs.r, &cfg, &err);
+        assert_non_null(e);
+        assert_int_equal(sw_engine_render(e, &rs.views[i], &err), 0);
+        uint64_t lo = UINT64_MAX, hi = 0, cleared = 0, warped = 0;
+        for (int t = 0; t < 4; t++) {
+            const sw_thread_work *w = sw_engine_work(e, t);
+            lo = SW_MIN(lo, w->cleared);
+            hi = SW_MAX(hi, w->cleared);
+            cleared += w->cleared;
+            warped += w->warped;
+        }
+        assert_true(cleared > 256 * 256 / 8);   /* rows above and below the brain's footprint */
+        assert_true(warped + cleared <= 256 * 256);
+        if (!(lo > 0 && hi < 2 * lo))
+            fprintf(stderr, "view %s: cleared pixels per thread %llu .. %llu\n", views[i],
+                    (unsigned long long)lo, (unsigned long long)hi);
+        assert_true(lo > 0 && hi < 2 * lo);
+        sw_engine_destroy(e);
+    }
+    refset_free(&rs);
+}
+
 /* An empty volume: no covered rows, every profile cost zero, the partition
  * falls back to equal (empty) ranges; the image is all zero. */
 static void test_empty_volume(void **state)
@@ -468,6 +541,8 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_matrix_checker),
     cmocka_unit_test(test_matrix_slab),
     cmocka_unit_test(test_more_threads_than_rows),
+    cmocka_unit_test(test_exact_views),
+    cmocka_unit_test(test_outside_spread),
     cmocka_unit_test(test_empty_volume),
     cmocka_unit_test(test_chunk_larger_than_partition),
     cmocka_unit_test(test_one_thread),
