@@ -193,7 +193,6 @@ int sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
             setup[done] = fi->setup_ns / 1e6;
             res->profiled_frames += fi->profiled;
             res->partitioned_frames += fi->partitioned;
-            res->profile_ms_total += fi->profile_copy_ns / 1e6;
             res->chunk = fi->chunk;
             res->steal_chunk = fi->steal_chunk;
             for (int t = 0; t < P; t++) {

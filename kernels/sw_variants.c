@@ -69,12 +69,18 @@ struct sw_engine {
     uint32_t frame_no;         /* flags hold the frame number of their row */
     int frames_done;
     int profile_k;             /* profile every k frames */
-    /* new: profile and partition */
+    /* new: profile and partition. A profile and a partition hold for the
+     * intermediate image they were made in: the principal axis and the
+     * compositing direction (prof_geom, part_geom); another view's rows are
+     * other scanlines. */
     uint64_t *prof;            /* cost per row of the last profiled frame */
-    uint64_t *cum;             /* cumulative profile */
+    uint64_t *cum;             /* cumulative profile over the partition's rows */
     uint64_t *partial;         /* per-thread block sums */
     int prof_lo, prof_hi, prof_cap;
-    int have_profile, need_partition, have_partition;
+    int part_lo, part_hi;      /* rows cum covers (the partitioned frame's covered rows) */
+    int prof_geom, part_geom;
+    int last_profile;          /* frames_done of the last profiled frame */
+    int have_profile, need_partition, have_partition, have_cum;
     int *bounds;               /* P + 1: composite ranges of this frame */
     int *raw_bounds;           /* P + 1: partition before clamping to the covered rows */
     int *wbounds;              /* P + 1: warp bands */
@@ -173,13 +179,17 @@ static int injected_failure(sw_engine *e, int tid)
     return 0;
 }
 
-/* Composites rows [v0, v1) and accounts them to tid. */
+/* Composites rows [v0, v1) and accounts them to tid; on a profiled frame
+ * their costs go into the profile (each thread writes the rows it did). */
 static void do_rows(sw_engine *e, int tid, int v0, int v1, int set_flags)
 {
     sw_renderer *r = e->r;
     sw_composite_rows(r, &e->scratch[tid], v0, v1);
     sw_thread_work *w = &e->work[tid];
     w->rows += (uint64_t)(v1 - v0);
+    if (e->info.profiled)
+        for (int v = v0; v < v1; v++)
+            e->prof[v] = sw_row_cost(&r->work[v]);
     if (e->sync.ops->work) {
         /* a simulated backend's busy time, before the flags publish the rows */
         sw_work_count wc = { 0, 0, 0, 0, 0 };
@@ -329,19 +339,33 @@ int sw_partition_equal_cost(const uint64_t *cost, int n, int P, int *bounds)
     return 0;
 }
 
-/* Parallel prefix sum of the profile into cum[], then each thread finds its
- * own boundary by binary search: the row whose cumulative cost is closest to
- * total * t / P. Three barriers; only on frames after a profiled frame. */
+/* The profiled cost of row v for a partition of this frame's covered rows
+ * [part_lo, part_hi): the profiled frame's covered rows stretched onto them
+ * (the footprint moves and grows a few rows a frame, tens near an axis
+ * change, and its cost profile moves with it). */
+static inline uint64_t prof_cost(const sw_engine *e, int v)
+{
+    const int pn = e->prof_hi - e->prof_lo, n = e->part_hi - e->part_lo;
+    if (pn <= 0 || n <= 0)
+        return 0;
+    const int x = e->prof_lo + (int)(((int64_t)(v - e->part_lo) * pn + pn / 2) / n);
+    return e->prof[x < e->prof_lo ? e->prof_lo : x >= e->prof_hi ? e->prof_hi - 1 : x];
+}
+
+/* Parallel prefix sum of the profile over this frame's covered rows into
+ * cum[], then each thread finds its own boundary by binary search: the row
+ * whose cumulative cost is closest to total * t / P. Three barriers; only
+ * on frames after a profiled frame. */
 static int new_partition(sw_engine *e, int tid)
 {
     const sw_sync_ops *ops = e->sync.ops;
     void *be = e->sync.be;
-    const int P = e->P, lo = e->prof_lo, n = e->prof_hi - e->prof_lo;
+    const int P = e->P, lo = e->part_lo, n = e->part_hi - e->part_lo;
     ops->phase(be, tid, SW_PH_PROFILE);
     int b0 = lo + (int)((int64_t)n * tid / P), b1 = lo + (int)((int64_t)n * (tid + 1) / P);
     uint64_t s = 0;
     for (int v = b0; v < b1; v++)
-        s += e->prof[v];
+        s += prof_cost(e, v);
     e->partial[tid + 1] = s;
     if (ops->barrier(be, tid))
         return -1;
@@ -349,7 +373,7 @@ static int new_partition(sw_engine *e, int tid)
     for (int t = 1; t <= tid; t++)
         off += e->partial[t];
     for (int v = b0; v < b1; v++) {
-        off += e->prof[v];
+        off += prof_cost(e, v);
         e->cum[v] = off;
     }
     if (ops->barrier(be, tid))
@@ -365,6 +389,41 @@ static int new_partition(sw_engine *e, int tid)
     if (ops->barrier(be, tid))
         return -1;
     return 0;
+}
+
+/* Profiled cost of rows [h, t) by the last partition's cumulative profile
+ * (each row also weighs one unit, so rows past its ends count), or the row
+ * count without one: what a thief weighs victims by. */
+static uint64_t remaining_cost(const sw_engine *e, int h, int t)
+{
+    if (t <= h)
+        return 0;
+    if (!e->have_cum)
+        return (uint64_t)(t - h);
+    const int lo = e->part_lo, hi = e->part_hi;
+    const int a = SW_MIN(SW_MAX(h, lo), hi), b = SW_MIN(SW_MAX(t, lo), hi);   /* [a, b): inside */
+    const uint64_t ca = a > lo ? e->cum[a - 1] : 0, cb = b > lo ? e->cum[b - 1] : 0;
+    return (cb - ca) + (uint64_t)(t - h);
+}
+
+/* The thread whose remaining range weighs most (remaining_cost), or -1
+ * when every range is empty. Reads the queues without their locks: the
+ * thief locks the victim it picks and looks again. */
+static int pick_victim(const sw_engine *e, int tid)
+{
+    int best = -1;
+    uint64_t wbest = 0;
+    for (int d = 1; d < e->P; d++) {
+        const int v = (tid + d) % e->P;
+        const int h = atomic_load_explicit(&e->q[v].head, memory_order_relaxed);
+        const int t = atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
+        const uint64_t w = remaining_cost(e, h, t);
+        if (w > wbest) {
+            wbest = w;
+            best = v;
+        }
+    }
+    return best;
 }
 
 /* Composite ranges clamped to this frame's covered rows, and warp bands
@@ -437,29 +496,23 @@ static int new_frame(sw_engine *e, int tid)
             break;
         do_rows(e, tid, h, h + take, 1);
     }
-    /* steal chunks from the far end of other ranges */
+    /* steal chunks from the far end of the range that weighs most */
     if (e->cfg.kind != SW_VAR_NEW_NOSTEAL) {
         const int S = e->steal_chunk;
-        for (int d = 1; d < P; d++) {
-            int v = (tid + d) % P;
-            for (;;) {
-                if (atomic_load_explicit(&e->q[v].head, memory_order_relaxed) >=
-                    atomic_load_explicit(&e->q[v].tail, memory_order_relaxed))
-                    break;
-                if (ops->lock(be, tid, v))
-                    return -1;
-                int h = atomic_load_explicit(&e->q[v].head, memory_order_relaxed);
-                int t = atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
-                int take = SW_MIN(S, t - h);
-                if (take > 0)
-                    atomic_store_explicit(&e->q[v].tail, t - take, memory_order_relaxed);
-                ops->unlock(be, tid, v);
-                if (take <= 0)
-                    break;
-                do_rows(e, tid, t - take, t, 1);
-                e->work[tid].steals++;
-                e->work[tid].steal_rows += (uint64_t)take;
-            }
+        for (int v; (v = pick_victim(e, tid)) >= 0;) {
+            if (ops->lock(be, tid, v))
+                return -1;
+            int h = atomic_load_explicit(&e->q[v].head, memory_order_relaxed);
+            int t = atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
+            int take = SW_MIN(S, t - h);
+            if (take > 0)
+                atomic_store_explicit(&e->q[v].tail, t - take, memory_order_relaxed);
+            ops->unlock(be, tid, v);
+            if (take <= 0)
+                continue;
+            do_rows(e, tid, t - take, t, 1);
+            e->work[tid].steals++;
+            e->work[tid].steal_rows += (uint64_t)take;
         }
     }
     /* warp: my share of the area outside the footprint (CLEAR_BLOCK final
@@ -522,8 +575,10 @@ static int grow_profile(sw_engine *e, int ih, sw_error *err)
         sw_free(c);
         return -1;
     }
-    if (e->prof)
+    if (e->prof) {
         memcpy(p, e->prof, (size_t)e->prof_cap * sizeof *p);
+        memcpy(c, e->cum, (size_t)e->prof_cap * sizeof *c);   /* thieves weigh by the last partition */
+    }
     sw_free(e->prof);
     sw_free(e->cum);
     e->prof = p;
@@ -534,17 +589,18 @@ static int grow_profile(sw_engine *e, int ih, sw_error *err)
 
 static int dump_profile(const sw_engine *e, sw_error *err)
 {
-    size_t cap = 64 + (size_t)(e->prof_hi - e->prof_lo + 1) * 64, len = 0;
+    size_t cap = 64 + (size_t)(e->part_hi - e->part_lo + 1) * 64, len = 0;
     char *buf = sw_malloc(cap, 1, err);
     if (!buf)
         return -1;
     len += (size_t)snprintf(buf + len, cap - len, "row,cost,cumulative,thread\n");
     int t = 0;
-    for (int v = e->prof_lo; v < e->prof_hi; v++) {
+    for (int v = e->part_lo; v < e->part_hi; v++) {
         while (t < e->P - 1 && v >= e->raw_bounds[t + 1])
             t++;
-        len += (size_t)snprintf(buf + len, cap - len, "%d,%llu,%llu,%d\n", v,
-                                (unsigned long long)e->prof[v], (unsigned long long)e->cum[v], t);
+        const uint64_t c = e->cum[v] - (v > e->part_lo ? e->cum[v - 1] : 0);
+        len += (size_t)snprintf(buf + len, cap - len, "%d,%llu,%llu,%d\n", v, (unsigned long long)c,
+                                (unsigned long long)e->cum[v], t);
     }
     int rc = sw_write_file_atomic(e->cfg.dump_profile, buf, len, err);
     sw_free(buf);
@@ -577,13 +633,29 @@ int sw_engine_render(sw_engine *e, const sw_view *view, sw_error *err)
                                   memory_order_relaxed);
         }
     } else if (is_new(k)) {
-        int profiled = k != SW_VAR_NEW_NOPROFILE && e->frames_done % e->profile_k == 0;
-        e->info.profiled = profiled;
+        /* a profile or partition of another intermediate image (the
+         * principal axis or direction changed) describes other scanlines */
+        const int geom = 2 * r->f.c + (r->f.k_step > 0);
+        if (e->have_profile && e->prof_geom != geom)
+            e->have_profile = 0;
+        if (e->have_partition && e->part_geom != geom)
+            e->have_partition = e->have_cum = 0;
         e->need_partition = k != SW_VAR_NEW_NOPROFILE && e->have_profile;
-        if (!e->need_partition && (!e->have_partition || k == SW_VAR_NEW_NOPROFILE)) {
+        const int equal = !e->need_partition && (!e->have_partition || k == SW_VAR_NEW_NOPROFILE);
+        if (equal) {
             /* no profile yet (or never): equal row counts */
             for (int t = 0; t <= P; t++)
                 e->raw_bounds[t] = r->row_lo + (int)((int64_t)rows * t / P);
+        }
+        /* profile every k frames, and a frame that has no partition to go
+         * by, so that the next one has */
+        e->info.profiled = k != SW_VAR_NEW_NOPROFILE &&
+                           (equal || e->frames_done - e->last_profile >= e->profile_k);
+        if ((e->info.profiled || e->need_partition) && grow_profile(e, ih, err) != 0)
+            return -1;
+        if (e->need_partition) {
+            e->part_lo = r->row_lo;
+            e->part_hi = r->row_hi;
         }
         if (!e->need_partition) {
             new_bounds(e);
@@ -602,22 +674,21 @@ int sw_engine_render(sw_engine *e, const sw_view *view, sw_error *err)
         return sw_error_set(err, "a worker failed (status %d); the frame was stopped", rc);
     }
     if (is_new(k)) {
+        const int geom = 2 * r->f.c + (r->f.k_step > 0);
         if (e->need_partition) {
             e->have_profile = 0;
-            e->have_partition = 1;
+            e->have_partition = e->have_cum = 1;
+            e->part_geom = geom;
             if (e->cfg.dump_profile[0] && dump_profile(e, err) != 0)
                 return -1;
         }
         if (e->info.profiled) {
-            uint64_t p0 = sw_now_ns();
-            if (grow_profile(e, ih, err) != 0)
-                return -1;
-            for (int v = r->row_lo; v < r->row_hi; v++)
-                e->prof[v] = sw_row_cost(&r->work[v]);
+            /* the rows' costs were written by the threads that composited them */
             e->prof_lo = r->row_lo;
             e->prof_hi = r->row_hi;
+            e->prof_geom = geom;
+            e->last_profile = e->frames_done;
             e->have_profile = 1;
-            e->info.profile_copy_ns = sw_now_ns() - p0;
         }
     }
     e->info.row_lo = r->row_lo;

@@ -86,7 +86,6 @@ typedef struct sw_frame_info {
     int partitioned;           /* a new partition was computed from a profile */
     int chunk, steal_chunk;    /* values used */
     uint64_t setup_ns;         /* serial per-frame set-up (factorization, tables) */
-    uint64_t profile_copy_ns;  /* serial copy of the profile after a profiled frame */
     uint64_t frame_ns;         /* wall time of the frame (set-up included) */
     int row_lo, row_hi, ih, iw;
 } sw_frame_info;

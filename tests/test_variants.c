@@ -25,9 +25,11 @@
 #define IMG 96
 
 /* Oblique and axis views: (principal axis, direction) covers all six
- * combinations for the matrix datasets; view_coverage asserts it. */
+ * combinations for the matrix datasets; view_coverage asserts it. Two
+ * consecutive pairs share their geometry (60,0 and 90,45; 0,60 and 45,45),
+ * so the new variant partitions from a profile there. */
 static const char *const path_views[] = {
-    "0,0", "60,0", "0,60", "90,45", "45,45", "+x", "-y", "200,10",
+    "0,0", "60,0", "90,45", "0,60", "45,45", "+x", "-y", "200,10",
 };
 #define NVIEWS ((int)SW_ARRAY_LEN(path_views))
 
@@ -164,6 +166,41 @@ static void view_coverage(const refset *rs, int seen[3][2])
     }
 }
 
+/* Frames of the view list that the new variant partitions from a profile
+ * (sw_variants.c): a profile and a partition hold for the intermediate
+ * image they were made in (principal axis and direction); a frame with no
+ * partition for its view is profiled, as is every k-th frame after the last
+ * profile; the frame after a profile of its view's geometry partitions. */
+static int expected_partitions(const refset *rs, int k)
+{
+    int have_prof = 0, prof_geom = -1, have_part = 0, part_geom = -1, last = 0, n = 0;
+    for (int i = 0; i < rs->nviews; i++) {
+        sw_factor f;
+        sw_error err;
+        assert_int_equal(sw_factor_compute(&f, &rs->views[i], rs->r.dim, rs->r.spacing, rs->r.opts.image_w,
+                                           rs->r.opts.image_h, &err), 0);
+        const int geom = 2 * f.c + (f.k_step > 0);
+        if (have_prof && prof_geom != geom)
+            have_prof = 0;
+        if (have_part && part_geom != geom)
+            have_part = 0;
+        const int need = have_prof, equal = !need && !have_part;
+        const int profiled = equal || i - last >= k;
+        if (need) {
+            n++;
+            have_prof = 0;
+            have_part = 1;
+            part_geom = geom;
+        }
+        if (profiled) {
+            have_prof = 1;
+            prof_geom = geom;
+            last = i;
+        }
+    }
+    return n;
+}
+
 static void matrix(const char *dataset, int visible_grad)
 {
     refset rs;
@@ -200,8 +237,9 @@ static void matrix(const char *dataset, int visible_grad)
                          sw_variant_names[cfg.kind], cfg.threads, chunk_sizes[c]);
                 int np = check_config(&rs, &cfg, what);
                 if (cfg.kind == SW_VAR_NEW || cfg.kind == SW_VAR_NEW_NOSTEAL) {
-                    /* k = 1: frames 1..n-1 re-partition; k = 2: every other */
-                    assert_int_equal(np, c % 2 ? NVIEWS / 2 : NVIEWS - 1);
+                    /* k = 1: every frame after one of the same geometry
+                     * re-partitions; k = 2: about every other */
+                    assert_int_equal(np, expected_partitions(&rs, c % 2 ? 2 : 1));
                     partitioned += np;
                 } else {
                     assert_int_equal(np, 0);
@@ -349,7 +387,8 @@ static void test_empty_volume(void **state)
     cfg.kind = SW_VAR_NEW;
     cfg.threads = 3;
     cfg.profile_every = 0;
-    assert_int_equal(check_config(&rs, &cfg, "empty new P=3"), NVIEWS - 1);
+    assert_int_equal(check_config(&rs, &cfg, "empty new P=3"), expected_partitions(&rs, 1));
+    assert_true(expected_partitions(&rs, 1) > 0);
     refset_free(&rs);
 }
 
@@ -488,7 +527,8 @@ static void test_dump_profile(void **state)
     refset rs;
     sw_render_opts o;
     opts_for_test(&o, 0);
-    refset_init(&rs, "mri-brain-128", &o, path_views, 2);
+    static const char *const views[] = { "0,0", "10,0" };   /* one principal axis */
+    refset_init(&rs, "mri-brain-128", &o, views, 2);
     const int P = 3;
     sw_variant_config cfg;
     sw_variant_config_default(&cfg);
@@ -500,10 +540,11 @@ static void test_dump_profile(void **state)
     sw_engine *e = sw_engine_create(&rs.r, &cfg, &err);
     assert_non_null(e);
     assert_int_equal(sw_engine_render(e, &rs.views[0], &err), 0);
-    int lo = sw_engine_frame(e)->row_lo, hi = sw_engine_frame(e)->row_hi;
-    /* the dump comes with the first partition: the profile of frame 0 */
+    /* the dump comes with the first partition: the profile of frame 0 over
+     * frame 1's covered rows */
     assert_int_equal(sw_engine_render(e, &rs.views[1], &err), 0);
     assert_int_equal(sw_engine_frame(e)->partitioned, 1);
+    int lo = sw_engine_frame(e)->row_lo, hi = sw_engine_frame(e)->row_hi;
     FILE *fp = fopen(cfg.dump_profile, "r");
     assert_non_null(fp);
     char line[256];
