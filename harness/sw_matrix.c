@@ -363,7 +363,7 @@ static int uses_chunk(const char *variant)
 
 static int uses_steal(const char *variant)
 {
-    return !strcmp(variant, "new") || !strcmp(variant, "new-noprofile");
+    return !strcmp(variant, "new") || !strcmp(variant, "new-noprofile") || !strcmp(variant, "new-serialpart");
 }
 
 static void cell_id(const sw_matrix *m, sw_matrix_cell *c)

@@ -118,7 +118,7 @@ static const struct { int id, group, has_arg; const char *name, *arg, *help; } t
     { O_RGB, SW_OPT_RENDER, 0, "rgb", NULL, "composite three colour channels (default grey)" },
     { O_MAXOP, SW_OPT_RENDER, 1, "max-ray-opacity", "A", "early ray termination threshold (default 0.95)" },
     { O_MINOP, SW_OPT_RENDER, 1, "min-voxel-opacity", "A", "voxels below are transparent (default 0.05)" },
-    { O_VARIANT, SW_OPT_PARALLEL, 1, "variant", "V", "serial|old|new|new-noprofile|new-nosteal|old-nosteal" },
+    { O_VARIANT, SW_OPT_PARALLEL, 1, "variant", "V", "serial|old|new|new-noprofile|new-nosteal|old-nosteal|new-serialpart" },
     { O_THREADS, SW_OPT_PARALLEL, 1, "threads", "P", "worker threads (default 1)" },
     { O_CHUNK, SW_OPT_PARALLEL, 1, "chunk", "N", "old: scanlines per task chunk, or auto = tuned (default: model)" },
     { O_STEAL, SW_OPT_PARALLEL, 1, "steal-chunk", "N", "new: scanlines per steal, or auto = tuned (default: model)" },

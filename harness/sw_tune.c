@@ -474,7 +474,8 @@ const char *sw_tune_chunk_key(sw_variant_kind kind)
     case SW_VAR_OLD:
     case SW_VAR_OLD_NOSTEAL: return "chunk";
     case SW_VAR_NEW:
-    case SW_VAR_NEW_NOPROFILE: return "steal_chunk";
+    case SW_VAR_NEW_NOPROFILE:
+    case SW_VAR_NEW_SERIALPART: return "steal_chunk";
     default: return NULL;
     }
 }

@@ -441,7 +441,7 @@ int sw_cmd_tune(int argc, char **argv)
         return sw_cmd_fail("tune", &err);
     const char *key = sw_tune_chunk_key(vc.kind);
     if (!key) {
-        sw_error_usage(&err, "--variant %s has no chunk size to tune (old, old-nosteal, new, new-noprofile do)",
+        sw_error_usage(&err, "--variant %s has no chunk size to tune (old, old-nosteal, new, new-noprofile, new-serialpart do)",
                        o.variant);
         return sw_cmd_fail("tune", &err);
     }

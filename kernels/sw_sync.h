@@ -12,6 +12,7 @@
 #ifndef SW_SYNC_H
 #define SW_SYNC_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 typedef enum sw_phase {
@@ -50,6 +51,18 @@ typedef struct sw_work_count {
     uint64_t warped;                           /* final pixels warped */
 } sw_work_count;
 
+/* The engine's own shared data (kernels/sw_variants.c), for a backend that
+ * traces it (the trace op below): each region is one array of the engine,
+ * an offset is in bytes from its start. */
+typedef enum sw_book_region {
+    SW_BOOK_QUEUES = 0,        /* per-thread task queues (head, tail), 64 bytes apart */
+    SW_BOOK_PROFILE,           /* cost per intermediate row, 8 bytes a row */
+    SW_BOOK_CUMULATIVE,        /* the cumulative profile, 8 bytes a row */
+    SW_BOOK_PARTIALS,          /* per-thread block sums of the prefix sum */
+    SW_BOOK_BOUNDS,            /* partition and warp band bounds, 4 bytes each */
+    SW_BOOK_COUNT
+} sw_book_region;
+
 typedef struct sw_sync_ops {
     /* Runs fn(arg, tid) on every worker (tid 0..P-1) and returns when all
      * are done: 0, or the first non-zero status a worker returned. */
@@ -70,9 +83,18 @@ typedef struct sw_sync_ops {
     /* Per-thread times of the last run(). */
     const sw_thread_times *(*times)(void *be, int tid);
     int  (*nthreads)(void *be);
-    /* Optional (NULL: not called; the native backend measures time
-     * instead): reports work tid did since its last call. */
+    /* Optional (NULL: not called): reports work tid did since its last
+     * call (the native team keeps the warped pixels for its busy model; the
+     * simulator charges busy time in its traced kernels instead). */
     void (*work)(void *be, int tid, const sw_work_count *w);
+    /* Optional, NULL natively (where each call site costs one predictable
+     * test, and none sits in a per-pixel loop): the engine's bookkeeping as
+     * it runs, for a backend that simulates it. tid read (is_write 0) or
+     * wrote `bytes` bytes at `offset` of `region` after executing about
+     * `instructions` instructions of its own (profile writes, prefix sum,
+     * partition search, task-queue operations, steals). */
+    void (*book)(void *be, int tid, sw_book_region region, size_t offset, size_t bytes, int is_write,
+                 uint32_t instructions);
 } sw_sync_ops;
 
 typedef struct sw_sync {

@@ -8,7 +8,7 @@
 #include <string.h>
 
 const char *const sw_variant_names[SW_VAR_COUNT] = {
-    "serial", "old", "new", "new-noprofile", "new-nosteal", "old-nosteal",
+    "serial", "old", "new", "new-noprofile", "new-nosteal", "old-nosteal", "new-serialpart",
 };
 const char *const sw_chunk_source_names[3] = { "given", "model", "tuned" };
 const char *const sw_phase_names[SW_PH_COUNT] = { "composite", "warp", "profile", "partition" };
@@ -25,7 +25,8 @@ int sw_variant_parse(const char *name, sw_variant_kind *out, sw_error *err)
             *out = (sw_variant_kind)i;
             return 0;
         }
-    return sw_error_usage(err, "--variant '%s': expected serial, old, new, new-noprofile, new-nosteal or old-nosteal", name);
+    return sw_error_usage(err, "--variant '%s': expected serial, old, new, new-noprofile, new-nosteal, old-nosteal "
+                               "or new-serialpart", name);
 }
 
 void sw_variant_config_default(sw_variant_config *c)
@@ -81,6 +82,9 @@ struct sw_engine {
     int prof_geom, part_geom;
     int last_profile;          /* frames_done of the last profiled frame */
     int have_profile, need_partition, have_partition, have_cum;
+    /* new-serialpart: the chain of boundary searches (flags chain_flag + t) */
+    int chain_flag, chain_row;
+    uint64_t chain_total, chain_before;
     int *bounds;               /* P + 1: composite ranges of this frame */
     int *raw_bounds;           /* P + 1: partition before clamping to the covered rows */
     int *wbounds;              /* P + 1: warp bands */
@@ -91,7 +95,35 @@ struct sw_engine {
 
 static int is_new(sw_variant_kind k)
 {
-    return k == SW_VAR_NEW || k == SW_VAR_NEW_NOPROFILE || k == SW_VAR_NEW_NOSTEAL;
+    return k == SW_VAR_NEW || k == SW_VAR_NEW_NOPROFILE || k == SW_VAR_NEW_NOSTEAL || k == SW_VAR_NEW_SERIALPART;
+}
+
+/* The engine's bookkeeping, for a backend that simulates it (sw_sync.h,
+ * book; NULL natively). The instruction counts are those of the code at
+ * each call site, by inspection of its compiled loop (x86-64, -O2): a queue
+ * operation's loads, compare and store; a prefix-sum or search step; a
+ * profile entry (sw_row_cost: three multiply-adds and a store). */
+enum {
+    BOOK_QUEUE_OP = 6,         /* read head and tail, compare, store one */
+    BOOK_PROBE = 8,            /* a thief weighing one victim's range */
+    BOOK_SUM_ROW = 3,          /* one row of a prefix-sum pass */
+    BOOK_SEARCH_STEP = 6,      /* one step of the partition's binary search */
+    BOOK_PROFILE_ROW = 8,      /* one profile entry */
+    BOOK_WALK_ROW = 5,         /* one row of the serial partition's walk */
+};
+/* Offsets of the three bound arrays in SW_BOOK_BOUNDS (P <= 1024). */
+enum { BOOK_RAW_BOUNDS = 0, BOOK_BOUNDS = 4096, BOOK_WBOUNDS = 8192 };
+
+static inline void book(const sw_engine *e, int tid, sw_book_region g, size_t off, size_t bytes, int w,
+                        uint32_t instructions)
+{
+    if (e->sync.ops->book)
+        e->sync.ops->book(e->sync.be, tid, g, off, bytes, w, instructions);
+}
+
+static inline size_t qoff(int t, int tail)
+{
+    return (size_t)t * sizeof(queue) + (tail ? sizeof(_Atomic int) : 0);
 }
 
 sw_engine *sw_engine_new(sw_renderer *r, const sw_variant_config *cfg, sw_sync sync, sw_error *err)
@@ -187,9 +219,14 @@ static void do_rows(sw_engine *e, int tid, int v0, int v1, int set_flags)
     sw_composite_rows(r, &e->scratch[tid], v0, v1);
     sw_thread_work *w = &e->work[tid];
     w->rows += (uint64_t)(v1 - v0);
-    if (e->info.profiled)
+    if (e->info.profiled) {
+        e->sync.ops->phase(e->sync.be, tid, SW_PH_PROFILE);
         for (int v = v0; v < v1; v++)
             e->prof[v] = sw_row_cost(&r->work[v]);
+        book(e, tid, SW_BOOK_PROFILE, (size_t)v0 * 8, (size_t)(v1 - v0) * 8, 1,
+             (uint32_t)(BOOK_PROFILE_ROW * (v1 - v0)));
+        e->sync.ops->phase(e->sync.be, tid, SW_PH_COMPOSITE);
+    }
     if (e->sync.ops->work) {
         /* a simulated backend's busy time, before the flags publish the rows */
         sw_work_count wc = { 0, 0, 0, 0, 0 };
@@ -253,8 +290,11 @@ static int old_frame(sw_engine *e, int tid)
             return -1;
         int h = atomic_load_explicit(&e->q[tid].head, memory_order_relaxed);
         int ok = h < atomic_load_explicit(&e->q[tid].tail, memory_order_relaxed);
-        if (ok)
+        book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 8, 0, BOOK_QUEUE_OP);
+        if (ok) {
             atomic_store_explicit(&e->q[tid].head, h + 1, memory_order_relaxed);
+            book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 4, 1, 1);
+        }
         ops->unlock(be, tid, tid);
         if (!ok)
             break;
@@ -265,15 +305,20 @@ static int old_frame(sw_engine *e, int tid)
     for (int d = 1; steal && d < P; d++) {
         int v = (tid + d) % P;
         for (;;) {
-            if (atomic_load_explicit(&e->q[v].head, memory_order_relaxed) >=
-                atomic_load_explicit(&e->q[v].tail, memory_order_relaxed))
+            const int empty = atomic_load_explicit(&e->q[v].head, memory_order_relaxed) >=
+                              atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
+            book(e, tid, SW_BOOK_QUEUES, qoff(v, 0), 8, 0, BOOK_PROBE);
+            if (empty)
                 break;
             if (ops->lock(be, tid, v))
                 return -1;
             int t = atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
             int ok = atomic_load_explicit(&e->q[v].head, memory_order_relaxed) < t;
-            if (ok)
+            book(e, tid, SW_BOOK_QUEUES, qoff(v, 0), 8, 0, BOOK_QUEUE_OP);
+            if (ok) {
                 atomic_store_explicit(&e->q[v].tail, t - 1, memory_order_relaxed);
+                book(e, tid, SW_BOOK_QUEUES, qoff(v, 1), 4, 1, 1);
+            }
             ops->unlock(be, tid, v);
             if (!ok)
                 break;
@@ -298,7 +343,10 @@ static int old_frame(sw_engine *e, int tid)
 
 /* ---- new ---- */
 
-int sw_partition_boundary(const uint64_t *cum, int n, uint64_t total, int t, int P)
+/* sw_partition_boundary, each probe of cum booked for e's backend when e
+ * is given (cum[0] is row `row0` of the engine's cumulative profile). */
+static int boundary_search(const uint64_t *cum, int n, uint64_t total, int t, int P, const sw_engine *e, int tid,
+                           int row0)
 {
     if (n <= 0)
         return 0;
@@ -309,11 +357,21 @@ int sw_partition_boundary(const uint64_t *cum, int n, uint64_t total, int t, int
     int a = 0, z = n - 1;                       /* first row with cum >= target */
     while (a < z) {
         int m = a + (z - a) / 2;
+        if (e)
+            book(e, tid, SW_BOOK_CUMULATIVE, (size_t)(row0 + m) * 8, 8, 0, BOOK_SEARCH_STEP);
         if (cum[m] >= target) z = m; else a = m + 1;
     }
     /* boundary after row a or before it, whichever cumulative cost is closer */
     uint64_t before = a > 0 ? cum[a - 1] : 0;
+    if (e)
+        book(e, tid, SW_BOOK_CUMULATIVE, (size_t)(row0 + (a > 0 ? a - 1 : 0)) * 8, a > 0 ? 16 : 8, 0,
+             BOOK_SEARCH_STEP);
     return (cum[a] - target < target - before) ? a + 1 : a;
+}
+
+int sw_partition_boundary(const uint64_t *cum, int n, uint64_t total, int t, int P)
+{
+    return boundary_search(cum, n, total, t, P, NULL, 0, 0);
 }
 
 int sw_partition_equal_cost(const uint64_t *cost, int n, int P, int *bounds)
@@ -352,6 +410,18 @@ static inline uint64_t prof_cost(const sw_engine *e, int v)
     return e->prof[x < e->prof_lo ? e->prof_lo : x >= e->prof_hi ? e->prof_hi - 1 : x];
 }
 
+/* Books the profile entries prof_cost reads for rows [v0, v1). */
+static void book_profile_reads(const sw_engine *e, int tid, int v0, int v1)
+{
+    const int pn = e->prof_hi - e->prof_lo, n = e->part_hi - e->part_lo;
+    if (v1 <= v0 || pn <= 0 || n <= 0 || !e->sync.ops->book)
+        return;
+    const int x0 = e->prof_lo + (int)(((int64_t)(v0 - e->part_lo) * pn + pn / 2) / n);
+    const int x1 = e->prof_lo + (int)(((int64_t)(v1 - 1 - e->part_lo) * pn + pn / 2) / n);
+    const int a = SW_MIN(SW_MAX(x0, e->prof_lo), e->prof_hi - 1), b = SW_MIN(SW_MAX(x1, e->prof_lo), e->prof_hi - 1);
+    book(e, tid, SW_BOOK_PROFILE, (size_t)a * 8, (size_t)(b - a + 1) * 8, 0, (uint32_t)(BOOK_SUM_ROW * (v1 - v0)));
+}
+
 /* Parallel prefix sum of the profile over this frame's covered rows into
  * cum[], then each thread finds its own boundary by binary search: the row
  * whose cumulative cost is closest to total * t / P. Three barriers; only
@@ -366,25 +436,94 @@ static int new_partition(sw_engine *e, int tid)
     uint64_t s = 0;
     for (int v = b0; v < b1; v++)
         s += prof_cost(e, v);
+    book_profile_reads(e, tid, b0, b1);
     e->partial[tid + 1] = s;
+    book(e, tid, SW_BOOK_PARTIALS, (size_t)(tid + 1) * 8, 8, 1, 1);
     if (ops->barrier(be, tid))
         return -1;
     uint64_t off = 0;
     for (int t = 1; t <= tid; t++)
         off += e->partial[t];
+    if (tid > 0)
+        book(e, tid, SW_BOOK_PARTIALS, 8, (size_t)tid * 8, 0, (uint32_t)(2 * tid));
     for (int v = b0; v < b1; v++) {
         off += prof_cost(e, v);
         e->cum[v] = off;
     }
+    book_profile_reads(e, tid, b0, b1);
+    if (b1 > b0)
+        book(e, tid, SW_BOOK_CUMULATIVE, (size_t)b0 * 8, (size_t)(b1 - b0) * 8, 1, 0);
     if (ops->barrier(be, tid))
         return -1;
     ops->phase(be, tid, SW_PH_PARTITION);
     uint64_t total = n > 0 ? e->cum[lo + n - 1] : 0;
+    if (n > 0)
+        book(e, tid, SW_BOOK_CUMULATIVE, (size_t)(lo + n - 1) * 8, 8, 0, 2);
     if (tid == 0) {
         e->raw_bounds[0] = lo;
         e->raw_bounds[P] = lo + n;
+        book(e, tid, SW_BOOK_BOUNDS, BOOK_RAW_BOUNDS, 4, 1, 1);
+        book(e, tid, SW_BOOK_BOUNDS, BOOK_RAW_BOUNDS + (size_t)P * 4, 4, 1, 1);
     } else {
-        e->raw_bounds[tid] = lo + sw_partition_boundary(e->cum + lo, n, total, tid, P);
+        e->raw_bounds[tid] = lo + boundary_search(e->cum + lo, n, total, tid, P, e, tid, lo);
+        book(e, tid, SW_BOOK_BOUNDS, BOOK_RAW_BOUNDS + (size_t)tid * 4, 4, 1, 2);
+    }
+    if (ops->barrier(be, tid))
+        return -1;
+    return 0;
+}
+
+/* The serial partition (the paper's section 4.3, the way it is not done):
+ * without a cumulative profile a thread knows where its range ends only
+ * from where the previous one's ended, so the boundaries are found one
+ * after the other: thread 0 sums the profile, then each thread in turn waits
+ * for its start (a completion flag past the rows' flags), walks the profile
+ * from there to its share and hands the end on. The boundaries are those of
+ * the parallel search (the same closest-row rule). */
+static int new_partition_serial(sw_engine *e, int tid)
+{
+    const sw_sync_ops *ops = e->sync.ops;
+    void *be = e->sync.be;
+    const int P = e->P, lo = e->part_lo, n = e->part_hi - e->part_lo, f0 = e->chain_flag;
+    ops->phase(be, tid, SW_PH_PARTITION);
+    if (tid == 0) {
+        uint64_t total = 0;
+        for (int v = lo; v < lo + n; v++)
+            total += prof_cost(e, v);
+        book_profile_reads(e, tid, lo, lo + n);
+        e->chain_total = total;
+        e->chain_row = 0;
+        e->chain_before = 0;
+        e->raw_bounds[0] = lo;
+        e->raw_bounds[P] = lo + n;
+        book(e, tid, SW_BOOK_BOUNDS, BOOK_RAW_BOUNDS, 4, 1, 1);
+    } else if (ops->flag_wait(be, tid, f0 + tid, e->frame_no)) {
+        return -1;
+    }
+    if (tid + 1 < P) {
+        /* from the row where the previous search stopped to the first whose
+         * cumulative cost reaches this boundary's target */
+        const uint64_t total = e->chain_total;
+        const uint64_t target = (uint64_t)(((unsigned __int128)total * (unsigned)(tid + 1)) / (unsigned)P);
+        int a = e->chain_row;
+        uint64_t before = e->chain_before;
+        const int a0 = a;
+        if (n > 0 && total > 0) {
+            while (a < n - 1 && before + prof_cost(e, lo + a) < target) {
+                before += prof_cost(e, lo + a);
+                a++;
+            }
+            const uint64_t at = before + prof_cost(e, lo + a);
+            e->raw_bounds[tid + 1] = lo + ((at - target < target - before) ? a + 1 : a);
+        } else {
+            e->raw_bounds[tid + 1] = lo + (int)((int64_t)n * (tid + 1) / P);
+        }
+        book_profile_reads(e, tid, lo + a0, lo + a + 1);
+        book(e, tid, SW_BOOK_BOUNDS, BOOK_RAW_BOUNDS + (size_t)(tid + 1) * 4, 4, 1,
+             (uint32_t)(BOOK_WALK_ROW * (a - a0 + 1)));
+        e->chain_row = a;
+        e->chain_before = before;
+        ops->flag_set(be, tid, f0 + tid + 1, e->frame_no);
     }
     if (ops->barrier(be, tid))
         return -1;
@@ -417,6 +556,13 @@ static int pick_victim(const sw_engine *e, int tid)
         const int v = (tid + d) % e->P;
         const int h = atomic_load_explicit(&e->q[v].head, memory_order_relaxed);
         const int t = atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
+        book(e, tid, SW_BOOK_QUEUES, qoff(v, 0), 8, 0, BOOK_PROBE);
+        if (e->have_cum && t > h && e->part_hi > e->part_lo) {
+            const int a = SW_MIN(SW_MAX(h - 1, e->part_lo), e->part_hi - 1);
+            const int b = SW_MIN(SW_MAX(t - 1, e->part_lo), e->part_hi - 1);
+            book(e, tid, SW_BOOK_CUMULATIVE, (size_t)a * 8, 8, 0, 0);
+            book(e, tid, SW_BOOK_CUMULATIVE, (size_t)b * 8, 8, 0, 0);
+        }
         const uint64_t w = remaining_cost(e, h, t);
         if (w > wbest) {
             wbest = w;
@@ -462,17 +608,24 @@ static int new_frame(sw_engine *e, int tid)
     void *be = e->sync.be;
     const int P = e->P;
     if (e->need_partition) {
-        if (new_partition(e, tid))
+        if (e->cfg.kind == SW_VAR_NEW_SERIALPART ? new_partition_serial(e, tid) : new_partition(e, tid))
             return -1;
         if (tid == 0)
             e->info.partitioned = 1;
-        /* every thread derives the same bounds; each sets up its own queue */
-        if (tid == 0)
+        /* one thread clamps the bounds and derives the warp bands; each sets
+         * up its own queue */
+        if (tid == 0) {
             new_bounds(e);
+            book(e, tid, SW_BOOK_BOUNDS, BOOK_RAW_BOUNDS, (size_t)(P + 1) * 4, 0, (uint32_t)(4 * P));
+            book(e, tid, SW_BOOK_BOUNDS, BOOK_BOUNDS, (size_t)(P + 1) * 4, 1, (uint32_t)(2 * P));
+            book(e, tid, SW_BOOK_BOUNDS, BOOK_WBOUNDS, (size_t)(P + 1) * 4, 1, (uint32_t)(6 * P));
+        }
         if (ops->barrier(be, tid))
             return -1;
         atomic_store_explicit(&e->q[tid].head, e->bounds[tid], memory_order_relaxed);
         atomic_store_explicit(&e->q[tid].tail, e->bounds[tid + 1], memory_order_relaxed);
+        book(e, tid, SW_BOOK_BOUNDS, BOOK_BOUNDS + (size_t)tid * 4, 8, 0, 2);
+        book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 8, 1, 2);
         if (ops->barrier(be, tid))
             return -1;
     }
@@ -489,8 +642,11 @@ static int new_frame(sw_engine *e, int tid)
         int h = atomic_load_explicit(&e->q[tid].head, memory_order_relaxed);
         int t = atomic_load_explicit(&e->q[tid].tail, memory_order_relaxed);
         int take = SW_MIN(OWN_BLOCK, t - h);
-        if (take > 0)
+        book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 8, 0, BOOK_QUEUE_OP);
+        if (take > 0) {
             atomic_store_explicit(&e->q[tid].head, h + take, memory_order_relaxed);
+            book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 4, 1, 1);
+        }
         ops->unlock(be, tid, tid);
         if (take <= 0)
             break;
@@ -505,8 +661,11 @@ static int new_frame(sw_engine *e, int tid)
             int h = atomic_load_explicit(&e->q[v].head, memory_order_relaxed);
             int t = atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
             int take = SW_MIN(S, t - h);
-            if (take > 0)
+            book(e, tid, SW_BOOK_QUEUES, qoff(v, 0), 8, 0, BOOK_QUEUE_OP);
+            if (take > 0) {
                 atomic_store_explicit(&e->q[v].tail, t - take, memory_order_relaxed);
+                book(e, tid, SW_BOOK_QUEUES, qoff(v, 1), 4, 1, 1);
+            }
             ops->unlock(be, tid, v);
             if (take <= 0)
                 continue;
@@ -525,6 +684,7 @@ static int new_frame(sw_engine *e, int tid)
             e->work[tid].cleared += sw_warp_clear_on(r, &e->scratch[tid], y, SW_MIN(H, y + CLEAR_BLOCK));
     }
     const int b0 = e->wbounds[tid], b1 = e->wbounds[tid + 1];
+    book(e, tid, SW_BOOK_BOUNDS, BOOK_WBOUNDS + (size_t)tid * 4, 8, 0, 2);
     for (int c0 = b0; c0 < b1;) {
         /* as many blocks as are composited already, in one warp call (a
          * band block's final pixels lie along a slanted strip that crosses
@@ -618,8 +778,10 @@ int sw_engine_render(sw_engine *e, const sw_view *view, sw_error *err)
     memset(&e->info, 0, sizeof e->info);
     memset(e->work, 0, (size_t)P * sizeof *e->work);
     e->frame_no++;
-    if (ops->ensure(e->sync.be, P, ih) != 0)
-        return sw_error_set(err, "out of memory for %d completion flags", ih);
+    /* a completion flag per row, then the serial partition's P */
+    if (ops->ensure(e->sync.be, P, ih + P) != 0)
+        return sw_error_set(err, "out of memory for %d completion flags", ih + P);
+    e->chain_flag = ih;
     e->chunk = e->cfg.chunk > 0 ? e->cfg.chunk : sw_model_chunk_old(ih, P);
     e->steal_chunk = e->cfg.steal_chunk > 0 ? e->cfg.steal_chunk : sw_model_steal_chunk(rows, P);
     e->info.chunk = e->chunk;

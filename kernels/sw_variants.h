@@ -18,6 +18,17 @@
  *                on their completion flags.
  *  new-noprofile equal row counts, never profiled.
  *  new-nosteal   no stealing.   old-nosteal   no stealing.
+ *  new-serialpart the partition computed serially (section 4.3 of the
+ *                paper): thread t finds its end only after thread t-1 found
+ *                its own, walking the profile from there; same bounds.
+ *
+ * The new variants' profile and partition hold for the intermediate image
+ * they were made in (principal axis and compositing direction): a frame
+ * whose view changed either takes equal rows and is profiled. A partition
+ * covers the partitioned frame's covered rows, the profiled frame's stretched
+ * onto them. A thief steals from the range with the most profiled cost left.
+ * The engine's own bookkeeping (queues, profile, prefix sum, searches) is
+ * reported to a backend that simulates it (sw_sync.h, book).
  */
 #ifndef SW_VARIANTS_H
 #define SW_VARIANTS_H
@@ -32,6 +43,7 @@ typedef enum sw_variant_kind {
     SW_VAR_NEW_NOPROFILE,
     SW_VAR_NEW_NOSTEAL,
     SW_VAR_OLD_NOSTEAL,
+    SW_VAR_NEW_SERIALPART,
     SW_VAR_COUNT
 } sw_variant_kind;
 

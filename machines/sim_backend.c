@@ -27,9 +27,15 @@ struct sim_backend {
     uint64_t cycles, last_cycles;
     int runs;
     double cost_voxel, cost_run, cost_skipped, cost_warped;
-    double busy_carry[SIM_MAX_PROCS];  /* fractions of a cycle not yet charged */
+    sw_composite_fn traced_composite;  /* the traced kernel the busy wrapper runs */
     sw_error err;
 };
+
+/* The engine's bookkeeping regions (sw_sync.h, book) at fixed simulated
+ * addresses, one 2^40-byte range each, above the renderer's buffers
+ * (sim_kernels.h: (i + 1) << 36 for i < 24) and below the sync objects. */
+#define BOOK_BASE ((uintptr_t)1 << 52)
+#define BOOK_REGION(g) (BOOK_BASE + ((uintptr_t)(g) << 40))
 
 double sim_cycles_to_s(const sim_machine *m, uint64_t cycles)
 {
@@ -225,15 +231,81 @@ static int be_nthreads(void *be)
     return ((sim_backend *)be)->n;
 }
 
+/* Busy cycles of rows [v0, v1) from their work counts (sim_backend.h). */
+static double rows_busy(const sim_backend *b, const sw_renderer *r, int v0, int v1)
+{
+    uint64_t px = 0, runs = 0, sk = 0;
+    for (int v = v0; v < v1; v++) {
+        px += r->work[v].pixels;
+        runs += r->work[v].runs;
+        sk += r->work[v].skipped;
+    }
+    return b->cost_voxel * (double)px + b->cost_run * (double)runs + b->cost_skipped * (double)sk;
+}
+
+/* The compositing of rows [v0, v1) with its busy time spread over its
+ * references (sim_kernels.h): once counting the hooked references, once
+ * traced with the rows' busy cycles divided among them. Both passes compute
+ * the same rows from the same inputs (a row depends only on the view and the
+ * volume), and the counting pass makes no simulator call, so no other
+ * processor runs between the two. */
+static void busy_block(const sim_backend *b, sim_trace *t, sw_renderer *r, sw_scratch *s, int v0, int v1)
+{
+    t->counting = 1;
+    t->refs = 0;
+    b->traced_composite(r, s, v0, v1);
+    t->counting = 0;
+    const double busy = rows_busy(b, r, v0, v1);
+    if (t->refs == 0) {
+        b->traced_composite(r, s, v0, v1);
+        sim_trace_busy(t, busy);
+        return;
+    }
+    t->busy_per_ref = busy / (double)t->refs;
+    b->traced_composite(r, s, v0, v1);
+    t->busy_per_ref = 0;
+}
+
+/* Block by block of the compositing loop (sim_kernels.h), so each block's
+ * busy time is its own rows'. */
+static void busy_composite(sw_renderer *r, sw_scratch *s, int v0, int v1)
+{
+    sim_trace *t = s->trace;
+    const sim_backend *b = t->owner;
+    const int B = sim_composite_row_block > 0 ? sim_composite_row_block : 1;
+    for (int v = v0; v < v1; v += B)
+        busy_block(b, t, r, s, v, SW_MIN(v1, v + B));
+}
+
+/* The engine reports its kernels' work; here busy time is charged inside
+ * the traced kernels as they run, so the report is not needed. */
 static void be_work(void *be, int tid, const sw_work_count *w)
 {
+    (void)be;
+    (void)tid;
+    (void)w;
+}
+
+/* The engine's bookkeeping: its instructions as busy cycles (one a cycle:
+ * the machines' busy costs are for 1-CPI processors) and its reference
+ * through the cache, charged to the running phase; task-queue references
+ * are counted under the sync phase with the locks that guard them. */
+static void be_book(void *be, int tid, sw_book_region g, size_t off, size_t bytes, int is_write,
+                    uint32_t instructions)
+{
     sim_backend *b = be;
-    double c = b->busy_carry[tid] + b->cost_voxel * (double)w->pixels + b->cost_run * (double)w->runs +
-               b->cost_skipped * (double)w->skipped + b->cost_warped * (double)w->warped;
-    double whole = floor(c);
-    b->busy_carry[tid] = c - whole;
-    if (whole > 0)
-        sim_sched_advance(b->sched, (uint64_t)whole);
+    (void)tid;
+    if (instructions)
+        sim_sched_advance(b->sched, instructions);
+    if (!bytes)
+        return;
+    const int me = sim_sched_self(b->sched);
+    const sim_phase ph = sim_get_phase(b->cache, me);
+    if (g == SW_BOOK_QUEUES)
+        sim_set_phase(b->cache, me, SIM_PHASE_SYNC);
+    sim_sched_access(b->sched, BOOK_REGION(g) + off, (uint32_t)bytes, is_write);
+    if (g == SW_BOOK_QUEUES)
+        sim_set_phase(b->cache, me, ph);
 }
 
 static const sw_sync_ops sim_ops = {
@@ -250,6 +322,7 @@ static const sw_sync_ops sim_ops = {
     .times = be_times,
     .nthreads = be_nthreads,
     .work = be_work,
+    .book = be_book,
 };
 
 sim_backend *sim_backend_create(const sim_machine *m, int nprocs, const sim_view_spec *views, int nviews,
@@ -270,6 +343,8 @@ sim_backend *sim_backend_create(const sim_machine *m, int nprocs, const sim_view
         b->trace[p].sched = b->sched;
         b->trace[p].map = &b->map;
         b->trace[p].proc = p;
+        b->trace[p].warp_cycles = m->busy.pixel_warped;
+        b->trace[p].owner = b;
     }
     sim_barrier_init(b->sched, &b->bar, nprocs);
     b->cost_voxel = m->busy.voxel;
@@ -307,6 +382,8 @@ sw_sync sim_backend_sync(sim_backend *b)
 void sim_backend_attach(sim_backend *b, sw_engine *e, sw_renderer *r)
 {
     sim_kernels_install(r);
+    b->traced_composite = r->composite;
+    r->composite = busy_composite;
     b->r = r;
     for (int p = 0; p < b->n; p++)
         sw_engine_scratch(e, p)->trace = &b->trace[p];

@@ -10,17 +10,26 @@
  *   flag        a sim_flag per row plus the value it holds (the frame
  *               number); flags are cleared at the start of each run
  *   phase       composite / warp / profile / partition = the sim phases
- *   work        busy cycles: the machine's [busy] costs per unit (below)
+ *   work        not needed: busy time is charged in the traced kernels
+ *   book        the engine's bookkeeping: references through the cache
+ *               (task queues counted under phase sync), instructions as
+ *               busy cycles, one a cycle
  *   times       simulated cycles as nanoseconds at the machine's clock
  *
  * Busy cycles per unit of the kernels' work counts, from the machine's
  * [busy] section: `voxel` per composited pixel sample (resample + over of
  * one pixel in one slice: the paper's per-voxel compositing work), `run`
  * per run length walked, `pixel_skipped` per pixel jumped over through skip
- * links, `pixel_warped` per final pixel warped. Decoded voxels (table look
- * ups feeding the samples) are part of a sample's cost, not charged apart.
- * Busy time is charged after each batch of rows (or warp step) the engine
- * reports, so within a row a processor's clock moves by its stalls only.
+ * links, `pixel_warped` per final pixel the warp samples (zero fills are
+ * stores only). Decoded voxels (table look ups feeding the samples) are
+ * part of a sample's cost, not charged apart.
+ *
+ * Busy time advances as the kernels run, so arrivals at the memory system
+ * and at locks come in their order and at their times: the compositing of
+ * each row range the engine hands over runs twice, first counting its
+ * references, then traced with the range's busy cycles (exact, from its
+ * work counts) spread evenly over them (sim_kernels.h); the warp charges
+ * each row segment's sampled pixels after the segment.
  */
 #ifndef SIM_BACKEND_H
 #define SIM_BACKEND_H

@@ -5,10 +5,17 @@
 #include <string.h>
 
 /* A hooked reference of the processor whose scratch is `s`. The scheduler
- * knows which processor runs; trace->proc is kept for checks and debugging. */
+ * knows which processor runs; trace->proc is kept for checks and debugging.
+ * The busy time of the work before it is charged first (sim_kernels.h). */
 static inline void sim_trace_ref(const sw_scratch *s, const void *p, size_t n, int is_write)
 {
-    const sim_trace *t = s->trace;
+    sim_trace *t = s->trace;
+    if (t->counting) {
+        t->refs++;
+        return;
+    }
+    if (t->busy_per_ref > 0)
+        sim_trace_busy(t, t->busy_per_ref);
     sim_sched_access(t->sched, sim_addr_map_translate(t->map, (uintptr_t)p), (uint32_t)n, is_write);
 }
 
@@ -46,9 +53,15 @@ void sim_addr_map_renderer(sim_addr_map *m, const sw_renderer *r)
 
 #define SW_TRACE_R(p, n) sim_trace_ref(s, (p), (n), 0)
 #define SW_TRACE_W(p, n) sim_trace_ref(s, (p), (n), 1)
+#define SW_WARP_WORK(n) sim_trace_busy((sim_trace *)s->trace, ((sim_trace *)s->trace)->warp_cycles * (double)(n))
 
 #define SW_COMPOSITE_PREFIX sim_composite
 #include "sw_composite_all.h"
+
+/* The compositing loop's block of rows (sw_composite_impl.h): the busy
+ * wrapper (sim_backend.c) hands it ranges of this size, which it composites
+ * exactly as one call over the whole range. */
+const int sim_composite_row_block = SW_ROW_BLOCK;
 
 #define SW_WARP_BAND_FN sim_warp_band
 #define SW_WARP_RECT_FN sim_warp_rect

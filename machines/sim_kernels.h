@@ -43,14 +43,45 @@ static inline uintptr_t sim_addr_map_translate(const sim_addr_map *m, uintptr_t 
     return a;
 }
 
-/* What sw_scratch.trace points to in the traced build. */
+/* What sw_scratch.trace points to in the traced build. The busy fields
+ * let busy time advance as the kernels run (sim_backend.c): the compositing
+ * of a row range runs twice, first counting its hooked references
+ * (`counting`: the hooks only count, nothing reaches the cache or the
+ * clock), then traced, with the range's busy cycles (its work counts times
+ * the machine's costs) spread evenly over those references, charged before
+ * each one; the warp charges `warp_cycles` per sampled pixel after each row
+ * segment (SW_WARP_WORK). */
 typedef struct sim_trace {
     sim_sched *sched;
     const sim_addr_map *map;
     int proc;
+    int counting;               /* the counting pass: hooks only count */
+    uint64_t refs;              /* hooked references counted */
+    double busy_per_ref;        /* cycles charged before each hooked reference (0: none) */
+    double busy_carry;          /* the fraction of a cycle not charged yet */
+    double warp_cycles;         /* per pixel the warp samples */
+    void *owner;                /* the backend */
 } sim_trace;
 
+/* Charges `cycles` of busy time to the running processor, whole cycles on
+ * the clock and the fraction carried to the next charge. */
+static inline void sim_trace_busy(sim_trace *t, double cycles)
+{
+    const double c = t->busy_carry + cycles;
+    if (c >= 1.0) {
+        const uint64_t w = (uint64_t)c;
+        t->busy_carry = c - (double)w;
+        sim_sched_advance(t->sched, w);
+    } else {
+        t->busy_carry = c;
+    }
+}
+
 sw_composite_fn sim_composite_select(int rgb, int shaded, int depth_cue);
+/* Rows the compositing loop takes as one block, from the first row of a
+ * call: a call split at multiples of it from its start makes the same
+ * references in the same order. */
+extern const int sim_composite_row_block;
 sw_warp_band_fn sim_warp_band_fn(void);
 sw_warp_rect_fn sim_warp_rect_fn(void);
 

@@ -185,7 +185,7 @@ static int uses_chunk(const char *v)
 
 static int uses_steal(const char *v)
 {
-    return !strcmp(v, "new") || !strcmp(v, "new-noprofile");
+    return !strcmp(v, "new") || !strcmp(v, "new-noprofile") || !strcmp(v, "new-serialpart");
 }
 
 static void round_free(rp_round *rd)

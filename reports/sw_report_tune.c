@@ -38,7 +38,7 @@ static int axis_of(const char *variant)
 {
     if (!strcmp(variant, "old") || !strcmp(variant, "old-nosteal"))
         return 0;
-    if (!strcmp(variant, "new") || !strcmp(variant, "new-noprofile"))
+    if (!strcmp(variant, "new") || !strcmp(variant, "new-noprofile") || !strcmp(variant, "new-serialpart"))
         return 1;
     return -1;
 }

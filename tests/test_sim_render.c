@@ -1,6 +1,7 @@
 /* The renderer on simulated processors (machines/sim_backend, sim_kernels):
  * same images as the native build, deterministic counts, no sharing at
- * P = 1, categories that add up. */
+ * P = 1, categories that add up; busy time exact and charged as the kernels
+ * run; the new variant's bookkeeping traced; the serial partition. */
 #include "sw_test.h"
 
 #include <string.h>
@@ -21,7 +22,21 @@ typedef struct sim_result {
     sim_counts phase[SIM_NPHASES];
     int check_rc;
     char check_msg[SW_ERROR_MAX];
+    /* time (cycles, summed over processors) and what the kernels counted */
+    uint64_t busy[SIM_NPHASES], wait[SIM_NPHASES][SIM_NWAITS];
+    double kernel_busy;            /* the rows' work counts times the machine's costs */
+    uint64_t warped;               /* pixels the warps sampled */
+    uint64_t switches;             /* the scheduler's switches between processors */
+    int bounds[FRAMES][SIM_MAX_PROCS + 1];
+    int partitioned;
 } sim_result;
+
+static void count_switch(void *arg, int proc, uint64_t clock)
+{
+    (void)proc;
+    (void)clock;
+    ++*(uint64_t *)arg;
+}
 
 static void setup_renderer(sw_renderer *r, const char *dataset)
 {
@@ -65,7 +80,9 @@ static void native_serial(const char *dataset, uint64_t *sums)
     sw_renderer_free(&r);
 }
 
-static void simulate(const char *dataset, sw_variant_kind kind, int P, const sim_machine *m, sim_result *out)
+/* profile_every < 0: the default */
+static void simulate_cfg(const char *dataset, sw_variant_kind kind, int P, double profile_every, double step,
+                         const sim_machine *m, sim_result *out)
 {
     sw_error err = { { 0 }, 0 };
     memset(out, 0, sizeof *out);
@@ -75,7 +92,9 @@ static void simulate(const char *dataset, sw_variant_kind kind, int P, const sim
     sw_variant_config_default(&vc);
     vc.kind = kind;
     vc.threads = P;
-    vc.step = 20.0;
+    vc.step = step;
+    if (profile_every >= 0)
+        vc.profile_every = profile_every;
     sim_backend *b = sim_backend_create(m, P, NULL, 1, NULL, &err);
     if (!b)
         fail_msg("%s", err.msg);
@@ -83,13 +102,32 @@ static void simulate(const char *dataset, sw_variant_kind kind, int P, const sim
     if (!e)
         fail_msg("%s", err.msg);
     sim_backend_attach(b, e, &r);
+    sim_sched_set_trace(sim_backend_sched(b), count_switch, &out->switches);
+    sw_opts o;
+    sw_opts_default(&o);
     for (int n = 0; n < FRAMES; n++) {
         sw_view v;
-        frame_view(n, &v);
+        sw_view_for_frame(&o.view, step, n, &v);
         if (sw_engine_render(e, &v, &err) != 0)
             fail_msg("frame %d: %s (%s)", n, err.msg, sim_backend_error(b));
         sw_image img = { r.opts.image_w, r.opts.image_h, r.final };
         out->checksum[n] = sw_image_checksum(&img);
+        for (int row = r.row_lo; row < r.row_hi; row++)
+            out->kernel_busy += m->busy.voxel * r.work[row].pixels + m->busy.run * r.work[row].runs +
+                                m->busy.pixel_skipped * r.work[row].skipped;
+        for (int t = 0; t < P; t++)
+            out->warped += sw_engine_work(e, t)->warped;
+        memcpy(out->bounds[n], sw_engine_bounds(e), (size_t)(P + 1) * sizeof(int));
+        out->partitioned += sw_engine_frame(e)->partitioned;
+    }
+    for (int p = 0; p < P; p++) {
+        sim_sched_times t;
+        sim_backend_totals(b, p, &t);
+        for (int ph = 0; ph < SIM_NPHASES; ph++) {
+            out->busy[ph] += t.busy[ph];
+            for (int k = 0; k < SIM_NWAITS; k++)
+                out->wait[ph][k] += t.wait[ph][k];
+        }
     }
     assert_null(sim_error(sim_backend_cache(b)));
     out->cycles = sim_backend_cycles(b);
@@ -104,6 +142,11 @@ static void simulate(const char *dataset, sw_variant_kind kind, int P, const sim
     sw_engine_free(e);
     sim_backend_destroy(b);
     sw_renderer_free(&r);
+}
+
+static void simulate(const char *dataset, sw_variant_kind kind, int P, const sim_machine *m, sim_result *out)
+{
+    simulate_cfg(dataset, kind, P, -1, 20.0, m, out);
 }
 
 static void load_dsm(sim_machine *m)
@@ -193,11 +236,89 @@ static void test_categories_sum(void **state)
     assert_true(s.total.kind[SIM_COLD] > 0);
 }
 
+/* Busy time is the kernels' work at the machine's costs, all of it (to a
+ * cycle a frame and processor: fractions carry), and it is charged as the
+ * kernels run: processors interleave at the scheduler's quantum, not at the
+ * end of each batch of rows. */
+static void test_busy_as_the_kernels_run(void **state)
+{
+    (void)state;
+    sim_machine m;
+    load_dsm(&m);
+    sim_result s;
+    simulate("mri-brain-128", SW_VAR_SERIAL, 1, &m, &s);
+    const double comp = (double)s.busy[SIM_PHASE_COMPOSITE], warp = (double)s.busy[SIM_PHASE_WARP];
+    if (!(comp >= s.kernel_busy - 2 * FRAMES && comp <= s.kernel_busy + 1))
+        fail_msg("serial composite busy %.0f cycles, the rows' work %.1f", comp, s.kernel_busy);
+    const double wexp = m.busy.pixel_warped * (double)s.warped;
+    if (!(warp >= wexp - 2 * FRAMES && warp <= wexp + 1))
+        fail_msg("serial warp busy %.0f cycles, %llu sampled pixels x %g = %.1f", warp,
+                 (unsigned long long)s.warped, m.busy.pixel_warped, wexp);
+    assert_true(s.warped > 0);
+
+    sim_result n;
+    simulate("mri-brain-128", SW_VAR_NEW, 4, &m, &n);
+    /* two processors computing side by side change places every quantum
+     * (1000 cycles) of clock (8 000 switches here); busy charged per batch
+     * of rows would switch once per batch (tens of thousands of cycles:
+     * about a hundred) */
+    const uint64_t per_proc = n.cycles;       /* makespans summed over the frames */
+    if (!(n.switches > per_proc / 2000))
+        fail_msg("%llu switches over %llu cycles of makespan", (unsigned long long)n.switches,
+                 (unsigned long long)per_proc);
+}
+
+/* The new variant's bookkeeping runs traced: profile writes and prefix sums
+ * in phase profile, the search in phase partition, with references and busy
+ * time; the task queues' references beside the locks, under sync. */
+static void test_bookkeeping_traced(void **state)
+{
+    (void)state;
+    sim_machine m;
+    load_dsm(&m);
+    sim_result s;
+    simulate_cfg("mri-brain-128", SW_VAR_NEW, 4, 0, 3.0, &m, &s);   /* profiled every frame */
+    assert_int_equal(s.partitioned, FRAMES - 1);
+    assert_true(s.phase[SIM_PHASE_PROFILE].refs > 0);
+    assert_true(s.phase[SIM_PHASE_PARTITION].refs > 0);
+    assert_true(s.busy[SIM_PHASE_PROFILE] > 0);
+    assert_true(s.busy[SIM_PHASE_PARTITION] > 0);
+    /* queue references beside the locks' own: more than the lock operations alone */
+    sim_result o;
+    simulate_cfg("mri-brain-128", SW_VAR_NEW_NOPROFILE, 4, -1, 3.0, &m, &o);
+    assert_int_equal(o.phase[SIM_PHASE_PROFILE].refs, 0);
+    assert_int_equal(o.phase[SIM_PHASE_PARTITION].refs, 0);
+    assert_true(o.phase[SIM_PHASE_SYNC].refs > 0);
+}
+
+/* new-serialpart: the same partition as new's, found one boundary after
+ * the other (each thread waits on the previous one's flag). */
+static void test_serial_partition(void **state)
+{
+    (void)state;
+    sim_machine m;
+    load_dsm(&m);
+    sim_result a, b;
+    simulate_cfg("mri-brain-128", SW_VAR_NEW, 8, 0, 3.0, &m, &a);
+    simulate_cfg("mri-brain-128", SW_VAR_NEW_SERIALPART, 8, 0, 3.0, &m, &b);
+    assert_int_equal(a.partitioned, FRAMES - 1);
+    assert_int_equal(b.partitioned, FRAMES - 1);
+    for (int n = 0; n < FRAMES; n++) {
+        assert_int_equal(a.checksum[n], b.checksum[n]);
+        assert_memory_equal(a.bounds[n], b.bounds[n], 9 * sizeof(int));
+    }
+    assert_true(b.wait[SIM_PHASE_PARTITION][SIM_WAIT_FLAG] > 0);   /* the chain */
+    assert_int_equal(a.wait[SIM_PHASE_PARTITION][SIM_WAIT_FLAG], 0);
+}
+
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_images_bit_identical),
     cmocka_unit_test(test_deterministic),
     cmocka_unit_test(test_p1_no_sharing),
     cmocka_unit_test(test_categories_sum),
+    cmocka_unit_test(test_busy_as_the_kernels_run),
+    cmocka_unit_test(test_bookkeeping_traced),
+    cmocka_unit_test(test_serial_partition),
 };
 
 SW_TEST_MAIN("sim_render", tests)

@@ -327,6 +327,45 @@ static void test_exact_views(void **state)
     refset_free(&rs);
 }
 
+/* new-serialpart on the native team: the partition found one boundary after
+ * the other is new's, frame by frame, and the images are serial's. */
+static void test_serial_partition(void **state)
+{
+    (void)state;
+    refset rs;
+    sw_render_opts o;
+    opts_for_test(&o, 0);
+    static const char *const views[] = { "0,0", "10,0", "20,0", "60,0", "70,0" };
+    refset_init(&rs, "mri-brain-128", &o, views, (int)SW_ARRAY_LEN(views));
+    static const int Ps[] = { 2, 3, 7 };
+    for (size_t p = 0; p < SW_ARRAY_LEN(Ps); p++) {
+        sw_engine *e[2];
+        sw_error err = { { 0 }, 0 };
+        for (int k = 0; k < 2; k++) {
+            sw_variant_config cfg;
+            sw_variant_config_default(&cfg);
+            cfg.kind = k ? SW_VAR_NEW_SERIALPART : SW_VAR_NEW;
+            cfg.threads = Ps[p];
+            cfg.profile_every = 0;
+            check_config(&rs, &cfg, sw_variant_names[cfg.kind]);
+            e[k] = sw_engine_create(&rs.r, &cfg, &err);
+            assert_non_null(e[k]);
+        }
+        int partitioned = 0;
+        for (int i = 0; i < rs.nviews; i++) {
+            for (int k = 0; k < 2; k++)
+                assert_int_equal(sw_engine_render(e[k], &rs.views[i], &err), 0);
+            assert_int_equal(sw_engine_frame(e[0])->partitioned, sw_engine_frame(e[1])->partitioned);
+            partitioned += sw_engine_frame(e[1])->partitioned;
+            assert_memory_equal(sw_engine_bounds(e[0]), sw_engine_bounds(e[1]), (size_t)(Ps[p] + 1) * sizeof(int));
+        }
+        assert_int_equal(partitioned, 3);       /* 10,0 20,0 and 70,0 follow a view of their geometry */
+        for (int k = 0; k < 2; k++)
+            sw_engine_destroy(e[k]);
+    }
+    refset_free(&rs);
+}
+
 /* The final-image area outside the composited footprint is cleared by every
  * thread (interleaved final rows), not by the first and last band's owners;
  * the warp's work count is sampled pixels only, never those zero fills. */
@@ -584,6 +623,7 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_more_threads_than_rows),
     cmocka_unit_test(test_exact_views),
     cmocka_unit_test(test_outside_spread),
+    cmocka_unit_test(test_serial_partition),
     cmocka_unit_test(test_empty_volume),
     cmocka_unit_test(test_chunk_larger_than_partition),
     cmocka_unit_test(test_one_thread),

@@ -356,7 +356,7 @@ static void test_engine_sweeps(void **state)
         }
     double wmin = 1e9, wmax = 0;
     static const sw_variant_kind kinds[] = {
-        SW_VAR_OLD, SW_VAR_NEW, SW_VAR_NEW_NOPROFILE, SW_VAR_NEW_NOSTEAL, SW_VAR_OLD_NOSTEAL,
+        SW_VAR_OLD, SW_VAR_NEW, SW_VAR_NEW_NOPROFILE, SW_VAR_NEW_NOSTEAL, SW_VAR_OLD_NOSTEAL, SW_VAR_NEW_SERIALPART,
     };
     static const int Ps[] = { 2, 3, 5 };
     int frames = 0, stolen = 0;
@@ -415,7 +415,7 @@ static void test_engine_sweeps(void **state)
             free(c.flags);
             free(c.fval);
         }
-    assert_int_equal(frames, 5 * 3 * NSTARTS * FRAMES);
+    assert_int_equal(frames, (int)SW_ARRAY_LEN(kinds) * 3 * NSTARTS * FRAMES);
     assert_true(stolen > 0);                 /* the schedule made thieves */
     /* the traversals' tiles bound the sampled columns differently (the
      * rectangle warp's 16 x 128 tiles are the coarsest): the same unit,
