@@ -14,6 +14,7 @@
 #include "sw_record.h"
 #include "sw_render.h"
 #include "sw_run.h"
+#include "sw_tune.h"
 #include "sw_volume.h"
 
 int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
@@ -27,6 +28,19 @@ int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer 
         sim_machine_load(c->machine, &mach, err) != 0 ||
         sim_machine_override(&mach, c->cache_size, c->line, c->assoc, err) != 0)
         return -1;
+    /* chunk = auto: the value tuned on this machine for P and the dataset
+     * (shearbench tune --machine), else the model default */
+    const char *key = sw_tune_chunk_key(vc.kind);
+    if (key && !strcmp(key, "chunk") && vc.chunk == 0)
+        vc.chunk = SW_TUNE_AUTO;
+    if (key && !strcmp(key, "steal_chunk") && vc.steal_chunk == 0)
+        vc.steal_chunk = SW_TUNE_AUTO;
+    char mkey[128];
+    sw_tune_sim_machine_key(mach.name, c->cache_size, c->line, c->assoc, mkey, sizeof mkey);
+    if (sw_tune_sim_resolve(&vc, mkey, vi->name, err) != 0)
+        return -1;
+    if (key)
+        *(!strcmp(key, "chunk") ? &o.chunk : &o.steal_chunk) = !strcmp(key, "chunk") ? vc.chunk : vc.steal_chunk;
     sim_view_spec views[SIM_MAX_VIEWS];
     int nviews = 1 + m->nsweep;
     memset(views, 0, sizeof views);
@@ -50,6 +64,7 @@ int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer 
     res.frames = N;
     res.reps = 1;
     res.threads = P;
+    res.chunk_source = vc.chunk_source;
     res.frame_ms = calloc((size_t)N, sizeof *res.frame_ms);
     res.thread = calloc((size_t)P, sizeof *res.thread);
     st = calloc(1, sizeof *st);

@@ -24,7 +24,8 @@
  *
  * Store: $XDG_CONFIG_HOME/shearbench/tuned-<hostname>.ini (else
  * ~/.config/...), human-readable INI, one section per variant, thread
- * count and dataset size class, rewritten atomically.
+ * count and dataset size class, rewritten atomically. Chunk sizes tuned on
+ * simulated machines have a store of their own (below).
  */
 #ifndef SW_TUNE_H
 #define SW_TUNE_H
@@ -154,5 +155,46 @@ sw_chunk_source sw_tune_config_source(const sw_variant_config *vc);
  * field through sw_tune_lookup; an unused field to 0) and sets
  * vc->chunk_source. A config without auto fields only gets its source set. */
 int sw_tune_resolve(sw_variant_config *vc, const int dims[3], sw_error *err);
+
+/* ---- chunk sizes tuned on simulated machines (sw_tune_sim.c) ----
+ *
+ * `shearbench tune --machine M --procs P` measures on the simulator, where a
+ * frame's time is a pure function of the program and the machine: no
+ * noise, so no statistics, one run per chunk size, the shortest mean
+ * simulated frame wins (ties: the smaller chunk). Its search: the model
+ * default and every power of two in [1, hi], then the midpoints between the
+ * best and its nearest measured neighbours until the gaps close (or the
+ * values given with --chunks). The store, sw_config_dir()/tuned-sim.ini,
+ * has one section per variant, machine (its name, plus any cache override:
+ * sw_tune_sim_machine_key), simulated processor count and dataset name:
+ * simulated time does not depend on the host, so neither does the store. */
+typedef struct sw_tune_sim_entry {
+    char variant[32];
+    char machine[128];
+    int procs;
+    char dataset[128];
+    int chunk;
+    int model_chunk;
+    double frame_ms;           /* mean simulated frame of the chosen chunk */
+    int frames, image_w, image_h;
+    double step;
+    char view[64];
+    char decision[256];
+    char when[32];
+} sw_tune_sim_entry;
+
+int  sw_tune_sim_store_path(char *out, size_t n, sw_error *err);
+/* "sim-dsm", or "sim-dsm,cache=65536,line=64,assoc=2" with overrides (0: none). */
+void sw_tune_sim_machine_key(const char *name, uint64_t cache_size, uint32_t line, uint32_t assoc, char *out,
+                             size_t n);
+/* Adds or replaces e's section and rewrites the store atomically; a
+ * variant, machine or dataset that cannot be part of a section name is an
+ * error naming it. */
+int  sw_tune_sim_store(const sw_tune_sim_entry *e, char *path_out, size_t n, sw_error *err);
+/* As sw_tune_lookup, keyed by machine, procs and dataset name. */
+int  sw_tune_sim_lookup(const char *variant, const char *machine, int procs, const char *dataset, int *chunk,
+                        sw_chunk_source *src, sw_error *err);
+/* As sw_tune_resolve, against the simulated store (vc->threads = procs). */
+int  sw_tune_sim_resolve(sw_variant_config *vc, const char *machine, const char *dataset, sw_error *err);
 
 #endif

@@ -6,6 +6,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "sim_backend.h"
+#include "sim_result.h"
 #include "sw_commands.h"
 #include "sw_dataset.h"
 #include "sw_host.h"
@@ -25,6 +27,8 @@ typedef struct tune_args {
     int have_seed;
     double confidence;
     int no_save;
+    char machine[1024];        /* --machine: tune on this simulated machine */
+    int procs;                 /* --procs */
 } tune_args;
 
 /* Everything measured for one chunk size, for its result record. */
@@ -186,7 +190,8 @@ static int parse_list(const char *s, int *out, int *n, sw_error *err)
  * "--name=value"); the rest is left for sw_opts_parse. */
 static int take_tune_args(int *argc, char **argv, tune_args *t, sw_error *err)
 {
-    static const char *const names[] = { "budget", "chunks", "max-reps", "seed", "confidence", "no-save" };
+    static const char *const names[] = { "budget", "chunks", "max-reps", "seed", "confidence", "no-save",
+                                         "machine", "procs" };
     int w = 1;
     for (int i = 1; i < *argc; i++) {
         const char *a = argv[i];
@@ -232,6 +237,12 @@ static int take_tune_args(int *argc, char **argv, tune_args *t, sw_error *err)
             t->have_seed = 1;
             break;
         case 4: rc = sw_parse_double("--confidence", val, 0.5, 0.9999, &t->confidence, err); break;
+        case 6:
+            if (strlen(val) >= sizeof t->machine || !val[0])
+                return sw_error_usage(err, "--machine '%s': expected a machine name or file", val);
+            snprintf(t->machine, sizeof t->machine, "%s", val);
+            break;
+        case 7: rc = sw_parse_int("--procs", val, 1, SIM_MAX_PROCS, &t->procs, err); break;
         }
         if (rc)
             return -1;
@@ -241,19 +252,339 @@ static int take_tune_args(int *argc, char **argv, tune_args *t, sw_error *err)
     return 0;
 }
 
+/* ---- tuning on a simulated machine ---- */
+
+typedef struct sim_tune_point {
+    int chunk;
+    double frame_ms;           /* mean simulated frame */
+    double idle_share;         /* of the processors' time */
+    json_t *rec;               /* its record (--json) */
+} sim_tune_point;
+
+typedef struct sim_tune_ctx {
+    sw_renderer *r;
+    const sw_opts *o;
+    const sw_volume_info *vi;
+    sw_variant_config vc;
+    int own_is_chunk;
+    sim_machine m;
+    int procs;
+    int want_records;
+    sim_tune_point *pts;
+    int npts, cap;
+} sim_tune_ctx;
+
+static sim_tune_point *sim_point(sim_tune_ctx *c, int chunk)
+{
+    for (int i = 0; i < c->npts; i++)
+        if (c->pts[i].chunk == chunk)
+            return &c->pts[i];
+    return NULL;
+}
+
+/* One simulated run of the animation with `chunk`: its mean frame. */
+static int sim_measure(sim_tune_ctx *c, int chunk, sw_error *err)
+{
+    if (sim_point(c, chunk))
+        return 0;
+    if (c->npts == c->cap) {
+        int nc = c->cap ? 2 * c->cap : 16;
+        sim_tune_point *np = realloc(c->pts, (size_t)nc * sizeof *np);
+        if (!np)
+            return sw_error_set(err, "out of memory");
+        c->pts = np;
+        c->cap = nc;
+    }
+    sw_variant_config vc = c->vc;
+    if (c->own_is_chunk)
+        vc.chunk = chunk;
+    else
+        vc.steal_chunk = chunk;
+    vc.chunk_source = SW_CHUNK_GIVEN;
+    const int P = c->procs, N = c->o->frames;
+    sim_backend *b = sim_backend_create(&c->m, P, NULL, 1, NULL, err);
+    if (!b)
+        return -1;
+    sw_engine *e = sw_engine_new(c->r, &vc, sim_backend_sync(b), err);
+    if (!e) {
+        sim_backend_destroy(b);
+        return -1;
+    }
+    sim_backend_attach(b, e, c->r);
+    int rc = -1;
+    sw_run_result res;
+    memset(&res, 0, sizeof res);
+    res.frames = N;
+    res.reps = 1;
+    res.threads = P;
+    res.chunk_source = SW_CHUNK_GIVEN;
+    res.frame_ms = calloc((size_t)N, sizeof *res.frame_ms);
+    res.thread = calloc((size_t)P, sizeof *res.thread);
+    if (!res.frame_ms || !res.thread) {
+        sw_error_set(err, "out of memory for %d frames", N);
+        goto done;
+    }
+    uint64_t t0 = sw_now_ns();
+    for (int n = 0; n < N; n++) {
+        sw_view view;
+        sw_view_for_frame(&c->o->view, c->o->step, n, &view);
+        if (sw_engine_render(e, &view, err) != 0) {
+            if (sim_backend_error(b)[0])
+                sw_error_prefix(err, "%s", sim_backend_error(b));
+            goto done;
+        }
+        if (sim_error(sim_backend_cache(b))) {
+            sw_error_set(err, "%s", sim_error(sim_backend_cache(b)));
+            goto done;
+        }
+        sim_result_add_frame(&res, n, &c->m, b, e);
+    }
+    double host_s = (sw_now_ns() - t0) / 1e9;
+    sim_phase_cycles pc;
+    sim_result_finish(&res, N, &c->m, b, &pc);
+    sim_tune_point *q = &c->pts[c->npts];
+    memset(q, 0, sizeof *q);
+    q->chunk = chunk;
+    q->frame_ms = sim_cycles_to_s(&c->m, sim_backend_cycles(b)) / N * 1e3;
+    uint64_t all = pc.idle;
+    for (int ph = 0; ph < SIM_NPHASES; ph++)
+        all += pc.busy[ph] + pc.stall[ph] + pc.sync[ph];
+    q->idle_share = all ? (double)pc.idle / (double)all : 0;
+    if (c->want_records) {
+        sw_image img = { c->r->opts.image_w, c->r->opts.image_h, c->r->final };
+        res.image_checksum = sw_image_checksum(&img);
+        sw_opts oo = *c->o;
+        oo.threads = P;
+        if (c->own_is_chunk)
+            oo.chunk = chunk;
+        else
+            oo.steal_chunk = chunk;
+        json_t *rec = sw_record_build(&oo, c->vi, &res, NULL);
+        json_t *sim = rec ? sim_result_json(&c->m, b, P, N, 1, &pc, host_s) : NULL;
+        if (!sim) {
+            json_decref(rec);
+            sw_error_set(err, "out of memory for the simulated record");
+            goto done;
+        }
+        json_object_set_new(rec, "kind", json_string("simulated"));
+        json_object_set_new(rec, "sim", sim);
+        q->rec = rec;
+    }
+    c->npts++;
+    rc = 0;
+done:
+    sw_run_result_free(&res);
+    sw_engine_free(e);
+    sim_backend_destroy(b);
+    return rc;
+}
+
+/* The best measured point: the shortest frame, ties to the smaller chunk. */
+static const sim_tune_point *sim_best(const sim_tune_ctx *c)
+{
+    const sim_tune_point *b = NULL;
+    for (int i = 0; i < c->npts; i++)
+        if (!b || c->pts[i].frame_ms < b->frame_ms ||
+            (c->pts[i].frame_ms == b->frame_ms && c->pts[i].chunk < b->chunk))
+            b = &c->pts[i];
+    return b;
+}
+
+static int cmp_point(const void *a, const void *b)
+{
+    return ((const sim_tune_point *)a)->chunk - ((const sim_tune_point *)b)->chunk;
+}
+
+/* The deterministic search (sw_tune.h): the model default and the powers of
+ * two in [1, hi], then midpoints around the best until the gaps close. */
+static int sim_search(sim_tune_ctx *c, int model, int hi, const int *sweep, int nsweep, sw_error *err)
+{
+    if (nsweep) {
+        for (int i = 0; i < nsweep; i++)
+            if (sim_measure(c, sweep[i], err) != 0)
+                return -1;
+        return 0;
+    }
+    if (sim_measure(c, model, err) != 0)
+        return -1;
+    for (int k = 1; k <= hi; k *= 2)
+        if (sim_measure(c, k, err) != 0)
+            return -1;
+    for (;;) {
+        const int best = sim_best(c)->chunk;
+        int lo_n = 0, hi_n = 0;            /* nearest measured neighbours */
+        for (int i = 0; i < c->npts; i++) {
+            const int x = c->pts[i].chunk;
+            if (x < best && x > lo_n)
+                lo_n = x;
+            if (x > best && (!hi_n || x < hi_n))
+                hi_n = x;
+        }
+        int added = 0;
+        const int cand[2] = { lo_n ? (lo_n + best) / 2 : 0, hi_n ? (best + hi_n) / 2 : 0 };
+        for (int j = 0; j < 2; j++)
+            if (cand[j] >= 1 && cand[j] != best && !sim_point(c, cand[j])) {
+                if (sim_measure(c, cand[j], err) != 0)
+                    return -1;
+                added = 1;
+            }
+        if (!added)
+            return 0;
+    }
+}
+
+static int tune_sim(const tune_args *ta, sw_opts *o, const sw_variant_config *vc0, int own_is_chunk,
+                    const char *what)
+{
+    sw_error err = { { 0 }, 0 };
+    sim_tune_ctx c;
+    memset(&c, 0, sizeof c);
+    c.procs = ta->procs;
+    c.own_is_chunk = own_is_chunk;
+    c.o = o;
+    c.vc = *vc0;
+    c.vc.threads = ta->procs;
+    c.want_records = o->json[0] != '\0';
+    if (sim_machine_load(ta->machine, &c.m, &err) != 0)
+        return sw_cmd_fail("tune", &err);
+    if (ta->procs > c.m.max_procs) {
+        sw_error_usage(&err, "--procs %d: machine '%s' has at most %d processors", ta->procs, c.m.name, c.m.max_procs);
+        return sw_cmd_fail("tune", &err);
+    }
+    char mkey[128];
+    sw_tune_sim_machine_key(c.m.name, 0, 0, 0, mkey, sizeof mkey);
+    sw_volume vol;
+    if (sw_dataset_load(o->dataset, &vol, &err) != 0)
+        return sw_cmd_fail("tune", &err);
+    sw_volume_info vi;
+    sw_volume_info_from(&vi, &vol);
+    sw_renderer r;
+    if (sw_renderer_init(&r, &vol, &o->render, &err) != 0) {
+        sw_volume_free(&vol);
+        return sw_cmd_fail("tune", &err);
+    }
+    sw_volume_free(&vol);
+    vi.nonempty = r.rle.nonempty;
+    c.r = &r;
+    c.vi = &vi;
+    int status = 0;
+    /* the model default and the scanlines of the first frame bound the search */
+    sw_view view;
+    sw_view_for_frame(&o->view, o->step, 0, &view);
+    if (sw_render_begin_frame(&r, &view, &err) != 0) {
+        status = sw_cmd_fail("tune", &err);
+        goto out;
+    }
+    const int P = ta->procs, rows = own_is_chunk ? r.f.ih : r.row_hi - r.row_lo;
+    const int model = own_is_chunk ? sw_model_chunk_old(r.f.ih, P) : sw_model_steal_chunk(rows, P);
+    const int hi = rows / P > 1 ? rows / P : 1;
+    printf("tune: %s (%dx%dx%d), variant %s, %d simulated processor%s of %s; %s\n", vi.name, vi.dim[0], vi.dim[1],
+           vi.dim[2], o->variant, P, P > 1 ? "s" : "", c.m.name, what);
+    printf("  one run per chunk: %d frames (step %g deg), image %dx%d, the mean simulated frame (deterministic: "
+           "no repetitions)\n", o->frames, o->step, o->render.image_w, o->render.image_h);
+    printf("  model default %d (%d scanlines%s, P = %d); ", model, rows, own_is_chunk ? "" : " covered", P);
+    if (ta->nchunks)
+        printf("sweep of %d values\n", ta->nchunks);
+    else
+        printf("search: the model default, the powers of two up to %d, then midpoints around the best\n", hi);
+    fflush(stdout);
+    if (sim_search(&c, model, hi, ta->chunks, ta->nchunks, &err) != 0) {
+        status = sw_cmd_fail("tune", &err);
+        goto out;
+    }
+    const sim_tune_point *best = sim_best(&c);
+    const int chosen = best->chunk;
+    const double best_ms = best->frame_ms;
+    qsort(c.pts, (size_t)c.npts, sizeof *c.pts, cmp_point);
+    printf("\n%12s %14s %8s\n", what, "sim ms/frame", "idle");
+    for (int i = 0; i < c.npts; i++) {
+        const sim_tune_point *q = &c.pts[i];
+        printf("%12d %14.4f %7.1f%%  %s%s\n", q->chunk, q->frame_ms, 100 * q->idle_share,
+               q->chunk == chosen ? "chosen (fastest)" : "", q->chunk == model ? " (model)" : "");
+    }
+    const sim_tune_point *mp = sim_point(&c, model);
+    char dec[512];
+    if (mp && model != chosen)
+        snprintf(dec, sizeof dec, "simulated sweep of %d values on %s: %d at %.4f ms/frame, the model default %d at "
+                 "%.4f (%.3fx)", c.npts, mkey, chosen, best_ms, model, mp->frame_ms, mp->frame_ms / best_ms);
+    else
+        snprintf(dec, sizeof dec, "simulated sweep of %d values on %s: %d at %.4f ms/frame%s", c.npts, mkey, chosen,
+                 best_ms, model == chosen ? " (the model default)" : "");
+    printf("\ndecision: %s %d: %s\n", what, chosen, dec);
+    if (!ta->no_save) {
+        sw_tune_sim_entry e;
+        memset(&e, 0, sizeof e);
+        snprintf(e.variant, sizeof e.variant, "%s", sw_variant_names[vc0->kind]);
+        snprintf(e.machine, sizeof e.machine, "%s", mkey);
+        e.procs = P;
+        snprintf(e.dataset, sizeof e.dataset, "%s", vi.name);
+        e.chunk = chosen;
+        e.model_chunk = model;
+        e.frame_ms = best_ms;
+        e.frames = o->frames;
+        e.step = o->step;
+        e.image_w = o->render.image_w;
+        e.image_h = o->render.image_h;
+        snprintf(e.view, sizeof e.view, "%s", o->view_spec);
+        snprintf(e.decision, sizeof e.decision, "%.*s", (int)sizeof e.decision - 1, dec);
+        time_t now = time(NULL);
+        struct tm tmv;
+        gmtime_r(&now, &tmv);
+        strftime(e.when, sizeof e.when, "%Y-%m-%dT%H:%M:%SZ", &tmv);
+        char path[4096];
+        if (sw_tune_sim_store(&e, path, sizeof path, &err) != 0) {
+            status = sw_cmd_fail("tune", &err);
+            goto out;
+        }
+        printf("stored: %s [%s machine=%s procs=%d dataset=%s] chunk = %d (used by sim --%s auto)\n", path,
+               e.variant, e.machine, e.procs, e.dataset, e.chunk, own_is_chunk ? "chunk" : "steal-chunk");
+    }
+    if (c.want_records) {
+        int written = 0, rc = 0;
+        for (int i = 0; i < c.npts && rc == 0; i++) {
+            const sim_tune_point *q = &c.pts[i];
+            json_object_set_new(q->rec, "tune", json_pack("{s:s, s:i, s:f, s:b, s:b, s:i, s:s}", "mode",
+                                                          ta->nchunks ? "sim-sweep" : "sim-search", "chunk", q->chunk,
+                                                          "frame_ms", q->frame_ms, "chosen", q->chunk == chosen,
+                                                          "fastest", q->chunk == chosen, "model_chunk", model,
+                                                          "machine", mkey));
+            rc = sw_record_write(o->json, q->rec, written > 0, &err);
+            written += rc == 0;
+        }
+        if (rc != 0) {
+            if (written > 0)
+                unlink(o->json);
+            status = sw_cmd_fail("tune", &err);
+        } else {
+            printf("records: %s (%d chunk sizes)\n", o->json, c.npts);
+        }
+    }
+out:
+    for (int i = 0; i < c.npts; i++)
+        json_decref(c.pts[i].rec);
+    free(c.pts);
+    sw_renderer_free(&r);
+    return status;
+}
+
 static void usage(int groups)
 {
-    sw_opts_usage("tune", groups, "--dataset NAME|PATH --variant old|new --threads P [options]",
-                  "Finds the chunk size that renders fastest on this host (old: the task chunk;\n"
-                  "new: the steal chunk): from the model default over the powers of two up to\n"
-                  "scanlines / P, then the neighbours of the best, measuring the candidates in\n"
-                  "random order, round after round, until the best's confidence interval of the\n"
-                  "median separates from the others or the budget ends. One sample is one pass\n"
-                  "over the animation (--frames, default 12) on a fresh engine: its median frame\n"
-                  "time. Prints the curve and the decision, and stores the value for --chunk auto\n"
-                  "and --steal-chunk auto in the config dir (tuned-HOST.ini, per variant, P and\n"
-                  "dataset size class).\n"
-                  "--reps is the samples per chunk of a sweep and the minimum before a decision.");
+    sw_opts_usage("tune", groups, "--dataset NAME|PATH --variant old|new --threads P [options]\n"
+                  "       shearbench tune --machine M --procs P --dataset NAME|PATH --variant old|new [options]",
+                  "Finds the chunk size that renders fastest (old: the task chunk; new: the steal\n"
+                  "chunk) and stores it for --chunk auto and --steal-chunk auto.\n\n"
+                  "On this host: from the model default over the powers of two up to scanlines / P,\n"
+                  "then the neighbours of the best, measuring the candidates in random order, round\n"
+                  "after round, until the best's confidence interval of the median separates from\n"
+                  "the others or the budget ends. One sample is one pass over the animation\n"
+                  "(--frames, default 12) on a fresh engine: its median frame time. Stored in the\n"
+                  "config dir (tuned-HOST.ini, per variant, P and dataset size class). --reps is\n"
+                  "the samples per chunk of a sweep and the minimum before a decision.\n\n"
+                  "On a simulated machine (--machine, --procs): the same candidates, one run each\n"
+                  "(simulated time is deterministic: no statistics), the shortest mean simulated\n"
+                  "frame wins, then the midpoints around the best until the gaps close. Stored in\n"
+                  "tuned-sim.ini per variant, machine, P and dataset, for `sim` and simulated\n"
+                  "matrix cells.");
     printf("tune options:\n"
            "      --budget S                wall-clock budget in seconds (default 120; 0 = none)\n"
            "      --chunks LIST             sweep these values (e.g. 1,2,4,8) instead of searching\n"
@@ -261,7 +592,12 @@ static void usage(int groups)
            "      --confidence C            of the median intervals (default 0.95)\n"
            "      --seed N                  of the measurement order (default: from the clock)\n"
            "      --no-save                 do not store the result\n"
-           "      --json FILE               one result record per chunk size (JSON Lines) for report\n");
+           "      --json FILE               one result record per chunk size (JSON Lines) for report\n"
+           "      --machine NAME|FILE       tune on this simulated machine (machines/*.machine) instead\n"
+           "                                of the host: one deterministic run per chunk, the shortest\n"
+           "                                mean simulated frame wins; stored per machine, --procs and\n"
+           "                                dataset for sim --chunk auto / --steal-chunk auto\n"
+           "      --procs P                 simulated processors (with --machine; instead of --threads)\n");
 }
 
 static void print_curve(FILE *f, const sw_tune_result *tr, const char *key, int model)
@@ -420,6 +756,20 @@ int sw_cmd_tune(int argc, char **argv)
     }
     if (rc < 0)
         return sw_cmd_fail("tune", &err);
+    if (ta.machine[0] && o.threads) {
+        sw_error_usage(&err, "--threads: tuning on a simulated machine takes --procs P");
+        return sw_cmd_fail("tune", &err);
+    }
+    if (ta.procs && !ta.machine[0]) {
+        sw_error_usage(&err, "--procs: only with --machine (the host takes --threads P)");
+        return sw_cmd_fail("tune", &err);
+    }
+    if (ta.machine[0] && !ta.procs) {
+        sw_error_usage(&err, "--machine: --procs P is required (see --help)");
+        return sw_cmd_fail("tune", &err);
+    }
+    if (ta.machine[0])
+        o.threads = ta.procs;
     if (!o.variant[0] || !o.threads) {
         sw_error_usage(&err, "--%s is required (see --help)", !o.variant[0] ? "variant" : "threads");
         return sw_cmd_fail("tune", &err);
@@ -446,6 +796,8 @@ int sw_cmd_tune(int argc, char **argv)
         return sw_cmd_fail("tune", &err);
     }
     const int own_is_chunk = !strcmp(key, "chunk");
+    if (ta.machine[0])
+        return tune_sim(&ta, &o, &vc, own_is_chunk, own_is_chunk ? "task chunk" : "steal chunk");
 
     sw_volume vol;
     if (sw_dataset_load(o.dataset, &vol, &err) != 0)

@@ -11,6 +11,7 @@
 #include "sw_image.h"
 #include "sw_record.h"
 #include "sw_run.h"
+#include "sw_tune.h"
 
 typedef struct sim_cmd_opts {
     char machine[1024];
@@ -219,6 +220,14 @@ int sw_cmd_sim(int argc, char **argv)
     if (rc != 0)
         return sw_cmd_fail("sim", &err);
     vi.nonempty = r.rle.nonempty;
+    /* --chunk auto / --steal-chunk auto: the value tuned on this machine for
+     * P and the dataset (shearbench tune --machine), else the model's */
+    char mkey[128];
+    sw_tune_sim_machine_key(m.name, so.cache_size, so.line, so.assoc, mkey, sizeof mkey);
+    if (sw_tune_sim_resolve(&vc, mkey, vi.name, &err) != 0) {
+        sw_renderer_free(&r);
+        return sw_cmd_fail("sim", &err);
+    }
     sim_sched_config scfg = { so.quantum, 0, 0 };
     sim_backend *b = sim_backend_create(&m, so.procs, nviews > 1 ? views : NULL, nviews, &scfg, &err);
     if (!b) {
@@ -236,6 +245,17 @@ int sw_cmd_sim(int argc, char **argv)
     printf("sim: %s (%dx%dx%d), variant %s, %d simulated processor%s of %s, %d frame%s, image %dx%d\n", vi.name,
            vi.dim[0], vi.dim[1], vi.dim[2], o.variant, P, P > 1 ? "s" : "", m.name, N, N > 1 ? "s" : "",
            o.render.image_w, o.render.image_h);
+    {
+        const char *key = sw_tune_chunk_key(vc.kind);
+        if (key) {
+            int own = !strcmp(key, "chunk") ? vc.chunk : vc.steal_chunk;
+            if (own > 0)
+                printf("%s: %d (%s)\n", !strcmp(key, "chunk") ? "task chunk" : "steal chunk", own,
+                       sw_chunk_source_names[vc.chunk_source]);
+            else
+                printf("%s: the model default, per frame (model)\n", !strcmp(key, "chunk") ? "task chunk" : "steal chunk");
+        }
+    }
     int cl = sim_machine_coherent_level(&m);
     const sim_level *lv = &m.level[cl >= 0 ? cl : m.nlevels - 1];
     printf("machine: %s; coherent %s: %llu B, %u B lines, %u-way; %.0f MHz; busy cycles: %g/sample %g/run "
@@ -248,6 +268,7 @@ int sw_cmd_sim(int argc, char **argv)
     res.frames = N;
     res.reps = 1;
     res.threads = P;
+    res.chunk_source = vc.chunk_source;
     res.frame_ms = calloc((size_t)N, sizeof *res.frame_ms);
     res.thread = calloc((size_t)P, sizeof *res.thread);
     int status = 0;

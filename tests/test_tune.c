@@ -1,6 +1,6 @@
 /* sw_tune: the search over deterministic cost functions with a fake clock,
- * the median interval, and the per-host store under a temporary
- * XDG_CONFIG_HOME. */
+ * the median interval, the per-host store and the simulated machines' store
+ * under a temporary XDG_CONFIG_HOME, and `tune --machine` on the simulator. */
 #include <ftw.h>
 #include <math.h>
 #include <stdio.h>
@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "sw_test.h"
+#include "sw_commands.h"
 #include "sw_tune.h"
 
 /* A cost function and its clock: each call costs `per_call` fake seconds. */
@@ -401,6 +402,195 @@ static void test_store_round_trip(void **state)
     assert_non_null(strstr(err.msg, "chunk 'zero'"));
 }
 
+/* ---- the store of values tuned on simulated machines ---- */
+
+static void test_sim_store_round_trip(void **state)
+{
+    const char *dir = *state;
+    int chunk = 99;
+    sw_chunk_source src = SW_CHUNK_GIVEN;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_tune_sim_lookup("new", "sim-dsm", 32, "mri-brain-512", &chunk, &src, &err), 0);
+    assert_int_equal(chunk, 0);
+    assert_int_equal(src, SW_CHUNK_MODEL);
+    char mkey[128];
+    sw_tune_sim_machine_key("sim-dsm", 0, 0, 0, mkey, sizeof mkey);
+    assert_string_equal(mkey, "sim-dsm");
+    sw_tune_sim_machine_key("dash", 65536, 32, 2, mkey, sizeof mkey);
+    assert_string_equal(mkey, "dash,cache=65536,line=32,assoc=2");
+
+    sw_tune_sim_entry e;
+    memset(&e, 0, sizeof e);
+    snprintf(e.variant, sizeof e.variant, "new");
+    snprintf(e.machine, sizeof e.machine, "sim-dsm");
+    e.procs = 32;
+    snprintf(e.dataset, sizeof e.dataset, "mri-brain-512");
+    e.chunk = 3;
+    e.model_chunk = 1;
+    e.frame_ms = 41.5;
+    e.frames = 10;
+    e.step = 3;
+    e.image_w = e.image_h = 512;
+    snprintf(e.view, sizeof e.view, "130,-15");
+    char path[4096];
+    assert_int_equal(sw_tune_sim_store(&e, path, sizeof path, &err), 0);
+    assert_non_null(strstr(path, dir));
+    assert_non_null(strstr(path, "/shearbench/tuned-sim.ini"));
+    sw_tune_sim_entry e2 = e;
+    snprintf(e2.variant, sizeof e2.variant, "old");
+    e2.chunk = 4;
+    assert_int_equal(sw_tune_sim_store(&e2, NULL, 0, &err), 0);
+    snprintf(e2.machine, sizeof e2.machine, "%s", mkey);     /* the dash with overrides: its own key */
+    e2.chunk = 8;
+    assert_int_equal(sw_tune_sim_store(&e2, NULL, 0, &err), 0);
+    e.chunk = 5;                                              /* replaced, not added */
+    if (sw_tune_sim_store(&e, NULL, 0, &err) != 0)
+        fail_msg("%s", err.msg);
+
+    assert_int_equal(sw_tune_sim_lookup("new", "sim-dsm", 32, "mri-brain-512", &chunk, &src, &err), 0);
+    assert_int_equal(chunk, 5);
+    assert_int_equal(src, SW_CHUNK_TUNED);
+    assert_int_equal(sw_tune_sim_lookup("old", "sim-dsm", 32, "mri-brain-512", &chunk, &src, &err), 0);
+    assert_int_equal(chunk, 4);
+    assert_int_equal(sw_tune_sim_lookup("old", mkey, 32, "mri-brain-512", &chunk, &src, &err), 0);
+    assert_int_equal(chunk, 8);
+    /* keyed by the dataset itself, the machine and P: anything else is the model's */
+    assert_int_equal(sw_tune_sim_lookup("new", "sim-dsm", 32, "mri-brain-256", &chunk, &src, &err), 0);
+    assert_int_equal(src, SW_CHUNK_MODEL);
+    assert_int_equal(sw_tune_sim_lookup("new", "sim-dsm", 16, "mri-brain-512", &chunk, &src, &err), 0);
+    assert_int_equal(src, SW_CHUNK_MODEL);
+    assert_int_equal(sw_tune_sim_lookup("new", "dash", 32, "mri-brain-512", &chunk, &src, &err), 0);
+    assert_int_equal(src, SW_CHUNK_MODEL);
+    /* the host store is another file */
+    assert_int_equal(sw_tune_lookup("new", NULL, (int[3]){ 512, 512, 336 }, 32, &chunk, &src, &err), 0);
+    assert_int_equal(src, SW_CHUNK_MODEL);
+
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    char buf[8192];
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    assert_non_null(strstr(buf, "variant = new\nmachine = sim-dsm\nprocs = 32\ndataset = mri-brain-512\nchunk = 5\n"));
+    assert_non_null(strstr(buf, "machine = dash,cache=65536,line=32,assoc=2\n"));
+    assert_non_null(strstr(buf, "size = 512x512"));
+    assert_non_null(strstr(buf, "[tuned 3]"));
+    assert_null(strstr(buf, "[tuned 4]"));                   /* three keys, three sections */
+
+    /* auto: tuned, model or given, as `sim` resolves it */
+    sw_variant_config vc;
+    sw_variant_config_default(&vc);
+    vc.kind = SW_VAR_OLD;
+    vc.threads = 32;
+    vc.chunk = SW_TUNE_AUTO;
+    vc.steal_chunk = SW_TUNE_AUTO;
+    assert_int_equal(sw_tune_sim_resolve(&vc, "sim-dsm", "mri-brain-512", &err), 0);
+    assert_int_equal(vc.chunk, 4);
+    assert_int_equal(vc.steal_chunk, 0);
+    assert_int_equal(vc.chunk_source, SW_CHUNK_TUNED);
+    vc.chunk = SW_TUNE_AUTO;
+    assert_int_equal(sw_tune_sim_resolve(&vc, "svm", "mri-brain-512", &err), 0);
+    assert_int_equal(vc.chunk, 0);
+    assert_int_equal(vc.chunk_source, SW_CHUNK_MODEL);
+    vc.chunk = 2;
+    assert_int_equal(sw_tune_sim_resolve(&vc, "sim-dsm", "mri-brain-512", &err), 0);
+    assert_int_equal(vc.chunk, 2);
+    assert_int_equal(vc.chunk_source, SW_CHUNK_GIVEN);
+
+    /* a name that cannot be a section; a broken store names file and line */
+    snprintf(e.dataset, sizeof e.dataset, "my head.nii");
+    assert_int_equal(sw_tune_sim_store(&e, NULL, 0, &err), -1);
+    assert_non_null(strstr(err.msg, "my head.nii"));
+    f = fopen(path, "a");
+    assert_non_null(f);
+    fputs("\n[tuned 9]\nvariant = new\nmachine = sim-dsm\nprocs = x\n", f);
+    fclose(f);
+    assert_int_equal(sw_tune_sim_lookup("new", "sim-dsm", 32, "mri-brain-512", &chunk, &src, &err), -1);
+    assert_non_null(strstr(err.msg, path));
+    assert_non_null(strstr(err.msg, "line"));
+    vc.chunk = SW_TUNE_AUTO;
+    assert_int_equal(sw_tune_sim_resolve(&vc, "sim-dsm", "mri-brain-512", &err), -1);
+    assert_non_null(strstr(err.msg, "--chunk auto"));
+    f = fopen(path, "w");
+    assert_non_null(f);
+    fputs("[tuned 1]\nvariant = new\nprocs = 4\ndataset = d\nchunk = 3\n", f);
+    fclose(f);
+    assert_int_equal(sw_tune_sim_lookup("new", "sim-dsm", 4, "d", &chunk, &src, &err), -1);
+    assert_non_null(strstr(err.msg, "[tuned 1] has no machine"));
+}
+
+static int run_tune(const char *const *args)
+{
+    char *argv[32];
+    int argc = 0;
+    argv[argc++] = (char *)"tune";
+    for (; args[argc - 1]; argc++)
+        argv[argc] = (char *)args[argc - 1];
+    argv[argc] = NULL;
+    fflush(stdout);
+    return sw_cmd_tune(argc, argv);
+}
+
+static void read_file(const char *path, char *buf, size_t cap)
+{
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    size_t n = fread(buf, 1, cap - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+}
+
+/* `tune --machine M --procs P`: a deterministic search on the simulator,
+ * the same choice every run, stored where `sim --steal-chunk auto` finds it;
+ * usage errors exit 2. */
+static void test_sim_tune_command(void **state)
+{
+    const char *dir = *state;
+    static const char *const search[] = { "--machine", "sim-dsm", "--procs", "3", "--dataset", "mri-brain-128",
+                                          "--variant", "new", "--frames", "2", "--size", "64", NULL };
+    assert_int_equal(run_tune(search), 0);
+    char path[4096], a[8192], b[8192];
+    snprintf(path, sizeof path, "%s/shearbench/tuned-sim.ini", dir);
+    read_file(path, a, sizeof a);
+    const char *sec = strstr(a, "variant = new\nmachine = sim-dsm\nprocs = 3\ndataset = mri-brain-128\nchunk = ");
+    assert_non_null(sec);
+    assert_non_null(strstr(a, "frames = 2"));
+    assert_non_null(strstr(a, "size = 64x64"));
+    assert_int_equal(run_tune(search), 0);
+    read_file(path, b, sizeof b);
+    /* the same file but for the time stamp */
+    char *wa = strstr(a, "when = "), *wb = strstr(b, "when = ");
+    assert_non_null(wa);
+    assert_non_null(wb);
+    *wa = *wb = '\0';
+    assert_string_equal(a, b);
+    int chunk = 0;
+    sw_chunk_source src;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_tune_sim_lookup("new", "sim-dsm", 3, "mri-brain-128", &chunk, &src, &err), 0);
+    assert_int_equal(src, SW_CHUNK_TUNED);
+    assert_true(chunk >= 1);
+    /* a sweep measures the values given and picks among them */
+    static const char *const sweep[] = { "--machine", "sim-dsm", "--procs", "2", "--dataset", "mri-brain-128",
+                                         "--variant", "old", "--frames", "1", "--size", "64", "--chunks", "3,5",
+                                         NULL };
+    assert_int_equal(run_tune(sweep), 0);
+    assert_int_equal(sw_tune_sim_lookup("old", "sim-dsm", 2, "mri-brain-128", &chunk, &src, &err), 0);
+    assert_true(chunk == 3 || chunk == 5);
+    static const char *const no_procs[] = { "--machine", "sim-dsm", "--dataset", "mri-brain-128", "--variant",
+                                            "new", NULL };
+    static const char *const threads[] = { "--machine", "sim-dsm", "--procs", "2", "--threads", "2",
+                                           "--dataset", "mri-brain-128", "--variant", "new", NULL };
+    static const char *const procs_only[] = { "--procs", "2", "--dataset", "mri-brain-128", "--variant", "new",
+                                              NULL };
+    static const char *const bad_machine[] = { "--machine", "no-such-machine", "--procs", "2", "--dataset",
+                                               "mri-brain-128", "--variant", "new", NULL };
+    assert_int_equal(run_tune(no_procs), 2);
+    assert_int_equal(run_tune(threads), 2);
+    assert_int_equal(run_tune(procs_only), 2);
+    assert_true(run_tune(bad_machine) != 0);
+}
+
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_median_ci),
     cmocka_unit_test(test_convex_finds_minimum),
@@ -411,6 +601,8 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_bad_params),
     cmocka_unit_test(test_size_class),
     cmocka_unit_test_setup_teardown(test_store_round_trip, store_setup, store_teardown),
+    cmocka_unit_test_setup_teardown(test_sim_store_round_trip, store_setup, store_teardown),
+    cmocka_unit_test_setup_teardown(test_sim_tune_command, store_setup, store_teardown),
 };
 
 SW_TEST_MAIN("tune", tests)
