@@ -580,6 +580,9 @@ static void test_shipped_matrices(void **state)
         { "harness/matrices/sim-workingset.ini", 2 * 4 },   /* old, new x 4 P, 11 sizes a pass */
         { "harness/matrices/sim-svm.ini", 2 * 2 * 6 },      /* 2 sizes x old, new x 6 P */
         { "harness/matrices/sim-machines.ini", 5 * 2 * 4 }, /* 5 machines x old, new x 4 P */
+        { "harness/matrices/paper-s42-profiling.ini", 2 * 4 },  /* new, new-noprofile x 4 P */
+        { "harness/matrices/paper-s43-partition.ini", 3 * 4 },  /* old, new, new-serialpart x 4 P */
+        { "harness/matrices/paper-s44-steal.ini", 3 * 3 },      /* old, new x steal 1 and auto x 3 P */
     };
     for (size_t i = 0; i < SW_ARRAY_LEN(files); i++) {
         sw_matrix m;
