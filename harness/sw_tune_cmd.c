@@ -312,6 +312,8 @@ static int sim_measure(sim_tune_ctx *c, int chunk, sw_error *err)
     }
     sim_backend_attach(b, e, c->r);
     int rc = -1;
+    sim_frames fr;
+    memset(&fr, 0, sizeof fr);
     sw_run_result res;
     memset(&res, 0, sizeof res);
     res.frames = N;
@@ -324,22 +326,8 @@ static int sim_measure(sim_tune_ctx *c, int chunk, sw_error *err)
         sw_error_set(err, "out of memory for %d frames", N);
         goto done;
     }
-    uint64_t t0 = sw_now_ns();
-    for (int n = 0; n < N; n++) {
-        sw_view view;
-        sw_view_for_frame(&c->o->view, c->o->step, n, &view);
-        if (sw_engine_render(e, &view, err) != 0) {
-            if (sim_backend_error(b)[0])
-                sw_error_prefix(err, "%s", sim_backend_error(b));
-            goto done;
-        }
-        if (sim_error(sim_backend_cache(b))) {
-            sw_error_set(err, "%s", sim_error(sim_backend_cache(b)));
-            goto done;
-        }
-        sim_result_add_frame(&res, n, &c->m, b, e);
-    }
-    double host_s = (sw_now_ns() - t0) / 1e9;
+    if (sim_render_frames(e, b, c->o, N, &res, &fr, err) != 0)
+        goto done;
     sim_phase_cycles pc;
     sim_result_finish(&res, N, &c->m, b, &pc);
     sim_tune_point *q = &c->pts[c->npts];
@@ -360,7 +348,7 @@ static int sim_measure(sim_tune_ctx *c, int chunk, sw_error *err)
         else
             oo.steal_chunk = chunk;
         json_t *rec = sw_record_build(&oo, c->vi, &res, NULL);
-        json_t *sim = rec ? sim_result_json(&c->m, b, P, N, 1, &pc, host_s) : NULL;
+        json_t *sim = rec ? sim_result_json(&c->m, b, P, N, &pc, &fr) : NULL;
         if (!sim) {
             json_decref(rec);
             sw_error_set(err, "out of memory for the simulated record");
@@ -373,6 +361,7 @@ static int sim_measure(sim_tune_ctx *c, int chunk, sw_error *err)
     c->npts++;
     rc = 0;
 done:
+    sim_frames_free(&fr);
     sw_run_result_free(&res);
     sw_engine_free(e);
     sim_backend_destroy(b);

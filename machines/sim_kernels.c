@@ -16,7 +16,7 @@ static inline void sim_trace_ref(const sw_scratch *s, const void *p, size_t n, i
     }
     if (t->busy_per_ref > 0)
         sim_trace_busy(t, t->busy_per_ref);
-    sim_sched_access(t->sched, sim_addr_map_translate(t->map, (uintptr_t)p), (uint32_t)n, is_write);
+    sim_sched_access(t->sched, sim_addr_map_translate(t->map, (uintptr_t)p, &t->hint), (uint32_t)n, is_write);
 }
 
 static void add_region(sim_addr_map *m, const void *p, size_t bytes)

@@ -35,11 +35,18 @@ typedef struct sim_addr_map {
  * after buffers may have grown (every frame). */
 void sim_addr_map_renderer(sim_addr_map *m, const sw_renderer *r);
 
-static inline uintptr_t sim_addr_map_translate(const sim_addr_map *m, uintptr_t a)
+/* *hint: the region found last time (kept per caller: consecutive
+ * references mostly stay in one region). */
+static inline uintptr_t sim_addr_map_translate(const sim_addr_map *m, uintptr_t a, int *hint)
 {
+    int h = *hint;
+    if (h < m->n && a - m->r[h].lo < m->r[h].len)
+        return m->r[h].base + (a - m->r[h].lo);
     for (int i = 0; i < m->n; i++)
-        if (a - m->r[i].lo < m->r[i].len)
+        if (a - m->r[i].lo < m->r[i].len) {
+            *hint = i;
             return m->r[i].base + (a - m->r[i].lo);
+        }
     return a;
 }
 
@@ -55,6 +62,7 @@ typedef struct sim_trace {
     sim_sched *sched;
     const sim_addr_map *map;
     int proc;
+    int hint;                   /* the address map's region of the last reference */
     int counting;               /* the counting pass: hooks only count */
     uint64_t refs;              /* hooked references counted */
     double busy_per_ref;        /* cycles charged before each hooked reference (0: none) */
