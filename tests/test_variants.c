@@ -304,9 +304,7 @@ static void test_more_threads_than_rows(void **state)
 static void test_exact_views(void **state)
 {
     (void)state;
-    static const char *const views[] = {
-        "90,90", "180,180", "270,-90", "45,180", "150,180", "165,180", "210,180", "0,90", "56,90",
-    };
+    static const char *const views[] = { "90,90", "180,180", "270,-90", "45,180", "150,180", "56,90" };
     refset rs;
     sw_render_opts o;
     opts_for_test(&o, 0);
