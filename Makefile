@@ -74,8 +74,22 @@ endif
 ARCH     ?= -march=native
 WARN     := -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes \
             -Wvla -Wformat=2 -Wpointer-arith -Wcast-align -Wundef
-CPPFLAGS += -D_GNU_SOURCE -Ikernels -Iharness -Idatasets -Imachines -Ireports \
-            -I/usr/include/nifti
+CPPFLAGS += -D_GNU_SOURCE -I/usr/include/nifti
+# Layers, lowest first. A folder includes headers of its own layer and of the
+# layers before it, never of one after it: each compiles with the include
+# paths of its layer and those below (LAYER_INC), and `make check-layers`
+# (tests/check-layers.sh) checks every #include against this order.
+#   kernels/base     errors, allocation, files, text, INI and JSON helpers, statistics
+#   kernels          the renderer and its volume type
+#   datasets         loaders, generators, catalog, scenes
+#   machines         machine descriptions and the simulator
+#   harness          runs, thread team, counters, matrix, records, tuner, probe
+#   reports          tables and plots from records
+#   harness/commands main.c and one file per subcommand
+LAYERS   := kernels/base kernels datasets machines harness reports harness/commands
+$(foreach l,$(LAYERS),$(eval LAYER_INC_$(l) := $(LAYER_INC_$(lastword $(layers_below))) -I$(l))$(eval layers_below += $(l)))
+layer_inc = $(LAYER_INC_$(patsubst %/,%,$(dir $(1))))
+ALL_INC  := $(addprefix -I,$(LAYERS))
 GIT_COMMIT := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
 CFLAGS   += -std=c11 $(OPT) $(ARCH) -ffp-contract=off -g $(WARN) $(SANFLAGS) $(PGOFLAGS) -pthread
 CXXFLAGS += -std=c++17 $(OPT) -g -Wall -Wextra $(SANFLAGS) $(PGOFLAGS) -pthread \
@@ -85,9 +99,9 @@ LDLIBS   += $(shell pkg-config --libs $(PKGS) 2>/dev/null) -lniftiio -lznz \
             -lpfm -lvolpack -lm -lstdc++
 LDFLAGS  += $(SANFLAGS) $(PGOFLAGS) -pthread
 
-MODULE_DIRS := kernels harness datasets machines reports
-C_SRCS   := $(filter-out harness/main.c,$(wildcard $(addsuffix /*.c,$(MODULE_DIRS))))
-CXX_SRCS := $(wildcard $(addsuffix /*.cc,$(MODULE_DIRS)))
+MAIN_SRC := harness/commands/main.c
+C_SRCS   := $(filter-out $(MAIN_SRC),$(wildcard $(addsuffix /*.c,$(LAYERS))))
+CXX_SRCS := $(wildcard $(addsuffix /*.cc,$(LAYERS)))
 OBJS     := $(C_SRCS:%.c=$(BUILD)/%.o) $(CXX_SRCS:%.cc=$(BUILD)/%.o)
 TEST_SRCS:= $(wildcard tests/test_*.c)
 TESTS    := $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
@@ -100,7 +114,7 @@ FUZZ_PLAIN := $(FUZZ_NAMES:%=$(BUILD)/tests/fuzz/fuzz_%)
 BIN      := $(BUILD)/shearbench
 STAMP    := $(BUILD)/.deps-ok
 
-.PHONY: all deps run test test-only run-only check-deps check-tsan check-slurm bench-serial bench-parallel bench-sim \
+.PHONY: all deps run test test-only run-only check-deps check-layers print-layers check-tsan check-slurm bench-serial bench-parallel bench-sim \
         bench-effects check-fp pgo clean fuzz-build fuzz-corpus fuzz-coverage fuzz-smoke fuzz print-fuzz-inc print-ldlibs
 all: $(BIN)
 
@@ -142,16 +156,16 @@ $(BUILD)/build-info.c: FORCE | $(STAMP)
 	@harness/build-info.sh '$(BUILD)' '$(BUILD_FLAGS)' '$(subst ','\'',$(FLAGS_TEXT))' > $@.tmp && \
 	  { cmp -s $@.tmp $@ && rm -f $@.tmp || mv -f $@.tmp $@; }
 $(BUILD)/build-info.o: $(BUILD)/build-info.c $(BUILD)/.flags harness/sw_build_info.h
-	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+	$(CC) $(CPPFLAGS) $(LAYER_INC_harness) $(CFLAGS) -c $< -o $@
 FORCE:
 
 $(BUILD)/%.o: %.c $(BUILD)/.flags | $(STAMP)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -MD -MP -c $< -o $@
+	$(CC) $(CPPFLAGS) $(call layer_inc,$<) $(CFLAGS) -MD -MP -c $< -o $@
 
 $(BUILD)/%.o: %.cc $(BUILD)/.flags | $(STAMP)
 	@mkdir -p $(dir $@)
-	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -MD -MP -c $< -o $@
+	$(CXX) $(CPPFLAGS) $(call layer_inc,$<) $(CXXFLAGS) -MD -MP -c $< -o $@
 
 $(BUILD)/libshearbench.a: $(OBJS)
 	@rm -f $@
@@ -161,16 +175,16 @@ $(BUILD)/libshearbench.a: $(OBJS)
 # flags). Test programs link the build info too but only order-only: a change
 # of nothing but the build info (a commit, a README edit) does not relink
 # every test; any code change relinks them through the library anyway.
-$(BIN): $(BUILD)/harness/main.o $(BUILD)/build-info.o $(BUILD)/libshearbench.a
+$(BIN): $(BUILD)/harness/commands/main.o $(BUILD)/build-info.o $(BUILD)/libshearbench.a
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
 $(BUILD)/tests/%: tests/%.c $(BUILD)/libshearbench.a $(BUILD)/.flags | $(STAMP) $(BUILD)/build-info.o
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MD -MP $< $(BUILD)/build-info.o $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -lcmocka -o $@
+	$(CC) $(CPPFLAGS) $(ALL_INC) -Itests $(CFLAGS) -MD -MP $< $(BUILD)/build-info.o $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -lcmocka -o $@
 
 $(BUILD)/tests/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/driver.c $(wildcard tests/fuzz/*.h) $(BUILD)/libshearbench.a | $(STAMP) $(BUILD)/build-info.o
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) -Itests/fuzz $(CFLAGS) $< tests/fuzz/driver.c $(BUILD)/build-info.o $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -o $@
+	$(CC) $(CPPFLAGS) $(ALL_INC) -Itests/fuzz $(CFLAGS) $< tests/fuzz/driver.c $(BUILD)/build-info.o $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -o $@
 
 # `make test` = `make deps`, then the build and the suite (tests/run.sh: each
 # program in its own HOME and XDG folders, a timeout each, skips with reasons).
@@ -183,6 +197,12 @@ test-only: $(BIN) $(TESTS) $(FUZZ_PLAIN)
 # The package list against what this build read, links and runs.
 check-deps: $(BIN) $(TESTS)
 	tests/check-deps.sh --list $(DEB_LIST) --build $(BUILD) --cc '$(CC)' --cxx '$(CXX)' --libs '$(LDLIBS) -lcmocka'
+
+# Every #include against the layer order (LAYERS above): tests/check-layers.sh.
+check-layers:
+	@tests/check-layers.sh $(LAYERS)
+print-layers:
+	@echo $(LAYERS)
 
 # The thread team under ThreadSanitizer: the determinism matrix of the
 # variants (tests/test_variants.c) in a TSan build of its own (5-15 times
@@ -224,7 +244,7 @@ PGO_TRAIN := --dataset colin27 --variant serial --threads 1 --frames 40 --size 5
   / --dataset colin27 --variant old --threads 2 --frames 30 --size 512 \
   / --dataset phantom-ct-128 --variant serial --threads 1 --frames 20 --rgb \
   / --dataset phantom-ct-128 --variant serial --threads 1 --frames 20 --no-shading
-PGO_STAMP := build-pgo/.pgo-$(GIT_COMMIT)-$(shell cat $(C_SRCS) $(CXX_SRCS) kernels/*.h harness/main.c 2>/dev/null | cksum | cut -d' ' -f1)
+PGO_STAMP := build-pgo/.pgo-$(GIT_COMMIT)-$(shell cat $(C_SRCS) $(CXX_SRCS) $(wildcard kernels/*.h kernels/base/*.h) $(MAIN_SRC) 2>/dev/null | cksum | cut -d' ' -f1)
 pgo: $(PGO_STAMP)
 $(PGO_STAMP): | $(STAMP)
 	rm -rf build-pgo
@@ -241,7 +261,7 @@ bench-parallel: $(BIN)
 	$(BIN) report results/bench-parallel/results.jsonl --out results/bench-parallel/report
 
 # Effects cost nothing unless asked for: unshaded vs shaded vs shaded + depth
-# cue, interleaved frame by frame in one run, medians (harness/sw_accuracy_cmd.c).
+# cue, interleaved frame by frame in one run, medians (harness/commands/sw_accuracy_cmd.c).
 bench-effects: $(BIN)
 	$(BIN) accuracy --effects --scene brain-volpack --frames 60 --step 3 --reps 3
 
@@ -292,7 +312,7 @@ bench-sim: $(BIN)
 # `make fuzz TARGET=name [FUZZ_SECONDS=N]` runs one (N = 0: until stopped).
 FUZZ_SECONDS ?= 20
 FUZZ_BIN := build-fuzz/fuzz
-FUZZ_INC := -D_GNU_SOURCE $(addprefix -I,$(MODULE_DIRS)) -I/usr/include/nifti -Itests/fuzz
+FUZZ_INC := -D_GNU_SOURCE $(ALL_INC) -I/usr/include/nifti -Itests/fuzz
 FUZZ_CFLAGS := -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
 fuzz-build:
 	$(MAKE) --no-print-directory SANITIZE=fuzzer CC=clang CXX=clang++ ARCH= build-fuzz/libshearbench.a build-fuzz/build-info.o
@@ -309,7 +329,7 @@ fuzz-build:
 # when a loader's format changes): tests/fuzz/corpus_gen.c.
 fuzz-corpus: $(BUILD)/libshearbench.a $(BUILD)/build-info.o
 	@mkdir -p $(BUILD)/tests/fuzz
-	$(CC) $(CPPFLAGS) $(CFLAGS) tests/fuzz/corpus_gen.c $(BUILD)/build-info.o $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -o $(BUILD)/tests/fuzz/corpus_gen
+	$(CC) $(CPPFLAGS) $(ALL_INC) $(CFLAGS) tests/fuzz/corpus_gen.c $(BUILD)/build-info.o $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -o $(BUILD)/tests/fuzz/corpus_gen
 	$(BUILD)/tests/fuzz/corpus_gen tests/fuzz/corpus
 	@for f in harness/matrices/*.ini; do cp "$$f" "tests/fuzz/corpus/matrix/shipped-$$(basename $$f)"; done
 	@for f in datasets/scenes/*.scene; do cp "$$f" "tests/fuzz/corpus/scene/shipped-$$(basename $$f)"; done
@@ -332,4 +352,4 @@ fuzz: fuzz-build
 clean:
 	rm -rf build build-asan build-ubsan build-tsan build-*
 
--include $(OBJS:.o=.d) $(BUILD)/harness/main.d $(TESTS:=.d)
+-include $(OBJS:.o=.d) $(BUILD)/harness/commands/main.d $(TESTS:=.d)

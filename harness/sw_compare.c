@@ -1,8 +1,8 @@
 /*
- * shearbench compare volpack: the same volume, transfer function, shading,
- * depth cueing and views rendered by VolPack (linked as a library, Debian's
- * libvolpack1-dev) and by shearbench's serial renderer, in one process;
- * ms/frame of both, their ratio, and PSNR between the images per view.
+ * VolPack beside shearbench's serial renderer (sw_compare.h): the same
+ * volume, transfer function, shading, depth cueing and views rendered by
+ * VolPack (linked as a library, Debian's libvolpack1-dev) and by our serial
+ * renderer, in one process; `shearbench compare volpack` prints the rows.
  */
 #include <math.h>
 #include <stddef.h>
@@ -13,15 +13,12 @@
 #include <unistd.h>
 #include <volpack.h>
 
-#include "sw_commands.h"
 #include "sw_compare.h"
 #include "sw_dataset.h"
 #include "sw_image.h"
 #include "sw_opts.h"
 #include "sw_render.h"
 #include "sw_run.h"
-
-#define MAX_DATASETS 8
 
 typedef struct vp_voxel {   /* VolPack's example RawVoxel layout */
     short normal;
@@ -166,13 +163,6 @@ static void ours_to_image(const sw_renderer *r, sw_image *img)
         }
 }
 
-typedef struct cmp_row {
-    char name[128];
-    int dim[3], w, h, frames;
-    double vp_ms, sw_ms, psnr_min, psnr_med;
-    double vp_cpu_ms, sw_cpu_ms;   /* thread CPU time: less disturbed by other load */
-} cmp_row;
-
 static uint64_t thread_cpu_ns(void)
 {
     struct timespec ts;
@@ -180,8 +170,8 @@ static uint64_t thread_cpu_ns(void)
     return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
 }
 
-static int compare_one(const char *dataset, const sw_opts *o, int image_auto, int save_images, cmp_row *row,
-                       sw_error *err)
+int sw_compare_volpack(const char *dataset, const sw_opts *o, int image_auto, int save_images,
+                       sw_compare_row *row, sw_error *err)
 {
     sw_volume vol;
     if (sw_dataset_load(dataset, &vol, err) != 0)
@@ -274,88 +264,6 @@ out:
     vp_free(&vp);
     sw_volume_free(&vol);
     return rc;
-}
-
-int sw_cmd_compare(int argc, char **argv)
-{
-    static const int groups = SW_OPT_RENDER;
-    sw_error err = { { 0 }, 0 };
-    const char *datasets[MAX_DATASETS];
-    int nds = 0, bench = 0, save = 0, image_auto = 1;
-    /* our own flags first: --bench, --save-images, repeated --dataset */
-    char **rest = calloc((size_t)argc + 1, sizeof *rest);
-    if (!rest)
-        return 1;
-    int nr = 0;
-    rest[nr++] = argv[0];
-    int i = 1;
-    if (i < argc && !strcmp(argv[i], "volpack"))
-        i++;
-    else if (!(i < argc && (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")))) {
-        free(rest);
-        sw_error_usage(&err, "expected 'compare volpack' (the only reference renderer so far)");
-        return sw_cmd_fail("compare", &err);
-    }
-    for (; i < argc; i++) {
-        if (!strcmp(argv[i], "--bench"))
-            bench = 1;
-        else if (!strcmp(argv[i], "--save-images"))
-            save = 1;
-        else if (!strcmp(argv[i], "--dataset") && i + 1 < argc) {
-            if (nds >= MAX_DATASETS) {
-                free(rest);
-                sw_error_usage(&err, "--dataset: at most %d datasets", MAX_DATASETS);
-                return sw_cmd_fail("compare", &err);
-            }
-            datasets[nds++] = argv[++i];
-        } else {
-            if (!strcmp(argv[i], "--size"))
-                image_auto = 0;
-            rest[nr++] = argv[i];
-        }
-    }
-    sw_opts o;
-    sw_opts_default(&o);
-    o.frames = 8;
-    o.step = 15;
-    int rc = sw_opts_parse(&o, groups, nr, rest, NULL, &err);
-    free(rest);
-    if (rc == 1) {
-        sw_opts_usage("compare volpack", groups, "[--dataset NAME]... [--bench] [--save-images] [options]",
-                      "Renders the same views with VolPack (libvolpack1-dev, linked in) and with\n"
-                      "shearbench's serial renderer: same classification, shading and depth cueing.\n"
-                      "Prints ms/frame of both (medians, one warm-up frame), their ratio, and the\n"
-                      "PSNR between the images. Image size defaults to twice the largest dimension.\n"
-                      "  --bench        the benchmark of `make bench-serial` (use with --frames 60 --step 3)\n"
-                      "  --save-images  write compare-NAME-volpack.png and -shearbench.png of frame 0");
-        return 0;
-    }
-    if (rc < 0)
-        return sw_cmd_fail("compare", &err);
-    if (nds == 0)
-        datasets[nds++] = o.dataset;
-    printf("%-16s %-13s %-9s %6s %12s %14s %7s | %9s %9s %7s | %8s %8s\n", "dataset", "dims", "image",
-           "frames", "volpack ms", "shearbench ms", "ratio", "vp cpu", "sb cpu", "ratio", "PSNR min",
-           "PSNR med");
-    int status = 0;
-    for (int d = 0; d < nds; d++) {
-        cmp_row row;
-        if (compare_one(datasets[d], &o, image_auto, save, &row, &err) != 0) {
-            status = sw_cmd_fail("compare", &err);
-            break;
-        }
-        char dims[32], img[32];
-        snprintf(dims, sizeof dims, "%dx%dx%d", row.dim[0], row.dim[1], row.dim[2]);
-        snprintf(img, sizeof img, "%dx%d", row.w, row.h);
-        printf("%-16s %-13s %-9s %6d %12.3f %14.3f %7.3f | %9.3f %9.3f %7.3f | %8.2f %8.2f\n", row.name, dims,
-               img, row.frames, row.vp_ms, row.sw_ms, row.sw_ms / row.vp_ms, row.vp_cpu_ms, row.sw_cpu_ms,
-               row.sw_cpu_ms / row.vp_cpu_ms, row.psnr_min, row.psnr_med);
-        fflush(stdout);
-    }
-    if (bench && !status)
-        printf("(ratio = shearbench / VolPack, medians of per-frame wall and thread-CPU times measured\n"
-               " side by side, one warm-up frame each; target <= 0.67 with PSNR >= 30 dB)\n");
-    return status;
 }
 
 /* ---- VolPack for other commands (sw_compare.h) ---- */

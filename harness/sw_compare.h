@@ -9,8 +9,25 @@
 
 #include "sw_classify.h"
 #include "sw_image.h"
+#include "sw_opts.h"
 #include "sw_view.h"
 #include "sw_volume.h"
+
+/* One dataset of `compare volpack`: medians over o->frames views (one
+ * warm-up frame each) of wall and thread-CPU ms per frame, VolPack's and
+ * ours measured side by side, and the PSNR between the two images. */
+typedef struct sw_compare_row {
+    char name[128];
+    int dim[3], w, h, frames;
+    double vp_ms, sw_ms, psnr_min, psnr_med;
+    double vp_cpu_ms, sw_cpu_ms;   /* thread CPU time: less disturbed by other load */
+} sw_compare_row;
+
+/* Renders o->frames views of `dataset` with both renderers (image size
+ * twice the largest dimension when image_auto; save_images writes
+ * compare-NAME-volpack.png and -shearbench.png of frame 0). */
+int sw_compare_volpack(const char *dataset, const sw_opts *o, int image_auto, int save_images,
+                       sw_compare_row *row, sw_error *err);
 
 typedef struct sw_compare_vp sw_compare_vp;
 

@@ -1,4 +1,4 @@
-/* shearbench — the command: dispatches to subcommands (harness/sw_commands.h). */
+/* shearbench — the command: dispatches to subcommands (harness/commands/sw_commands.h). */
 #include <stdio.h>
 #include <string.h>
 

@@ -28,6 +28,6 @@ int sw_cmd_matrix(int argc, char **argv);
 int sw_cmd_report(int argc, char **argv);
 int sw_cmd_tune(int argc, char **argv);
 int sw_cmd_accuracy(int argc, char **argv);
-int sw_cmd_calibrate(int argc, char **argv);   /* harness/sw_calib_cmd.c (issue 4) */
+int sw_cmd_calibrate(int argc, char **argv);
 
 #endif

@@ -4,7 +4,7 @@
  * Errors: library code never prints or exits. A function that can fail takes
  * an `sw_error *` (may be NULL), fills it with a message that names the
  * subject (file, field, option) and the reason, and returns -1 (or NULL).
- * Only the command layer (harness/main.c) turns an error into a message on
+ * Only the command layer (harness/commands/) turns an error into a message on
  * stderr and an exit status (0 ok, 1 failure, 2 bad usage).
  */
 #ifndef SW_UTIL_H
