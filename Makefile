@@ -73,7 +73,7 @@ endif
 # `make ARCH=` builds for the baseline of the architecture.
 ARCH     ?= -march=native
 WARN     := -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes \
-            -Wvla -Wformat=2 -Wpointer-arith -Wcast-align -Wundef
+            -Wvla -Wformat=2 -Wpointer-arith -Wcast-align -Wundef -Werror=implicit-function-declaration
 CPPFLAGS += -D_GNU_SOURCE -I/usr/include/nifti
 # Layers, lowest first. A folder includes headers of its own layer and of the
 # layers before it, never of one after it: each compiles with the include

@@ -5,6 +5,8 @@
 #include <math.h>
 #include <time.h>
 
+#include "sw_stats.h"
+
 static double cpu_now(void)
 {
     struct timespec ts;

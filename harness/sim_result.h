@@ -1,8 +1,9 @@
 /*
  * sim_result — a simulated run folded into the same result shape as a
- * native one (sw_run_result), so `shearbench sim` and simulated matrix cells
- * run frames and build their records with one piece of code and `report`
- * reads both alike.
+ * native one (sw_run_result, sw_result.h), so `shearbench sim` and
+ * simulated matrix cells run frames and build their records with one piece
+ * of code and `report` reads both alike. It lives in the harness: the
+ * simulator (machines/) knows nothing of runs, options or records.
  *
  * Frames. sim_render_frames renders the animation and keeps, per frame, the
  * primary cache's counts and the working-set misses (deltas), so a record
@@ -23,7 +24,7 @@
 #include <jansson.h>
 
 #include "sw_opts.h"
-#include "sw_run.h"
+#include "sw_result.h"
 
 /* Simulated cycles per phase summed over processors. */
 typedef struct sim_phase_cycles {

@@ -15,6 +15,7 @@
 #include "sw_dataset.h"
 #include "sw_hostload.h"
 #include "sw_run.h"
+#include "sw_stats.h"
 
 void sw_calib_build(char *out, size_t n)
 {

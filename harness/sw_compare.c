@@ -18,7 +18,7 @@
 #include "sw_image.h"
 #include "sw_opts.h"
 #include "sw_render.h"
-#include "sw_run.h"
+#include "sw_stats.h"
 
 typedef struct vp_voxel {   /* VolPack's example RawVoxel layout */
     short normal;

@@ -14,6 +14,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "sw_stats.h"
+
 #define KiB ((uint64_t)1024)
 #define MiB (KiB * 1024)
 #define GiB (MiB * 1024)
@@ -45,18 +47,6 @@ void sw_probe_format_bytes(uint64_t b, char *out, size_t n)
         snprintf(out, n, "%llu %s", (unsigned long long)v, unit[u]);
     else
         snprintf(out, n, "%.1f %s", v, unit[u]);
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 /* splitmix64: the permutation only needs to be unpredictable to the
@@ -244,7 +234,7 @@ void sw_probe_chase_time(const sw_probe_chase *c, size_t loads, int reps,
         lo = SW_MIN(lo, t[r]);
         hi = SW_MAX(hi, t[r]);
     }
-    *median_ns = median(t, reps);
+    *median_ns = sw_median(t, reps);
     if (min_ns)
         *min_ns = lo;
     if (max_ns)
@@ -572,7 +562,7 @@ static double range_median(const sw_host_probe *p, uint64_t lo, uint64_t hi, int
         v[n++] = pt->ns;
     }
     *k = n;
-    return n ? median(v, n) : 0.0;
+    return n ? sw_median(v, n) : 0.0;
 }
 
 static void estimate_level(const sw_host_probe *p, sw_probe_level *l, uint64_t lo, uint64_t hi,
@@ -642,7 +632,7 @@ static void find_plateaus(sw_host_probe *p)
                 v[k - i] = p->points[k].ns;
             pl->from_bytes = p->points[i].bytes;
             pl->to_bytes = p->points[j].bytes;
-            pl->ns = median(v, j - i + 1);
+            pl->ns = sw_median(v, j - i + 1);
             /* the level the plateau lives in: where its last point fits */
             memcpy(pl->matches, p->points[j].fits, sizeof pl->matches);
         }

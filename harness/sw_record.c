@@ -11,6 +11,7 @@
 #include "sw_host.h"
 #include "sw_hostload.h"
 #include "sw_probe.h"
+#include "sw_stats.h"
 
 static json_t *stats_json(const double *v, int n)
 {

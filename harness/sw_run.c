@@ -1,6 +1,7 @@
 #include "sw_run.h"
 
 #include <math.h>
+#include "sw_stats.h"
 #include "sw_tune.h"
 
 #include <stdio.h>
@@ -54,33 +55,6 @@ sw_engine *sw_engine_create(sw_renderer *r, const sw_variant_config *vc_in, sw_e
 void sw_engine_destroy(sw_engine *e)
 {
     sw_engine_free(e);
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-double sw_quantile(const double *v, int n, double q)
-{
-    if (n <= 0)
-        return 0;
-    double *s = malloc((size_t)n * sizeof *s);
-    if (!s)
-        return v[0];
-    memcpy(s, v, (size_t)n * sizeof *s);
-    qsort(s, (size_t)n, sizeof *s, cmp_double);
-    double pos = q * (n - 1);
-    int i = (int)pos;
-    double f = pos - i, r = i + 1 < n ? s[i] + f * (s[i + 1] - s[i]) : s[i];
-    free(s);
-    return r;
-}
-
-double sw_median(const double *v, int n)
-{
-    return sw_quantile(v, n, 0.5);
 }
 
 /* Final pixels each thread warped in the frame just rendered: the warp
@@ -252,15 +226,4 @@ fail:
     free(setup);
     sw_run_result_free(res);
     return -1;
-}
-
-void sw_run_result_free(sw_run_result *res)
-{
-    free(res->frame_ms);
-    free(res->thread);
-    sw_free(res->counters);
-    sw_breakdown_free(&res->breakdown);
-    res->counters = NULL;
-    res->frame_ms = NULL;
-    res->thread = NULL;
 }

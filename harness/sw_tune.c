@@ -9,7 +9,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "sw_run.h"
+#include "sw_stats.h"
 
 void sw_tune_params_default(sw_tune_params *p)
 {
@@ -24,12 +24,6 @@ void sw_tune_params_default(sw_tune_params *p)
 }
 
 /* ---- statistics ---- */
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
 
 /* P(X <= k) for X ~ Binomial(n, 1/2), in log space so large n does not
  * underflow term by term. */
@@ -55,7 +49,7 @@ void sw_tune_median_ci(const double *v, int n, double conf, double *lo, double *
         return;
     }
     memcpy(s, v, (size_t)n * sizeof *s);
-    qsort(s, (size_t)n, sizeof *s, cmp_double);
+    sw_sort_doubles(s, n);
     /* [x_(k), x_(n+1-k)] (1-based) misses the median with probability
      * 2 P(X <= k-1); take the largest k that still covers at conf */
     int best_k = 1;

@@ -19,7 +19,7 @@
 #include "sw_record.h"
 #include "sw_report_extra.h"
 #include "sw_report_hosts.h"
-#include "sw_run.h"
+#include "sw_stats.h"
 #include "sw_variants.h"
 
 extern char **environ;
@@ -2019,12 +2019,6 @@ static double per_kref(const rp_rec *r, int k)
     return r->refs > 0 ? 1000.0 * x / r->refs : NAN;
 }
 
-static int cmp_dbl(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* Which records make one table: same dataset and machine, and the same
  * values of the geometry fields the table does not vary. */
 enum { SIM_BY_P, SIM_BY_LINE };
@@ -2243,7 +2237,7 @@ static int sim_workingset_tables(outputs *o, plotter *pl, const rp_set *s, int *
                     sizes[ns++] = r->sw_size[k];
             }
         }
-        qsort(sizes, (size_t)ns, sizeof *sizes, cmp_dbl);
+        sw_sort_doubles(sizes, ns);
         for (int a = 1; a < n; a++)
             for (int b = a; b > 0 && rec_order(cols[b - 1], cols[b], SIM_BY_P) > 0; b--) {
                 const rp_rec *t = cols[b];
@@ -2570,12 +2564,6 @@ static void busy_para(outputs *o, const rp_set *s, sw_report_summary *sum)
     para(&o->term, &o->md, &o->html, text);
 }
 
-static int cmp_d(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 static void speed_para(outputs *o, const rp_set *s, sw_report_summary *sum)
 {
     int n = 0, cap = 0;
@@ -2596,7 +2584,7 @@ static void speed_para(outputs *o, const rp_set *s, sw_report_summary *sum)
         free(v);
         return;
     }
-    qsort(v, (size_t)n, sizeof *v, cmp_d);
+    sw_sort_doubles(v, n);
     sw_rx_buf b = { 0 };
     sw_rx_printf(&b, "Host speed (a fixed reference loop timed before and after every cell, G iterations/s): "
                      "%.2f–%.2f across the matrix, median %.2f, spread %.0f%% (%d probes).",

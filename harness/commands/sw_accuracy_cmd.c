@@ -23,6 +23,7 @@
 #include "sw_raycast.h"
 #include "sw_render.h"
 #include "sw_run.h"
+#include "sw_stats.h"
 #include "sw_variants.h"
 
 #define ACC_MAX_VIEWS 16

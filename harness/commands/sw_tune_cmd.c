@@ -13,7 +13,7 @@
 #include "sw_host.h"
 #include "sw_image.h"
 #include "sw_record.h"
-#include "sw_run.h"
+#include "sw_stats.h"
 #include "sw_tune.h"
 
 #define TUNE_MAX_SWEEP 256
