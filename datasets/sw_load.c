@@ -2,6 +2,7 @@
  * conversion; path dispatch. */
 #include "sw_dataset.h"
 #include "sw_dataset_int.h"
+#include "sw_text.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -710,16 +711,6 @@ done:
 
 /* ---------------------------------------------------- text header helpers */
 
-static char *trim(char *s)
-{
-    while (isspace((unsigned char)*s))
-        s++;
-    size_t n = strlen(s);
-    while (n > 0 && isspace((unsigned char)s[n - 1]))
-        s[--n] = '\0';
-    return s;
-}
-
 /* Parses up to `max` integers; returns how many, -1 on a bad token. */
 static int parse_ints(const char *s, long long *v, int max)
 {
@@ -900,7 +891,7 @@ int sw_load_mhd(const char *path, sw_volume *out, sw_error *err)
         if (hl == 0)
             break;
         char *eq = strchr(line, '=');
-        char *key = trim(line);
+        char *key = sw_trim(line);
         if (!*key)
             continue;
         if (!eq) {
@@ -908,8 +899,8 @@ int sw_load_mhd(const char *path, sw_volume *out, sw_error *err)
             goto done;
         }
         *eq = '\0';
-        key = trim(line);
-        char *val = trim(eq + 1);
+        key = sw_trim(line);
+        char *val = sw_trim(eq + 1);
         if (!strcasecmp(key, "NDims")) {
             long long v;
             if (parse_ints(val, &v, 1) != 1 || v < 2 || v > 3) {
@@ -1126,7 +1117,7 @@ int sw_load_nrrd(const char *path, sw_volume *out, sw_error *err)
             goto done;
         }
         *colon = '\0';
-        char *key = trim(line), *val = trim(colon + 2);
+        char *key = sw_trim(line), *val = sw_trim(colon + 2);
         if (!strcasecmp(key, "dimension")) {
             long long v;
             if (parse_ints(val, &v, 1) != 1 || v < 2 || v > 3) {

@@ -11,6 +11,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "sw_ini.h"
+#include "sw_text.h"
+
 /* Where a key is, for messages. */
 typedef struct scene_ctx {
     const char *path;
@@ -18,6 +21,7 @@ typedef struct scene_ctx {
     const char *section, *key;
     sw_error *err;
     int lights_given;
+    sw_scene *out;
 } scene_ctx;
 
 static int bad(scene_ctx *c, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -271,14 +275,24 @@ static int set_key(scene_ctx *c, sw_scene *sc, const char *sec, const char *key,
     return 0;
 }
 
-static char *trim(char *s)
+static int scene_section(sw_ini *ini, const char *section, const char *tail)
 {
-    while (*s == ' ' || *s == '\t')
-        s++;
-    char *e = s + strlen(s);
-    while (e > s && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r'))
-        *--e = 0;
-    return s;
+    if (*tail || !section[0] || strlen(section) >= 64)
+        return sw_error_usage(ini->err, "%s:%d: '%s': expected [section]", ini->path, ini->line, ini->text);
+    return 0;
+}
+
+static int scene_key(sw_ini *ini, const char *section, const char *key, const char *val)
+{
+    scene_ctx *c = ini->user;
+    c->line = ini->line;
+    if (!section[0])
+        return sw_error_usage(c->err, "%s:%d: %s: key before any [section]", c->path, c->line, key);
+    if (!*key)
+        return sw_error_usage(c->err, "%s:%d: empty key", c->path, c->line);
+    c->section = section;
+    c->key = key;
+    return set_key(c, c->out, section, key, val);
 }
 
 int sw_scene_parse(const char *path, const char *text, sw_scene *out, sw_error *err)
@@ -296,44 +310,10 @@ int sw_scene_parse(const char *path, const char *text, sw_scene *out, sw_error *
     sw_view_parse(&out->view, out->view_spec, NULL);
     out->step = 3.0;
     out->frames = 1;
-    scene_ctx c = { path, 0, "", "", err, 0 };
-    char section[64] = "";
-    const char *p = text;
-    while (*p) {
-        const char *nl = strchr(p, '\n');
-        size_t len = nl ? (size_t)(nl - p) : strlen(p);
-        c.line++;
-        char buf[2048];
-        if (len >= sizeof buf)
-            return sw_error_usage(err, "%s:%d: line longer than %zu characters", path, c.line, sizeof buf - 1);
-        memcpy(buf, p, len);
-        buf[len] = 0;
-        p += len + (nl ? 1 : 0);
-        char *s = trim(buf);
-        if (!*s || *s == '#' || *s == ';')
-            continue;
-        if (*s == '[') {
-            char *e = strchr(s, ']');
-            if (!e || e[1] || e - s - 1 < 1 || (size_t)(e - s - 1) >= sizeof section)
-                return sw_error_usage(err, "%s:%d: '%s': expected [section]", path, c.line, s);
-            memcpy(section, s + 1, (size_t)(e - s - 1));
-            section[e - s - 1] = 0;
-            continue;
-        }
-        char *eq = strchr(s, '=');
-        if (!eq)
-            return sw_error_usage(err, "%s:%d: '%s': expected key = value", path, c.line, s);
-        *eq = 0;
-        char *key = trim(s), *val = trim(eq + 1);
-        if (!section[0])
-            return sw_error_usage(err, "%s:%d: %s: key before any [section]", path, c.line, key);
-        if (!*key)
-            return sw_error_usage(err, "%s:%d: empty key", path, c.line);
-        c.section = section;
-        c.key = key;
-        if (set_key(&c, out, section, key, val) != 0)
-            return -1;
-    }
+    scene_ctx c = { path, 0, "", "", err, 0, out };
+    sw_ini ini = { .path = path, .err = err, .user = &c, .on_key = scene_key, .on_section = scene_section };
+    if (sw_ini_parse(&ini, text) != 0)
+        return -1;
     if (!out->dataset[0])
         return sw_error_usage(err, "%s: dataset.name: missing (every scene names its dataset)", path);
     if (sw_render_opts_check(&out->render, err) != 0)
@@ -398,43 +378,9 @@ int sw_scene_load(const char *spec, sw_scene *out, sw_error *err)
     memset(out, 0, sizeof *out);
     if (sw_scene_find(spec, path, sizeof path, err) != 0)
         return -1;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return sw_error_set(err, "cannot open scene '%s': %s", path, strerror(errno));
-    char *text = NULL;
-    size_t len = 0, cap = 0;
-    for (;;) {
-        if (len + 4096 + 1 > cap) {
-            cap = cap ? 2 * cap : 8192;
-            if (cap > (1u << 20)) {
-                fclose(f);
-                free(text);
-                return sw_error_set(err, "scene '%s': larger than 1 MiB", path);
-            }
-            char *nt = realloc(text, cap);
-            if (!nt) {
-                fclose(f);
-                free(text);
-                return sw_error_set(err, "scene '%s': out of memory", path);
-            }
-            text = nt;
-        }
-        size_t got = fread(text + len, 1, cap - len - 1, f);
-        len += got;
-        if (got == 0)
-            break;
-    }
-    int rerr = ferror(f);
-    fclose(f);
-    if (rerr) {
-        free(text);
-        return sw_error_set(err, "cannot read scene '%s'", path);
-    }
-    text[len] = 0;
-    if (memchr(text, 0, len)) {
-        free(text);
-        return sw_error_usage(err, "scene '%s': binary data (NUL byte) in a text file", path);
-    }
+    char *text;
+    if (sw_read_text(path, "scene", 1u << 20, &text, NULL, err) != 0)
+        return -1;
     int rc = sw_scene_parse(path, text, out, err);
     free(text);
     return rc;

@@ -3,8 +3,9 @@
  * and how it looks, in one place that render, run, matrix and accuracy
  * accept through --scene.
  *
- * Format: INI-like text. '#' or ';' at the start of a line (after blanks)
- * is a comment; "[section]" opens a section; "key = value" sets a key.
+ * Format: INI, read by sw_ini (kernels/base/sw_ini.h): '#' or ';' at the
+ * start of a line (after blanks) is a comment, ';' after a blank starts an
+ * inline comment; "[section]" opens a section; "key = value" sets a key.
  * Every key a scene leaves out keeps its default, which is VolPack's example
  * scene (sw_render_opts_default; view 130,-15, 3 degrees a frame, 1 frame).
  *

@@ -17,6 +17,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "sw_text.h"
+
 const char *const sw_counter_roles[] = {
     "cycles", "ref_cycles", "instructions",
     "stall_mem", "stall_l1d", "stall_l2", "stall_l3", "stall_total",
@@ -226,16 +228,6 @@ static int formula_check(const sw_event_set *set, const char *text, char *msg, s
     return 0;
 }
 
-static char *trim(char *s)
-{
-    while (isspace((unsigned char)*s))
-        s++;
-    char *e = s + strlen(s);
-    while (e > s && isspace((unsigned char)e[-1]))
-        *--e = '\0';
-    return s;
-}
-
 static int copy_field(char *dst, size_t n, const char *src)
 {
     size_t len = strlen(src);
@@ -282,7 +274,7 @@ int sw_event_set_parse(sw_event_set *set, const char *text, const char *source, 
             set->long_desc[used + len + 1] = '\0';
             continue;
         }
-        char *s = trim(line);
+        char *s = sw_trim(line);
         if (!*s || *s == '#')
             continue;
         char *rest = s + strcspn(s, " \t");
@@ -292,7 +284,7 @@ int sw_event_set_parse(sw_event_set *set, const char *text, const char *source, 
             return sw_error_usage(err, "%s:%d: key '%.40s...': name too long", source, line_no, s);
         memcpy(key, s, klen);
         key[klen] = '\0';
-        rest = trim(rest);
+        rest = sw_trim(rest);
 
         if (!strcmp(key, "SHORT") || !strcmp(key, "PMU")) {
             char *dst = key[0] == 'S' ? set->short_desc : set->pmus;
@@ -331,7 +323,7 @@ int sw_event_set_parse(sw_event_set *set, const char *text, const char *source, 
             char *extra = r + strcspn(r, " \t");
             if (*extra) {
                 *extra++ = '\0';
-                extra = trim(extra);
+                extra = sw_trim(extra);
             }
             if (!*r)
                 return sw_error_usage(err, "%s:%d: key '%s': missing role (e.g. cycles, stall_mem)",
@@ -366,7 +358,7 @@ int sw_event_set_parse(sw_event_set *set, const char *text, const char *source, 
                 return sw_error_usage(err, "%s:%d: key '%s': expected 'name = formula'", source,
                                       line_no, key);
             *eq = '\0';
-            char *name = trim(s), *expr = trim(eq + 1);
+            char *name = sw_trim(s), *expr = sw_trim(eq + 1);
             if (!is_ident(name) || strlen(name) >= sizeof set->metrics[0].name)
                 return sw_error_usage(err, "%s:%d: key '%s': bad metric name", source, line_no, name);
             if (set->n_metrics == SW_COUNTERS_METRICS)
@@ -396,43 +388,9 @@ int sw_event_set_parse(sw_event_set *set, const char *text, const char *source, 
 
 int sw_event_set_load(sw_event_set *set, const char *path, sw_error *err)
 {
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return sw_error_usage(err, "cannot open event set '%s': %s", path, strerror(errno));
-    char *text = NULL;
-    size_t cap = 0, len = 0;
-    for (;;) {
-        if (len + 4096 + 1 > cap) {
-            cap = cap ? cap * 2 : 8192;
-            if (cap > (1u << 20)) {
-                free(text);
-                fclose(f);
-                return sw_error_usage(err, "event set '%s': larger than 1 MB", path);
-            }
-            char *t = realloc(text, cap);
-            if (!t) {
-                free(text);
-                fclose(f);
-                return sw_error_set(err, "event set '%s': out of memory", path);
-            }
-            text = t;
-        }
-        size_t r = fread(text + len, 1, cap - len - 1, f);
-        len += r;
-        if (r == 0)
-            break;
-    }
-    int bad = ferror(f);
-    fclose(f);
-    if (bad) {
-        free(text);
-        return sw_error_set(err, "cannot read event set '%s'", path);
-    }
-    text[len] = '\0';
-    if (memchr(text, '\0', len)) {
-        free(text);
-        return sw_error_usage(err, "event set '%s': binary data (NUL byte)", path);
-    }
+    char *text;
+    if (sw_read_text(path, "event set", 1u << 20, &text, NULL, err) != 0)
+        return -1;
     int rc = sw_event_set_parse(set, text, path, err);
     free(text);
     return rc;
@@ -625,9 +583,9 @@ static void describe_cpu(char *buf, size_t n)
         char *colon = strchr(line, ':');
         if (!colon)
             continue;
-        char *val = trim(colon + 1);
+        char *val = sw_trim(colon + 1);
         *colon = '\0';
-        char *key = trim(line);
+        char *key = sw_trim(line);
         if (!strcmp(key, "vendor_id") && !vendor[0])
             snprintf(vendor, sizeof vendor, "%s", val);
         else if (!strcmp(key, "cpu family") && !family[0])
@@ -754,7 +712,7 @@ static int parse_event_list(sw_event_set *set, const char *spec, const char *dir
     /* strsep, not strtok: "a,,b" is an empty name, not two events. */
     char *rest = buf;
     for (char *tok; (tok = strsep(&rest, ",")) != NULL;) {
-        tok = trim(tok);
+        tok = sw_trim(tok);
         if (!*tok)
             return sw_error_usage(err, "--counters '%s': empty event name", spec);
         if (set->n_events == SW_COUNTERS_MAX)
@@ -763,7 +721,7 @@ static int parse_event_list(sw_event_set *set, const char *spec, const char *dir
         char *eq = strchr(tok, '=');
         if (eq) {
             *eq = '\0';
-            char *role = trim(eq + 1);
+            char *role = sw_trim(eq + 1);
             if (!is_known_role(role))
                 return sw_error_usage(err, "--counters: event '%s': unknown role '%s'", tok, role);
             if (sw_event_set_find_role(set, role) >= 0)
@@ -775,7 +733,7 @@ static int parse_event_list(sw_event_set *set, const char *spec, const char *dir
             if (r.role[0] && sw_event_set_find_role(set, r.role) < 0)
                 snprintf(e->role, sizeof e->role, "%s", r.role);
         }
-        if (copy_field(e->name, sizeof e->name, trim(tok)))
+        if (copy_field(e->name, sizeof e->name, sw_trim(tok)))
             return sw_error_usage(err, "--counters: event name too long: '%s'", tok);
         set->n_events++;
     }

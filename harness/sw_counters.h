@@ -12,6 +12,13 @@
  *     METRICS  lines "name = formula" over roles: + - * / ( ) and numbers
  *     LONG     free text to the end of the file: meaning and limits
  *   '#' starts a comment line. Errors say file:line: key 'K': reason.
+ *   The format stays likwid's rather than INI: LONG is prose to the end of
+ *   the file (paragraphs, and ';', '=', '[' in sentences, which an INI
+ *   reader would take for comments, keys and sections), and EVENTSET lines
+ *   name events with ':' (CYCLES_NO_RETIRE:NOT_COMPLETE_MISSING_LOAD), a
+ *   key-value separator to inih. So this is the one parser of the format
+ *   (sw_event_set_parse, ~130 lines); it reads files with sw_read_text and
+ *   trims with sw_trim like the INI reader (kernels/base/).
  *
  *   One process-wide context (sw_counters) is set up once, single-threaded,
  *   from the --counters option; it encodes every event with libpfm4 and

@@ -13,22 +13,11 @@
 #include <numa.h>
 
 #include "sw_build_info.h"
+#include "sw_text.h"
 
 static void copy_str(char *dst, size_t n, const char *src)
 {
     snprintf(dst, n, "%s", src ? src : "");
-}
-
-static void trim(char *s)
-{
-    size_t len = strlen(s);
-    while (len > 0 && isspace((unsigned char)s[len - 1]))
-        s[--len] = '\0';
-    size_t lead = 0;
-    while (s[lead] && isspace((unsigned char)s[lead]))
-        lead++;
-    if (lead)
-        memmove(s, s + lead, len - lead + 1);
 }
 
 /* ---- /proc/cpuinfo ------------------------------------------------------ */
@@ -53,9 +42,7 @@ static void read_cpuinfo(sw_host *h)
             continue;
         }
         *colon = '\0';
-        char *key = line, *val = colon + 1;
-        trim(key);
-        trim(val);
+        char *key = sw_trim(line), *val = sw_trim(colon + 1);
         if (!strcmp(key, "model name") && !have_model) {
             copy_str(h->cpu_model, sizeof h->cpu_model, val);
             have_model = 1;

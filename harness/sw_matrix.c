@@ -4,7 +4,6 @@
 #include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
-#include <ini.h>
 #include <math.h>
 #include <poll.h>
 #include <stdio.h>
@@ -20,6 +19,7 @@
 #include "sw_host.h"
 #include "sw_hostload.h"
 #include "sw_image.h"
+#include "sw_ini.h"
 #include "sw_probe.h"
 #include "sw_record.h"
 #include "sw_run.h"
@@ -31,118 +31,12 @@
 typedef struct parse_ctx {
     sw_matrix *m;
     const char *path;
-    FILE *f;                 /* file input, or */
-    const char *text;        /* string input */
-    size_t pos;
-    int line;                /* line the reader returned last: the key's line */
+    int line;                /* the key's line (sw_ini's, or a key_line for later checks) */
     sw_error *err;
     int failed;
     unsigned seen;           /* bit per key: duplicates are errors */
     int key_line[32];
-    char *buf;               /* the whole current line (see reader) */
-    size_t bufcap;
-    const char *rest;        /* the part of a long line inih did not get, or NULL */
-    int rest_after_space;    /* the character before `rest` was whitespace */
 } parse_ctx;
-
-/* Debian's inih reads lines into a 200-byte buffer on its stack
- * (INI_MAX_LINE 200, no realloc): a longer line would reach it in pieces,
- * each parsed as a line of its own ("syntax error" or "given twice" on the
- * wrong line). So the reader reads whole lines of any length itself and
- * hands inih one that fits: the line when it does, else its first part
- * ended by the marker INI_MORE, keeping the rest. inih still decides what
- * the line is (section, comment, key = value, continuation) from that part,
- * which holds the line's start and any key; the handler puts the rest back
- * where the marker ends the value (full_value). inih does not pass line
- * numbers to handlers in this build (INI_HANDLER_LINENO 0), but it takes
- * one line per reader call, so the reader counts them. */
-#define INI_MORE '\x1f'
-
-static ssize_t next_line(parse_ctx *c)
-{
-    if (c->f)
-        return getline(&c->buf, &c->bufcap, c->f);
-    if (!c->text[c->pos])
-        return -1;
-    size_t n = strcspn(c->text + c->pos, "\n");
-    if (c->text[c->pos + n] == '\n')
-        n++;
-    if (n + 1 > c->bufcap) {
-        char *nb = realloc(c->buf, n + 1);
-        if (!nb)
-            return -1;
-        c->buf = nb;
-        c->bufcap = n + 1;
-    }
-    memcpy(c->buf, c->text + c->pos, n);
-    c->buf[n] = '\0';
-    c->pos += n;
-    return (ssize_t)n;
-}
-
-static char *reader(char *str, int num, void *stream)
-{
-    parse_ctx *c = stream;
-    c->rest = NULL;
-    ssize_t len = next_line(c);
-    if (len < 0)
-        return NULL;
-    c->line++;
-    char *l = c->buf;
-    if (len > 0 && l[len - 1] == '\n')
-        l[--len] = '\0';
-    if (memchr(l, INI_MORE, (size_t)len) && !c->failed) {
-        sw_error_usage(c->err, "%s:%d: a control character (0x1f) in the line", c->path, c->line);
-        c->failed = 1;
-    }
-    /* leading whitespace only tells a continuation line: one character of
-     * it says the same, and the first part then always holds the start */
-    size_t lead = strspn(l, " \t\r\v\f");
-    if (lead > 1) {
-        memmove(l + 1, l + lead, (size_t)len - lead + 1);
-        len -= (ssize_t)(lead - 1);
-    }
-    if (len < num - 1) {
-        memcpy(str, l, (size_t)len + 1);
-        return str;
-    }
-    size_t k = (size_t)num - 2;     /* the part, the marker and the NUL fill str */
-    memcpy(str, l, k);
-    str[k] = INI_MORE;
-    str[k + 1] = '\0';
-    c->rest = l + k;
-    c->rest_after_space = isspace((unsigned char)l[k - 1]) != 0;
-    return str;
-}
-
-/* The whole value of the current line: inih's value, and when the line was
- * long the rest of it, cut at an inline comment (';' after whitespace, as
- * inih does) and trimmed. *owned is what to free (NULL when nothing). */
-static const char *full_value(parse_ctx *c, const char *value, char **owned)
-{
-    *owned = NULL;
-    size_t n = strlen(value);
-    if (!c->rest || n == 0 || value[n - 1] != INI_MORE)
-        return value;       /* short, or inih cut the part at a comment */
-    const char *t = c->rest;
-    size_t m = 0;
-    for (int sp = c->rest_after_space; t[m] && !(sp && t[m] == ';'); m++)
-        sp = isspace((unsigned char)t[m]) != 0;
-    char *s = malloc(n + m);
-    if (!s)
-        return NULL;
-    memcpy(s, value, n - 1);
-    memcpy(s + n - 1, t, m);
-    s[n - 1 + m] = '\0';
-    size_t e = n - 1 + m, b = 0;
-    while (e > 0 && isspace((unsigned char)s[e - 1]))
-        s[--e] = '\0';
-    while (isspace((unsigned char)s[b]))
-        b++;
-    memmove(s, s + b, e - b + 1);
-    *owned = s;
-    return s;
-}
 
 static const char *const keys[] = { "name", "datasets", "variants", "threads", "chunk", "steal_chunk",
                                     "frames", "step", "warmup", "reps", "size", "view", "counters",
@@ -239,22 +133,6 @@ static int check_dataset(parse_ctx *c, const char *key, const char *name)
         return fail(c, key, "unknown dataset '%s' (not in the catalog, see `shearbench datasets`, "
                             "and no such file)", name), -1;
     return 0;
-}
-
-static int handle_key(parse_ctx *c, const char *section, const char *name, const char *value);
-
-static int handler(void *user, const char *section, const char *name, const char *value)
-{
-    parse_ctx *c = user;
-    if (c->failed)
-        return 0;
-    char *owned;
-    const char *v = full_value(c, value, &owned);
-    if (!v)
-        return fail(c, name, "out of memory");
-    int rc = handle_key(c, section, name, v);
-    free(owned);
-    return rc;
 }
 
 static int handle_key(parse_ctx *c, const char *section, const char *name, const char *value)
@@ -659,22 +537,21 @@ static int sim_checks(sw_matrix *m, parse_ctx *c)
     return 0;
 }
 
-static int parse(sw_matrix *m, parse_ctx *c, sw_error *err)
+static int on_key(sw_ini *ini, const char *section, const char *name, const char *value)
 {
-    int rc = ini_parse_stream(reader, c, handler, c);
-    free(c->buf);
-    c->buf = NULL;
-    c->rest = NULL;
-    if (c->failed)
+    parse_ctx *c = ini->user;
+    c->line = ini->line;
+    handle_key(c, section, name, value);
+    return c->failed ? -1 : 0;
+}
+
+/* text, or the file at path when text is NULL */
+static int parse(sw_matrix *m, parse_ctx *c, const char *text, sw_error *err)
+{
+    sw_ini ini = { .path = c->path, .err = err, .user = c, .on_key = on_key };
+    int rc = text ? sw_ini_parse(&ini, text) : sw_ini_parse_file(&ini, "matrix", SW_MATRIX_FILE_MAX);
+    if (rc != 0)
         goto bad;
-    if (rc > 0) {
-        sw_error_usage(err, "%s:%d: syntax error (expected [matrix] or key = value)", c->path, rc);
-        goto bad;
-    }
-    if (rc < 0) {
-        sw_error_set(err, "cannot read '%s'", c->path);
-        goto bad;
-    }
     if (sim_checks(m, c) != 0)
         goto bad;
     static const int required[] = { K_DATASETS, K_VARIANTS, K_THREADS };
@@ -698,23 +575,15 @@ bad:
 int sw_matrix_parse_string(sw_matrix *m, const char *path, const char *text, sw_error *err)
 {
     defaults(m, path);
-    parse_ctx c = { .m = m, .path = path, .text = text, .err = err };
-    return parse(m, &c, err);
+    parse_ctx c = { .m = m, .path = path, .err = err };
+    return parse(m, &c, text, err);
 }
 
 int sw_matrix_load(sw_matrix *m, const char *path, sw_error *err)
 {
     defaults(m, path);
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        int e = errno;
-        memset(m, 0, sizeof *m);
-        return sw_error_set(err, "cannot open matrix '%s': %s", path, strerror(e));
-    }
-    parse_ctx c = { .m = m, .path = path, .f = f, .err = err };
-    int rc = parse(m, &c, err);
-    fclose(f);
-    return rc;
+    parse_ctx c = { .m = m, .path = path, .err = err };
+    return parse(m, &c, NULL, err);
 }
 
 void sw_matrix_free(sw_matrix *m)

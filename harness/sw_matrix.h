@@ -103,6 +103,7 @@
 #define SW_MATRIX_MAX_LIST 64
 #define SW_MATRIX_NAME 256
 #define SW_MATRIX_SWEEP_MAX 15   /* the simulator's extra views (SIM_MAX_VIEWS - 1) */
+#define SW_MATRIX_FILE_MAX (16u << 20)  /* bytes: a larger file is no matrix */
 
 typedef struct sw_matrix_cell {
     char id[512];

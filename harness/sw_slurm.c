@@ -16,8 +16,9 @@
 
 #include <jansson.h>
 
+#include "sw_text.h"
+
 #define MANIFEST_SCHEMA "shearbench.slurm/1"
-#define MATRIX_FILE_MAX (16u << 20)
 
 /* ---- plan ------------------------------------------------------------------ */
 
@@ -71,53 +72,11 @@ int sw_slurm_plan_make(const sw_matrix *m, sw_slurm_plan *p, sw_error *err)
 
 /* ---- small file and process helpers ------------------------------------------------ */
 
-static int read_small(const char *path, char **buf, size_t *len, sw_error *err)
-{
-    *buf = NULL;
-    *len = 0;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return sw_error_set(err, "cannot open '%s': %s", path, strerror(errno));
-    size_t cap = 4096, n = 0;
-    char *b = malloc(cap + 1);
-    while (b) {
-        size_t r = fread(b + n, 1, cap - n, f);
-        n += r;
-        if (n < cap)
-            break;
-        if (cap >= MATRIX_FILE_MAX) {
-            free(b);
-            fclose(f);
-            return sw_error_set(err, "'%s': larger than %u bytes, not a matrix file", path, MATRIX_FILE_MAX);
-        }
-        char *nb = realloc(b, cap * 2 + 1);
-        if (!nb) {
-            free(b);
-            b = NULL;
-            break;
-        }
-        b = nb;
-        cap *= 2;
-    }
-    int bad = ferror(f);
-    fclose(f);
-    if (!b)
-        return sw_error_set(err, "out of memory reading '%s'", path);
-    if (bad) {
-        free(b);
-        return sw_error_set(err, "cannot read '%s'", path);
-    }
-    b[n] = '\0';
-    *buf = b;
-    *len = n;
-    return 0;
-}
-
 int sw_slurm_checksum(const char *path, char *out, sw_error *err)
 {
     char *b;
     size_t n;
-    if (read_small(path, &b, &n, err) != 0)
+    if (sw_read_file(path, "matrix", SW_MATRIX_FILE_MAX, &b, &n, err) != 0)
         return -1;
     snprintf(out, 17, "%016llx", (unsigned long long)sw_fnv1a(SW_FNV_INIT, b, n));
     free(b);
@@ -635,7 +594,7 @@ int sw_slurm_submit(const sw_matrix *m, const char *matrix_path, const char *dir
         size_t nb;
         char copy[PATH_MAX + 32];
         path_in(copy, sizeof copy, adir, "slurm/matrix.ini");
-        if (read_small(matrix_path, &bytes, &nb, err) != 0)
+        if (sw_read_file(matrix_path, "matrix", SW_MATRIX_FILE_MAX, &bytes, &nb, err) != 0)
             goto out;
         int wr = sw_write_file_atomic(copy, bytes, nb, err);
         free(bytes);

@@ -1,7 +1,6 @@
 #include "sw_tune.h"
 
 #include <errno.h>
-#include <ini.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -494,6 +493,20 @@ int sw_tune_store_path(char *out, size_t n, sw_error *err)
     return 0;
 }
 
+int sw_tune_store_fail(sw_ini *ini, const char *why)
+{
+    return sw_error_set(ini->err, "'%s' line %d: %s", ini->path, ini->line, why);
+}
+
+int sw_tune_store_parse(const char *path, int (*on_key)(sw_ini *, const char *, const char *, const char *),
+                        void *user, sw_error *err)
+{
+    if (access(path, F_OK) != 0 && errno == ENOENT)
+        return 0;   /* nothing tuned yet */
+    sw_ini ini = { .path = path, .err = err, .user = user, .on_key = on_key };
+    return sw_ini_parse_file(&ini, "tuned store", 16u << 20);
+}
+
 typedef struct store {
     sw_tune_entry *e;
     int n, cap;
@@ -530,32 +543,32 @@ static sw_tune_entry *store_section(store *s, const char *section)
     return &s->e[s->n++];
 }
 
-static int tune_ini_line(void *user, const char *section, const char *name, const char *value)
+static int tune_ini_line(sw_ini *ini, const char *section, const char *name, const char *value)
 {
-    store *s = user;
+    store *s = ini->user;
     sw_tune_entry *e = store_section(s, section);
     if (!e)
-        return 0;
+        return sw_tune_store_fail(ini, s->bad);
     char *end;
     if (!strcmp(name, "chunk") || !strcmp(name, "model_chunk")) {
         errno = 0;
         long v = strtol(value, &end, 10);
         if (end == value || *end || errno || v < 1 || v > (1 << 20)) {
             snprintf(s->bad, sizeof s->bad, "%s '%.60s': expected an integer in 1..%d", name, value, 1 << 20);
-            return 0;
+            return sw_tune_store_fail(ini, s->bad);
         }
         *(!strcmp(name, "chunk") ? &e->chunk : &e->model_chunk) = (int)v;
     } else if (!strcmp(name, "median_ms")) {
         e->median_ms = strtod(value, &end);
         if (end == value || *end) {
             snprintf(s->bad, sizeof s->bad, "median_ms '%.60s': not a number", value);
-            return 0;
+            return sw_tune_store_fail(ini, s->bad);
         }
     } else if (!strcmp(name, "dims")) {
         char tail;
         if (sscanf(value, "%dx%dx%d%c", &e->dims[0], &e->dims[1], &e->dims[2], &tail) != 3) {
             snprintf(s->bad, sizeof s->bad, "dims '%.60s': expected XxYxZ", value);
-            return 0;
+            return sw_tune_store_fail(ini, s->bad);
         }
     } else if (!strcmp(name, "dataset")) {
         snprintf(e->dataset, sizeof e->dataset, "%s", value);
@@ -565,23 +578,14 @@ static int tune_ini_line(void *user, const char *section, const char *name, cons
         snprintf(e->when, sizeof e->when, "%s", value);
     }
     /* other keys: written by a newer version, ignored */
-    return 1;
+    return 0;
 }
 
 /* Reads the store into s; a missing file is an empty store. */
 static int store_read(const char *path, store *s, sw_error *err)
 {
     memset(s, 0, sizeof *s);
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        if (errno == ENOENT)
-            return 0;
-        return sw_error_set(err, "cannot open '%s': %s", path, strerror(errno));
-    }
-    int line = ini_parse_file(f, tune_ini_line, s);
-    fclose(f);
-    if (line != 0) {
-        sw_error_set(err, "'%s' line %d: %s", path, line, s->bad[0] ? s->bad : "not INI (key = value or [section])");
+    if (sw_tune_store_parse(path, tune_ini_line, s, err) != 0) {
         free(s->e);
         memset(s, 0, sizeof *s);
         return -1;

@@ -32,6 +32,7 @@
 
 #include <stdint.h>
 
+#include "sw_ini.h"
 #include "sw_util.h"
 #include "sw_variants.h"
 
@@ -120,6 +121,13 @@ const char *sw_tune_chunk_key(sw_variant_kind kind);
 
 /* Path of this host's store (the config dir is created). */
 int sw_tune_store_path(char *out, size_t n, sw_error *err);
+
+/* Reads a store (this host's or the simulated machines', tuned-sim.ini)
+ * through sw_ini, on_key taking each key; a store that is not there is
+ * empty (0). on_key fails with sw_tune_store_fail: "'PATH' line N: why". */
+int sw_tune_store_parse(const char *path, int (*on_key)(sw_ini *, const char *, const char *, const char *),
+                        void *user, sw_error *err);
+int sw_tune_store_fail(sw_ini *ini, const char *why);
 
 typedef struct sw_tune_entry {
     char variant[32];

@@ -2,7 +2,6 @@
 #include "sw_tune.h"
 
 #include <errno.h>
-#include <ini.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -74,12 +73,12 @@ static sw_tune_sim_entry *sim_section(sim_store *s, const char *section)
     return &s->e[s->n++];
 }
 
-static int sim_ini_line(void *user, const char *section, const char *name, const char *value)
+static int sim_ini_line(sw_ini *ini, const char *section, const char *name, const char *value)
 {
-    sim_store *s = user;
+    sim_store *s = ini->user;
     sw_tune_sim_entry *e = sim_section(s, section);
     if (!e)
-        return 0;
+        return sw_tune_store_fail(ini, s->bad);
     char *end;
     if (!strcmp(name, "chunk") || !strcmp(name, "model_chunk") || !strcmp(name, "frames") ||
         !strcmp(name, "procs")) {
@@ -87,7 +86,7 @@ static int sim_ini_line(void *user, const char *section, const char *name, const
         long v = strtol(value, &end, 10);
         if (end == value || *end || errno || v < 1 || v > (1 << 20)) {
             snprintf(s->bad, sizeof s->bad, "%s '%.60s': expected an integer in 1..%d", name, value, 1 << 20);
-            return 0;
+            return sw_tune_store_fail(ini, s->bad);
         }
         *(!strcmp(name, "chunk")         ? &e->chunk
           : !strcmp(name, "model_chunk") ? &e->model_chunk
@@ -97,21 +96,21 @@ static int sim_ini_line(void *user, const char *section, const char *name, const
         double v = strtod(value, &end);
         if (end == value || *end) {
             snprintf(s->bad, sizeof s->bad, "%s '%.60s': not a number", name, value);
-            return 0;
+            return sw_tune_store_fail(ini, s->bad);
         }
         *(!strcmp(name, "frame_ms") ? &e->frame_ms : &e->step) = v;
     } else if (!strcmp(name, "size")) {
         char tail;
         if (sscanf(value, "%dx%d%c", &e->image_w, &e->image_h, &tail) != 2) {
             snprintf(s->bad, sizeof s->bad, "size '%.60s': expected WxH", value);
-            return 0;
+            return sw_tune_store_fail(ini, s->bad);
         }
     } else if (!strcmp(name, "variant") || !strcmp(name, "machine") || !strcmp(name, "dataset")) {
         char *dst = !strcmp(name, "variant") ? e->variant : !strcmp(name, "machine") ? e->machine : e->dataset;
         size_t cap = !strcmp(name, "variant") ? sizeof e->variant : sizeof e->machine;
         if (strlen(value) >= cap || !key_ok(value)) {
             snprintf(s->bad, sizeof s->bad, "%s '%.60s': not a name", name, value);
-            return 0;
+            return sw_tune_store_fail(ini, s->bad);
         }
         snprintf(dst, cap, "%s", value);
     } else if (!strcmp(name, "view")) {
@@ -122,7 +121,7 @@ static int sim_ini_line(void *user, const char *section, const char *name, const
         snprintf(e->when, sizeof e->when, "%s", value);
     }
     /* other keys: written by a newer version, ignored */
-    return 1;
+    return 0;
 }
 
 static int same_key(const sw_tune_sim_entry *a, const sw_tune_sim_entry *b)
@@ -141,16 +140,7 @@ static void sim_store_free(sim_store *s)
 static int sim_store_read(const char *path, sim_store *s, sw_error *err)
 {
     memset(s, 0, sizeof *s);
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        if (errno == ENOENT)
-            return 0;
-        return sw_error_set(err, "cannot open '%s': %s", path, strerror(errno));
-    }
-    int line = ini_parse_file(f, sim_ini_line, s);
-    fclose(f);
-    if (line != 0) {
-        sw_error_set(err, "'%s' line %d: %s", path, line, s->bad[0] ? s->bad : "not INI (key = value or [section])");
+    if (sw_tune_store_parse(path, sim_ini_line, s, err) != 0) {
         sim_store_free(s);
         return -1;
     }

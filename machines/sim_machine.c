@@ -1,7 +1,7 @@
 /*
- * sim_machine — the machine file parser. Hand-written rather than libinih so
- * every message can say file:line for the key it is about; the format is the
- * INI subset inih reads ([section], key = value, '#' or ';' comments).
+ * sim_machine — the machine file parser: INI read by sw_ini (libinih, with
+ * line numbers, whole lines and section lines), so every message says
+ * FILE:LINE for the key or section it is about.
  */
 #include "sim_machine.h"
 
@@ -13,6 +13,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+
+#include "sw_ini.h"
+#include "sw_text.h"
 
 enum { SEC_MACHINE, SEC_LEVEL, SEC_LATENCY, SEC_CONTENTION, SEC_SVM, SEC_BUSY, SEC_N };
 static const char *const section_names[SEC_N] = {
@@ -99,19 +102,13 @@ int sim_parse_size(const char *s, uint64_t *out)
 
 static int is_pow2(uint64_t v) { return v && !(v & (v - 1)); }
 
-static char *trim(char *s)
-{
-    while (isspace((unsigned char)*s))
-        s++;
-    char *e = s + strlen(s);
-    while (e > s && isspace((unsigned char)e[-1]))
-        *--e = 0;
-    return s;
-}
-
 /* Parser state: which keys were seen and where, per section instance. */
 typedef struct parse_state {
     const char *file;
+    sim_machine *m;
+    int sec, lev;                           /* the current section; SEC_LEVEL: lev = 0 for L1 */
+    int upgrade_set;
+    int level_line[SIM_MAX_LEVELS];
     int sec_line[SEC_N + SIM_MAX_LEVELS];   /* header line; 0 = absent */
     int seen[SIM_MAX_LEVELS + 1][NKEYS];    /* line a key was set on */
 } parse_state;
@@ -229,6 +226,81 @@ static int validate(sim_machine *m, const char *where, const int *level_line, sw
     return 0;
 }
 
+static int machine_section(sw_ini *ini, const char *section, const char *tail)
+{
+    parse_state *ps = ini->user;
+    sim_machine *m = ps->m;
+    const char *file = ps->file;
+    int lineno = ini->line;
+    if (*tail)
+        return sw_error_set(ini->err, "%s:%d: malformed section header '%s'", file, lineno, ini->text);
+    char name[64];
+    snprintf(name, sizeof name, "%.63s", section);
+    char *nm = sw_trim(name);
+    ps->sec = -1;
+    ps->lev = -1;
+    if (nm[0] == 'L' && nm[1] >= '1' && nm[1] <= '0' + SIM_MAX_LEVELS && !nm[2]) {
+        int lev = nm[1] - '1';
+        if (lev != m->nlevels)
+            return sw_error_set(ini->err, "%s:%d: section [%s]: levels must appear in order L1, L2, ... (expected [L%d])",
+                                file, lineno, nm, m->nlevels + 1);
+        m->nlevels++;
+        ps->level_line[lev] = lineno;
+        ps->lev = lev;
+        ps->sec = SEC_LEVEL;
+        return 0;
+    }
+    for (int i = 0; i < SEC_N; i++)
+        if (i != SEC_LEVEL && !strcmp(nm, section_names[i]))
+            ps->sec = i;
+    if (ps->sec < 0)
+        return sw_error_set(ini->err, "%s:%d: unknown section [%s] (expected machine, L1..L%d, latency, contention, svm, busy)",
+                            file, lineno, nm, SIM_MAX_LEVELS);
+    if (ps->sec_line[ps->sec])
+        return sw_error_set(ini->err, "%s:%d: section [%s] repeated (first at line %d)", file, lineno, nm,
+                            ps->sec_line[ps->sec]);
+    ps->sec_line[ps->sec] = lineno;
+    return 0;
+}
+
+static int machine_key(sw_ini *ini, const char *section, const char *key, const char *val)
+{
+    (void)section;
+    parse_state *ps = ini->user;
+    sim_machine *m = ps->m;
+    const char *file = ps->file;
+    int lineno = ini->line, sec = ps->sec, lev = ps->lev;
+    sw_error *err = ini->err;
+    if (sec < 0)
+        return sw_error_set(err, "%s:%d: key '%s': outside any section", file, lineno, key);
+    const key_spec *k = NULL;
+    size_t ki = 0;
+    for (ki = 0; ki < NKEYS; ki++)
+        if (keys[ki].section == sec && !strcmp(keys[ki].name, key)) {
+            k = &keys[ki];
+            break;
+        }
+    const char *secname = sec == SEC_LEVEL ? (lev == 0 ? "L1" : lev == 1 ? "L2" : "L3") : section_names[sec];
+    if (!k)
+        return sw_error_set(err, "%s:%d: key '%s': unknown in section [%s]", file, lineno, key, secname);
+    int inst = sec == SEC_LEVEL ? lev + 1 : 0;
+    if (ps->seen[inst][ki])
+        return sw_error_set(err, "%s:%d: key '%s': repeated (first at line %d)", file, lineno, key, ps->seen[inst][ki]);
+    if (!*val)
+        return sw_error_set(err, "%s:%d: key '%s': empty value", file, lineno, key);
+    void *base = sec == SEC_LEVEL ? (void *)&m->level[lev] : (void *)m;
+    if (set_value(k, base, val, file, lineno, err))
+        return -1;
+    if ((k->required == 2 && m->coherence != SIM_COHERENCE_PAGE) ||
+        (k->required == 3 && m->coherence == SIM_COHERENCE_PAGE))
+        return sw_error_set(err, "%s:%d: key '%s': only for %s machines (coherence = %s; set coherence first)", file,
+                            lineno, key, k->required == 2 ? "page" : "line", k->required == 2 ? "page" : "line");
+    ps->seen[inst][ki] = lineno;
+    if (k->offset == M_OFF(lat.upgrade) && sec == SEC_LATENCY)
+        ps->upgrade_set = 1;
+    return 0;
+}
+
 int sim_machine_parse(const char *text, const char *file, sim_machine *m, sw_error *err)
 {
     parse_state *ps = sw_calloc(1, sizeof *ps, err);
@@ -237,115 +309,14 @@ int sim_machine_parse(const char *text, const char *file, sim_machine *m, sw_err
     memset(m, 0, sizeof *m);
     snprintf(m->path, sizeof m->path, "%s", file);
     ps->file = file;
-
-    int rc = -1, lineno = 0, sec = -1, lev = -1, upgrade_set = 0;
-    int level_line[SIM_MAX_LEVELS] = { 0 };
-    const char *p = text;
-    char buf[1024];
-    while (*p) {
-        const char *nl = strchr(p, '\n');
-        size_t n = nl ? (size_t)(nl - p) : strlen(p);
-        lineno++;
-        if (n >= sizeof buf) {
-            sw_error_set(err, "%s:%d: line longer than %zu characters", file, lineno, sizeof buf - 1);
-            goto out;
-        }
-        memcpy(buf, p, n);
-        buf[n] = 0;
-        p += n + (nl ? 1 : 0);
-        char *s = trim(buf);
-        if (!*s || *s == '#' || *s == ';')
-            continue;
-        if (*s == '[') {
-            char *e = strchr(s, ']');
-            if (!e || trim(e + 1)[0]) {
-                sw_error_set(err, "%s:%d: malformed section header '%s'", file, lineno, s);
-                goto out;
-            }
-            *e = 0;
-            char *name = trim(s + 1);
-            sec = -1;
-            lev = -1;
-            if (name[0] == 'L' && name[1] >= '1' && name[1] <= '0' + SIM_MAX_LEVELS && !name[2]) {
-                lev = name[1] - '1';
-                if (lev != m->nlevels) {
-                    sw_error_set(err, "%s:%d: section [%s]: levels must appear in order L1, L2, ... (expected [L%d])",
-                                 file, lineno, name, m->nlevels + 1);
-                    goto out;
-                }
-                m->nlevels++;
-                level_line[lev] = lineno;
-                sec = SEC_LEVEL;
-            } else {
-                for (int i = 0; i < SEC_N; i++)
-                    if (i != SEC_LEVEL && !strcmp(name, section_names[i]))
-                        sec = i;
-                if (sec < 0) {
-                    sw_error_set(err, "%s:%d: unknown section [%s] (expected machine, L1..L%d, latency, contention, svm, busy)",
-                                 file, lineno, name, SIM_MAX_LEVELS);
-                    goto out;
-                }
-                if (ps->sec_line[sec]) {
-                    sw_error_set(err, "%s:%d: section [%s] repeated (first at line %d)", file, lineno, name,
-                                 ps->sec_line[sec]);
-                    goto out;
-                }
-                ps->sec_line[sec] = lineno;
-            }
-            continue;
-        }
-        char *eq = strchr(s, '=');
-        if (!eq) {
-            sw_error_set(err, "%s:%d: expected 'key = value', got '%s'", file, lineno, s);
-            goto out;
-        }
-        *eq = 0;
-        char *key = trim(s), *val = trim(eq + 1);
-        /* Trailing comments: a ' #' or ' ;' after the value. */
-        for (char *c = val; *c; c++)
-            if ((*c == '#' || *c == ';') && c > val && isspace((unsigned char)c[-1])) {
-                *c = 0;
-                val = trim(val);
-                break;
-            }
-        if (sec < 0) {
-            sw_error_set(err, "%s:%d: key '%s': outside any section", file, lineno, key);
-            goto out;
-        }
-        const key_spec *k = NULL;
-        size_t ki = 0;
-        for (ki = 0; ki < NKEYS; ki++)
-            if (keys[ki].section == sec && !strcmp(keys[ki].name, key)) {
-                k = &keys[ki];
-                break;
-            }
-        const char *secname = sec == SEC_LEVEL ? (lev == 0 ? "L1" : lev == 1 ? "L2" : "L3") : section_names[sec];
-        if (!k) {
-            sw_error_set(err, "%s:%d: key '%s': unknown in section [%s]", file, lineno, key, secname);
-            goto out;
-        }
-        int inst = sec == SEC_LEVEL ? lev + 1 : 0;
-        if (ps->seen[inst][ki]) {
-            sw_error_set(err, "%s:%d: key '%s': repeated (first at line %d)", file, lineno, key, ps->seen[inst][ki]);
-            goto out;
-        }
-        if (!*val) {
-            sw_error_set(err, "%s:%d: key '%s': empty value", file, lineno, key);
-            goto out;
-        }
-        void *base = sec == SEC_LEVEL ? (void *)&m->level[lev] : (void *)m;
-        if (set_value(k, base, val, file, lineno, err))
-            goto out;
-        if ((k->required == 2 && m->coherence != SIM_COHERENCE_PAGE) ||
-            (k->required == 3 && m->coherence == SIM_COHERENCE_PAGE)) {
-            sw_error_set(err, "%s:%d: key '%s': only for %s machines (coherence = %s; set coherence first)", file,
-                         lineno, key, k->required == 2 ? "page" : "line", k->required == 2 ? "page" : "line");
-            goto out;
-        }
-        ps->seen[inst][ki] = lineno;
-        if (k->offset == M_OFF(lat.upgrade) && sec == SEC_LATENCY)
-            upgrade_set = 1;
-    }
+    ps->m = m;
+    ps->sec = ps->lev = -1;
+    int rc = -1;
+    int *level_line = ps->level_line;
+    sw_ini ini = { .path = file, .err = err, .user = ps, .on_key = machine_key, .on_section = machine_section };
+    if (sw_ini_parse(&ini, text) != 0)
+        goto out;
+    int lineno = ini.line;
 
     /* Missing keys: reported at the header of the section that should hold
      * them (or at the end of the file when the section is absent). */
@@ -368,7 +339,7 @@ int sim_machine_parse(const char *text, const char *file, sim_machine *m, sw_err
             goto out;
         }
     }
-    if (!upgrade_set)
+    if (!ps->upgrade_set)
         m->lat.upgrade = m->coherence == SIM_COHERENCE_PAGE ? m->lat.local : m->lat.remote_2hop;
     if (m->coherence == SIM_COHERENCE_PAGE && ps->sec_line[SEC_CONTENTION]) {
         sw_error_set(err, "%s:%d: section [contention]: page machines model contention from the buses of [svm]", file,
@@ -386,49 +357,6 @@ int sim_machine_parse(const char *text, const char *file, sim_machine *m, sw_err
 out:
     sw_free(ps);
     return rc;
-}
-
-static int read_text(const char *path, char **out, sw_error *err)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return sw_error_set(err, "cannot open '%s': %s", path, strerror(errno));
-    char *buf = NULL;
-    size_t len = 0, cap = 0;
-    for (;;) {
-        if (len + 4096 + 1 > cap) {
-            cap = cap ? cap * 2 : 8192;
-            if (cap > (64u << 20)) {
-                fclose(f);
-                free(buf);
-                return sw_error_set(err, "'%s': larger than 64 MB, not a machine file", path);
-            }
-            char *nb = realloc(buf, cap);
-            if (!nb) {
-                fclose(f);
-                free(buf);
-                return sw_error_set(err, "'%s': out of memory", path);
-            }
-            buf = nb;
-        }
-        size_t r = fread(buf + len, 1, cap - len - 1, f);
-        len += r;
-        if (r == 0)
-            break;
-    }
-    int bad = ferror(f);
-    fclose(f);
-    if (bad) {
-        free(buf);
-        return sw_error_set(err, "cannot read '%s'", path);
-    }
-    buf[len] = 0;
-    if (memchr(buf, 0, len)) {
-        free(buf);
-        return sw_error_set(err, "'%s': contains NUL bytes, not a machine file", path);
-    }
-    *out = buf;
-    return 0;
 }
 
 static int file_exists(const char *p)
@@ -472,7 +400,7 @@ int sim_machine_load(const char *name_or_path, sim_machine *m, sw_error *err)
                                   name_or_path, name_or_path, cfg[0] ? cfg : "the config directory");
     }
     char *text = NULL;
-    if (read_text(path, &text, err))
+    if (sw_read_text(path, "machine file", 64u << 20, &text, NULL, err))
         return -1;
     int rc = sim_machine_parse(text, path, m, err);
     free(text);

@@ -1963,22 +1963,15 @@ static void html_embed(sw_rx_buf *h, const plotter *pl, const char *base, const 
 {
     char path[1500];
     snprintf(path, sizeof path, "%s/%s.svg", pl->dir, base);
-    FILE *f = fopen(path, "rb");
     const char *mime = "svg";
-    if (!f) {
-        snprintf(path, sizeof path, "%s/%s.png", pl->dir, base);
-        f = fopen(path, "rb");
-        mime = "png";
-    }
-    if (!f)
-        return;
     sw_rx_buf raw = { 0 };
-    char buf[8192];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, f)) > 0)
-        sw_rx_put(&raw, buf, n);
-    fclose(f);
-    if (!raw.s) {
+    if (sw_rx_read(&raw, path) != 0) {
+        snprintf(path, sizeof path, "%s/%s.png", pl->dir, base);
+        mime = "png";
+        if (sw_rx_read(&raw, path) != 0)
+            return;
+    }
+    if (!raw.n) {
         free(raw.s);
         return;
     }

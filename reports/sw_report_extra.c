@@ -11,9 +11,25 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "sw_text.h"
+
 extern char **environ;
 
 /* ---- text ------------------------------------------------------------------------- */
+
+int sw_rx_read(sw_rx_buf *b, const char *path)
+{
+    char *data;
+    size_t n;
+    if (sw_read_file(path, "plot", 256u << 20, &data, &n, NULL) != 0)
+        return -1;
+    free(b->s);
+    b->s = data;
+    b->n = n;
+    b->cap = n + 1;
+    b->oom = 0;
+    return 0;
+}
 
 void sw_rx_put(sw_rx_buf *b, const char *s, size_t len)
 {
@@ -332,15 +348,9 @@ static int gp_run(sw_rx_ctx *cx, const char *tmpl, const char *vars, const char 
 
 static void embed_svg(sw_rx_buf *h, const char *path, const char *caption)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return;
     sw_rx_buf raw = { 0 };
-    char buf[8192];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, f)) > 0)
-        sw_rx_put(&raw, buf, n);
-    fclose(f);
+    if (sw_rx_read(&raw, path) != 0)
+        return;
     /* inline: the XML prolog and DOCTYPE before <svg have no place in HTML */
     const char *start = raw.s ? strstr(raw.s, "<svg") : NULL;
     if (start) {

@@ -72,6 +72,9 @@ typedef struct sw_rx_buf {
 } sw_rx_buf;
 
 void sw_rx_put(sw_rx_buf *b, const char *s, size_t len);
+/* The whole file at path as b's content (NUL-terminated after b->n bytes);
+ * -1 when it cannot be read. */
+int  sw_rx_read(sw_rx_buf *b, const char *path);
 void sw_rx_printf(sw_rx_buf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 void sw_rx_html(sw_rx_buf *b, const char *s);   /* & < > " ' escaped */
 void sw_rx_md(sw_rx_buf *b, const char *s);     /* | escaped, newlines folded */
