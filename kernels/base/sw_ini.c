@@ -215,10 +215,8 @@ int sw_ini_parse(sw_ini *ini, const char *text)
         return syntax_error(ini, rc);
     if (ini->failed)
         return -1;
-    if (rc != 0) {
-        ini->line = rc > 0 ? rc : ini->line;
-        return sw_ini_fail(ini, "inih failed (%d)", rc);
-    }
+    if (rc < 0)     /* inih's own allocation (not in a stack build) */
+        return sw_ini_fail(ini, "out of memory (inih: %d)", rc);
     return 0;
 }
 

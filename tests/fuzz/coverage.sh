@@ -28,9 +28,10 @@ llvm-profdata-14 merge -sparse "$out"/prof/*.profraw -o "$out/all.profdata" || e
 parsers=(
   "datasets/sw_load.c:.*"
   "datasets/sw_stack.c:.*"
-  "datasets/sw_scene.c:^(bad|parse_.*|set_key|sw_scene_parse)$"
-  "harness/sw_matrix.c:^(fail|split|parse_long|parse_int_list|check_dataset|handler|expand|sim_checks|parse|sw_matrix_parse_string|sw_matrix_read_done|reader)$"
-  "machines/sim_machine.c:^(sim_parse_size|set_value|validate|sim_machine_parse)$"
+  "kernels/base/sw_ini.c:^(next_line|reader|handler|syntax_error|sw_ini_parse)$"
+  "datasets/sw_scene.c:^(bad|parse_.*|set_key|scene_section|scene_key|sw_scene_parse)$"
+  "harness/sw_matrix.c:^(fail|split|parse_long|parse_int_list|check_dataset|on_key|handle_key|expand|sim_checks|parse|sw_matrix_parse_string|sw_matrix_read_done)$"
+  "machines/sim_machine.c:^(sim_parse_size|set_value|validate|machine_section|machine_key|sim_machine_parse)$"
   "harness/sw_counters.c:^(formula_check|f_.*|copy_field|sw_event_set_parse)$"
   "harness/sw_calib.c:^(get_num|get_str|sw_calib_from_json)$"
   "harness/sw_tune.c:^(store_section|tune_ini_line|store_read|sw_tune_lookup)$"
@@ -41,11 +42,11 @@ total=0 missed=0
 for entry in "${parsers[@]}"; do
   f=${entry%%:*} re=${entry#*:}
   [ -f "$f" ] || continue
-  llvm-cov-14 show -instr-profile="$out/all.profdata" "${bins[@]:1}" "$f" -name-regex="$re" 2>/dev/null \
+  llvm-cov-14 show -instr-profile="$out/all.profdata" "${bins[@]:1}" "$f" -name-regex="^([^:]*:)?(${re#^})" 2>/dev/null \
     | sed -n 's/^ *\([0-9]*\)| *\([0-9.kKMG]*\)|\(.*\)$/\1\t\2\t\3/p' | sort -n -u > "$out/lines.tsv"
   while IFS=$'\t' read -r line cnt src; do
     case "$src" in *"out of memory"*) continue ;; esac
-    case "$src" in *sw_error_set\(*|*sw_error_usage\(*|*return\ fail\(*|*fail\(c,*|*return\ bad\(*) ;; *) continue ;; esac
+    case "$src" in *sw_error_set\(*|*sw_error_usage\(*|*return\ fail\(*|*fail\(c,*|*return\ bad\(*|*sw_ini_fail\(*|*sw_tune_store_fail\(*) ;; *) continue ;; esac
     [ -n "$cnt" ] || continue
     total=$((total + 1))
     if [ "$cnt" = 0 ]; then
