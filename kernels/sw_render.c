@@ -82,6 +82,36 @@ void sw_renderer_free(sw_renderer *r)
     memset(r, 0, sizeof *r);
 }
 
+static int buffer(sw_buffer_fn fn, void *ctx, const char *name, const void *p, size_t bytes)
+{
+    if (!p || !bytes)
+        return 0;
+    fn(ctx, name, p, bytes);
+    return 1;
+}
+
+int sw_renderer_buffers(const sw_renderer *r, sw_buffer_fn fn, void *ctx)
+{
+    int n = 0;
+    for (int a = 0; a < 3; a++) {
+        const sw_rle_axis *ax = &r->rle.axis[a];
+        if (!ax->run_off)
+            continue;
+        size_t ns = (size_t)ax->nj * (size_t)ax->nk;
+        n += buffer(fn, ctx, "run_off", ax->run_off, (ns + 1) * sizeof *ax->run_off);
+        n += buffer(fn, ctx, "vox_off", ax->vox_off, (ns + 1) * sizeof *ax->vox_off);
+        n += buffer(fn, ctx, "runs", ax->runs, 2 * ax->run_off[ns] * sizeof *ax->runs);   /* (start, length) pairs */
+        n += buffer(fn, ctx, "vox", ax->vox, ax->vox_off[ns] * (size_t)ax->vbytes);
+        n += buffer(fn, ctx, "scan_lo", ax->scan_lo, ns * sizeof *ax->scan_lo);
+        n += buffer(fn, ctx, "scan_hi", ax->scan_hi, ns * sizeof *ax->scan_hi);
+    }
+    n += buffer(fn, ctx, "inter", r->inter, r->inter_cap * sizeof *r->inter);
+    n += buffer(fn, ctx, "links", r->links, r->links_cap * sizeof *r->links);
+    n += buffer(fn, ctx, "ext", r->ext, r->ext_cap * sizeof *r->ext);
+    n += buffer(fn, ctx, "final", r->final, (size_t)r->opts.image_w * (size_t)r->opts.image_h * 4 * sizeof *r->final);
+    return n;
+}
+
 /* Grows *p to hold n elements of size sz (contents not kept). */
 static int grow(void **p, size_t *cap, size_t n, size_t sz, sw_error *err)
 {

@@ -33,9 +33,11 @@ struct sim_backend {
 
 /* The engine's bookkeeping regions (sw_sync.h, book) at fixed simulated
  * addresses, one 2^40-byte range each, above the renderer's buffers
- * (sim_kernels.h: (i + 1) << 36 for i < 24) and below the sync objects. */
+ * (sim_kernels.h: (i + 1) << 36 for i < SIM_MAX_REGIONS) and below the sync
+ * objects. */
 #define BOOK_BASE ((uintptr_t)1 << 52)
 #define BOOK_REGION(g) (BOOK_BASE + ((uintptr_t)(g) << 40))
+_Static_assert(((uint64_t)(SIM_MAX_REGIONS + 1) << 36) <= BOOK_BASE, "renderer regions run into the book's");
 
 double sim_cycles_to_s(const sim_machine *m, uint64_t cycles)
 {
@@ -113,7 +115,22 @@ static int be_run(void *be, sw_team_fn fn, void *arg)
     for (int p = 0; p < b->n; p++)
         if (b->status[p])
             return b->status[p];
-    return rc ? -1 : 0;
+    if (rc)
+        return -1;
+    /* every hooked reference must have landed in a buffer of the map */
+    uint64_t unmapped = 0;
+    for (int p = 0; p < b->n; p++) {
+        unmapped += b->trace[p].unmapped;
+        b->trace[p].unmapped = 0;
+    }
+    if (b->map.overflow)
+        return sw_error_set(&b->err, "simulator: the renderer lists more than %d buffers (sw_renderer_buffers): "
+                                     "more than the address map holds", SIM_MAX_REGIONS);
+    if (unmapped)
+        return sw_error_set(&b->err, "simulator: %llu hooked references outside the renderer's buffers: a buffer "
+                                     "the kernels use is missing from sw_renderer_buffers (kernels/sw_render.c)",
+                            (unsigned long long)unmapped);
+    return 0;
 }
 
 static int be_barrier(void *be, int tid)

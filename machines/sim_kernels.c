@@ -16,13 +16,18 @@ static inline void sim_trace_ref(const sw_scratch *s, const void *p, size_t n, i
     }
     if (t->busy_per_ref > 0)
         sim_trace_busy(t, t->busy_per_ref);
-    sim_sched_access(t->sched, sim_addr_map_translate(t->map, (uintptr_t)p, &t->hint), (uint32_t)n, is_write);
+    sim_sched_access(t->sched, sim_addr_map_translate(t->map, (uintptr_t)p, &t->hint, &t->unmapped), (uint32_t)n,
+                     is_write);
 }
 
-static void add_region(sim_addr_map *m, const void *p, size_t bytes)
+static void add_region(void *ctx, const char *name, const void *p, size_t bytes)
 {
-    if (!p || !bytes || m->n >= SIM_MAX_REGIONS)
+    (void)name;
+    sim_addr_map *m = ctx;
+    if (m->n >= SIM_MAX_REGIONS) {
+        m->overflow = 1;
         return;
+    }
     sim_region *g = &m->r[m->n];
     g->lo = (uintptr_t)p;
     g->len = bytes;
@@ -33,22 +38,8 @@ static void add_region(sim_addr_map *m, const void *p, size_t bytes)
 void sim_addr_map_renderer(sim_addr_map *m, const sw_renderer *r)
 {
     m->n = 0;
-    for (int a = 0; a < 3; a++) {
-        const sw_rle_axis *ax = &r->rle.axis[a];
-        size_t ns = (size_t)ax->nj * (size_t)ax->nk;
-        if (!ax->run_off)
-            continue;
-        add_region(m, ax->run_off, (ns + 1) * sizeof *ax->run_off);
-        add_region(m, ax->vox_off, (ns + 1) * sizeof *ax->vox_off);
-        add_region(m, ax->runs, 2 * ax->run_off[ns] * sizeof *ax->runs);   /* (start, length) pairs */
-        add_region(m, ax->vox, ax->vox_off[ns] * (size_t)ax->vbytes);
-        add_region(m, ax->scan_lo, ns * sizeof *ax->scan_lo);
-        add_region(m, ax->scan_hi, ns * sizeof *ax->scan_hi);
-    }
-    add_region(m, r->inter, r->inter_cap * sizeof *r->inter);
-    add_region(m, r->links, r->links_cap * sizeof *r->links);
-    add_region(m, r->ext, r->ext_cap * sizeof *r->ext);
-    add_region(m, r->final, (size_t)r->opts.image_w * (size_t)r->opts.image_h * 4 * sizeof *r->final);
+    m->overflow = 0;
+    sw_renderer_buffers(r, add_region, m);
 }
 
 #define SW_TRACE_R(p, n) sim_trace_ref(s, (p), (n), 0)

@@ -21,23 +21,27 @@
  * (region i at (i + 1) << 36): the simulated layout - cache sets, page
  * homes - then does not depend on where the host's allocator put them, so
  * two simulations of the same run give the same numbers. */
-#define SIM_MAX_REGIONS 24
+#define SIM_MAX_REGIONS SW_RENDERER_BUFFERS_MAX
 typedef struct sim_region {
     uintptr_t lo, len, base;
 } sim_region;
 typedef struct sim_addr_map {
     int n;
+    int overflow;               /* the renderer listed more buffers than regions */
     sim_region r[SIM_MAX_REGIONS];
 } sim_addr_map;
 
-/* The renderer's traced buffers (volume encodings of the three axes, the
- * intermediate image, skip links, final image), as they are now: rebuild
- * after buffers may have grown (every frame). */
+/* The renderer's traced buffers as they are now (sw_renderer_buffers:
+ * volume encodings of the three axes, intermediate image, skip links, row
+ * extents, final image), region i for the i-th: rebuild after buffers may
+ * have grown (every frame). */
 void sim_addr_map_renderer(sim_addr_map *m, const sw_renderer *r);
 
 /* *hint: the region found last time (kept per caller: consecutive
- * references mostly stay in one region). */
-static inline uintptr_t sim_addr_map_translate(const sim_addr_map *m, uintptr_t a, int *hint)
+ * references mostly stay in one region). An address in no region is
+ * returned as it is and counted in *unmapped: the simulated layout would
+ * then depend on the host's allocator, so the backend fails such a run. */
+static inline uintptr_t sim_addr_map_translate(const sim_addr_map *m, uintptr_t a, int *hint, uint64_t *unmapped)
 {
     int h = *hint;
     if (h < m->n && a - m->r[h].lo < m->r[h].len)
@@ -47,6 +51,7 @@ static inline uintptr_t sim_addr_map_translate(const sim_addr_map *m, uintptr_t 
             *hint = i;
             return m->r[i].base + (a - m->r[i].lo);
         }
+    ++*unmapped;
     return a;
 }
 
@@ -65,6 +70,7 @@ typedef struct sim_trace {
     int hint;                   /* the address map's region of the last reference */
     int counting;               /* the counting pass: hooks only count */
     uint64_t refs;              /* hooked references counted */
+    uint64_t unmapped;          /* hooked references outside the address map */
     double busy_per_ref;        /* cycles charged before each hooked reference (0: none) */
     double busy_carry;          /* the fraction of a cycle not charged yet */
     double warp_cycles;         /* per pixel the warp samples */

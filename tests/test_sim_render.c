@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "sim_backend.h"
+#include "sim_kernels.h"
 #include "sim_selftest.h"
 #include "sw_dataset.h"
 #include "sw_image.h"
@@ -380,6 +381,62 @@ static void test_workingset_recipes(void **state)
     }
 }
 
+/* The address map is sw_renderer_buffers: region i is the i-th buffer, at
+ * (i + 1) << 36, covering it whole; an address in no buffer (a shading
+ * table) comes back untranslated and counted, which fails a simulated run. */
+typedef struct buf_list {
+    int n;
+    const char *name[SW_RENDERER_BUFFERS_MAX + 8];
+    const void *p[SW_RENDERER_BUFFERS_MAX + 8];
+    size_t bytes[SW_RENDERER_BUFFERS_MAX + 8];
+} buf_list;
+
+static void list_buffer(void *ctx, const char *name, const void *p, size_t bytes)
+{
+    buf_list *l = ctx;
+    assert_true(l->n < SW_RENDERER_BUFFERS_MAX + 8);
+    l->name[l->n] = name;
+    l->p[l->n] = p;
+    l->bytes[l->n++] = bytes;
+}
+
+static void test_address_map_is_the_buffer_list(void **state)
+{
+    (void)state;
+    sw_error err = { { 0 }, 0 };
+    sw_renderer r;
+    setup_renderer(&r, "mri-brain-128");
+    sw_view v;
+    frame_view(0, &v);
+    assert_int_equal(sw_render_begin_frame(&r, &v, &err), 0);
+    buf_list l = { 0 };
+    int n = sw_renderer_buffers(&r, list_buffer, &l);
+    assert_int_equal(n, l.n);
+    assert_int_equal(n, 3 * 6 + 4);    /* three axes' streams; inter, links, ext, final */
+    assert_true(n <= SIM_MAX_REGIONS);
+    assert_string_equal(l.name[0], "run_off");
+    assert_string_equal(l.name[n - 1], "final");
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < i; j++)    /* no two overlap */
+            assert_true((const char *)l.p[i] + l.bytes[i] <= (const char *)l.p[j] ||
+                        (const char *)l.p[j] + l.bytes[j] <= (const char *)l.p[i]);
+    sim_addr_map m;
+    sim_addr_map_renderer(&m, &r);
+    assert_int_equal(m.n, n);
+    assert_int_equal(m.overflow, 0);
+    int hint = 0;
+    uint64_t unmapped = 0;
+    for (int i = 0; i < n; i++) {
+        uintptr_t lo = (uintptr_t)l.p[i], last = lo + l.bytes[i] - 1;
+        assert_true(sim_addr_map_translate(&m, lo, &hint, &unmapped) == (uintptr_t)(i + 1) << 36);
+        assert_true(sim_addr_map_translate(&m, last, &hint, &unmapped) == ((uintptr_t)(i + 1) << 36) + l.bytes[i] - 1);
+    }
+    assert_int_equal(unmapped, 0);
+    assert_true(sim_addr_map_translate(&m, (uintptr_t)r.opac, &hint, &unmapped) == (uintptr_t)r.opac);
+    assert_int_equal(unmapped, 1);
+    sw_renderer_free(&r);
+}
+
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_workingset_recipes),
     cmocka_unit_test(test_images_bit_identical),
@@ -391,6 +448,7 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_serial_partition),
     cmocka_unit_test(test_refs_count_accesses),
     cmocka_unit_test(test_svm_deterministic),
+    cmocka_unit_test(test_address_map_is_the_buffer_list),
 };
 
 SW_TEST_MAIN("sim_render", tests)
