@@ -29,6 +29,22 @@ int sw_ds_raw_to_volume(const void *src, sw_raw_type t, int big_endian, const in
 /* Base name of a path, without directories and the given extensions. */
 void sw_ds_base_name(const char *path, char *out, size_t n);
 
+/* The bounded reader (sw_load.c). The data of a raw volume: opens `path`
+ * (plain or gzip), skips `at` bytes and `lines` lines (NRRD line skip),
+ * then `skip` bytes (-1: the data ends the file, which must then be plain
+ * and regular; `field` names the header field that set it), then reads
+ * exactly `need` bytes into *out (caller frees); trailing data is an
+ * error. `what` names the data in messages. */
+int sw_ds_read_raw(const char *path, uint64_t at, long long skip, const char *field, long long lines,
+                   size_t need, const char *what, unsigned char **out, sw_error *err);
+/* A text header (.mhd, .nhdr): at most SW_DS_HEADER_CAP bytes,
+ * NUL-terminated; *complete says whether that was the whole file. */
+#define SW_DS_HEADER_CAP ((size_t)1 << 20)
+int sw_ds_read_head(const char *path, unsigned char **buf, size_t *len, int *complete, sw_error *err);
+/* Name, source ("path", or "path (data: data)") and checksum of a volume
+ * read from a file. */
+void sw_ds_finish_file_volume(sw_volume *v, const char *path, const char *data);
+
 /* OpenImageIO shim (sw_stack_oiio.cc). bits: 8, 16, or 32 (float). */
 int sw_stack_oiio_info(const char *path, int *width, int *height, int *bits, sw_error *err);
 /* Reads one channel (see sw_load_stack) into dst, width*height values of

@@ -23,156 +23,17 @@
  *    in one word), so a 4-way set is one 64-byte host line.
  *  - Coherence entities are the processors. On page machines the directory
  *    of a view is only consulted inside a node; the pages themselves are the
- *    HLRC protocol's (sim_hlrc.c), which calls back page_lost() when an
- *    acquire invalidates a node's copy.
+ *    HLRC protocol's (sim_hlrc.c), which calls back sim_cache_page_lost()
+ *    when an acquire invalidates a node's copy.
+ *
+ * This file is the access path; construction, counts and the software
+ * coherence hooks are sim_cache_ctx.c, the layout sim_cache_int.h.
  */
-#include "sim_cache.h"
-
-#include "sim_hlrc.h"
-#include "sim_wset.h"
+#include "sim_cache_int.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-#define NIL UINT32_MAX
-
-enum { ST_I = 0, ST_S = 1, ST_M = 2 };
-enum { F_PENDING = 1, F_ESSENTIAL = 2 };
-enum { WHY_REPLACED, WHY_INVALIDATED };
-enum { LOC_LOCAL, LOC_REMOTE2, LOC_REMOTE3 };
-
-/* key = line << 8 | phase << 4 | flags << 2 | state; phase: of the miss
- * that filled the way; an invalid way is all zero. */
-typedef struct way {
-    uint64_t key;
-    uint32_t slot;      /* line-table slot (coherent caches only) */
-    uint32_t lpos;      /* coherent caches: the shadow log position of the line's
-                         * latest touch, NIL when the shadow no longer holds it */
-} way;
-
-static inline uint64_t w_line(const way *w) { return w->key >> 8; }
-static inline unsigned w_state(const way *w) { return (unsigned)(w->key & 3); }
-static inline unsigned w_flags(const way *w) { return (unsigned)(w->key >> 2 & 3); }
-static inline unsigned w_phase(const way *w) { return (unsigned)(w->key >> 4 & 15); }
-static inline void w_set_state(way *w, unsigned st) { w->key = (w->key & ~3ULL) | st; }
-static inline void w_add_flags(way *w, unsigned f) { w->key |= (uint64_t)f << 2; }
-static inline uint64_t w_make(uint64_t line, unsigned phase, unsigned state)
-{
-    return line << 8 | (uint64_t)phase << 4 | state;
-}
-static inline int w_is(const way *w, uint64_t line) { return (w->key >> 8) == line && (w->key & 3); }
-
-typedef struct cache {
-    uint32_t assoc;
-    uint64_t setmask;
-    way *w;             /* (setmask + 1) * assoc ways */
-} cache;
-
-/* The fully associative LRU shadow of one cache (same number of lines).
- * Its LRU order is an access log: a touch appends the line and marks the
- * position live (clearing the line's previous position), so the LRU line is
- * the oldest live entry. Where a line's latest position is kept: in its way
- * while the cache holds the line (a hit touches nothing else), in `tab`
- * (open addressing on the line, backward-shift deletion) when only the
- * shadow does. The log is compacted in place when full: at most cap live
- * entries of 8 cap + 64, so a compaction's lookups are a seventh of the
- * touches since the last one at most. Same order as a list, exactly. */
-typedef struct fent {
-    uint64_t key;       /* line; FREE when empty */
-    uint32_t lpos, pad;
-} fent;
-
-#define FREE UINT64_MAX
-
-typedef struct shadow {
-    uint32_t cap, count;            /* lines it can hold, lines it holds */
-    uint64_t tmask;
-    fent *tab;
-    uint64_t *log;                  /* the line of each touch */
-    uint64_t *live;                 /* bit per log position */
-    uint32_t lhead, ltail, lcap;    /* live entries lie in log[lhead, ltail) */
-} shadow;
-
-typedef struct vmeta {
-    uint64_t sharers, lost;
-    uint32_t nw;        /* index into the view's mask pool, NIL = never written */
-    int32_t owner;      /* entity holding it modified, -1 none */
-} vmeta;
-
-/* Line table: the address space is cut into chunks of CHUNK_LINES
- * consecutive coherence units, allocated on first touch and numbered in
- * order of allocation; a line's slot is (chunk number << CHUNK_SHIFT) |
- * offset, stable for the whole run, so nothing is ever rehashed or copied
- * and a slot indexes flat per-chunk arrays (direct-mapped over the address
- * ranges the program really touches). */
-#define CHUNK_SHIFT 8
-#define CHUNK_LINES (1u << CHUNK_SHIFT)
-#define CHUNK_MASK (CHUNK_LINES - 1)
-#define MAX_CHUNKS (1u << (32 - CHUNK_SHIFT))
-
-typedef struct lchunk {
-    uint64_t ever[CHUNK_LINES];     /* entities that ever touched the line */
-    uint64_t wsh[CHUNK_LINES];      /* working sets: who touched it since its last invalidation */
-    uint8_t home[CHUNK_LINES];      /* home node, fixed at the line's first touch */
-    uint8_t known[CHUNK_LINES];     /* home decided */
-    uint64_t key;                   /* chunk number + 1 */
-} lchunk;
-
-typedef struct view {
-    uint64_t size;
-    uint32_t assoc, nlines;
-    cache c[SIM_MAX_PROCS];     /* per coherence entity */
-    shadow sh[SIM_MAX_PROCS];
-    vmeta **vm;                 /* per chunk, CHUNK_LINES entries; NULL when nent == 1 */
-    uint64_t *nwpool;           /* wpl masks per written line */
-    uint32_t nw_used, nw_cap;
-    sim_stats st;
-} view;
-
-typedef struct filter_level {
-    int shift;                  /* log2 line */
-    uint32_t hit;
-    int write_through;
-    cache c[SIM_MAX_PROCS];     /* per processor */
-} filter_level;
-
-struct sim_ctx {
-    sim_machine m;
-    int nprocs, nent, nnodes, ppn, is_page;
-    int node_of_proc[SIM_MAX_PROCS];
-    uint64_t node_ent_mask[SIM_MAX_PROCS];  /* processors of each node */
-    int cshift, page_shift;
-    uint32_t wpl;               /* 4-byte words per coherence unit */
-    uint64_t all;               /* mask of every entity */
-    uint32_t coh_hit;           /* cycles when the coherent level serves */
-    int contention;
-
-    /* line table: chunk number -> chunk index (open addressing, key + 1) */
-    uint64_t *ckey;
-    uint32_t *cidx;
-    uint32_t ccap, nchunks, chunks_cap;
-    lchunk **ch;                /* by chunk index */
-    uint64_t memo_key;          /* last chunk looked up (key + 1) */
-    uint32_t memo_idx;
-    /* page -> node for first-touch placement on line machines */
-    uint64_t *pkey;
-    uint8_t *pnode;
-    uint32_t pcap, pcount;
-
-    int nviews;
-    view *v[SIM_MAX_VIEWS];
-    int nfilt;
-    filter_level *f[SIM_MAX_LEVELS];
-
-    uint8_t phase[SIM_MAX_PROCS];
-    const uint64_t *clocks;
-    uint64_t bus_free, mem_free[SIM_MAX_PROCS];
-    sim_hlrc *h;                /* page machines */
-    sim_wset *ws;               /* working sets, when enabled */
-    int failed;
-    char errmsg[256];
-};
 
 static const char *const kind_names[SIM_NKINDS] = {
     "cold", "capacity", "conflict", "true_sharing", "false_sharing",
@@ -192,24 +53,7 @@ static inline uint64_t mix(uint64_t k)
     return k;
 }
 
-static int log2u(uint64_t v)
-{
-    int s = 0;
-    while ((1ULL << s) < v)
-        s++;
-    return s;
-}
-
 /* ---- caches ---- */
-
-static int cache_init(cache *c, uint64_t size, uint32_t line, uint32_t assoc, sw_error *err)
-{
-    uint64_t nsets = size / line / assoc;
-    c->assoc = assoc;
-    c->setmask = nsets - 1;
-    c->w = sw_calloc(nsets * assoc, sizeof(way), err);
-    return c->w ? 0 : -1;
-}
 
 static inline way *cache_set(const cache *c, uint64_t line)
 {
@@ -253,26 +97,6 @@ static void cache_remove(const cache *c, way *w)
 }
 
 /* ---- fully associative LRU shadow ---- */
-
-static int shadow_init(shadow *h, uint32_t cap, sw_error *err)
-{
-    uint64_t nb = 1;
-    while (nb < (uint64_t)cap * 2)
-        nb <<= 1;
-    h->cap = cap;
-    h->count = 0;
-    h->lhead = h->ltail = 0;
-    h->lcap = 8 * cap + 64;
-    h->tmask = nb - 1;
-    h->tab = sw_malloc(nb, sizeof(fent), err);
-    h->log = sw_malloc(h->lcap, sizeof(uint64_t), err);
-    h->live = sw_calloc((h->lcap + 63) / 64, sizeof(uint64_t), err);
-    if (!h->tab || !h->log || !h->live)
-        return -1;
-    for (uint64_t i = 0; i < nb; i++)
-        h->tab[i].key = FREE;
-    return 0;
-}
 
 static inline int live_get(const shadow *h, uint32_t j) { return (int)(h->live[j >> 6] >> (j & 63) & 1); }
 static inline void live_set(shadow *h, uint32_t j) { h->live[j >> 6] |= 1ULL << (j & 63); }
@@ -442,7 +266,7 @@ static void shadow_drop(shadow *h, uint64_t key)
 
 /* ---- line table ---- */
 
-static void fail(sim_ctx *s, const char *what)
+void sim_cache_fail(sim_ctx *s, const char *what)
 {
     if (!s->failed)
         snprintf(s->errmsg, sizeof s->errmsg, "simulator out of memory growing the %s; counts stopped", what);
@@ -457,7 +281,7 @@ static int page_node(sim_ctx *s, uint64_t page, int proc)
         uint8_t *nn = sw_malloc(ncap, 1, NULL);
         if (!nk || !nn) {
             sw_free(nk); sw_free(nn);
-            fail(s, "page table");
+            sim_cache_fail(s, "page table");
             return s->node_of_proc[proc];
         }
         for (uint32_t i = 0; i < s->pcap; i++)
@@ -586,7 +410,7 @@ static uint32_t table_get(sim_ctx *s, uint64_t line, int proc)
         if (s->ckey[j]) {
             id = s->cidx[j];
         } else if ((id = chunk_new(s, key)) == NIL) {
-            fail(s, "line table");
+            sim_cache_fail(s, "line table");
             return NIL;
         }
         s->memo_key = key;
@@ -622,7 +446,7 @@ static uint64_t *nw_masks(sim_ctx *s, view *V, vmeta *m)
             uint32_t ncap = V->nw_cap ? V->nw_cap * 2 : 1024;
             uint64_t *np = realloc(V->nwpool, (size_t)ncap * s->wpl * sizeof(uint64_t));
             if (!np) {
-                fail(s, "word masks");
+                sim_cache_fail(s, "word masks");
                 return NULL;
             }
             V->nwpool = np;
@@ -750,7 +574,7 @@ static void ws_drop(sim_ctx *s, uint64_t targets, uint64_t line, uint32_t slot)
 
 /* The HLRC protocol invalidated `node`'s copy of `page`: every processor of
  * the node loses the page's lines, in every view and working-set size. */
-static void page_lost(void *ctx, int node, uint64_t page)
+void sim_cache_page_lost(void *ctx, int node, uint64_t page)
 {
     sim_ctx *s = ctx;
     uint64_t procs = s->node_ent_mask[node];
@@ -982,7 +806,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
         ws_touch(s, e, ph, line, slot);
     }
     if (s->h && sim_hlrc_failed(s->h))
-        fail(s, "page table");
+        sim_cache_fail(s, "page table");
     return lat;
 }
 
@@ -1005,323 +829,4 @@ uint32_t sim_access(sim_ctx *s, int proc, uintptr_t addr, uint32_t bytes, int is
         stall += access_unit(s, proc, line, lo, hi, w0, w1, w1 - w0 + 1, is_write != 0, now + stall);
     }
     return stall;
-}
-
-/* ---- construction ---- */
-
-static void view_free(const sim_ctx *s, view *V)
-{
-    if (!V)
-        return;
-    for (int e = 0; e < s->nent; e++) {
-        sw_free(V->c[e].w);
-        sw_free(V->sh[e].tab);
-        sw_free(V->sh[e].log);
-        sw_free(V->sh[e].live);
-    }
-    if (V->vm)
-        for (uint32_t i = 0; i < s->nchunks; i++)
-            sw_free(V->vm[i]);
-    free(V->vm);
-    free(V->nwpool);
-    sw_free(V);
-}
-
-void sim_destroy(sim_ctx *s)
-{
-    if (!s)
-        return;
-    for (int v = 0; v < s->nviews; v++)
-        view_free(s, s->v[v]);
-    for (int l = 0; l < s->nfilt; l++) {
-        if (!s->f[l])
-            continue;
-        for (int p = 0; p < s->nprocs; p++)
-            sw_free(s->f[l]->c[p].w);
-        sw_free(s->f[l]);
-    }
-    for (uint32_t i = 0; i < s->nchunks; i++)
-        sw_free(s->ch[i]);
-    free(s->ch);
-    sw_free(s->ckey); sw_free(s->cidx);
-    sw_free(s->pkey); sw_free(s->pnode);
-    sim_hlrc_destroy(s->h);
-    sim_wset_destroy(s->ws);
-    sw_free(s);
-}
-
-sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views, int nviews, sw_error *err)
-{
-    if (nprocs < 1 || nprocs > SIM_MAX_PROCS)
-        return sw_error_usage(err, "--procs %d: the simulator runs 1 to %d processors", nprocs, SIM_MAX_PROCS), NULL;
-    if (nprocs > m->max_procs)
-        return sw_error_usage(err, "--procs %d: machine '%s' has at most %d processors", nprocs, m->name, m->max_procs), NULL;
-    if (!views)
-        nviews = 1;
-    if (nviews < 1 || nviews > SIM_MAX_VIEWS)
-        return sw_error_usage(err, "%d cache configurations: the simulator runs 1 to %d at once", nviews, SIM_MAX_VIEWS), NULL;
-    sim_ctx *s = sw_calloc(1, sizeof *s, err);
-    if (!s)
-        return NULL;
-    s->m = *m;
-    s->nprocs = nprocs;
-    s->ppn = m->procs_per_node;
-    s->is_page = m->coherence == SIM_COHERENCE_PAGE;
-    s->nnodes = (nprocs + s->ppn - 1) / s->ppn;
-    s->nent = nprocs;
-    s->all = s->nent == 64 ? ~0ULL : (1ULL << s->nent) - 1;
-    for (int p = 0; p < nprocs; p++) {
-        s->node_of_proc[p] = p / s->ppn;
-        s->node_ent_mask[p / s->ppn] |= 1ULL << p;
-    }
-    s->page_shift = log2u(m->page_size);
-    s->contention = !s->is_page && (m->contention.bus_occupancy || m->contention.memory_occupancy);
-
-    /* The coherent (classified) level is the last one; the levels above
-     * filter latency. */
-    const sim_level *cl = &m->level[m->nlevels - 1];
-    uint64_t csize = cl->size;
-    uint32_t cline = cl->line, cassoc = cl->assoc;
-    s->nfilt = m->nlevels - 1;
-    s->coh_hit = cl->hit;
-    s->cshift = log2u(cline);
-    s->wpl = cline / 4;
-    for (int l = 0; l < s->nfilt; l++) {
-        const sim_level *lv = &m->level[l];
-        filter_level *f = s->f[l] = sw_calloc(1, sizeof *f, err);
-        if (!f)
-            goto fail;
-        f->shift = log2u(lv->line);
-        f->hit = lv->hit;
-        f->write_through = lv->write_policy == SIM_WRITE_THROUGH;
-        for (int p = 0; p < nprocs; p++)
-            if (cache_init(&f->c[p], lv->size, lv->line, lv->assoc, err))
-                goto fail;
-    }
-    if (s->is_page && !(s->h = sim_hlrc_create(m, nprocs, page_lost, s, err)))
-        goto fail;
-
-    s->ccap = 1u << 8;
-    s->ckey = sw_calloc(s->ccap, sizeof *s->ckey, err);
-    s->cidx = sw_malloc(s->ccap, sizeof *s->cidx, err);
-    if (!s->ckey || !s->cidx)
-        goto fail;
-    if (m->placement == SIM_PLACE_FIRST_TOUCH && s->nnodes > 1) {
-        s->pcap = 1u << 12;
-        s->pkey = sw_calloc(s->pcap, sizeof *s->pkey, err);
-        s->pnode = sw_malloc(s->pcap, 1, err);
-        if (!s->pkey || !s->pnode)
-            goto fail;
-    }
-
-    for (int v = 0; v < nviews; v++) {
-        uint64_t size = views && views[v].size ? views[v].size : csize;
-        uint32_t assoc = views && views[v].assoc ? views[v].assoc : cassoc;
-        if (size & (size - 1) || size < (uint64_t)cline * assoc || assoc > 64 ||
-            ((size / cline / assoc) & (size / cline / assoc - 1)) || size / cline > UINT32_MAX / 2) {
-            sw_error_usage(err, "cache configuration %d (%llu bytes, %u-way, %u-byte lines): size must be a power of two "
-                           "holding at least assoc lines, associativity at most 64 and a power-of-two number of sets",
-                           v, (unsigned long long)size, assoc, cline);
-            goto fail;
-        }
-        view *V = s->v[v] = sw_calloc(1, sizeof *V, err);
-        if (!V)
-            goto fail;
-        s->nviews = v + 1;
-        V->size = size;
-        V->assoc = assoc;
-        V->nlines = (uint32_t)(size / cline);
-        V->st.nprocs = nprocs;
-        V->st.cache_size = size;
-        V->st.line = cline;
-        V->st.assoc = assoc;
-        for (int e = 0; e < s->nent; e++)
-            if (cache_init(&V->c[e], size, cline, assoc, err) || shadow_init(&V->sh[e], V->nlines, err))
-                goto fail;
-        if (s->nent > 1 && !(V->vm = calloc(1, sizeof *V->vm))) {
-            sw_error_set(err, "out of memory for the directory");
-            goto fail;
-        }
-    }
-    return s;
-fail:
-    sim_destroy(s);
-    return NULL;
-}
-
-void sim_set_phase(sim_ctx *s, int proc, sim_phase phase)
-{
-    if (proc >= 0 && proc < s->nprocs && (unsigned)phase < SIM_NPHASES)
-        s->phase[proc] = (uint8_t)phase;
-}
-
-sim_phase sim_get_phase(const sim_ctx *s, int proc) { return (sim_phase)s->phase[proc]; }
-void sim_bind_clocks(sim_ctx *s, const uint64_t *clocks) { s->clocks = clocks; }
-
-void sim_contention_reset(sim_ctx *s)
-{
-    s->bus_free = 0;
-    memset(s->mem_free, 0, sizeof s->mem_free);
-    if (s->h)
-        sim_hlrc_reset_time(s->h);
-}
-const char *sim_error(const sim_ctx *s) { return s->failed ? s->errmsg : NULL; }
-int sim_nviews(const sim_ctx *s) { return s->nviews; }
-int sim_nprocs(const sim_ctx *s) { return s->nprocs; }
-const sim_machine *sim_get_machine(const sim_ctx *s) { return &s->m; }
-
-void sim_stats_get(const sim_ctx *s, int view_index, sim_stats *out)
-{
-    const view *V = s->v[view_index];
-    *out = V->st;
-    for (int e = 0; e < s->nent; e++) {
-        const cache *c = &V->c[e];
-        uint64_t n = (uint64_t)V->nlines;
-        for (uint64_t i = 0; i < n; i++) {
-            const way *w = &c->w[i];
-            if (w_state(w) && (w_flags(w) & F_PENDING))
-                out->c[e][w_phase(w)].kind[(w_flags(w) & F_ESSENTIAL) ? SIM_TRUE_SHARING : SIM_FALSE_SHARING]++;
-        }
-    }
-}
-
-static void counts_add(sim_counts *a, const sim_counts *b)
-{
-    a->refs += b->refs;
-    a->writes += b->writes;
-    a->misses += b->misses;
-    for (int k = 0; k < SIM_NKINDS; k++)
-        a->kind[k] += b->kind[k];
-    a->upgrades += b->upgrades;
-    a->local += b->local;
-    a->remote_2hop += b->remote_2hop;
-    a->remote_3hop += b->remote_3hop;
-    a->filter_hits += b->filter_hits;
-    a->stall_cycles += b->stall_cycles;
-    a->contention_cycles += b->contention_cycles;
-    a->page_faults += b->page_faults;
-    a->twins += b->twins;
-    a->diffs += b->diffs;
-    a->diff_bytes += b->diff_bytes;
-    a->page_invals += b->page_invals;
-    a->messages += b->messages;
-    a->data_cycles += b->data_cycles;
-    a->diff_cycles += b->diff_cycles;
-}
-
-void sim_stats_sum(const sim_stats *st, int phase, sim_counts *out)
-{
-    memset(out, 0, sizeof *out);
-    for (int p = 0; p < st->nprocs; p++)
-        for (int ph = 0; ph < SIM_NPHASES; ph++)
-            if (phase < 0 || phase == ph)
-                counts_add(out, &st->c[p][ph]);
-}
-
-int sim_stats_check(const sim_stats *st, sw_error *err)
-{
-    for (int p = 0; p < st->nprocs; p++)
-        for (int ph = 0; ph < SIM_NPHASES; ph++) {
-            const sim_counts *c = &st->c[p][ph];
-            uint64_t sum = 0;
-            for (int k = 0; k < SIM_NKINDS; k++)
-                sum += c->kind[k];
-            if (sum != c->misses)
-                return sw_error_set(err, "processor %d, phase %s: categories sum to %llu, misses are %llu", p,
-                                    sim_phase_name((sim_phase)ph), (unsigned long long)sum, (unsigned long long)c->misses);
-            if (c->local + c->remote_2hop + c->remote_3hop != c->misses)
-                return sw_error_set(err, "processor %d, phase %s: local + remote = %llu, misses are %llu", p,
-                                    sim_phase_name((sim_phase)ph),
-                                    (unsigned long long)(c->local + c->remote_2hop + c->remote_3hop),
-                                    (unsigned long long)c->misses);
-            if (c->misses > c->refs)
-                return sw_error_set(err, "processor %d, phase %s: %llu misses in %llu references", p,
-                                    sim_phase_name((sim_phase)ph), (unsigned long long)c->misses,
-                                    (unsigned long long)c->refs);
-        }
-    return 0;
-}
-
-uint64_t sim_memory_bytes(const sim_ctx *s)
-{
-    uint64_t b = sizeof *s + (uint64_t)s->nchunks * sizeof(lchunk) + (uint64_t)s->ccap * 12 +
-                 (uint64_t)s->pcap * 9;
-    for (int v = 0; v < s->nviews; v++) {
-        const view *V = s->v[v];
-        uint64_t per = (uint64_t)V->nlines * sizeof(way) + (V->sh[0].tmask + 1) * sizeof(fent) +
-                       (uint64_t)V->sh[0].lcap * (sizeof(uint64_t) + 1.0 / 8);
-        b += sizeof *V + per * (uint64_t)s->nent;
-        if (V->vm)
-            b += (uint64_t)s->nchunks * CHUNK_LINES * sizeof(vmeta);
-        b += (uint64_t)V->nw_cap * s->wpl * sizeof(uint64_t);
-    }
-    for (int l = 0; l < s->nfilt; l++)
-        b += (uint64_t)s->nprocs * (s->f[l]->c[0].setmask + 1) * s->f[l]->c[0].assoc * sizeof(way);
-    if (s->h)
-        b += sim_hlrc_memory_bytes(s->h);
-    if (s->ws)
-        b += sim_wset_memory_bytes(s->ws);
-    return b;
-}
-
-/* ---- working sets ---- */
-
-int sim_enable_working_sets(sim_ctx *s, const uint64_t *sizes, int nsizes, uint32_t assoc, sw_error *err)
-{
-    if (s->ws)
-        return sw_error_usage(err, "working sets are already counted in this simulation");
-    if (s->nchunks)
-        return sw_error_usage(err, "working sets must be enabled before the first reference");
-    s->ws = sim_wset_create(s->nent, 1u << s->cshift, assoc ? assoc : s->v[0]->assoc, sizes, nsizes, err);
-    return s->ws ? 0 : -1;
-}
-
-int sim_working_sets_get(const sim_ctx *s, sim_wset_stats *out)
-{
-    memset(out, 0, sizeof *out);
-    if (!s->ws)
-        return 0;
-    sim_wset_stats_get(s->ws, out);
-    return out->nsizes;
-}
-
-/* ---- software coherence ---- */
-
-int sim_is_hlrc(const sim_ctx *s) { return s->h != NULL; }
-int sim_node_of(const sim_ctx *s, int proc) { return s->node_of_proc[proc]; }
-int sim_nnodes(const sim_ctx *s) { return s->nnodes; }
-
-uint64_t sim_release(sim_ctx *s, int proc, uint64_t now)
-{
-    if (!s->h || s->failed)
-        return 0;
-    uint64_t c = sim_hlrc_release(s->h, proc, now, &s->v[0]->st.c[proc][s->phase[proc]]);
-    if (sim_hlrc_failed(s->h))
-        fail(s, "write notices");
-    return c;
-}
-
-uint64_t sim_acquire(sim_ctx *s, int proc, const uint32_t *vc, uint64_t now)
-{
-    if (!s->h || s->failed)
-        return 0;
-    uint64_t c = sim_hlrc_acquire(s->h, proc, vc, now, &s->v[0]->st.c[proc][s->phase[proc]]);
-    if (sim_hlrc_failed(s->h))
-        fail(s, "page table");
-    return c;
-}
-
-void sim_vector_time(const sim_ctx *s, int proc, uint32_t *out)
-{
-    if (s->h)
-        memcpy(out, sim_hlrc_vc(s->h, proc), (size_t)s->nprocs * sizeof *out);
-    else
-        memset(out, 0, (size_t)s->nprocs * sizeof *out);
-}
-
-uint64_t sim_message(sim_ctx *s, int proc, int from, int to, uint32_t bytes, uint64_t now)
-{
-    if (!s->h)
-        return now;
-    return sim_hlrc_message(s->h, from, to, bytes, now, &s->v[0]->st.c[proc][s->phase[proc]]);
 }

@@ -27,10 +27,12 @@ llvm-profdata-14 merge -sparse "$out"/prof/*.profraw -o "$out/all.profdata" || e
 # file are not the parsers'); "out of memory" sites are not input's doing
 parsers=(
   "datasets/sw_load.c:.*"
+  "datasets/sw_load_text.c:.*"
   "datasets/sw_stack.c:.*"
   "kernels/base/sw_ini.c:^(next_line|reader|handler|syntax_error|sw_ini_parse)$"
   "datasets/sw_scene.c:^(bad|parse_.*|set_key|scene_section|scene_key|sw_scene_parse)$"
-  "harness/sw_matrix.c:^(fail|split|parse_long|parse_int_list|check_dataset|on_key|handle_key|expand|sim_checks|parse|sw_matrix_parse_string|sw_matrix_read_done)$"
+  "harness/sw_matrix_parse.c:^(fail|split|parse_long|parse_int_list|check_dataset|on_key|handle_key|expand|sim_checks|parse|sw_matrix_parse_string)$"
+  "harness/sw_matrix.c:^(sw_matrix_read_done)$"
   "machines/sim_machine.c:^(sim_parse_size|set_value|validate|machine_section|machine_key|sim_machine_parse)$"
   "harness/sw_counters.c:^(formula_check|f_.*|copy_field|sw_event_set_parse)$"
   "harness/sw_calib.c:^(get_num|get_str|sw_calib_from_json)$"
