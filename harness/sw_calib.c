@@ -229,6 +229,9 @@ static int get_str(json_t *j, const char *key, char *out, size_t n, const char *
     return 0;
 }
 
+/* The largest image side and frame count a stored calibration may name. */
+#define SW_CALIB_MAX_SIZE 65536
+
 int sw_calib_from_json(sw_calib *c, json_t *j, const char *source, sw_error *err)
 {
     memset(c, 0, sizeof *c);
@@ -250,6 +253,13 @@ int sw_calib_from_json(sw_calib *c, json_t *j, const char *source, sw_error *err
         return -1;
     if (!(c->ns_per_unit > 0) || !(c->ns_per_warp_pixel > 0))
         return sw_error_set(err, "'%s': field 'ns_per_unit' / 'ns_per_warp_pixel': must be > 0", source);
+    /* found by fuzz_calib: an image of 2.6e12 pixels went into an int */
+    if (!(img >= 0 && img <= SW_CALIB_MAX_SIZE) || img != floor(img))
+        return sw_error_set(err, "'%s': field 'image': %g is not a whole number in 0..%d", source, img,
+                            SW_CALIB_MAX_SIZE);
+    if (!(fr >= 0 && fr <= SW_CALIB_MAX_SIZE) || fr != floor(fr))
+        return sw_error_set(err, "'%s': field 'frames': %g is not a whole number in 0..%d", source, fr,
+                            SW_CALIB_MAX_SIZE);
     c->image = (int)img;
     c->frames = (int)fr;
     /* optional: a file without it (hand-made, or older) reads as stale */

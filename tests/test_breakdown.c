@@ -376,6 +376,17 @@ static void calib_round_trip(void **state)
     fclose(f);
     assert_int_equal(sw_calib_load(&d, path, &err), -1);
     assert_non_null(strstr(err.msg, path));
+    /* found by fuzz_calib (tests/fuzz/corpus/calib/finding-image-overflows-int): an image
+     * size beyond int was converted without a check (undefined behaviour) */
+    f = fopen(path, "w");
+    assert_non_null(f);
+    fputs("{\"schema\": \"shearbench.calib/1\", \"ns_per_unit\": {\"v\": 3}, \"ns_per_warp_pixel\": {\"v\": 5},"
+          "\"cpi_ideal\": {\"v\": null, \"prov\": \"unavailable:no-pmu\"}, \"when\": \"w\", \"how\": \"h\","
+          "\"host\": \"x\", \"dataset\": \"d\", \"image\": 2599999999996, \"frames\": 0, \"work_units\": 0,"
+          "\"warp_pixels\": 0, \"composite_s\": 0, \"warp_s\": 0}\n", f);
+    fclose(f);
+    assert_int_equal(sw_calib_load(&d, path, &err), -1);
+    assert_non_null(strstr(err.msg, "field 'image'"));
     env_leave(&env);
 }
 

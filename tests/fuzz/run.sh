@@ -31,18 +31,20 @@ one() {   # one target; its verdict goes to build-fuzz/status/NAME
   [ "$secs" -gt 0 ] && args+=(-max_total_time="$secs")
   [ -f "tests/fuzz/dict/$name.dict" ] && args+=(-dict="tests/fuzz/dict/$name.dict")
   local before after rc stats
-  before=$(ls "$art" | grep -c "^$name-" || true)
+  # findings: crash-, leak-, timeout-, oom- artifacts (slow-unit- ones are notes)
+  local found="^$name-(crash|leak|timeout|oom)-"
+  before=$(ls "$art" | grep -cE "$found" || true)
   local asan=${ASAN_OPTIONS:-}
   case " $slow_unwind " in *" $name "*) asan="fast_unwind_on_malloc=0${asan:+:$asan}" ;; esac
   ASAN_OPTIONS=$asan "$t" "${args[@]}" "$work" "tests/fuzz/corpus/$name" > "$log" 2>&1
   rc=$?
-  after=$(ls "$art" | grep -c "^$name-" || true)
+  after=$(ls "$art" | grep -cE "$found" || true)
   stats=$(grep -E '^stat::number_of_executed_units|^stat::average_exec_per_sec|^stat::new_units_added' "$log" |
           sed 's/stat:://' | tr -s ' ' | tr '\n' ' ')
   if [ $rc -ne 0 ] || [ "$after" -gt "$before" ]; then
     {
       echo "fuzz: $name FAILED (exit $rc, log $log): $(grep -m1 -E 'ERROR|runtime error|fuzz invariant|Timeout|out-of-memory' "$log")"
-      for a in $(ls -t "$art" | grep "^$name-" | head -n $((after - before > 0 ? after - before : 1))); do
+      for a in $(ls -t "$art" | grep -E "$found" | head -n $((after - before > 0 ? after - before : 1))); do
         echo "  reproducer: $art/$a   replay: $t $art/$a"
       done
     } > "$st"
