@@ -290,7 +290,7 @@ static json_t *cell_json(const sw_bd_cell *c, int with_idle)
     json_object_set_new(o, "memory", m);
     for (int k = 0; k < SW_W_COUNT; k++)
         if (k != SW_W_IDLE || with_idle)
-            json_object_set_new(sync, sw_wait_names[k], sw_bd_value_json(&c->sync[k]));
+            json_object_set_new(sync, sw_schema_waits[k], sw_bd_value_json(&c->sync[k]));
     json_object_set_new(o, "sync", sync);
     json_object_set_new(o, "method", json_string(sw_bd_method_names[c->method]));
     return o;

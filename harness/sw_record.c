@@ -67,7 +67,7 @@ json_t *sw_record_build(const sw_opts *o, const sw_volume_info *vi, const sw_run
         for (int p = 0; p < SW_PH_COUNT; p++) {
             json_t *w = json_object();
             for (int k = 0; k < SW_W_COUNT - 1; k++)
-                json_object_set_new(w, sw_wait_names[k], json_real(rt->wait_s[p][k]));
+                json_object_set_new(w, sw_schema_waits[k], json_real(rt->wait_s[p][k]));
             json_object_set_new(ph, sw_phase_names[p], json_pack("{s:f, s:o}", "total_s", rt->phase_s[p], "wait_s", w));
         }
         json_object_set_new(th, "tid", json_integer(t));

@@ -15,6 +15,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "sw_schema.h"
+
 typedef enum sw_phase {
     SW_PH_COMPOSITE = 0,
     SW_PH_WARP,
@@ -32,7 +34,8 @@ typedef enum sw_wait_kind {
 } sw_wait_kind;
 
 extern const char *const sw_phase_names[SW_PH_COUNT];
-extern const char *const sw_wait_names[SW_W_COUNT];
+/* the waits' names are the record schema's: sw_schema_waits (sw_schema.h) */
+_Static_assert((int)SW_W_COUNT == (int)SW_SCHEMA_NWAITS, "sw_wait_kind is the schema's list of waits");
 
 /* What one thread spent in one frame. Padded: each thread writes its own. */
 typedef struct sw_thread_times {

@@ -12,7 +12,6 @@ const char *const sw_variant_names[SW_VAR_COUNT] = {
 };
 const char *const sw_chunk_source_names[3] = { "given", "model", "tuned" };
 const char *const sw_phase_names[SW_PH_COUNT] = { "composite", "warp", "profile", "partition" };
-const char *const sw_wait_names[SW_W_COUNT] = { "barrier", "lock", "flag", "idle" };
 
 #define WARP_BLOCK 16          /* rows of a new-variant warp step between flag checks */
 #define OWN_BLOCK 8            /* rows an owner takes from its own range at a time */

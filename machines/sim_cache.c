@@ -35,14 +35,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const kind_names[SIM_NKINDS] = {
-    "cold", "capacity", "conflict", "true_sharing", "false_sharing",
-};
+#include "sw_schema.h"
+
+_Static_assert((int)SIM_NKINDS == (int)SW_SCHEMA_NMISSES, "sim_kind is the schema's list of misses");
 static const char *const phase_names[SIM_NPHASES] = {
     "composite", "warp", "profile", "partition", "sync", "other",
 };
 
-const char *sim_kind_name(sim_kind k) { return (unsigned)k < SIM_NKINDS ? kind_names[k] : "?"; }
+const char *sim_kind_name(sim_kind k) { return (unsigned)k < SIM_NKINDS ? sw_schema_misses[k] : "?"; }
 const char *sim_phase_name(sim_phase p) { return (unsigned)p < SIM_NPHASES ? phase_names[p] : "?"; }
 
 static inline uint64_t mix(uint64_t k)

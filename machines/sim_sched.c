@@ -7,6 +7,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "sw_schema.h"
+
 #if defined(__has_feature)
 #if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
 #define SIM_SANITIZED 1
@@ -95,8 +97,8 @@ struct sim_sched {
     void *trace_arg;
 };
 
-static const char *const wait_names[SIM_NWAITS] = { "barrier", "lock", "flag", "idle" };
-const char *sim_wait_name(sim_wait_kind k) { return (unsigned)k < SIM_NWAITS ? wait_names[k] : "?"; }
+_Static_assert((int)SIM_NWAITS == (int)SW_SCHEMA_NWAITS, "sim_wait_kind is the schema's list of waits");
+const char *sim_wait_name(sim_wait_kind k) { return (unsigned)k < SIM_NWAITS ? sw_schema_waits[k] : "?"; }
 
 sim_sched *sim_sched_create(sim_ctx *cache, const sim_sched_config *cfg, sw_error *err)
 {

@@ -38,7 +38,7 @@ parsers=(
   "harness/sw_calib.c:^(get_num|get_str|sw_calib_from_json)$"
   "harness/sw_tune.c:^(store_section|tune_ini_line|store_read|sw_tune_lookup)$"
   "harness/sw_slurm.c:^(sw_slurm_collect)$"
-  "reports/sw_report.c:^(read_val|fill_round|parse_record|load_file)$"
+  "reports/sw_report_read.c:^(read_val|fill_round|parse_record|rp_load_file)$"
 )
 total=0 missed=0
 for entry in "${parsers[@]}"; do
