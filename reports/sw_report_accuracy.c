@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "sw_json.h"
 #include "sw_report_extra.h"
 
 int sw_report_accuracy_detect(const char *path)
@@ -51,18 +52,6 @@ typedef struct ac_row {
     double ms, rmse, psnr, max_abs, frac, imbalance, profile_ms, every;
     int threads, front;
 } ac_row;
-
-static double num(json_t *o, const char *k)
-{
-    json_t *v = json_object_get(o, k);
-    return json_is_number(v) ? json_number_value(v) : NAN;
-}
-
-static const char *str(json_t *o, const char *k)
-{
-    const char *s = json_string_value(json_object_get(o, k));
-    return s ? s : "";
-}
 
 /* A short point label for the plot: the accuracy command's configuration
  * names with their fixed words dropped ("shear-warp max-ray 0.95 min-voxel
@@ -114,22 +103,22 @@ static int load(const char *path, json_t **root, ac_row **rows, int *nrows, sw_e
         json_t *o = json_array_get(ra, i);
         if (!json_is_object(o) || !json_is_string(json_object_get(o, "config")))
             return sw_error_set(err, "accuracy file '%s': rows[%zu]: not an object with a \"config\" string", path, i);
-        snprintf(r[i].config, sizeof r[i].config, "%s", str(o, "config"));
-        snprintf(r[i].kind, sizeof r[i].kind, "%s", *str(o, "kind") ? str(o, "kind") : "other");
+        snprintf(r[i].config, sizeof r[i].config, "%s", sw_json_str(o, "config"));
+        snprintf(r[i].kind, sizeof r[i].kind, "%s", *sw_json_str(o, "kind") ? sw_json_str(o, "kind") : "other");
         /* a row the command could not time or compare keeps its place in
          * the table, shown n/a, and stays off the plot */
-        r[i].ms = num(o, "ms_per_frame");
-        r[i].rmse = num(o, "rmse");
+        r[i].ms = sw_json_num(o, "ms_per_frame");
+        r[i].rmse = sw_json_num(o, "rmse");
         if (r[i].ms <= 0)
             r[i].ms = NAN;
         if (r[i].rmse < 0)
             r[i].rmse = NAN;
-        r[i].psnr = num(o, "psnr_db");
-        r[i].max_abs = num(o, "max_abs");
-        r[i].frac = num(o, "frac_over_visible");
-        r[i].imbalance = num(o, "load_imbalance");
-        r[i].profile_ms = num(o, "profile_ms_per_frame");
-        r[i].every = num(o, "profile_every_deg");
+        r[i].psnr = sw_json_num(o, "psnr_db");
+        r[i].max_abs = sw_json_num(o, "max_abs");
+        r[i].frac = sw_json_num(o, "frac_over_visible");
+        r[i].imbalance = sw_json_num(o, "load_imbalance");
+        r[i].profile_ms = sw_json_num(o, "profile_ms_per_frame");
+        r[i].every = sw_json_num(o, "profile_every_deg");
         r[i].threads = (int)json_integer_value(json_object_get(o, "threads"));
         short_label(r[i].label, sizeof r[i].label, r[i].config);
     }
@@ -141,6 +130,20 @@ static int cmp_ms(const void *a, const void *b)
 {
     const ac_row *x = *(const ac_row *const *)a, *y = *(const ac_row *const *)b;
     return x->ms < y->ms ? -1 : x->ms > y->ms ? 1 : (x->rmse > y->rmse) - (x->rmse < y->rmse);
+}
+
+/* A row's kind as a gnuplot word (cleaned, spaces as '-') in kc, and its
+ * index among the nk kinds seen (nk: not among them). */
+static int kind_index(char (*kinds)[32], int nk, const char *kind, char *kc, size_t n)
+{
+    sw_rx_gp_clean(kc, n, kind);
+    for (char *p = kc; *p; p++)
+        if (*p == ' ')
+            *p = '-';
+    int k;
+    for (k = 0; k < nk && strcmp(kinds[k], kc); k++) {
+    }
+    return k;
 }
 
 static int one_file(sw_rx_ctx *cx, const char *path, int index, sw_rx_buf *csv, sw_error *err)
@@ -169,7 +172,7 @@ static int one_file(sw_rx_ctx *cx, const char *path, int index, sw_rx_buf *csv, 
         e[i] = r[i].rmse;
     }
     int nfront = sw_report_pareto(ms, e, n, front);
-    const char *ds = str(root, "dataset");
+    const char *ds = sw_json_str(root, "dataset");
     char views[512] = "";
     size_t vi;
     json_t *v;
@@ -235,7 +238,7 @@ static int one_file(sw_rx_ctx *cx, const char *path, int index, sw_rx_buf *csv, 
     snprintf(note, sizeof note,
              "%d configurations from %s; reference: %s. Pareto front: the %d configuration%s no other is both at "
              "least as fast and at least as accurate as (and better in one). %s",
-             n, path, *str(root, "reference") ? str(root, "reference") : "unstated", nfront, nfront == 1 ? "" : "s",
+             n, path, *sw_json_str(root, "reference") ? sw_json_str(root, "reference") : "unstated", nfront, nfront == 1 ? "" : "s",
              plotted < n ? "n/a: the file has no finite time or error for that row; it is left off the front." : "");
     sw_rx_emit(cx, title, &t, note);
     if (cx->xo->plot_dir && plotted > 0) {
@@ -244,13 +247,7 @@ static int one_file(sw_rx_ctx *cx, const char *path, int index, sw_rx_buf *csv, 
         int nk = 0;
         for (int i = 0; i < n; i++) {
             char kc[32];
-            sw_rx_gp_clean(kc, sizeof kc, r[i].kind);
-            for (char *p = kc; *p; p++)
-                if (*p == ' ')
-                    *p = '-';
-            int k;
-            for (k = 0; k < nk && strcmp(kinds[k], kc); k++) {
-            }
+            int k = kind_index(kinds, nk, r[i].kind, kc, sizeof kc);
             if (k == nk && nk < 16)
                 snprintf(kinds[nk++], sizeof kinds[0], "%s", kc);
         }
@@ -263,13 +260,7 @@ static int one_file(sw_rx_ctx *cx, const char *path, int index, sw_rx_buf *csv, 
             if (!isfinite(ms[i]) || !isfinite(e[i]))
                 continue;
             char kc[32];
-            sw_rx_gp_clean(kc, sizeof kc, r[i].kind);
-            for (char *p = kc; *p; p++)
-                if (*p == ' ')
-                    *p = '-';
-            int k;
-            for (k = 0; k < nk && strcmp(kinds[k], kc); k++) {
-            }
+            int k = kind_index(kinds, nk, r[i].kind, kc, sizeof kc);
             sw_rx_printf(&dat, "%.6g %.6g %d %d \"%s\" %d\n", ms[i], e[i] > 0 ? e[i] : floor_v, k, front[i], r[i].label,
                          i + 1);
         }

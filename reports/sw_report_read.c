@@ -23,22 +23,11 @@
 #include "sw_hostload.h"
 #include "sw_image.h"
 #include "sw_record.h"
+#include "sw_json.h"
 #include "sw_report_extra.h"
 #include "sw_report_hosts.h"
 #include "sw_stats.h"
 #include "sw_variants.h"
-
-static double num(json_t *o, const char *k)
-{
-    json_t *v = json_object_get(o, k);
-    return json_is_number(v) ? json_number_value(v) : NAN;
-}
-
-static const char *str(json_t *o, const char *k)
-{
-    const char *s = json_string_value(json_object_get(o, k));
-    return s ? s : "";
-}
 
 /* A breakdown figure: a number with a sibling "<key>_provenance", an object
  * {"s"|"value"|"seconds": x, "provenance": p}, or an "unavailable:..." string. */
@@ -60,17 +49,17 @@ static void read_val(json_t *bd, const char *key, rp_val *out)
     if (json_is_number(v)) {
         out->have = 1;
         out->v = json_number_value(v);
-        const char *p = str(bd, k_p);
-        snprintf(out->prov, sizeof out->prov, "%s", *p ? p : (*str(bd, "provenance") ? str(bd, "provenance") : "measured"));
+        const char *p = sw_json_str(bd, k_p);
+        snprintf(out->prov, sizeof out->prov, "%s", *p ? p : (*sw_json_str(bd, "provenance") ? sw_json_str(bd, "provenance") : "measured"));
     } else if (json_is_object(v)) {
         json_t *x = json_object_get(v, "s");
         if (!x)
             x = json_object_get(v, "value");
         if (!x)
             x = json_object_get(v, "seconds");
-        const char *p = str(v, "prov");
+        const char *p = sw_json_str(v, "prov");
         if (!*p)
-            p = str(v, "provenance");
+            p = sw_json_str(v, "provenance");
         if (json_is_number(x)) {
             out->have = 1;
             out->v = json_number_value(x);
@@ -128,10 +117,10 @@ static int fill_round(json_t *j, const rp_rec *r, rp_round *rd)
         return 0;
     RP_COPY_STATS(rd, r);
     rd->contended = json_is_true(json_object_get(j, "contended"));
-    snprintf(rd->busy_why, sizeof rd->busy_why, "%s", str(json_object_get(j, "host_load"), "why"));
+    snprintf(rd->busy_why, sizeof rd->busy_why, "%s", sw_json_str(json_object_get(j, "host_load"), "why"));
     json_t *hs = json_object_get(j, "host_speed");
-    rd->speed_before = num(json_object_get(hs, "before"), "v");
-    rd->speed_after = num(json_object_get(hs, "after"), "v");
+    rd->speed_before = sw_json_num(json_object_get(hs, "before"), "v");
+    rd->speed_after = sw_json_num(json_object_get(hs, "after"), "v");
     json_t *fa = json_object_get(json_object_get(j, "result"), "frame_ms_all");
     size_t n = json_array_size(fa), i;
     json_t *v;
@@ -158,7 +147,7 @@ static int fill_round(json_t *j, const rp_rec *r, rp_round *rd)
             return -1;
         }
         json_array_foreach(th, i, v)
-            rd->comp[i] = num(json_object_get(json_object_get(v, "phases"), "composite"), "total_s");
+            rd->comp[i] = sw_json_num(json_object_get(json_object_get(v, "phases"), "composite"), "total_s");
         rd->ncomp = (int)nt;
     }
     return 0;
@@ -168,8 +157,8 @@ static int fill_round(json_t *j, const rp_rec *r, rp_round *rd)
 
 /* The fields the tables read, by dotted path, with the type they must have
  * where present (absent ones are parse_record's business: most are
- * optional). A wrong type would otherwise read as missing (num() gives NaN,
- * str() "") and the record vanish with a vague reason, or worse count as
+ * optional). A wrong type would otherwise read as missing (sw_json_num() gives NaN,
+ * sw_json_str() "") and the record vanish with a vague reason, or worse count as
  * 0. Times are numbers that are finite and >= 0. */
 typedef enum { RF_STR, RF_INT, RF_NUM, RF_TIME, RF_OBJ, RF_ARR, RF_BOOL, RF_NUM_OR_STR } rf_type;
 
@@ -304,25 +293,25 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
     memset(r, 0, sizeof *r);
     r->ws_knee = NAN;
     r->sim_data = r->sim_diff = NAN;
-    const char *img = str(j, "image");
+    const char *img = sw_json_str(j, "image");
     if (*img)
         snprintf(r->image, sizeof r->image, "%s%s%s", img[0] == '/' ? "" : dir, img[0] == '/' ? "" : "/", img);
-    snprintf(r->checksum, sizeof r->checksum, "%s", str(json_object_get(j, "result"), "image_checksum"));
+    snprintf(r->checksum, sizeof r->checksum, "%s", sw_json_str(json_object_get(j, "result"), "image_checksum"));
     json_t *cfg = json_object_get(j, "config");
     if (!json_is_object(cfg)) {
         snprintf(why, nwhy, "no \"config\" object");
         return -1;
     }
-    snprintf(r->cell, sizeof r->cell, "%s", str(j, "cell"));
-    snprintf(r->dataset, sizeof r->dataset, "%s", str(cfg, "dataset"));
-    snprintf(r->variant, sizeof r->variant, "%s", str(cfg, "variant"));
+    snprintf(r->cell, sizeof r->cell, "%s", sw_json_str(j, "cell"));
+    snprintf(r->dataset, sizeof r->dataset, "%s", sw_json_str(cfg, "dataset"));
+    snprintf(r->variant, sizeof r->variant, "%s", sw_json_str(cfg, "variant"));
     {
         /* records of one dataset render the same last frame only when these
          * agree (a matrix of 60 frames and one of 12 end on other views) */
         json_t *fx = json_object_get(cfg, "effects");
         char *ej = fx ? json_dumps(fx, JSON_COMPACT | JSON_SORT_KEYS) : NULL;
         snprintf(r->frame_key, sizeof r->frame_key, "%lld frames, %g deg steps from %s, %lldx%lld%s%.80s",
-                 (long long)json_integer_value(json_object_get(cfg, "frames")), num(cfg, "step_deg"), str(cfg, "view"),
+                 (long long)json_integer_value(json_object_get(cfg, "frames")), sw_json_num(cfg, "step_deg"), sw_json_str(cfg, "view"),
                  (long long)json_integer_value(json_object_get(cfg, "image_w")),
                  (long long)json_integer_value(json_object_get(cfg, "image_h")), ej ? ", " : "", ej ? ej : "");
         free(ej);
@@ -332,23 +321,23 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
     r->steal = (int)json_integer_value(json_object_get(cfg, "steal_chunk"));
     r->oversub = json_is_true(json_object_get(cfg, "oversubscribed"));
     r->vindex = variant_index(r->variant);
-    if (strcmp(str(j, "kind"), "simulated"))
+    if (strcmp(sw_json_str(j, "kind"), "simulated"))
         snprintf(r->host, sizeof r->host, "%s", sw_rhosts_name(json_object_get(j, "host")));
     if (!r->dataset[0] || !r->variant[0] || r->threads < 1) {
         snprintf(why, nwhy, "config lacks dataset, variant or threads");
         return -1;
     }
-    int given = !strcmp(str(cfg, "chunk_source"), "given");
-    if (!strcmp(str(j, "kind"), "simulated")) {
+    int given = !strcmp(sw_json_str(cfg, "chunk_source"), "given");
+    if (!strcmp(sw_json_str(j, "kind"), "simulated")) {
         /* the simulator reports the chunk it used as given; simulated rows
          * are told apart by machine and geometry, which go in the dataset
          * name so the native tables and plots draw them apart */
         r->sim = 1;
         given = 0;
-        snprintf(r->matrix, sizeof r->matrix, "%s", str(j, "matrix"));
+        snprintf(r->matrix, sizeof r->matrix, "%s", sw_json_str(j, "matrix"));
         json_t *sim = json_object_get(j, "sim");
         snprintf(r->base_dataset, sizeof r->base_dataset, "%s", r->dataset);
-        snprintf(r->machine, sizeof r->machine, "%s", *str(sim, "machine") ? str(sim, "machine") : str(cfg, "machine"));
+        snprintf(r->machine, sizeof r->machine, "%s", *sw_json_str(sim, "machine") ? sw_json_str(sim, "machine") : sw_json_str(cfg, "machine"));
         if (!r->machine[0]) {
             snprintf(why, nwhy, "simulated record without sim.machine or config.machine");
             return -1;
@@ -370,21 +359,21 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
         if (r->sim_frames < 1)
             r->sim_frames = 1;
         json_t *tot = json_object_get(sim, "total");
-        r->refs = num(tot, "refs");
-        r->misses = num(tot, "misses");
-        r->upgrades = num(tot, "upgrades");
+        r->refs = sw_json_num(tot, "refs");
+        r->misses = sw_json_num(tot, "misses");
+        r->upgrades = sw_json_num(tot, "upgrades");
         for (int k = 0; k < SW_RSIM_KINDS; k++)
-            r->kind[k] = num(tot, sw_schema_misses[k]);
+            r->kind[k] = sw_json_num(tot, sw_schema_misses[k]);
         size_t i;
         json_t *v;
-        r->ws_knee = num(json_object_get(sim, "working_set"), "bytes");
+        r->ws_knee = sw_json_num(json_object_get(sim, "working_set"), "bytes");
         json_array_foreach(json_object_get(sim, "sweep"), i, v) {
             if (r->nsweep == SW_RSIM_SWEEP)
                 break;
-            r->sw_size[r->nsweep] = num(v, "cache_size");
+            r->sw_size[r->nsweep] = sw_json_num(v, "cache_size");
             /* the steady frames' curve when the record splits the first frames off */
             json_t *sd = json_object_get(v, "steady");
-            r->sw_rate[r->nsweep] = num(sd, "frames") > 0 ? num(sd, "miss_rate") : num(v, "miss_rate");
+            r->sw_rate[r->nsweep] = sw_json_num(sd, "frames") > 0 ? sw_json_num(sd, "miss_rate") : sw_json_num(v, "miss_rate");
             if (isfinite(r->sw_size[r->nsweep]) && isfinite(r->sw_rate[r->nsweep]))
                 r->nsweep++;
         }
@@ -395,15 +384,15 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
         snprintf(r->label, sizeof r->label, "%s steal=%d", r->variant, r->steal);
     else
         snprintf(r->label, sizeof r->label, "%s", r->variant);
-    const char *status = str(j, "status");
+    const char *status = sw_json_str(j, "status");
     if (!strcmp(status, "failed")) {
-        snprintf(r->reason, sizeof r->reason, "%s", str(j, "reason"));
+        snprintf(r->reason, sizeof r->reason, "%s", sw_json_str(j, "reason"));
         return 0;
     }
     json_t *fm = json_object_get(json_object_get(j, "result"), "frame_ms");
-    r->med = num(fm, "median");
-    r->p25 = num(fm, "p25");
-    r->p75 = num(fm, "p75");
+    r->med = sw_json_num(fm, "median");
+    r->p25 = sw_json_num(fm, "p25");
+    r->p75 = sw_json_num(fm, "p75");
     r->frames_timed = (int)json_integer_value(json_object_get(fm, "n"));
     if (!isfinite(r->med)) {
         snprintf(why, nwhy, "no result.frame_ms.median");
@@ -411,13 +400,13 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
     }
     r->ok = 1;
     json_t *stream = json_object_get(j, "stream");
-    r->stream_bytes = num(stream, "bytes_per_frame");
-    r->bw_gbps = num(stream, "bandwidth_gbps");
+    r->stream_bytes = sw_json_num(stream, "bytes_per_frame");
+    r->bw_gbps = sw_json_num(stream, "bandwidth_gbps");
     if (!stream)
         snprintf(r->bw_reason, sizeof r->bw_reason, "unavailable:no-stream-record");
     else if (!isfinite(r->bw_gbps) || r->bw_gbps <= 0)
         snprintf(r->bw_reason, sizeof r->bw_reason, "%s",
-                 *str(stream, "bandwidth_gbps") ? str(stream, "bandwidth_gbps") : "unavailable:no-bandwidth");
+                 *sw_json_str(stream, "bandwidth_gbps") ? sw_json_str(stream, "bandwidth_gbps") : "unavailable:no-bandwidth");
     json_t *th = json_object_get(j, "threads");
     size_t i;
     json_t *t;
@@ -428,22 +417,22 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
         const char *pk;
         json_t *pv;
         json_object_foreach(ph, pk, pv) {
-            double tot = num(pv, "total_s");
+            double tot = sw_json_num(pv, "total_s");
             if (isfinite(tot))
                 r->total_s += tot;
             json_t *w = json_object_get(pv, "wait_s");
             for (int k = 0; k < K_IDLE; k++) {
-                double x = num(w, sw_schema_waits[k]);
+                double x = sw_json_num(w, sw_schema_waits[k]);
                 if (isfinite(x))
                     r->sync_s[k] += x;
             }
         }
-        double idle = num(t, "idle_s");
+        double idle = sw_json_num(t, "idle_s");
         if (isfinite(idle)) {
             r->sync_s[K_IDLE] += idle;
             r->total_s += idle;
         }
-        double c = num(json_object_get(ph, "composite"), "total_s");
+        double c = sw_json_num(json_object_get(ph, "composite"), "total_s");
         if (isfinite(c)) {
             sum_c += c;
             max_c = SW_MAX(max_c, c);
@@ -456,13 +445,13 @@ static int parse_record(json_t *j, const char *dir, rp_rec *r, char *why, size_t
     read_val(bd, "memory", &r->memory);
     if (r->sim) {
         json_t *ts = json_object_get(json_object_get(j, "sim"), "time_s");
-        double b = num(ts, "busy"), m = num(ts, "stall");
+        double b = sw_json_num(ts, "busy"), m = sw_json_num(ts, "stall");
         if (isfinite(b) && isfinite(m)) {
             r->busy = (rp_val){ 1, b, "simulated" };
             r->memory = (rp_val){ 1, m, "simulated" };
         }
-        r->sim_data = num(ts, "data");
-        r->sim_diff = num(ts, "diff");
+        r->sim_data = sw_json_num(ts, "data");
+        r->sim_diff = sw_json_num(ts, "diff");
         if (!isfinite(r->refs) || !isfinite(r->misses)) {
             snprintf(why, nwhy, "simulated record without sim.total.refs and misses");
             return -1;
@@ -766,8 +755,8 @@ int rp_load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_error
         char why[256] = "";
         if (!j) {
             snprintf(why, sizeof why, "%s", torn ? "torn last line (no newline)" : je.text);
-        } else if (strcmp(str(j, "schema"), SW_RECORD_SCHEMA)) {
-            snprintf(why, sizeof why, "schema '%s', expected '%s'", str(j, "schema"), SW_RECORD_SCHEMA);
+        } else if (strcmp(sw_json_str(j, "schema"), SW_RECORD_SCHEMA)) {
+            snprintf(why, sizeof why, "schema '%s', expected '%s'", sw_json_str(j, "schema"), SW_RECORD_SCHEMA);
         } else if (check_fields(j, why, sizeof why) != 0) {
             /* why names the field */
         } else {
@@ -819,8 +808,8 @@ int rp_load_file(const char *path, rp_set *set, sw_report_summary *sum, sw_error
                 if (!set->host[0]) {
                     json_t *h = json_object_get(j, "host");
                     if (h)
-                        snprintf(set->host, sizeof set->host, "%s, %d logical CPUs, %s", str(h, "cpu_model"),
-                                 (int)json_integer_value(json_object_get(h, "logical_cpus")), str(h, "kernel"));
+                        snprintf(set->host, sizeof set->host, "%s, %d logical CPUs, %s", sw_json_str(h, "cpu_model"),
+                                 (int)json_integer_value(json_object_get(h, "logical_cpus")), sw_json_str(h, "kernel"));
                 }
             }
         }

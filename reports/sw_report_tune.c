@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "sw_record.h"
+#include "sw_json.h"
 #include "sw_report_extra.h"
 
 enum { TC_MAXPTS = 64 };
@@ -43,18 +44,6 @@ static int axis_of(const char *variant)
     return -1;
 }
 
-static double num(json_t *o, const char *k)
-{
-    json_t *v = json_object_get(o, k);
-    return json_is_number(v) ? json_number_value(v) : NAN;
-}
-
-static const char *str(json_t *o, const char *k)
-{
-    const char *s = json_string_value(json_object_get(o, k));
-    return s ? s : "";
-}
-
 /* The curve a record belongs to: its configuration minus what a chunk
  * sweep changes (both chunks, where they came from, reps and warm-up: tune
  * gives each chunk its own sample count). Records of two hosts never share
@@ -69,7 +58,7 @@ static char *curve_key(json_t *rec, json_t *cfg)
         json_object_del(k, drop[i]);
     json_t *host = json_object_get(rec, "host");
     if (json_is_object(host))
-        json_object_set_new(k, "~host", json_pack("{s:s, s:s}", "name", str(host, "hostname"), "cpu", str(host, "cpu_model")));
+        json_object_set_new(k, "~host", json_pack("{s:s, s:s}", "name", sw_json_str(host, "hostname"), "cpu", sw_json_str(host, "cpu_model")));
     char *s = json_dumps(k, JSON_COMPACT | JSON_SORT_KEYS);
     json_decref(k);
     return s;
@@ -79,15 +68,15 @@ static char *curve_key(json_t *rec, json_t *cfg)
  * ignored (the main report reads and warns about every line already). */
 static int add_record(tc_set *s, json_t *j)
 {
-    if (strcmp(str(j, "schema"), SW_RECORD_SCHEMA) || strcmp(str(j, "kind"), "native") ||
-        !strcmp(str(j, "status"), "failed"))
+    if (strcmp(sw_json_str(j, "schema"), SW_RECORD_SCHEMA) || strcmp(sw_json_str(j, "kind"), "native") ||
+        !strcmp(sw_json_str(j, "status"), "failed"))
         return 0;
     json_t *cfg = json_object_get(j, "config");
-    int axis = axis_of(str(cfg, "variant"));
+    int axis = axis_of(sw_json_str(cfg, "variant"));
     json_t *fm = json_object_get(json_object_get(j, "result"), "frame_ms");
-    double med = num(fm, "median");
+    double med = sw_json_num(fm, "median");
     int chunk = (int)json_integer_value(json_object_get(cfg, axis == 1 ? "steal_chunk" : "chunk"));
-    if (!json_is_object(cfg) || axis < 0 || !isfinite(med) || chunk < 1 || !*str(cfg, "dataset"))
+    if (!json_is_object(cfg) || axis < 0 || !isfinite(med) || chunk < 1 || !*sw_json_str(cfg, "dataset"))
         return 0;
     char *key = curve_key(j, cfg);
     if (!key)
@@ -110,8 +99,8 @@ static int add_record(tc_set *s, json_t *j)
         memset(nc, 0, sizeof *nc);
         nc->key = key;
         key = NULL;
-        snprintf(nc->dataset, sizeof nc->dataset, "%s", str(cfg, "dataset"));
-        snprintf(nc->variant, sizeof nc->variant, "%s", str(cfg, "variant"));
+        snprintf(nc->dataset, sizeof nc->dataset, "%s", sw_json_str(cfg, "dataset"));
+        snprintf(nc->variant, sizeof nc->variant, "%s", sw_json_str(cfg, "variant"));
         nc->threads = (int)json_integer_value(json_object_get(cfg, "threads"));
         nc->steal = axis;
         nc->confidence = NAN;
@@ -129,10 +118,10 @@ static int add_record(tc_set *s, json_t *j)
     memset(p, 0, sizeof *p);
     p->chunk = chunk;
     p->med = med;
-    p->p25 = num(fm, "p25");
-    p->p75 = num(fm, "p75");
+    p->p25 = sw_json_num(fm, "p25");
+    p->p75 = sw_json_num(fm, "p75");
     p->frames = (int)json_integer_value(json_object_get(fm, "n"));
-    const char *src = str(cfg, "chunk_source");
+    const char *src = sw_json_str(cfg, "chunk_source");
     p->tuned = !strcmp(src, "tuned");
     p->model = !strcmp(src, "model");
     json_t *tune = json_object_get(j, "tune");
@@ -142,10 +131,10 @@ static int add_record(tc_set *s, json_t *j)
         int m = (int)json_integer_value(json_object_get(tune, "model_chunk"));
         if (m > 0)
             cv->model_chunk = m;
-        double conf = num(tune, "confidence");
+        double conf = sw_json_num(tune, "confidence");
         if (isfinite(conf))
             cv->confidence = conf;
-        snprintf(cv->mode, sizeof cv->mode, "%s", str(tune, "mode"));
+        snprintf(cv->mode, sizeof cv->mode, "%s", sw_json_str(tune, "mode"));
     }
     return 0;
 }
