@@ -197,9 +197,11 @@ static int uwidth(const char *s)
     return w;
 }
 
-void sw_rx_emit(sw_rx_ctx *cx, const char *title, const sw_rx_table *t, const char *note)
+void sw_rx_emit_to(sw_rx_buf *term, sw_rx_buf *md, sw_rx_buf *html, const char *title, const sw_rx_table *t,
+                   const char *note, unsigned flags)
 {
-    enum { MAXC = 32 };
+    enum { MAXC = 64 };
+    const int plain = (flags & SW_RX_PLAIN) != 0;
     int w[MAXC] = { 0 };
     int cols = t->cols < MAXC ? t->cols : MAXC;
     for (int c = 0; c < cols; c++)
@@ -207,69 +209,78 @@ void sw_rx_emit(sw_rx_ctx *cx, const char *title, const sw_rx_table *t, const ch
             int x = uwidth(cell(t, r, c));
             w[c] = x > w[c] ? x : w[c];
         }
-    sw_rx_printf(&cx->term, "\n%s\n", title);
+    sw_rx_printf(term, "\n%s\n", title);
     for (int r = 0; r < t->rows; r++) {
-        sw_rx_printf(&cx->term, " ");
+        sw_rx_printf(term, " ");
         for (int c = 0; c < cols; c++) {
             const char *s = cell(t, r, c);
             int pad = w[c] - uwidth(s);
-            if (is_text(t, c))
-                sw_rx_printf(&cx->term, "%s%s%*s", c ? "  " : " ", s, c + 1 < cols ? pad : 0, "");
+            if (plain ? c == 0 : is_text(t, c))
+                sw_rx_printf(term, "%s%s%*s", c ? "  " : " ", s, plain || c + 1 < cols ? pad : 0, "");
             else
-                sw_rx_printf(&cx->term, "%s%*s%s", c ? "  " : " ", pad, "", s);
+                sw_rx_printf(term, "%s%*s%s", c ? "  " : " ", pad, "", s);
         }
-        sw_rx_printf(&cx->term, "\n");
+        sw_rx_printf(term, "\n");
         if (r == 0) {
-            sw_rx_printf(&cx->term, " ");
+            sw_rx_printf(term, " ");
             for (int c = 0; c < cols; c++) {
-                sw_rx_printf(&cx->term, c ? "  " : " ");
+                sw_rx_printf(term, c ? "  " : " ");
                 for (int k = 0; k < w[c]; k++)
-                    sw_rx_put(&cx->term, "-", 1);
+                    sw_rx_put(term, "-", 1);
             }
-            sw_rx_printf(&cx->term, "\n");
+            sw_rx_printf(term, "\n");
         }
     }
-    sw_rx_printf(&cx->md, "### ");
-    sw_rx_md(&cx->md, title);
-    sw_rx_printf(&cx->md, "\n\n");
+    sw_rx_printf(md, "### ");
+    sw_rx_md(md, title);
+    sw_rx_printf(md, "\n\n");
     for (int r = 0; r < t->rows; r++) {
-        sw_rx_printf(&cx->md, "|");
+        sw_rx_printf(md, "|");
         for (int c = 0; c < t->cols; c++) {
-            sw_rx_printf(&cx->md, " ");
-            sw_rx_md(&cx->md, cell(t, r, c));
-            sw_rx_printf(&cx->md, " |");
+            sw_rx_printf(md, " ");
+            sw_rx_md(md, cell(t, r, c));
+            sw_rx_printf(md, " |");
         }
-        sw_rx_printf(&cx->md, "\n");
+        sw_rx_printf(md, "\n");
         if (r == 0) {
-            sw_rx_printf(&cx->md, "|");
+            sw_rx_printf(md, "|");
             for (int c = 0; c < t->cols; c++)
-                sw_rx_printf(&cx->md, is_text(t, c) ? ":---|" : "---:|");
-            sw_rx_printf(&cx->md, "\n");
+                sw_rx_printf(md, (plain ? c == 0 : is_text(t, c)) ? ":---|" : "---:|");
+            sw_rx_printf(md, "\n");
         }
     }
-    sw_rx_printf(&cx->md, "\n");
-    sw_rx_printf(&cx->html, "<h3>");
-    sw_rx_html(&cx->html, title);
-    sw_rx_printf(&cx->html, "</h3>\n<table>\n");
+    sw_rx_printf(md, "\n");
+    sw_rx_printf(html, "<h3>");
+    sw_rx_html(html, title);
+    sw_rx_printf(html, "</h3>\n<table>\n");
     for (int r = 0; r < t->rows; r++) {
-        sw_rx_printf(&cx->html, "<tr>");
+        sw_rx_printf(html, "<tr>");
         for (int c = 0; c < t->cols; c++) {
             const char *tag = r == 0 ? "th" : "td";
-            sw_rx_printf(&cx->html, "<%s%s>", tag, is_text(t, c) ? " class=\"t\"" : "");
-            sw_rx_html(&cx->html, cell(t, r, c));
-            sw_rx_printf(&cx->html, "</%s>", tag);
+            sw_rx_printf(html, "<%s%s>", tag, !plain && is_text(t, c) ? " class=\"t\"" : "");
+            sw_rx_html(html, cell(t, r, c));
+            sw_rx_printf(html, "</%s>", tag);
         }
-        sw_rx_printf(&cx->html, "</tr>\n");
+        sw_rx_printf(html, "</tr>\n");
     }
-    sw_rx_printf(&cx->html, "</table>\n");
+    sw_rx_printf(html, "</table>\n");
     if (note && *note) {
-        sw_rx_printf(&cx->term, "  %s\n", note);
-        sw_rx_md(&cx->md, note);
-        sw_rx_printf(&cx->md, "\n\n");
-        sw_rx_printf(&cx->html, "<p class=\"note\">");
-        sw_rx_html(&cx->html, note);
-        sw_rx_printf(&cx->html, "</p>\n");
+        sw_rx_printf(term, "  %s\n", note);
+        if (plain)
+            sw_rx_printf(md, "%s\n\n", note);
+        else {
+            sw_rx_md(md, note);
+            sw_rx_printf(md, "\n\n");
+        }
+        sw_rx_printf(html, "<p class=\"note\">");
+        sw_rx_html(html, note);
+        sw_rx_printf(html, "</p>\n");
     }
+}
+
+void sw_rx_emit(sw_rx_ctx *cx, const char *title, const sw_rx_table *t, const char *note)
+{
+    sw_rx_emit_to(&cx->term, &cx->md, &cx->html, title, t, note, 0);
 }
 
 /* ---- plots ------------------------------------------------------------------------- */

@@ -110,7 +110,16 @@ typedef struct sw_rx_ctx {
     int plots;
 } sw_rx_ctx;
 
-/* Emits a titled table (and a note, may be NULL) in the three formats. */
+/* The one renderer of the table model: a titled table (and a note, may be
+ * NULL) as terminal text (columns padded to the widest cell), Markdown
+ * (a ### heading, text columns aligned left) and HTML (<h3>, <table>, text
+ * columns of class "t"). SW_RX_PLAIN: the main report's layout: only the
+ * first column is text, no class on the cells, the note as it is in
+ * Markdown. */
+enum { SW_RX_PLAIN = 1u };
+void sw_rx_emit_to(sw_rx_buf *term, sw_rx_buf *md, sw_rx_buf *html, const char *title, const sw_rx_table *t,
+                   const char *note, unsigned flags);
+/* sw_rx_emit_to into cx's three texts. */
 void sw_rx_emit(sw_rx_ctx *cx, const char *title, const sw_rx_table *t, const char *note);
 /* Runs template tmpl with the gnuplot assignments vars into
  * plot_dir/base.svg and .png (each atomically); then the figure goes into

@@ -163,9 +163,9 @@ typedef struct ds_view {
     int max_rounds;          /* most ok rounds of one cell: > 1 adds the paired tables */
 } ds_view;
 
-/* A table as strings, rendered three ways (terminal, Markdown, HTML). */
-/* Its storage is sw_report_extra.h's sw_rx_table (no text columns but the
- * first); the three renderings below keep this report's own layout. */
+/* A table as strings, rendered three ways (terminal, Markdown, HTML): the
+ * table model and its renderer are sw_report_extra.h's (sw_rx_table,
+ * sw_rx_emit_to); this report's tables use the SW_RX_PLAIN layout. */
 typedef sw_rx_table table;
 
 typedef struct outputs {

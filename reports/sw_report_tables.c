@@ -134,106 +134,10 @@ double rp_best_of(const rp_set *s, const char *ds, const char *variant, int P)
     return best;
 }
 
-static const char *table_get(const table *t, int r, int c)
-{
-    const char *s = t->cell[r * t->cols + c];
-    return s ? s : "";
-}
-
-/* Display width of UTF-8 text: count non-continuation bytes. */
-static int uwidth(const char *s)
-{
-    int w = 0;
-    for (; *s; s++)
-        w += ((unsigned char)*s & 0xC0) != 0x80;
-    return w;
-}
-
-static void table_text(sw_rx_buf *b, const table *t)
-{
-    int w[64] = { 0 };
-    for (int c = 0; c < t->cols && c < 64; c++)
-        for (int r = 0; r < t->rows; r++)
-            w[c] = SW_MAX(w[c], uwidth(table_get(t, r, c)));
-    for (int r = 0; r < t->rows; r++) {
-        sw_rx_printf(b, " ");
-        for (int c = 0; c < t->cols && c < 64; c++) {
-            const char *s = table_get(t, r, c);
-            int pad = w[c] - uwidth(s);
-            if (c == 0)
-                sw_rx_printf(b, " %s%*s", s, pad, "");
-            else
-                sw_rx_printf(b, "  %*s%s", pad, "", s);
-        }
-        sw_rx_printf(b, "\n");
-        if (r == 0) {
-            sw_rx_printf(b, " ");
-            for (int c = 0; c < t->cols && c < 64; c++) {
-                sw_rx_printf(b, c ? "  " : " ");
-                for (int k = 0; k < w[c]; k++)
-                    sw_rx_put(b, "-", 1);
-            }
-            sw_rx_printf(b, "\n");
-        }
-    }
-}
-
-static void table_md(sw_rx_buf *b, const table *t)
-{
-    for (int r = 0; r < t->rows; r++) {
-        sw_rx_printf(b, "|");
-        for (int c = 0; c < t->cols; c++) {
-            sw_rx_printf(b, " ");
-            sw_rx_md(b, table_get(t, r, c));
-            sw_rx_printf(b, " |");
-        }
-        sw_rx_printf(b, "\n");
-        if (r == 0) {
-            sw_rx_printf(b, "|");
-            for (int c = 0; c < t->cols; c++)
-                sw_rx_printf(b, c ? "---:|" : ":---|");
-            sw_rx_printf(b, "\n");
-        }
-    }
-    sw_rx_printf(b, "\n");
-}
-
-static void table_html(sw_rx_buf *b, const table *t)
-{
-    sw_rx_printf(b, "<table>\n");
-    for (int r = 0; r < t->rows; r++) {
-        sw_rx_printf(b, "<tr>");
-        for (int c = 0; c < t->cols; c++) {
-            const char *tag = r == 0 ? "th" : "td";
-            sw_rx_printf(b, "<%s>", tag);
-            sw_rx_html(b, table_get(t, r, c));
-            sw_rx_printf(b, "</%s>", tag);
-        }
-        sw_rx_printf(b, "</tr>\n");
-    }
-    sw_rx_printf(b, "</table>\n");
-}
-
 /* Emits one titled table in all three formats. */
 void rp_emit(outputs *o, const char *title, const table *t, const char *note)
 {
-    sw_rx_printf(&o->term, "\n%s\n", title);
-    table_text(&o->term, t);
-    sw_rx_printf(&o->md, "### ");
-    sw_rx_md(&o->md, title);
-    sw_rx_printf(&o->md, "\n\n");
-    table_md(&o->md, t);
-    sw_rx_printf(&o->html, "<h3>");
-    sw_rx_html(&o->html, title);
-    sw_rx_printf(&o->html, "</h3>\n");
-    table_html(&o->html, t);
-    if (note && *note) {
-        sw_rx_printf(&o->term, "  %s\n", note);
-        sw_rx_printf(&o->md, "%s\n\n", note);
-        sw_rx_printf(&o->html, "<p class=\"note\">");
-        sw_rx_html(&o->html, note);
-        sw_rx_printf(&o->html, "</p>\n");
-    }
+    sw_rx_emit_to(&o->term, &o->md, &o->html, title, t, note, SW_RX_PLAIN);
 }
 
 void rp_fmt_num(char *out, size_t n, double v, int prec, const char *missing)
