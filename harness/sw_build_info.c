@@ -1,5 +1,7 @@
 #include "sw_build_info.h"
 
+#include "sw_render.h"
+
 #include <stdio.h>
 #include <string.h>
 
@@ -13,9 +15,11 @@ json_t *sw_build_info_json(const sw_build_info *b)
     json_t *dirty = b->dirty < 0 ? json_sprintf("unavailable:%s", b->dirty_unavailable[0] ? b->dirty_unavailable
                                                                                          : "unknown")
                                  : json_boolean(b->dirty);
-    return json_pack("{s:s, s:s, s:o, s:s, s:s, s:s, s:s}", "id", b->id, "commit", b->commit, "dirty", dirty,
-                     "dirty_hash", b->dirty_hash, "compiler", b->compiler, "flags", b->flags, "full_flags",
-                     b->full_flags);
+    const sw_kernel_consts *k = sw_kernel_consts_get();
+    return json_pack("{s:s, s:s, s:o, s:s, s:s, s:s, s:s, s:{s:i, s:i, s:i}}", "id", b->id, "commit", b->commit,
+                     "dirty", dirty, "dirty_hash", b->dirty_hash, "compiler", b->compiler, "flags", b->flags,
+                     "full_flags", b->full_flags, "kernel", "decode_ahead", k->decode_ahead, "prefetch_slices",
+                     k->prefetch_slices, "row_block", k->row_block);
 }
 
 static void line(char *out, size_t n, const char *commit, const char *dirty, const char *compiler,

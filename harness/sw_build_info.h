@@ -19,6 +19,10 @@
  *   flags       optimization, architecture, sanitizer and PGO flags
  *   full_flags  the compiler's version line and every flag of the build
  *   id          12 hex over all of the above: one build, one id
+ *
+ * The JSON object adds "kernel": the compositing loop's build-time
+ * constants as compiled (sw_kernel_consts_get, kernels/sw_render.h), so a
+ * record says which row block, decode-ahead and prefetch distance ran.
  */
 #ifndef SW_BUILD_INFO_H
 #define SW_BUILD_INFO_H
@@ -53,7 +57,8 @@ extern const sw_build_info sw_build_info_data;
 const sw_build_info *sw_build_info_get(void);
 
 /* {"id", "commit", "dirty": true|false|"unavailable:<reason>", "dirty_hash",
- * "compiler", "flags", "full_flags"}; NULL when out of memory. */
+ * "compiler", "flags", "full_flags", "kernel": {"decode_ahead",
+ * "prefetch_slices", "row_block"}}; NULL when out of memory. */
 json_t *sw_build_info_json(const sw_build_info *b);
 
 /* One line for people: "commit 920d9e533a58 (dirty 9d6975fed906), gcc 12.2.0,

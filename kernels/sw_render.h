@@ -130,6 +130,18 @@ int sw_renderer_buffers(const sw_renderer *r, sw_buffer_fn fn, void *ctx);
 /* The compositing function for an effect combination (sw_composite.c). */
 sw_composite_fn sw_composite_select(int rgb, int shaded, int depth_cue);
 
+/* The compositing loop's build-time constants as this binary was compiled
+ * (sw_composite_impl.h; `make CPPFLAGS+=-DSW_ROW_BLOCK=4` changes one):
+ * voxels a decode prepares ahead (SW_DECODE_AHEAD), slices the row block
+ * prefetches ahead (SW_PREFETCH_SLICES, 0: none), rows a block takes
+ * (SW_ROW_BLOCK). They change no image but do change timings and the
+ * simulator's schedule, so every record carries them (host.build.kernel,
+ * harness/sw_build_info.h). */
+typedef struct sw_kernel_consts {
+    int decode_ahead, prefetch_slices, row_block;
+} sw_kernel_consts;
+const sw_kernel_consts *sw_kernel_consts_get(void);
+
 /* Classifies and encodes `vol` with `opts`. */
 int  sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts *opts, sw_error *err);
 void sw_renderer_free(sw_renderer *r);

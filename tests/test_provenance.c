@@ -24,6 +24,8 @@
 
 #include "sw_build_info.h"
 #include "sw_host.h"
+#include "sim_kernels.h"
+#include "sw_render.h"
 
 /* Runs a shell command; its stdout and stderr into *out (caller frees). */
 static int run(const char *cmd, char **out)
@@ -183,6 +185,14 @@ static void binary_build_info(void **state)
     json_t *j = sw_build_info_json(b);
     assert_true(json_is_boolean(json_object_get(j, "dirty")) || b->dirty < 0);
     assert_string_equal(json_string_value(json_object_get(j, "id")), b->id);
+    /* the compositing loop's build-time constants, as compiled: the row
+     * block is the one the simulator's busy wrapper hands out */
+    json_t *kj = json_object_get(j, "kernel");
+    const sw_kernel_consts *kc = sw_kernel_consts_get();
+    assert_int_equal(json_integer_value(json_object_get(kj, "row_block")), sim_composite_row_block);
+    assert_int_equal(json_integer_value(json_object_get(kj, "decode_ahead")), kc->decode_ahead);
+    assert_int_equal(json_integer_value(json_object_get(kj, "prefetch_slices")), kc->prefetch_slices);
+    assert_true(kc->decode_ahead > 0 && kc->prefetch_slices >= 0 && kc->row_block > 0);
     /* a host description carries it, and reads back */
     sw_host h, h2;
     sw_error err = { { 0 }, 0 };
