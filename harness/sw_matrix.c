@@ -21,6 +21,7 @@
 #include "sw_probe.h"
 #include "sw_record.h"
 #include "sw_run.h"
+#include "sw_run_config.h"
 #include "sw_variants.h"
 
 /* The matrix runner (sw_matrix.h): cells in fresh child processes, records,
@@ -239,17 +240,14 @@ static void child_run(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *
     sw_error err = { { 0 }, 0 };
     sw_opts o;
     sw_variant_config vc;
-    sw_run_result res;
-    sw_engine *eng = NULL;
+    sw_run_out ro;
     if (c->sim) {
         json_t *rec = NULL;
-        if (sw_matrix_sim_cell(m, c, r, vi, &rec, &err) != 0) {
+        if (sw_matrix_sim_cell(m, c, r, vi, host, &rec, &err) != 0) {
             write_all(fd, "E", 1);
             write_all(fd, err.msg, strlen(err.msg));
             _exit(1);
         }
-        if (host)
-            json_object_set(rec, "host", host);
         json_object_set_new(rec, "matrix", json_string(m->name));
         json_object_set_new(rec, "cell", json_string(c->id));
         json_object_set_new(rec, "status", json_string("ok"));
@@ -261,15 +259,15 @@ static void child_run(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *
             write_all(fd, s, strlen(s));
         _exit(s ? 0 : 1);
     }
+    const sw_run_backend native = { 0 };
+    json_t *rec = NULL;
     if (sw_matrix_cell_opts(m, c, &o, &err) != 0 || sw_variant_config_from_opts(&vc, &o, &err) != 0 ||
-        !(eng = sw_engine_create(r, &vc, &err)) || sw_run_measure(eng, &o, &res, NULL, NULL, &err) != 0) {
+        sw_run_config(r, &o, &vc, &native, &ro, &err) != 0 || !(rec = sw_run_config_record(&ro, &o, vi, host, &err))) {
         write_all(fd, "E", 1);
         write_all(fd, err.msg, strlen(err.msg));
         _exit(1);
     }
     sw_image img = { r->opts.image_w, r->opts.image_h, r->final };
-    res.image_checksum = sw_image_checksum(&img);
-    json_t *rec = sw_record_build(&o, vi, &res, host);
     json_object_set_new(rec, "matrix", json_string(m->name));
     json_object_set_new(rec, "cell", json_string(c->id));
     json_object_set_new(rec, "status", json_string("ok"));

@@ -160,11 +160,12 @@ int  sw_matrix_cell_opts(const sw_matrix *m, const sw_matrix_cell *c, sw_opts *o
 /* One simulated cell on the renderer `r` (which gets the traced kernels:
  * call it in a process of its own, as the runner does): the record
  * `shearbench sim --json` would write, kind "simulated", plus
- * sim.override. 0 with *rec (caller decrefs), -1 with err. */
+ * sim.override; it carries `host` (NULL: collected). 0 with *rec (caller
+ * decrefs), -1 with err. */
 struct sw_renderer;
 struct sw_volume_info;
 int  sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, struct sw_renderer *r,
-                        const struct sw_volume_info *vi, json_t **rec, sw_error *err);
+                        const struct sw_volume_info *vi, json_t *host, json_t **rec, sw_error *err);
 
 /* The (cell id, round) pairs of the records already in a results file
  * (a record without "round" is round 1); a torn last line (no newline) is

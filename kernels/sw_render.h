@@ -131,7 +131,7 @@ int sw_renderer_buffers(const sw_renderer *r, sw_buffer_fn fn, void *ctx);
 sw_composite_fn sw_composite_select(int rgb, int shaded, int depth_cue);
 
 /* The compositing loop's build-time constants as this binary was compiled
- * (sw_composite_impl.h; `make CPPFLAGS+=-DSW_ROW_BLOCK=4` changes one):
+ * (sw_composite_impl.h; `make OPT='-O2 -DSW_ROW_BLOCK=4'` changes one):
  * voxels a decode prepares ahead (SW_DECODE_AHEAD), slices the row block
  * prefetches ahead (SW_PREFETCH_SLICES, 0: none), rows a block takes
  * (SW_ROW_BLOCK). They change no image but do change timings and the

@@ -10,6 +10,7 @@
 #include "sw_image.h"
 #include "sw_record.h"
 #include "sw_run.h"
+#include "sw_run_config.h"
 
 static void print_progress(void *ctx, int done, int total)
 {
@@ -151,40 +152,34 @@ int sw_cmd_run(int argc, char **argv)
     }
     sw_volume_free(&vol);
     vi.nonempty = r.rle.nonempty;
-    sw_engine *eng = sw_engine_create(&r, &vc, &err);
-    if (!eng) {
-        sw_renderer_free(&r);
-        return sw_cmd_fail("run", &err);
-    }
     printf("run: %s (%dx%dx%d), variant %s, %d thread%s, %d frames x %d reps, step %g deg, image %dx%d\n",
            vi.name, vi.dim[0], vi.dim[1], vi.dim[2], o.variant, o.threads, o.threads > 1 ? "s" : "",
            o.frames, o.reps, o.step, o.render.image_w, o.render.image_h);
     char build[1024];
     sw_build_info_line(sw_build_info_get(), build, sizeof build);
     printf("build: %s\n", build);
-    sw_run_result res;
+    sw_run_backend native = { .progress = o.quiet ? NULL : print_progress };
+    sw_run_out ro;
     int status = 0;
-    if (sw_run_measure(eng, &o, &res, o.quiet ? NULL : print_progress, NULL, &err) != 0) {
+    if (sw_run_config(&r, &o, &vc, &native, &ro, &err) != 0) {
         status = sw_cmd_fail("run", &err);
     } else {
-        sw_image img = { r.opts.image_w, r.opts.image_h, r.final };
-        res.image_checksum = sw_image_checksum(&img);
-        sw_run_print(stdout, &o, &res);
-        if (res.hostload.contended)
+        const sw_run_result *res = &ro.res;
+        sw_run_print(stdout, &o, res);
+        if (res->hostload.contended)
             printf("warning: the host was busy during the timed frames (%s): these times are not this machine's "
-                   "alone\n", res.hostload.why);
-        print_breakdown(stdout, &res);
+                   "alone\n", res->hostload.why);
+        print_breakdown(stdout, res);
         if (o.json[0]) {
-            json_t *rec = sw_record_build(&o, &vi, &res, NULL);
-            if (sw_record_write(o.json, rec, 0, &err) != 0)
+            json_t *rec = sw_run_config_record(&ro, &o, &vi, NULL, &err);
+            if (!rec || sw_record_write(o.json, rec, 0, &err) != 0)
                 status = sw_cmd_fail("run", &err);
             else
                 printf("record: %s\n", o.json);
             json_decref(rec);
         }
-        sw_run_result_free(&res);
     }
-    sw_engine_destroy(eng);
+    sw_run_out_free(&ro);
     sw_renderer_free(&r);
     return status;
 }

@@ -12,6 +12,7 @@
 #include "sw_image.h"
 #include "sw_record.h"
 #include "sw_run.h"
+#include "sw_run_config.h"
 #include "sw_tune.h"
 
 typedef struct sim_cmd_opts {
@@ -266,20 +267,6 @@ int sw_cmd_sim(int argc, char **argv)
         sw_renderer_free(&r);
         return sw_cmd_fail("sim", &err);
     }
-    sim_sched_config scfg = { so.quantum, 0, 0 };
-    sim_backend *b = sim_backend_create(&m, so.procs, NULL, 1, &scfg, &err);
-    if (!b || (so.nsweep && sim_enable_working_sets(sim_backend_cache(b), so.sweep, so.nsweep, so.sweep_assoc, &err))) {
-        sim_backend_destroy(b);
-        sw_renderer_free(&r);
-        return sw_cmd_fail("sim", &err);
-    }
-    sw_engine *e = sw_engine_new(&r, &vc, sim_backend_sync(b), &err);
-    if (!e) {
-        sim_backend_destroy(b);
-        sw_renderer_free(&r);
-        return sw_cmd_fail("sim", &err);
-    }
-    sim_backend_attach(b, e, &r);
     const int P = so.procs, N = o.frames, page = m.coherence == SIM_COHERENCE_PAGE;
     printf("sim: %s (%dx%dx%d), variant %s, %d simulated processor%s of %s, %d frame%s, image %dx%d\n", vi.name,
            vi.dim[0], vi.dim[1], vi.dim[2], o.variant, P, P > 1 ? "s" : "", m.name, N, N > 1 ? "s" : "",
@@ -304,36 +291,19 @@ int sw_cmd_sim(int argc, char **argv)
            m.description, m.nlevels, (unsigned long long)lv->size, lv->line, lv->assoc,
            page ? ", coherent inside nodes; pages kept coherent between nodes by HLRC" : "", m.clock_mhz, m.busy.voxel,
            m.busy.run, m.busy.pixel_skipped, m.busy.pixel_warped);
-    sw_run_result res;
-    memset(&res, 0, sizeof res);
-    res.frames = N;
-    res.reps = 1;
-    res.threads = P;
-    res.chunk_source = vc.chunk_source;
-    res.frame_ms = calloc((size_t)N, sizeof *res.frame_ms);
-    res.thread = calloc((size_t)P, sizeof *res.thread);
-    sim_frames fr;
-    memset(&fr, 0, sizeof fr);
-    sim_stats *st = calloc(1, sizeof *st);
+    sw_run_backend be = { .machine = &m, .quantum = so.quantum, .sweep = so.sweep, .nsweep = so.nsweep,
+                          .sweep_assoc = so.sweep_assoc };
+    sw_run_out ro;
     int status = 0;
-    if (!res.frame_ms || !res.thread || !st) {
-        sw_error_set(&err, "out of memory for %d frames", N);
+    if (sw_run_config(&r, &o, &vc, &be, &ro, &err) != 0) {
         status = sw_cmd_fail("sim", &err);
         goto done;
     }
-    if (sim_render_frames(e, b, &o, N, &res, &fr, &err) != 0) {
-        status = sw_cmd_fail("sim", &err);
-        goto done;
-    }
-    sim_phase_cycles pc;
-    sim_result_finish(&res, N, &m, b, &pc);
-    sw_image img = { r.opts.image_w, r.opts.image_h, r.final };
-    res.image_checksum = sw_image_checksum(&img);
-    sim_stats_get(sim_backend_cache(b), 0, st);
-    if (sim_stats_check(st, &err) != 0) {
-        status = sw_cmd_fail("sim", &err);
-        goto done;
-    }
+    sim_backend *b = ro.b;
+    const sim_stats *st = ro.st;
+    const sim_frames fr = ro.fr;
+    const sim_phase_cycles pc = ro.pc;
+    const sw_run_result *res = &ro.res;
     printf("\nmemory references (4-byte words) and misses at the classified level, all processors, %d frame%s:\n", N,
            N > 1 ? "s" : "");
     printf("  %-10s %12s %10s %7s %9s %9s %9s %9s %9s %8s | %9s %9s %9s\n", "phase", "refs", "misses", "rate",
@@ -418,7 +388,7 @@ int sw_cmd_sim(int argc, char **argv)
                pct(ts, all), pct(tw, all), pct(idle, all));
     }
     double frame_s = sim_cycles_to_s(&m, sim_backend_cycles(b)) / N;
-    printf("simulated frame time: %.3f ms (mean of %d; median %.3f ms)\n", frame_s * 1e3, N, res.median_ms);
+    printf("simulated frame time: %.3f ms (mean of %d; median %.3f ms)\n", frame_s * 1e3, N, res->median_ms);
     printf("speedup basis: busy + stall summed over processors %.3f ms a frame (efficiency %.1f%% of %d x frame "
            "time); speedup = this variant's frame time at --procs 1 / the frame time above\n",
            sim_cycles_to_s(&m, tb + ts) / N * 1e3, pct(tb + ts, (uint64_t)P * (sim_backend_cycles(b))), P);
@@ -462,18 +432,13 @@ int sw_cmd_sim(int argc, char **argv)
            "image checksum %016llx\n",
            fr.host_s, fr.host_cpu_s, (unsigned long long)tot.refs,
            fr.host_cpu_s > 0 ? tot.refs / fr.host_cpu_s / 1e6 : 0.0,
-           sim_memory_bytes(sim_backend_cache(b)) / 1048576.0, (unsigned long long)res.image_checksum);
+           sim_memory_bytes(sim_backend_cache(b)) / 1048576.0, (unsigned long long)res->image_checksum);
     if (o.json[0]) {
-        json_t *rec = sw_record_build(&o, &vi, &res, NULL);
-        json_object_set_new(rec, "kind", json_string("simulated"));
-        json_t *sim = sim_result_json(&m, b, P, N, &pc, &fr);
-        if (!sim) {
-            json_decref(rec);
-            sw_error_set(&err, "out of memory for the simulated record");
+        json_t *rec = sw_run_config_record(&ro, &o, &vi, NULL, &err);
+        if (!rec) {
             status = sw_cmd_fail("sim", &err);
             goto done;
         }
-        json_object_set_new(rec, "sim", sim);
         if (sw_record_write(o.json, rec, 0, &err) != 0)
             status = sw_cmd_fail("sim", &err);
         else
@@ -481,11 +446,7 @@ int sw_cmd_sim(int argc, char **argv)
         json_decref(rec);
     }
 done:
-    free(st);
-    sim_frames_free(&fr);
-    sw_run_result_free(&res);
-    sw_engine_free(e);
-    sim_backend_destroy(b);
+    sw_run_out_free(&ro);
     sw_renderer_free(&r);
     return status;
 }

@@ -13,6 +13,7 @@
 #include "sw_host.h"
 #include "sw_image.h"
 #include "sw_record.h"
+#include "sw_run_config.h"
 #include "sw_stats.h"
 #include "sw_tune.h"
 
@@ -302,69 +303,34 @@ static int sim_measure(sim_tune_ctx *c, int chunk, sw_error *err)
         vc.steal_chunk = chunk;
     vc.chunk_source = SW_CHUNK_GIVEN;
     const int P = c->procs, N = c->o->frames;
-    sim_backend *b = sim_backend_create(&c->m, P, NULL, 1, NULL, err);
-    if (!b)
-        return -1;
-    sw_engine *e = sw_engine_new(c->r, &vc, sim_backend_sync(b), err);
-    if (!e) {
-        sim_backend_destroy(b);
-        return -1;
-    }
-    sim_backend_attach(b, e, c->r);
+    /* the run's options: P processors and the chunk measured (what the
+     * record says; the frames read only the animation from them) */
+    sw_opts oo = *c->o;
+    oo.threads = P;
+    if (c->own_is_chunk)
+        oo.chunk = chunk;
+    else
+        oo.steal_chunk = chunk;
+    sw_run_backend be = { .machine = &c->m };
+    sw_run_out ro;
     int rc = -1;
-    sim_frames fr;
-    memset(&fr, 0, sizeof fr);
-    sw_run_result res;
-    memset(&res, 0, sizeof res);
-    res.frames = N;
-    res.reps = 1;
-    res.threads = P;
-    res.chunk_source = SW_CHUNK_GIVEN;
-    res.frame_ms = calloc((size_t)N, sizeof *res.frame_ms);
-    res.thread = calloc((size_t)P, sizeof *res.thread);
-    if (!res.frame_ms || !res.thread) {
-        sw_error_set(err, "out of memory for %d frames", N);
+    if (sw_run_config(c->r, &oo, &vc, &be, &ro, err) != 0)
         goto done;
-    }
-    if (sim_render_frames(e, b, c->o, N, &res, &fr, err) != 0)
-        goto done;
-    sim_phase_cycles pc;
-    sim_result_finish(&res, N, &c->m, b, &pc);
+    const sim_phase_cycles *pc = &ro.pc;
     sim_tune_point *q = &c->pts[c->npts];
     memset(q, 0, sizeof *q);
     q->chunk = chunk;
-    q->frame_ms = sim_cycles_to_s(&c->m, sim_backend_cycles(b)) / N * 1e3;
-    uint64_t all = pc.idle;
+    q->frame_ms = sim_cycles_to_s(&c->m, sim_backend_cycles(ro.b)) / N * 1e3;
+    uint64_t all = pc->idle;
     for (int ph = 0; ph < SIM_NPHASES; ph++)
-        all += pc.busy[ph] + pc.stall[ph] + pc.sync[ph];
-    q->idle_share = all ? (double)pc.idle / (double)all : 0;
-    if (c->want_records) {
-        sw_image img = { c->r->opts.image_w, c->r->opts.image_h, c->r->final };
-        res.image_checksum = sw_image_checksum(&img);
-        sw_opts oo = *c->o;
-        oo.threads = P;
-        if (c->own_is_chunk)
-            oo.chunk = chunk;
-        else
-            oo.steal_chunk = chunk;
-        json_t *rec = sw_record_build(&oo, c->vi, &res, NULL);
-        json_t *sim = rec ? sim_result_json(&c->m, b, P, N, &pc, &fr) : NULL;
-        if (!sim) {
-            json_decref(rec);
-            sw_error_set(err, "out of memory for the simulated record");
-            goto done;
-        }
-        json_object_set_new(rec, "kind", json_string("simulated"));
-        json_object_set_new(rec, "sim", sim);
-        q->rec = rec;
-    }
+        all += pc->busy[ph] + pc->stall[ph] + pc->sync[ph];
+    q->idle_share = all ? (double)pc->idle / (double)all : 0;
+    if (c->want_records && !(q->rec = sw_run_config_record(&ro, &oo, c->vi, NULL, err)))
+        goto done;
     c->npts++;
     rc = 0;
 done:
-    sim_frames_free(&fr);
-    sw_run_result_free(&res);
-    sw_engine_free(e);
-    sim_backend_destroy(b);
+    sw_run_out_free(&ro);
     return rc;
 }
 
