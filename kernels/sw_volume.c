@@ -69,7 +69,7 @@ void sw_volume_update_checksum(sw_volume *v)
     v->checksum = h;
 }
 
-static double voxel_value(const sw_volume *v, size_t i)
+double sw_volume_value(const sw_volume *v, size_t i)
 {
     switch (v->type) {
     case SW_VOX_U8: return ((const uint8_t *)v->data)[i];
@@ -84,7 +84,7 @@ void sw_volume_update_range(sw_volume *v)
     size_t n = sw_volume_voxels(v);
     double lo = INFINITY, hi = -INFINITY;
     for (size_t i = 0; i < n; i++) {
-        double x = voxel_value(v, i);
+        double x = sw_volume_value(v, i);
         if (x < lo) lo = x;
         if (x > hi) hi = x;
     }
@@ -97,7 +97,7 @@ uint8_t sw_volume_scalar8(const sw_volume *v, size_t i)
 {
     if (v->type == SW_VOX_U8 && v->range[0] == 0 && v->range[1] == 255)
         return ((const uint8_t *)v->data)[i];
-    double x = voxel_value(v, i);
+    double x = sw_volume_value(v, i);
     double lo = v->range[0], hi = v->range[1];
     double t = hi > lo ? (x - lo) / (hi - lo) * 255.0 : 0.0;
     if (!(t > 0)) return 0;          /* also NaN */

@@ -52,6 +52,8 @@ void sw_volume_info_from(sw_volume_info *vi, const sw_volume *v);
 
 size_t sw_volume_voxels(const sw_volume *v);
 size_t sw_voxel_size(sw_voxel_type t);
+/* Voxel i (x fastest) of v as a number, whatever its type. */
+double sw_volume_value(const sw_volume *v, size_t i);
 const char *sw_voxel_type_name(sw_voxel_type t);
 
 /* Allocates zeroed data for dims/type; checks dims >= 1 and that the byte

@@ -56,16 +56,6 @@ static int cmd_list(void)
     return 0;
 }
 
-static double voxel_value(const sw_volume *v, size_t i)
-{
-    switch (v->type) {
-    case SW_VOX_U8: return ((const uint8_t *)v->data)[i];
-    case SW_VOX_U16: return ((const uint16_t *)v->data)[i];
-    case SW_VOX_F32: return ((const float *)v->data)[i];
-    }
-    return 0;
-}
-
 static int cmd_info(const char *spec)
 {
     sw_volume v;
@@ -85,7 +75,7 @@ static int cmd_info(const char *spec)
     size_t n = sw_volume_voxels(&v), nz = 0, hist[8] = { 0 };
     double lo = INFINITY, hi = -INFINITY;
     for (size_t i = 0; i < n; i++) {
-        double x = voxel_value(&v, i);
+        double x = sw_volume_value(&v, i);
         nz += x != 0;
         lo = x < lo ? x : lo;
         hi = x > hi ? x : hi;
