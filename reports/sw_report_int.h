@@ -10,8 +10,9 @@
  *   sw_report_plot.c    gnuplot plots, rendered frames, HTML figures
  *   sw_report_sim.c     the simulated sections (misses, working sets,
  *                       findings)
- *   sw_report.c         the trust paragraphs and sw_report_build, which
- *                       reads, builds every section and writes the files
+ *   sw_report.c         the trust paragraphs, the machines section and
+ *                       sw_report_build, which reads, builds every
+ *                       section and writes the files
  *
  * Names of waits and misses are the record schema's (sw_schema.h).
  */
