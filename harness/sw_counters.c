@@ -962,3 +962,15 @@ size_t sw_counters_describe(const sw_counters *ctx, const sw_counter_group *g, c
     }
     return len;
 }
+
+void sw_counter_group_init(sw_counter_group *g, const sw_counters *ctx)
+{
+    memset(g, 0, sizeof *g);
+    g->ctx = ctx;
+    g->n = ctx->set.n_events;
+    g->leader = -1;
+    for (int i = 0; i < SW_COUNTERS_MAX; i++) {
+        g->fd[i] = -1;
+        g->slot[i] = -1;
+    }
+}

@@ -238,6 +238,10 @@ struct sw_counters_backend {
 extern const sw_counters_backend sw_counters_backend_perf;
 extern const sw_counters_backend sw_counters_backend_none;
 
+/* A group of ctx's events with nothing open yet (every fd and slot -1, no
+ * leader): where a backend's open starts. */
+void sw_counter_group_init(sw_counter_group *g, const sw_counters *ctx);
+
 /* Space-separated names of the hardware PMUs libpfm4 detects here ("" for
  * none; perf_event's generic PMUs are not listed). Initializes libpfm4. */
 int sw_counters_perf_present_pmus(char *buf, size_t n);

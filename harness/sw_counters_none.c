@@ -18,14 +18,7 @@ static int none_prepare(sw_counters *ctx, sw_error *err)
 static int none_open(const sw_counters *ctx, sw_counter_group *g, sw_error *err)
 {
     (void)err;
-    memset(g, 0, sizeof *g);
-    g->ctx = ctx;
-    g->n = ctx->set.n_events;
-    g->leader = -1;
-    for (int i = 0; i < SW_COUNTERS_MAX; i++) {
-        g->fd[i] = -1;
-        g->slot[i] = -1;
-    }
+    sw_counter_group_init(g, ctx);
     for (int i = 0; i < g->n; i++) {
         const sw_counter_event *e = &ctx->set.events[i];
         g->why[i] = e->why != SW_UNAVAIL_NONE ? e->why : SW_UNAVAIL_DISABLED;

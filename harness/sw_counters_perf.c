@@ -146,14 +146,7 @@ static int open_one(const sw_counter_event *e, int group_fd)
 static int perf_open(const sw_counters *ctx, sw_counter_group *g, sw_error *err)
 {
     (void)err;
-    memset(g, 0, sizeof *g);
-    g->ctx = ctx;
-    g->n = ctx->set.n_events;
-    g->leader = -1;
-    for (int i = 0; i < SW_COUNTERS_MAX; i++) {
-        g->fd[i] = -1;
-        g->slot[i] = -1;
-    }
+    sw_counter_group_init(g, ctx);
     /* Leader: the cycles event when there is one, else the first event in
      * order that opens. */
     int order[SW_COUNTERS_MAX], k = 0;
