@@ -13,14 +13,17 @@
  *
  * Per intermediate row v, slices front to back: the two voxel scanlines
  * j1 = v - iy (weight 1 - fy) and j0 = j1 - 1 (weight fy) are walked by
- * their run lengths. The pixels to visit: grey, the one interval between the
- * pair's first and last non-transparent voxel (widened by one for the
- * bilinear footprint), SW_VW pixels at a time under a lane mask; RGB, the
- * union of the two scanlines' runs, pixel by pixel. Either way opaque pixels
- * are jumped over through path-compressed skip links, and voxels are decoded
- * (opacity, premultiplied shaded colour) lazily into a small dense buffer
- * only where a non-opaque pixel needs them, so runs hidden behind opaque
- * pixels are never decoded.
+ * their stored runs (sw_rle.h). The pixels to visit are the union of the two
+ * scanlines' stored runs, each widened by one for the bilinear footprint
+ * (grey: intervals closer than SW_UNION_GAP pixels joined, as a vector
+ * covers a short gap anyway), so long transparent gaps cost nothing; grey
+ * takes them SW_VW pixels at a time under a lane mask, RGB pixel by pixel.
+ * Either way opaque pixels are jumped over through path-compressed skip
+ * links. Voxels are read only where a non-opaque pixel needs them, so runs
+ * hidden behind opaque pixels are never read: with AVX2 the grey loop reads
+ * them straight into registers, eight a vector (SW_RD); otherwise they are
+ * decoded (opacity, premultiplied shaded colour) lazily into a small dense
+ * buffer (SW_DECODE).
  */
 
 #ifndef SW_TRACE_R
@@ -39,14 +42,13 @@
 #include <emmintrin.h>
 #endif
 
-/* A voxel scanline being walked: its next stored run and how far its
+/* A voxel scanline being decoded: its next stored run and how far its
  * voxels are decoded into buf (voxel i at a[i + 1]; a[0] = 0 pads i = -1;
  * the decode that reaches ni zeros the pad after it). Runs are (start,
- * length) pairs. A dense scanline (sw_rle.h) is walked as one run over its
- * whole span, its transparent voxels decoding to zeros like the gaps, so
- * the decode never walks its runs. A pair's reads never reach below the
- * first voxel its first decode wrote, so what earlier pairs left there needs
- * no clearing. */
+ * length) pairs; the transparent voxels of a merged gap decode to zeros like
+ * the gaps between runs. A pair's reads never reach below the first voxel
+ * its first decode wrote, so what earlier pairs left there needs no
+ * clearing. */
 typedef struct sw_cursor {
     const uint16_t *run, *run_end; /* runs after [pos, end) start at run + 2 */
     const uint8_t *vox;           /* first voxel of the current run (packed, sw_rle.h) */
@@ -56,6 +58,16 @@ typedef struct sw_cursor {
     float dcb;                    /* depth-cue factor of the scanline (i = 0) */
     uint32_t runs, nvox;
 } sw_cursor;
+
+/* A voxel scanline read straight into registers (grey, AVX2): its current
+ * stored run [lo, hi), whose voxel lo is at vx, and the runs after it, up
+ * to run_end. lo = hi = SW_RD_NONE once there is none (or never was). */
+typedef struct sw_rdcur {
+    const uint16_t *run, *run_end;
+    const uint8_t *vx;
+    int lo, hi;
+} sw_rdcur;
+#define SW_RD_NONE (INT_MAX / 2)
 
 /* Same as floor() for finite values in int range, without a libm call. */
 static inline int sw_ifloor(double x)
@@ -159,6 +171,17 @@ static inline __m256 sw_shift1(__m256 a, __m256 b)
 #ifndef SW_ROW_BLOCK
 #define SW_ROW_BLOCK 8
 #endif
+/* Grey: pixel intervals of a pair whose gap is shorter than this are
+ * visited as one (the vectors cross the gap's zero-opacity pixels, masked
+ * out); RGB visits pixel by pixel and joins only touching intervals. */
+#ifndef SW_UNION_GAP
+#define SW_UNION_GAP 8
+#endif
+#if SW_NCH == 1
+#define SW_UGAP SW_UNION_GAP
+#else
+#define SW_UGAP 1
+#endif
 
 /* Zeros voxels [p, q) of a decode buffer (grey: whole vectors, which may
  * run past q into what the decode writes next or what no read reaches;
@@ -181,58 +204,10 @@ static inline void SW_ZERO(float *ca, float *cc, int p, int q)
 #endif
 }
 
-#if SW_NCH == 1 && defined(__AVX2__)
-#define SW_CONV8 SW_CAT(SW_FN, _conv8)
-/* Opacity and premultiplied colour of eight stored voxels at src (voxel p
- * first), eight lanes of the scalar decode's arithmetic: the opacity as
- * r->opac[q]'s own expression (float)q / 255.0f (sw_render.c) lane by lane
- * instead of a table gather (6-10% of a frame; make check-fp compares it
- * with the scalar loop's table reads), the colour through a table gather.
- * With `masked`, lanes outside `live` read as zeros (and gather entry 0). */
-static inline __attribute__((always_inline)) void SW_CONV8(const sw_renderer *r, const uint8_t *src, int p, float dcb,
-                                                           __m256i live, int masked, __m256 *oa, __m256 *oc)
-{
-    (void)dcb;
-    (void)p;
-#if SW_SHADED
-    /* eight 3-byte voxels (24 of the 32 bytes read) spread to one 32-bit
-     * lane each: voxels 0-3 from bytes 0-11 in the low half, 4-7 from bytes
-     * 12-23 in the high half, the top byte zero */
-    const float *const ctab = r->shade + 3 * SW_NORMAL_COUNT;
-    const __m256i raw = _mm256_loadu_si256((const __m256i *)(const void *)src);
-    const __m256i v = _mm256_shuffle_epi8(
-        _mm256_permutevar8x32_epi32(raw, _mm256_setr_epi32(0, 1, 2, 3, 3, 4, 5, 6)),
-        _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1, 0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8,
-                         -1, 9, 10, 11, -1));
-    __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(v, 16)), _mm256_set1_ps(255.0f));
-    __m256i ci = _mm256_and_si256(v, _mm256_set1_epi32(0xffff));
-#else
-    const float *const ctab = r->ctab;
-    const __m256i v = _mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)src));
-    __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_and_si256(v, _mm256_set1_epi32(0xff))), _mm256_set1_ps(255.0f));
-    __m256i ci = _mm256_mullo_epi32(_mm256_srli_epi32(v, 8), _mm256_set1_epi32(3));
-#endif
-    if (masked) {
-        al = _mm256_and_ps(al, _mm256_castsi256_ps(live));
-        ci = _mm256_and_si256(ci, live);
-    }
-    const __m256 col = _mm256_i32gather_ps(ctab, ci, 4);
-#if SW_DEPTHCUE
-    const __m256 dc = masked ? _mm256_maskload_ps(r->dc_i + p, live) : _mm256_loadu_ps(r->dc_i + p);
-    const __m256 w = _mm256_mul_ps(_mm256_mul_ps(al, _mm256_set1_ps(dcb)), dc);
-#else
-    const __m256 w = al;
-#endif
-    *oa = al;
-    *oc = _mm256_mul_ps(w, col);
-}
-
-#endif
-
 /* Decodes voxels [max(dec, X - 1), min(X + SW_DECODE_AHEAD, ni)) of cursor
- * cu, transparent ones as zeros. The
- * cursor is copied into locals (the buffer stores could otherwise alias it
- * and force reloads); the grey shaded build reads the compact grey table. */
+ * cu, transparent ones as zeros. The cursor is copied into locals (the
+ * buffer stores could otherwise alias it and force reloads); the grey
+ * shaded build reads the compact grey table. */
 static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r, sw_scratch *s, sw_cursor *cu, int X, int ni)
 {
     (void)s;                            /* used by the traced build's hooks */
@@ -246,7 +221,6 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
     float *const ca = cu->a, *const cc = cu->c;
     const float dcb = cu->dcb;          /* 1 unless depth-cued */
     (void)dcb;
-#if !(SW_NCH == 1 && defined(__AVX2__))  /* else SW_CONV8 reads the tables */
     const float *const opac = r->opac;
 #if SW_SHADED
 #if SW_NCH == 1
@@ -259,7 +233,6 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
 #endif
 #if SW_DEPTHCUE
     const float *const dci = r->dc_i;
-#endif
 #endif
     uint32_t nvox = 0;
     while (p < t) {
@@ -284,19 +257,6 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
         const uint8_t *vx = vox + (q0 - pos) * SW_VB;
         SW_TRACE_R(vx, (size_t)(q - q0) * SW_VB);
         nvox += (uint32_t)(q - q0);
-#if SW_NCH == 1 && defined(__AVX2__)
-        /* eight voxels a step with table gathers, each lane the scalar
-         * loop's arithmetic; lanes past q read the next run's voxels or the
-         * encoding's zero pad and write positions that the gap zeroing or
-         * the next run overwrite, or that lie past t (not yet decoded) */
-        for (int i = q0; i < q; i += 8, vx += 8 * SW_VB) {
-            __m256 al, cl;
-            SW_CONV8(r, vx, i, dcb, _mm256_cmpgt_epi32(_mm256_set1_epi32(q - i), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)),
-                     1, &al, &cl);
-            _mm256_storeu_ps(ca + i + 1, al);
-            _mm256_storeu_ps(cc + i + 1, cl);
-        }
-#else
         for (int i = q0; i < q; i++, vx += SW_VB) {
 #if SW_SHADED
             const float al = opac[vx[SW_VOX_SHADED_OPACITY]];
@@ -319,7 +279,6 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
             for (int ch = 0; ch < SW_NCH; ch++)
                 cc[(i + 1) * SW_NCH + ch] = w * col[ch];
         }
-#endif
         p = q;
     }
     if (t == ni)
@@ -335,35 +294,127 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
 
 #if SW_NCH == 1 && defined(__AVX2__)
 #define SW_DIRECT 1
-#define SW_CONV SW_CAT(SW_FN, _conv)
-/* A dense (or absent) scanline read straight into registers: opacity and
- * premultiplied colour of voxels p .. p + 7 (zeros outside [lo, hi)), lane
- * for lane the decode's arithmetic, from the span's stored voxels at vx
- * (voxel lo). The read starts at most seven voxels before the span (the
- * encoding's front pad, SW_RLE_VOX_FRONT) and ends inside its end pad. */
-static inline __attribute__((always_inline)) void SW_CONV(const sw_renderer *r, sw_scratch *s, const uint8_t *vx,
-                                                          int lo, int hi, float dcb, int p, __m256 *oa, __m256 *oc,
-                                                          uint32_t *nvox)
+#define SW_RAW8 SW_CAT(SW_FN, _raw8)
+#define SW_CVT8 SW_CAT(SW_FN, _cvt8)
+#define SW_RD SW_CAT(SW_FN, _rd)
+#define SW_RD_EDGE SW_CAT(SW_FN, _rd_edge)
+
+/* Eight stored voxels at src, one 32-bit lane each, as stored (shaded:
+ * normal in bits 0-15, opacity in 16-23; unshaded: opacity in 0-7, scalar
+ * in 8-15), the rest zero. */
+static inline __attribute__((always_inline)) __m256i SW_RAW8(const uint8_t *src)
+{
+#if SW_SHADED
+    /* eight 3-byte voxels (24 of the 32 bytes read) spread to one 32-bit
+     * lane each: voxels 0-3 from bytes 0-11 in the low half, 4-7 from bytes
+     * 12-23 in the high half */
+    const __m256i raw = _mm256_loadu_si256((const __m256i *)(const void *)src);
+    return _mm256_shuffle_epi8(
+        _mm256_permutevar8x32_epi32(raw, _mm256_setr_epi32(0, 1, 2, 3, 3, 4, 5, 6)),
+        _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1, 0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8,
+                         -1, 9, 10, 11, -1));
+#else
+    return _mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)src));
+#endif
+}
+
+/* Opacity and premultiplied colour of voxels p .. p + 7 from their raw
+ * lanes v (SW_RAW8), eight lanes of the scalar decode's arithmetic: the
+ * opacity as r->opac[q]'s own expression (float)q / 255.0f (sw_render.c)
+ * lane by lane instead of a table gather (make check-fp compares it with
+ * the scalar loop's table reads), the colour through a table gather. With
+ * `masked`, lanes outside `live` must be zero in v (they convert to zero
+ * opacity and colour: entry 0 of the table times 0) and their depth-cue
+ * factors are not read (p may be -1 or reach past the scanline there). */
+static inline __attribute__((always_inline)) void SW_CVT8(const sw_renderer *r, __m256i v, int p, float dcb,
+                                                          __m256i live, int masked, __m256 *oa, __m256 *oc)
+{
+    (void)dcb;
+    (void)p;
+    (void)live;
+    (void)masked;
+#if SW_SHADED
+    const float *const ctab = r->shade + 3 * SW_NORMAL_COUNT;
+    const __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(v, 16)), _mm256_set1_ps(255.0f));
+    const __m256i ci = _mm256_and_si256(v, _mm256_set1_epi32(0xffff));
+#else
+    const float *const ctab = r->ctab;
+    const __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_and_si256(v, _mm256_set1_epi32(0xff))), _mm256_set1_ps(255.0f));
+    const __m256i ci = _mm256_mullo_epi32(_mm256_srli_epi32(v, 8), _mm256_set1_epi32(3));
+#endif
+    const __m256 col = _mm256_i32gather_ps(ctab, ci, 4);
+#if SW_DEPTHCUE
+    const __m256 dc = masked ? _mm256_maskload_ps(r->dc_i + p, live) : _mm256_loadu_ps(r->dc_i + p);
+    const __m256 w = _mm256_mul_ps(_mm256_mul_ps(al, _mm256_set1_ps(dcb)), dc);
+#else
+    const __m256 w = al;
+#endif
+    *oa = al;
+    *oc = _mm256_mul_ps(w, col);
+}
+
+/* SW_RD's window where it is not inside the current run: moves the cursor
+ * past the runs that end at or before p (later windows start no earlier)
+ * and blends the lanes of every run the window meets, each from its own
+ * load (a window may straddle a gap: the runs' voxels follow one another in
+ * the encoding, not at their distance). A read starts at most seven voxels
+ * before a run it meets (the encoding's front pad, SW_RLE_VOX_FRONT, keeps
+ * the first scanline's inside) and ends inside the run's successors or the
+ * end pad. */
+static inline __attribute__((always_inline)) void SW_RD_EDGE(const sw_renderer *r, sw_scratch *s, sw_rdcur *c,
+                                                             float dcb, int p, __m256 *oa, __m256 *oc, uint32_t *nvox)
 {
     (void)s;                            /* used by the traced build's hooks */
-    if (SW_LIKELY(p >= lo && p + 8 <= hi)) {   /* inside the span */
-        const uint8_t *src = vx + (size_t)(p - lo) * SW_VB;
-        *nvox += 8;
-        SW_TRACE_R(src, 8 * SW_VB);
-        SW_CONV8(r, src, p, dcb, _mm256_setzero_si256(), 0, oa, oc);
-        return;
+    while (c->hi <= p && c->run < c->run_end) {
+        c->vx += (size_t)(c->hi - c->lo) * SW_VB;
+        c->lo = c->run[0];
+        c->hi = c->lo + c->run[1];
+        c->run += 2;
     }
-    if (p >= hi || p + 8 <= lo || hi <= lo) {
+    if (c->hi <= p || p + 8 <= c->lo) {  /* in a gap, or past the last run */
         *oa = *oc = _mm256_setzero_ps();
         return;
     }
-    const int q0 = SW_MAX(p, lo), q1 = SW_MIN(p + 8, hi);
-    *nvox += (uint32_t)(q1 - q0);
-    SW_TRACE_R(vx + (size_t)(q0 - lo) * SW_VB, (size_t)(q1 - q0) * SW_VB);
     const __m256i lane = _mm256_add_epi32(_mm256_set1_epi32(p), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-    const __m256i live = _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(lo), lane),
-                                             _mm256_cmpgt_epi32(_mm256_set1_epi32(hi), lane));
-    SW_CONV8(r, vx + (ptrdiff_t)(p - lo) * SW_VB, p, dcb, live, 1, oa, oc);
+    __m256i v = _mm256_setzero_si256(), live = _mm256_setzero_si256();
+    const uint16_t *run = c->run;
+    const uint8_t *vx = c->vx;
+    int lo = c->lo, hi = c->hi;
+    for (;;) {
+        const __m256i in = _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(lo), lane),
+                                               _mm256_cmpgt_epi32(_mm256_set1_epi32(hi), lane));
+        const int q0 = SW_MAX(p, lo), q1 = SW_MIN(p + 8, hi);
+        *nvox += (uint32_t)(q1 - q0);
+        SW_TRACE_R(vx + (size_t)(q0 - lo) * SW_VB, (size_t)(q1 - q0) * SW_VB);
+        v = _mm256_or_si256(v, _mm256_and_si256(SW_RAW8(vx + (ptrdiff_t)(p - lo) * SW_VB), in));
+        live = _mm256_or_si256(live, in);
+        if (hi >= p + 8 || run >= c->run_end)
+            break;
+        vx += (size_t)(hi - lo) * SW_VB;
+        lo = run[0];
+        hi = lo + run[1];
+        run += 2;
+        if (lo >= p + 8)
+            break;
+    }
+    SW_CVT8(r, v, p, dcb, live, 1, oa, oc);
+}
+
+/* Opacity and premultiplied colour of voxels p .. p + 7 of a scanline
+ * (zeros outside its stored runs), lane for lane the decode's arithmetic.
+ * Calls come with non-decreasing p for a cursor. */
+static inline __attribute__((always_inline)) void SW_RD(const sw_renderer *r, sw_scratch *s, sw_rdcur *c, float dcb,
+                                                        int p, __m256 *oa, __m256 *oc, uint32_t *nvox)
+{
+    (void)s;                            /* used by the traced build's hooks */
+    if (SW_LIKELY(p >= c->lo && p + 8 <= c->hi)) {   /* inside the current run */
+        const uint8_t *src = c->vx + (size_t)(p - c->lo) * SW_VB;
+        *nvox += 8;
+        SW_TRACE_R(src, 8 * SW_VB);
+        SW_CVT8(r, SW_RAW8(src), p, dcb, _mm256_setzero_si256(), 0, oa, oc);
+        return;
+    }
+    SW_RD_EDGE(r, s, c, dcb, p, oa, oc, nvox);
 }
 #else
 #define SW_DIRECT 0
@@ -375,6 +426,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
     const sw_rle_axis *ax = r->ax;
     const int iw = f->iw, ni = f->ni, nj = f->nj;
     const float maxop = (float)r->opts.max_ray_opacity;
+    (void)ni;
     /* Rows are taken in blocks of SW_ROW_BLOCK, slice-major within a
      * block: a voxel scanline serves two consecutive rows (j1 of row v is j0
      * of row v + 1), so its second use finds it in L1. Each row still sees
@@ -405,8 +457,8 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
             if (sidx + SW_PREFETCH_SLICES < f->nk) {
                 /* the block's scanlines of a slice ahead are contiguous in the
                  * encoded volume: ask for their voxels and runs now, so the
-                 * lazy decode there does not wait on memory (the pairs' own
-                 * order defeats the hardware prefetchers) */
+                 * reads there do not wait on memory (the pairs' own order
+                 * defeats the hardware prefetchers) */
                 const int kp = k + SW_PREFETCH_SLICES * f->k_step, iyp = r->slice_iy[kp];
                 const int ja = SW_MAX(vb - iyp - 1, ax->slice_jmin[kp]), jb = SW_MIN(vb + nb - iyp, ax->slice_jmax[kp]);
                 if (ja <= jb) {
@@ -477,86 +529,75 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 elo[b] = SW_MIN(elo[b], xlo + ix);
                 ehi[b] = SW_MAX(ehi[b], xhi + ix);
                 const float *w = r->slice_w + 4 * k;
-                sw_cursor cu[2];                /* 0: scanline j0, 1: scanline j1 */
-                const uint16_t *rl[2] = { NULL, NULL }, *rle[2] = { NULL, NULL };   /* their runs */
+                /* the two scanlines' stored runs (0: j0, 1: j1; none when absent) */
+                const uint16_t *rl[2] = { NULL, NULL }, *rle[2] = { NULL, NULL };
+                const uint8_t *vx0[2] = { NULL, NULL };
+                float dcb[2] = { 1.0f, 1.0f };
                 for (int h = 0; h < 2; h++) {
-                    int j = h ? j1 : j0;
+                    if (!(h ? has1 : has0))
+                        continue;
+                    const int j = h ? j1 : j0;
+                    const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
+                    SW_TRACE_R(&ax->run_off[scan], 2 * sizeof *ax->run_off);
+                    SW_TRACE_R(&ax->vox_off[scan], 2 * sizeof *ax->vox_off);
+                    rl[h] = ax->runs + 2 * ax->run_off[scan];
+                    rle[h] = ax->runs + 2 * ax->run_off[scan + 1];
+                    vx0[h] = ax->vox + ax->vox_off[scan] * SW_VB;
+                    wk->runs += (uint32_t)((rle[h] - rl[h]) / 2);
+                    SW_TRACE_R(rl[h], (size_t)(rle[h] - rl[h]) * sizeof *rl[h]);   /* the union walk reads them */
+#if SW_DEPTHCUE
+                    dcb[h] = r->dc_base * r->dc_k[k] * r->dc_j[j];
+#endif
+                }
+                const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
+                uint32_t nvox = 0;
+#if SW_DIRECT
+                /* both scanlines read into registers (SW_RD), the next eight
+                 * voxels kept for the next vector (kx: their first) */
+                sw_rdcur dr[2];
+                int kx[2] = { INT_MIN, INT_MIN };
+                __m256 ka[2] = { _mm256_setzero_ps(), _mm256_setzero_ps() }, kc[2] = { _mm256_setzero_ps(), _mm256_setzero_ps() };
+                for (int h = 0; h < 2; h++) {
+                    dr[h].run_end = rle[h];
+                    dr[h].vx = vx0[h];
+                    if (rl[h] < rle[h]) {
+                        dr[h].lo = rl[h][0];
+                        dr[h].hi = rl[h][0] + rl[h][1];
+                        dr[h].run = rl[h] + 2;
+                    } else {
+                        dr[h].lo = dr[h].hi = SW_RD_NONE;
+                        dr[h].run = rle[h];
+                    }
+                }
+#else
+                sw_cursor cu[2];                /* decode cursors */
+                for (int h = 0; h < 2; h++) {
                     sw_cursor *c = &cu[h];
                     c->a = s->alpha[h];
                     c->c = s->color[h];
-                    c->runs = 0;
                     c->nvox = 0;
+                    c->dcb = dcb[h];
+                    c->dec = 0;
+                    c->vox = vx0[h];
+                    c->run = rl[h];
+                    c->run_end = rle[h];
                     if (!(h ? has1 : has0)) {
-                        c->run = c->run_end = NULL;
-                        c->pos = c->end = ni;
-                        c->vox = NULL;
-                        c->dcb = 1.0f;
                         c->a = s->zero;         /* never decoded: reads zeros */
                         c->c = s->zero;
                         c->dec = ni + 2;
-                        continue;
-                    }
-                    size_t scan = (size_t)k * (size_t)nj + (size_t)j;
-                    rl[h] = ax->runs + 2 * ax->run_off[scan];
-                    rle[h] = ax->runs + 2 * ax->run_off[scan + 1];
-                    c->vox = ax->vox + ax->vox_off[scan] * SW_VB;
-                    c->dec = 0;
-                    c->runs = (uint32_t)((rle[h] - rl[h]) / 2);
-                    SW_TRACE_R(&ax->run_off[scan], 2 * sizeof *ax->run_off);
-                    SW_TRACE_R(&ax->vox_off[scan], 2 * sizeof *ax->vox_off);
-                    if (rl[h] == rle[h]) {
-                        c->run = c->run_end = rle[h];
                         c->pos = c->end = ni;
-                    } else if (sw_rle_scan_dense(ax, scan)) {
-                        c->run = c->run_end = rle[h];   /* one run over the span */
-                        c->pos = ax->scan_lo[scan];
-                        c->end = ax->scan_hi[scan];
-                        c->runs = 1;                    /* walked as one */
+                    } else if (rl[h] == rle[h]) {
+                        c->pos = c->end = ni;
                     } else {
-                        c->run = rl[h];
-                        c->run_end = rle[h];
                         c->pos = c->run[0];
                         c->end = c->pos + c->run[1];
                     }
-#if SW_NCH == 1
-                    if (c->run < c->run_end)    /* the decode walks them */
-                        SW_TRACE_R(rl[h], (size_t)(rle[h] - rl[h]) * sizeof *rl[h]);
-#else
-                    SW_TRACE_R(rl[h], (size_t)(rle[h] - rl[h]) * sizeof *rl[h]);   /* the union walk reads them */
-#endif
-    #if SW_DEPTHCUE
-                    c->dcb = r->dc_base * r->dc_k[k] * r->dc_j[j];
-    #else
-                    c->dcb = 1.0f;
-    #endif
                 }
-                const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
                 const float *A = cu[0].a, *B = cu[1].a, *CA = cu[0].c, *CB = cu[1].c;
-#if SW_DIRECT
-                /* dense or absent scanlines are read into registers (SW_CONV),
-                 * the next eight voxels kept for the next vector (kx: their
-                 * first); sparse ones through the decode buffer */
-                int dn[2], dlo[2], dhi[2], kx[2] = { INT_MIN, INT_MIN };
-                const uint8_t *dvx[2];
-                __m256 ka[2] = { _mm256_setzero_ps(), _mm256_setzero_ps() }, kc[2] = { _mm256_setzero_ps(), _mm256_setzero_ps() };
-                for (int h = 0; h < 2; h++) {
-                    dn[h] = cu[h].run == cu[h].run_end;
-                    dlo[h] = dn[h] && cu[h].pos < ni ? cu[h].pos : 0;
-                    dhi[h] = dn[h] && cu[h].pos < ni ? cu[h].end : 0;
-                    dvx[h] = cu[h].vox;
-                }
 #endif
-#if SW_NCH == 1
-                /* grey: the pixels the pair can touch form one interval, taken
-                 * SW_VW at a time; transparent voxels decode to zero opacity
-                 * and drop out of the lane mask, so the runs are walked only by
-                 * the lazy decode (cheaper than merging the two run lists,
-                 * whose branches a predictor cannot learn) */
-                {
-                    const int xa = xlo, xb = xhi;
-#else
-                /* walk the union of the two scanlines' runs, each widened by one
-                 * voxel (a run [p, p+n) touches X in [p, p+n+1)) */
+                /* walk the union of the two scanlines' stored runs, each widened
+                 * by one voxel (a run [p, p+n) touches X in [p, p+n+1)), joining
+                 * intervals closer than SW_UGAP */
                 const uint16_t *ra = rl[0], *rae = rle[0], *rb = rl[1], *rbe = rle[1];
                 while (ra < rae || rb < rbe) {
                     int xa, xb;
@@ -566,20 +607,21 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                         xa = rb[0]; xb = rb[0] + rb[1] + 1; rb += 2;
                     }
                     for (;;) {
-                        if (ra < rae && ra[0] <= xb) {
+                        if (ra < rae && ra[0] < xb + SW_UGAP) {
                             if (ra[0] + ra[1] + 1 > xb) xb = ra[0] + ra[1] + 1;
                             ra += 2;
-                        } else if (rb < rbe && rb[0] <= xb) {
+                        } else if (rb < rbe && rb[0] < xb + SW_UGAP) {
                             if (rb[0] + rb[1] + 1 > xb) xb = rb[0] + rb[1] + 1;
                             rb += 2;
                         } else
                             break;
                     }
-#endif
-                    SW_TRACE_R(&lk[xa + ix], sizeof(int32_t));
-                    int32_t u = sw_skip_find(lk, xa + ix);
-                    wk->skipped += (uint32_t)(u - (xa + ix));
-                    const int32_t ue = xb + ix;
+                    /* the interval's pixels are skipped (opaque) but for those
+                     * seen clear */
+                    const int32_t ua = xa + ix, ue = xb + ix;
+                    uint32_t seen = 0;
+                    SW_TRACE_R(&lk[ua], sizeof(int32_t));
+                    int32_t u = sw_skip_find(lk, ua);
                     while (u < ue) {
                         const int X = u - ix;
 #if SW_NCH == 1
@@ -590,31 +632,21 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 #if SW_DIRECT
                             sw_vf P[2], Q[2], PC[2], QC[2];
                             for (int h = 0; h < 2; h++) {
-                                if (SW_LIKELY(dn[h])) {
-                                    __m256 pa_, pc_, na_v, nc_v;
-                                    if (kx[h] == X - 1) {
-                                        pa_ = ka[h];
-                                        pc_ = kc[h];
-                                    } else {
-                                        SW_CONV(r, s, dvx[h], dlo[h], dhi[h], cu[h].dcb, X - 1, &pa_, &pc_, &cu[h].nvox);
-                                    }
-                                    SW_CONV(r, s, dvx[h], dlo[h], dhi[h], cu[h].dcb, X + 7, &na_v, &nc_v, &cu[h].nvox);
-                                    ka[h] = na_v;
-                                    kc[h] = nc_v;
-                                    kx[h] = X + 7;
-                                    P[h] = (sw_vf)pa_;
-                                    PC[h] = (sw_vf)pc_;
-                                    Q[h] = (sw_vf)sw_shift1(pa_, na_v);
-                                    QC[h] = (sw_vf)sw_shift1(pc_, nc_v);
+                                __m256 pa_, pc_, na_v, nc_v;
+                                if (kx[h] == X - 1) {
+                                    pa_ = ka[h];
+                                    pc_ = kc[h];
                                 } else {
-                                    const int need = SW_MIN(X + SW_VW, ni);
-                                    if (cu[h].dec < need)
-                                        SW_DECODE(r, s, &cu[h], X, ni);
-                                    P[h] = sw_vf_load(cu[h].a + X);
-                                    Q[h] = sw_vf_load(cu[h].a + X + 1);
-                                    PC[h] = sw_vf_load(cu[h].c + X);
-                                    QC[h] = sw_vf_load(cu[h].c + X + 1);
+                                    SW_RD(r, s, &dr[h], dcb[h], X - 1, &pa_, &pc_, &nvox);
                                 }
+                                SW_RD(r, s, &dr[h], dcb[h], X + 7, &na_v, &nc_v, &nvox);
+                                ka[h] = na_v;
+                                kc[h] = nc_v;
+                                kx[h] = X + 7;
+                                P[h] = (sw_vf)pa_;
+                                PC[h] = (sw_vf)pc_;
+                                Q[h] = (sw_vf)sw_shift1(pa_, na_v);
+                                QC[h] = (sw_vf)sw_shift1(pc_, nc_v);
                             }
                             const sw_vf al = wb1 * Q[1] + wb0 * P[1] + wa1 * Q[0] + wa0 * P[0];
 #else
@@ -633,7 +665,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                             const sw_vi in = (sw_vi)SW_LANES < (ue - u), clear = pa < maxop;
                             const sw_vi m = in & clear & (al > 0.0f);
                             const unsigned bits = sw_vi_bits(m);
-                            wk->skipped += (uint32_t)__builtin_popcount(sw_vi_bits(in & ~clear));
+                            seen += (uint32_t)__builtin_popcount(sw_vi_bits(in & clear));
                             if (SW_LIKELY(bits)) {
 #if SW_DIRECT
                                 const sw_vf cl = wb1 * QC[1] + wb0 * PC[1] + wa1 * QC[0] + wa0 * PC[0];
@@ -659,25 +691,44 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                 }
                             }
                             SW_TRACE_R(&lk[u + SW_VW], sizeof(int32_t));
-                            int32_t nu = sw_skip_find(lk, u + SW_VW);
-                            wk->skipped += (uint32_t)(nu - u - SW_VW);
-                            u = nu;
+                            u = sw_skip_find(lk, u + SW_VW);
                             continue;
                         }
                         /* the row's last few pixels: one at a time */
 #endif
+                        seen++;
+#if SW_DIRECT
+                        /* voxels X - 1 and X of both scanlines (lanes 0, 1) */
+                        float A[2], B[2], CA[2], CB[2];
+                        {
+                            __m256 a_, c_;
+                            float ta[8], tc[8];
+                            SW_RD(r, s, &dr[0], dcb[0], X - 1, &a_, &c_, &nvox);
+                            _mm256_storeu_ps(ta, a_);
+                            _mm256_storeu_ps(tc, c_);
+                            A[0] = ta[0]; A[1] = ta[1]; CA[0] = tc[0]; CA[1] = tc[1];
+                            SW_RD(r, s, &dr[1], dcb[1], X - 1, &a_, &c_, &nvox);
+                            _mm256_storeu_ps(ta, a_);
+                            _mm256_storeu_ps(tc, c_);
+                            B[0] = ta[0]; B[1] = ta[1]; CB[0] = tc[0]; CB[1] = tc[1];
+                            kx[0] = kx[1] = INT_MIN;
+                        }
+                        const int xo = X;           /* A[X - xo], A[X + 1 - xo]: voxels X - 1, X (as the decode buffer's A[X], A[X + 1]) */
+#else
                         if (X >= cu[0].dec)
                             SW_DECODE(r, s, &cu[0], X, ni);
                         if (X >= cu[1].dec)
                             SW_DECODE(r, s, &cu[1], X, ni);
-                        const float al = wb1 * B[X + 1] + wb0 * B[X] + wa1 * A[X + 1] + wa0 * A[X];
+                        const int xo = 0;
+#endif
+                        const float al = wb1 * B[X + 1 - xo] + wb0 * B[X - xo] + wa1 * A[X + 1 - xo] + wa0 * A[X - xo];
                         if (al > 0.0f) {
                             float *px = row + (size_t)u * SW_PSTRIDE;
                             SW_TRACE_W(px, SW_PSTRIDE * sizeof(float));
                             const float t = 1.0f - px[SW_NCH];
                             for (int ch = 0; ch < SW_NCH; ch++) {
-                                float cl = wb1 * CB[(X + 1) * SW_NCH + ch] + wb0 * CB[X * SW_NCH + ch] +
-                                           wa1 * CA[(X + 1) * SW_NCH + ch] + wa0 * CA[X * SW_NCH + ch];
+                                float cl = wb1 * CB[(X + 1 - xo) * SW_NCH + ch] + wb0 * CB[(X - xo) * SW_NCH + ch] +
+                                           wa1 * CA[(X + 1 - xo) * SW_NCH + ch] + wa0 * CA[(X - xo) * SW_NCH + ch];
                                 px[ch] += t * cl;
                             }
                             float na_ = px[SW_NCH] + t * al;
@@ -689,16 +740,14 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                 lk[u] = u + 1;
                         }
                         SW_TRACE_R(&lk[u + 1], sizeof(int32_t));
-                        int32_t nu = sw_skip_find(lk, u + 1);
-                        wk->skipped += (uint32_t)(nu - u - 1);
-                        u = nu;
+                        u = sw_skip_find(lk, u + 1);
                     }
+                    wk->skipped += (uint32_t)(ue - ua) - seen;
                 }
-                for (int h = 0; h < 2; h++) {
-                    const sw_cursor *c = &cu[h];
-                    wk->voxels += c->nvox;
-                    wk->runs += c->runs;
-                }
+#if !SW_DIRECT
+                nvox = cu[0].nvox + cu[1].nvox;
+#endif
+                wk->voxels += nvox;
             }
         }
         for (int b = 0; b < nb; b++) {
@@ -712,8 +761,11 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 
 #undef SW_DECODE
 #undef SW_ZERO
-#undef SW_CONV
-#undef SW_CONV8
+#undef SW_RAW8
+#undef SW_CVT8
+#undef SW_RD
+#undef SW_RD_EDGE
 #undef SW_DIRECT
 #undef SW_PSTRIDE
 #undef SW_VB
+#undef SW_UGAP

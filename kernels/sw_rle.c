@@ -28,12 +28,17 @@ static void vox_pack(uint8_t *d, const sw_voxel *v, int shaded)
     }
 }
 
-/* Scanline (j, k)'s runs: n non-transparent voxels in nr runs from lo to hi
- * - 1 (lo = hi = 0 when none). */
-static void scan_count(const sw_voxel *p, size_t si, int ni, uint64_t *n, uint64_t *nr, int *lo, int *hi)
+/* Scanline (j, k): n non-transparent voxels in nr runs from lo to hi - 1
+ * (lo = hi = 0 when none), stored as ns runs of nstored voxels with gaps
+ * shorter than gap merged. With `run` / `vox` non-NULL, also writes the
+ * stored runs and packs their voxels (merged gaps as the zeros already
+ * there). */
+static void scan_encode(const sw_voxel *p, size_t si, int ni, int gap, int shaded, int vbytes, uint16_t *run,
+                        uint8_t *vox, uint64_t *n, uint64_t *nr, uint64_t *ns, uint64_t *nstored, int *lo, int *hi)
 {
-    *n = *nr = 0;
+    *n = *nr = *ns = *nstored = 0;
     *lo = *hi = 0;
+    int s0 = -1, s1 = -1;            /* the stored run being built: [s0, s1) */
     for (int i = 0; i < ni;) {
         while (i < ni && p[(size_t)i * si].opacity == 0)
             i++;
@@ -47,13 +52,37 @@ static void scan_count(const sw_voxel *p, size_t si, int ni, uint64_t *n, uint64
         *n += (uint64_t)(i - start);
         *hi = i;
         (*nr)++;
+        if (s0 >= 0 && start - s1 < gap) {   /* merge across the gap */
+            s1 = i;
+        } else {
+            if (s0 >= 0) {
+                if (run) {
+                    *run++ = (uint16_t)s0;
+                    *run++ = (uint16_t)(s1 - s0);
+                }
+                (*ns)++;
+                *nstored += (uint64_t)(s1 - s0);
+            }
+            s0 = start;
+            s1 = i;
+        }
+        if (vox)
+            for (int q = start; q < i; q++)
+                vox_pack(vox + (size_t)(*nstored + (uint64_t)(q - s0)) * (size_t)vbytes, &p[(size_t)q * si], shaded);
+    }
+    if (s0 >= 0) {
+        if (run) {
+            *run++ = (uint16_t)s0;
+            *run++ = (uint16_t)(s1 - s0);
+        }
+        (*ns)++;
+        *nstored += (uint64_t)(s1 - s0);
     }
 }
 
-/* Two passes over the scanlines: count each one's runs, voxels and span and
- * choose its layout (the offsets arrays hold the counts until they are
- * summed into offsets), then fill. */
-static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int dim[3], int shaded, int dense_factor,
+/* Two passes over the scanlines: count each one's stored runs and voxels
+ * (the offsets), then fill. */
+static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int dim[3], int shaded, int merge_gap,
                       sw_error *err)
 {
     const int ia = sw_axis_i(c), ja = sw_axis_j(c);
@@ -67,6 +96,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     a->ni = ni;
     a->nj = nj;
     a->nk = nk;
+    a->merge_gap = merge_gap < 1 ? 1 : merge_gap;
     a->run_off = sw_malloc(nscan + 1, sizeof *a->run_off, err);
     a->vox_off = sw_malloc(nscan + 1, sizeof *a->vox_off, err);
     a->slice_jmin = sw_malloc((size_t)nk, sizeof(int), err);
@@ -75,28 +105,27 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     a->scan_hi = sw_calloc(nscan, sizeof(uint16_t), err);
     if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax || !a->scan_lo || !a->scan_hi)
         goto fail;
-    uint64_t nr = 0, nv = 0, ns = SW_RLE_VOX_FRONT;
+    uint64_t nr = 0, nvr = 0, nv = 0, ns = SW_RLE_VOX_FRONT;
     for (int k = 0; k < nk; k++) {
         a->slice_jmin[k] = nj;
         a->slice_jmax[k] = -1;
         for (int j = 0; j < nj; j++) {
             const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
-            uint64_t n, r;
+            uint64_t n, r, sr, stored;
             int lo, hi;
-            scan_count(dense + (size_t)k * sk + (size_t)j * sj, si, ni, &n, &r, &lo, &hi);
-            const int dn = r > 0 && (uint64_t)(hi - lo) <= (uint64_t)dense_factor * n;
-            const uint64_t stored = dn ? (uint64_t)(hi - lo) : n;
-            if (stored > UINT32_MAX - ns || r > UINT32_MAX - nr) {
+            scan_encode(dense + (size_t)k * sk + (size_t)j * sj, si, ni, a->merge_gap, shaded, a->vbytes, NULL, NULL,
+                        &n, &r, &sr, &stored, &lo, &hi);
+            if (stored > UINT32_MAX - ns || sr > UINT32_MAX - nr) {
                 sw_error_set(err, "more than %u stored voxels or runs along this axis: more than the encoding's "
                              "32-bit scanline offsets hold", (unsigned)UINT32_MAX);
                 goto fail;
             }
             a->run_off[scan] = (uint32_t)nr;
             a->vox_off[scan] = (uint32_t)ns;
-            nr += r;
+            nr += sr;
+            nvr += r;
             nv += n;
             ns += stored;
-            a->ndense += (uint64_t)(dn && r > 1);
             a->scan_lo[scan] = (uint16_t)lo;
             a->scan_hi[scan] = (uint16_t)hi;
             if (r > 0) {
@@ -108,6 +137,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     a->run_off[nscan] = (uint32_t)nr;
     a->vox_off[nscan] = (uint32_t)ns;
     a->nruns = nr;
+    a->nvruns = nvr;
     a->nvox = nv;
     a->nstored = ns - SW_RLE_VOX_FRONT;
     a->runs = sw_malloc(nr ? 2 * nr : 1, sizeof *a->runs, err);
@@ -117,25 +147,11 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     for (int k = 0; k < nk; k++) {
         for (int j = 0; j < nj; j++) {
             const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
-            const sw_voxel *p = dense + (size_t)k * sk + (size_t)j * sj;
-            const int dn = sw_rle_scan_dense(a, scan), lo = a->scan_lo[scan];
-            uint16_t *run = a->runs + 2 * (size_t)a->run_off[scan];
-            uint8_t *vox = a->vox + (size_t)a->vox_off[scan] * (size_t)a->vbytes;
-            for (int i = 0; i < ni;) {
-                while (i < ni && p[(size_t)i * si].opacity == 0)
-                    i++;
-                if (i >= ni)
-                    break;
-                const int start = i;
-                for (; i < ni && p[(size_t)i * si].opacity != 0; i++) {
-                    uint8_t *d = dn ? vox + (size_t)(i - lo) * (size_t)a->vbytes : vox;
-                    vox_pack(d, &p[(size_t)i * si], shaded);
-                    if (!dn)
-                        vox += a->vbytes;
-                }
-                *run++ = (uint16_t)start;
-                *run++ = (uint16_t)(i - start);
-            }
+            uint64_t n, r, sr, stored;
+            int lo, hi;
+            scan_encode(dense + (size_t)k * sk + (size_t)j * sj, si, ni, a->merge_gap, shaded, a->vbytes,
+                        a->runs + 2 * (size_t)a->run_off[scan], a->vox + (size_t)a->vox_off[scan] * (size_t)a->vbytes,
+                        &n, &r, &sr, &stored, &lo, &hi);
         }
     }
     return 0;
@@ -145,7 +161,7 @@ fail:
 }
 
 int sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
-                 const double spacing[3], int shaded, int dense_factor, sw_error *err)
+                 const double spacing[3], int shaded, int merge_gap, sw_error *err)
 {
     memset(r, 0, sizeof *r);
     for (int a = 0; a < 3; a++) {
@@ -155,7 +171,7 @@ int sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
         r->spacing[a] = spacing[a];
     }
     for (int c = 0; c < 3; c++) {
-        if (axis_build(&r->axis[c], c, dense, dim, shaded, dense_factor, err) != 0) {
+        if (axis_build(&r->axis[c], c, dense, dim, shaded, merge_gap, err) != 0) {
             sw_rle_free(r);
             return sw_error_prefix(err, "run-length encoding along %c", "xyz"[c]);
         }

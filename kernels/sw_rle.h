@@ -5,27 +5,25 @@
  * For principal axis c the slices are perpendicular to c; within a slice the
  * scanlines run along axis i = (c+1)%3 and are stacked along j = (c+2)%3
  * (cyclic, so each copy is a right-handed frame). Scanline (j, k) is stored
- * as its runs of non-transparent voxels, each a (start, length) pair of
- * 16-bit numbers in increasing order — the transparent runs are the gaps
- * between them — and the voxel data of its non-transparent voxels only, in
- * order. (Start/length rather than alternating lengths: the compositing loop
- * needs run positions, and this way it never walks the transparent runs.)
+ * as its stored runs, each a (start, length) pair of 16-bit numbers in
+ * increasing order, and the voxel data of each stored run, in order. A
+ * stored run is a stretch of non-transparent voxels, or several of them
+ * merged across the transparent gaps between them when each gap is shorter
+ * than the merge gap (SW_RLE_MERGE_GAP): a merged gap is stored as zero
+ * bytes, so within a stored run voxel i sits at index i - start and the
+ * compositing loop reads any eight voxels of it with one load. (Start /
+ * length rather than alternating lengths: the compositing loop needs run
+ * positions, and this way it never walks the long transparent runs.)
  *
- * A scanline's voxels are stored one of two ways, chosen per scanline:
- *   dense:  every voxel from its first non-transparent one (scan_lo) to its
- *           last (scan_hi - 1), transparent ones as zero bytes, so voxel i
- *           is stored at index i - scan_lo: the compositing loop reads a
- *           voxel without walking the runs to find it;
- *   sparse: its non-transparent voxels only, in order.
- * Dense when the span scan_hi - scan_lo is at most SW_RLE_DENSE_FACTOR
- * times the scanline's non-transparent voxels (MRI heads: 98-100% of the
- * non-empty scanlines, 1.3-1.4 times the voxels; hollow shells such as the
- * CT phantom stay mostly sparse, 1.2 times), so an axis never stores more
- * than that factor times its non-transparent voxels. (Factor 3 rather than
- * 2: 0.97 of the frame time on mri-brain-256, 0.92 on colin27-hires, the
- * phantom unchanged.) A scanline is dense exactly when it stores as many
- * voxels as its span (sw_rle_scan_dense; a scanline of one run is both).
- * The runs are kept for every scanline either way.
+ * The merge gap is the per-gap layout choice, by cost: reading a gap's zeros
+ * costs the compositing loop a vector per 8 voxels it covers, a break
+ * between two stored runs costs it a window that straddles two runs (two
+ * loads blended) and one more interval of the pair's pixel walk. Merge gap
+ * 1 stores the non-transparent voxels only (every gap a break); a merge gap
+ * of the scanline's length stores each scanline as one run from its first
+ * non-transparent voxel (scan_lo) to its last (scan_hi - 1). An axis never
+ * stores more than merge-gap times its non-transparent voxels (a merged gap
+ * is shorter than the merge gap and follows a non-transparent voxel).
  *
  * The voxels are packed to the bytes a scene reads (SW_VOX_BYTES): shaded
  * scenes colour by normal and never read the scalar, unshaded ones colour by
@@ -50,8 +48,8 @@
 #define SW_RLE_VOX_PAD 32
 #define SW_RLE_VOX_FRONT 8
 
-/* Largest span / non-transparent voxels ratio of a dense scanline. */
-#define SW_RLE_DENSE_FACTOR 3
+/* Transparent gaps shorter than this are stored inside a run (above). */
+#define SW_RLE_MERGE_GAP 16
 
 /* Bytes of a stored voxel, and where its fields are. */
 #define SW_VOX_BYTES(shaded) ((shaded) ? 3 : 2)
@@ -63,24 +61,19 @@ typedef struct sw_rle_axis {
     int axis;                 /* c: the slice axis */
     int vbytes;               /* bytes a stored voxel: SW_VOX_BYTES(shaded) */
     int ni, nj, nk;
-    uint32_t *run_off;        /* nj*nk + 1: first run of scanline k*nj + j (index into runs / 2) */
+    uint32_t *run_off;        /* nj*nk + 1: first stored run of scanline k*nj + j (index into runs / 2) */
     uint32_t *vox_off;        /* nj*nk + 1: first stored voxel of scanline k*nj + j (32 bits: 8
                                  bytes a scanline less of the stream the compositing loop reads;
                                  an axis of 2^32 or more stored voxels is refused, sw_rle_build) */
-    uint16_t *runs;           /* 2 per run: start, length */
+    uint16_t *runs;           /* 2 per stored run: start, length */
     uint8_t *vox;             /* nstored * vbytes + SW_RLE_VOX_PAD (zero): vector reads past a run stay inside */
     int *slice_jmin, *slice_jmax; /* per slice: non-empty scanline range (jmin > jmax: empty) */
     uint16_t *scan_lo, *scan_hi;  /* per scanline: first non-transparent voxel, last + 1 (0, 0: none) */
-    uint64_t nruns, nvox;     /* non-transparent runs, voxels */
-    uint64_t nstored;         /* stored voxels: nvox plus the transparent ones inside dense scanlines */
-    uint64_t ndense;          /* scanlines of two or more runs stored dense (one run is both layouts) */
+    uint64_t nruns;           /* stored runs */
+    uint64_t nvruns, nvox;    /* runs of non-transparent voxels (the stored runs of merge gap 1), voxels */
+    uint64_t nstored;         /* stored voxels: nvox plus the transparent ones of merged gaps */
+    int merge_gap;            /* the merge gap it was built with (>= 1) */
 } sw_rle_axis;
-
-/* Whether scanline `scan` (k * nj + j) is stored dense. */
-static inline int sw_rle_scan_dense(const sw_rle_axis *a, size_t scan)
-{
-    return a->vox_off[scan + 1] - a->vox_off[scan] == (uint32_t)(a->scan_hi[scan] - a->scan_lo[scan]);
-}
 
 typedef struct sw_rle_volume {
     int dim[3];
@@ -90,12 +83,12 @@ typedef struct sw_rle_volume {
 } sw_rle_volume;
 
 /* Encodes a dense classified volume (sw_classify_volume) of dims `dim`,
- * keeping the fields a shaded (normal) or an unshaded (scalar) scene reads;
- * scanlines whose span is at most dense_factor times their non-transparent
- * voxels are stored dense (SW_RLE_DENSE_FACTOR; 0: none, which the tests
- * use to compare the two layouts). */
+ * keeping the fields a shaded (normal) or an unshaded (scalar) scene reads,
+ * merging runs across gaps shorter than merge_gap voxels (SW_RLE_MERGE_GAP;
+ * 0 or 1: none; the tests compare several: every merge gap renders the same
+ * bits). */
 int  sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
-                  const double spacing[3], int shaded, int dense_factor, sw_error *err);
+                  const double spacing[3], int shaded, int merge_gap, sw_error *err);
 void sw_rle_free(sw_rle_volume *r);
 size_t sw_rle_bytes(const sw_rle_volume *r);
 

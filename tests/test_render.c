@@ -622,35 +622,35 @@ static void test_shade_table_paths(void **state)
     free(b);
 }
 
-/* ---- the two scanline layouts (sw_rle.h) ---- */
+/* ---- the merge gap of the encoding (sw_rle.h) ---- */
 
 /* Voxel i of scanline `scan` as stored (zeros where transparent), through
- * the runs for a sparse scanline and by position for a dense one. */
+ * its stored runs. */
 static void scan_unpack(const sw_rle_axis *a, size_t scan, uint8_t *out)
 {
     const int vb = a->vbytes;
     memset(out, 0, (size_t)a->ni * (size_t)vb);
     const uint8_t *vox = a->vox + (size_t)a->vox_off[scan] * (size_t)vb;
-    const int dense = sw_rle_scan_dense(a, scan);
     for (uint32_t r = a->run_off[scan]; r < a->run_off[scan + 1]; r++) {
         const int start = a->runs[2 * r], len = a->runs[2 * r + 1];
-        for (int i = start; i < start + len; i++, vox += dense ? 0 : vb)
-            memcpy(out + (size_t)i * (size_t)vb, dense ? vox + (size_t)(i - a->scan_lo[scan]) * (size_t)vb : vox,
-                   (size_t)vb);
+        memcpy(out + (size_t)start * (size_t)vb, vox, (size_t)len * (size_t)vb);
+        vox += (size_t)len * (size_t)vb;
     }
+    assert_true(vox == a->vox + (size_t)a->vox_off[scan + 1] * (size_t)vb);
 }
 
-/* Encodes each volume all-sparse, with the default factor and all-dense:
- * every scanline unpacks to the same voxels, a scanline is dense exactly
- * when its span is within the factor, an axis stores at most factor times
- * its non-transparent voxels, the transparent voxels inside a dense span
- * are zero; and the images of the three encodings are the same bits
+/* Encodes each volume with merge gap 1 (non-transparent voxels only), the
+ * default, and one past the scanline length (one run a scanline): every
+ * scanline unpacks to the same voxels; with gap g the stored runs begin and
+ * end on non-transparent voxels, are at least g apart, and hold no
+ * transparent stretch of g or more; an axis stores at most g times its
+ * non-transparent voxels; and the three encodings' images are the same bits
  * (grey shaded, RGB, unshaded). */
 static void test_rle_layouts(void **state)
 {
     (void)state;
     static const char *const sets[] = { "mri-brain-128", "phantom-ct-128", "checker-24", "slab-20", "voxel-9" };
-    const int factors[] = { 0, SW_RLE_DENSE_FACTOR, 1 << 20 };
+    const int gaps[] = { 1, SW_RLE_MERGE_GAP, 1 << 16 };
     for (size_t d = 0; d < SW_ARRAY_LEN(sets); d++) {
         sw_volume vol;
         sw_error err = { { 0 }, 0 };
@@ -661,6 +661,7 @@ static void test_rle_layouts(void **state)
             o.image_w = o.image_h = 96;
             o.rgb = scene == 1;
             o.shading = scene != 2;
+            const int op = o.shading ? SW_VOX_SHADED_OPACITY : SW_VOX_SCALAR_OPACITY;
             sw_voxel *cls = sw_classify_volume(&vol, &o, &err);
             assert_non_null(cls);
             float *img[3] = { NULL, NULL, NULL };
@@ -669,7 +670,7 @@ static void test_rle_layouts(void **state)
                 rig g;
                 rig_init_vol(&g, &vol, &o);
                 sw_rle_free(&g.r.rle);
-                assert_int_equal(sw_rle_build(&g.r.rle, cls, vol.dim, vol.spacing, o.shading, factors[f], &err), 0);
+                assert_int_equal(sw_rle_build(&g.r.rle, cls, vol.dim, vol.spacing, o.shading, gaps[f], &err), 0);
                 render(&g, "130,-15");
                 img[f] = malloc(npix(&g) * 4 * sizeof(float));
                 assert_non_null(img[f]);
@@ -685,52 +686,68 @@ static void test_rle_layouts(void **state)
                 assert_non_null(u0);
                 assert_non_null(u1);
                 assert_int_equal(sp->nstored, sp->nvox);
-                assert_int_equal(sp->ndense, 0);
-                for (int f = 1; f < 3; f++) {
+                assert_int_equal(sp->nruns, sp->nvruns);
+                for (int f = 0; f < 3; f++) {
                     const sw_rle_axis *a = &enc[f].axis[c];
+                    const int vb = a->vbytes;
+                    assert_int_equal(a->merge_gap, gaps[f]);
                     assert_int_equal(a->nvox, sp->nvox);
-                    assert_int_equal(a->nruns, sp->nruns);
-                    assert_true(a->nstored <= (uint64_t)factors[f] * a->nvox || a->nvox == 0);
-                    uint64_t dense = 0;
+                    assert_int_equal(a->nvruns, sp->nvruns);
+                    assert_true(a->nstored <= (uint64_t)gaps[f] * a->nvox);
+                    uint64_t nonempty = 0;
                     for (size_t s = 0; s < nscan; s++) {
-                        const uint32_t n = sp->vox_off[s + 1] - sp->vox_off[s];
-                        const uint32_t span = (uint32_t)(a->scan_hi[s] - a->scan_lo[s]);
-                        const int want = n > 0 && span <= (uint64_t)factors[f] * n;
-                        assert_int_equal(a->vox_off[s + 1] - a->vox_off[s], want ? span : n);
-                        if (n > 0 && a->run_off[s + 1] - a->run_off[s] > 1)
-                            dense += (uint64_t)want;
                         scan_unpack(sp, s, u0);
                         scan_unpack(a, s, u1);
-                        if (memcmp(u0, u1, (size_t)a->ni * (size_t)a->vbytes) != 0) {
-                            fprintf(stderr, "%s scene %d axis %d scanline %zu: factor %d unpacks differently\n",
-                                    sets[d], scene, c, s, factors[f]);
+                        if (memcmp(u0, u1, (size_t)a->ni * (size_t)vb) != 0) {
+                            fprintf(stderr, "%s scene %d axis %d scanline %zu: merge gap %d unpacks differently\n",
+                                    sets[d], scene, c, s, gaps[f]);
                             fail();
                         }
-                        if (want) {   /* the dense span is the unpacked scanline */
-                            const uint8_t *v = a->vox + (size_t)a->vox_off[s] * (size_t)a->vbytes;
-                            assert_memory_equal(v, u1 + (size_t)a->scan_lo[s] * (size_t)a->vbytes,
-                                                (size_t)span * (size_t)a->vbytes);
+                        const uint32_t r0 = a->run_off[s], r1 = a->run_off[s + 1];
+                        nonempty += r1 > r0;
+                        if (r1 > r0) {
+                            assert_int_equal(a->runs[2 * r0], a->scan_lo[s]);
+                            assert_int_equal(a->runs[2 * (r1 - 1)] + a->runs[2 * (r1 - 1) + 1], a->scan_hi[s]);
+                        }
+                        for (uint32_t r = r0; r < r1; r++) {
+                            const int start = a->runs[2 * r], end = start + a->runs[2 * r + 1];
+                            assert_true(end > start);
+                            assert_true(u1[(size_t)start * vb + op] != 0 && u1[(size_t)(end - 1) * vb + op] != 0);
+                            if (r > r0)
+                                assert_true(start - (a->runs[2 * (r - 1)] + a->runs[2 * (r - 1) + 1]) >= gaps[f]);
+                            for (int i = start, z = 0; i < end; i++) {
+                                z = u1[(size_t)i * vb + op] ? 0 : z + 1;
+                                assert_true(z < gaps[f]);
+                            }
                         }
                     }
-                    assert_int_equal(a->ndense, dense);
+                    if (f == 2)   /* one run a scanline */
+                        assert_int_equal(a->nruns, nonempty);
                 }
                 free(u0);
                 free(u1);
             }
-            if (d == 0 && scene == 0) {   /* the MRI head: almost every scanline of several runs dense (97%) */
-                const sw_rle_axis *a = &enc[1].axis[2];
-                uint64_t multi = 0;
-                for (size_t s = 0; s < (size_t)a->nj * (size_t)a->nk; s++)
-                    multi += a->run_off[s + 1] - a->run_off[s] > 1;
-                fprintf(stderr, "mri-brain-128 axis z: %llu of %llu scanlines of several runs dense, stored %.3f x\n",
-                        (unsigned long long)a->ndense, (unsigned long long)multi, (double)a->nstored / (double)a->nvox);
-                assert_true(a->ndense * 100 >= multi * 95);
-                assert_true(a->nstored > a->nvox);
+            if (scene == 0 && d < 2) {
+                /* the MRI head and the CT phantom at the default: the runs a
+                 * pair walks cut to a fraction of the non-transparent ones
+                 * (MRI: most gaps are short), for a small share of zeros
+                 * (the phantom's hollow scanlines: a fifth of what one run a
+                 * scanline stores) */
+                const sw_rle_axis *a = &enc[1].axis[2], *one = &enc[2].axis[2];
+                fprintf(stderr, "%s axis z, merge gap %d: %llu runs stored of %llu (one a scanline: %llu), voxels %.3f x "
+                        "(one run a scanline: %.3f x)\n", sets[d], SW_RLE_MERGE_GAP, (unsigned long long)a->nruns,
+                        (unsigned long long)a->nvruns, (unsigned long long)one->nruns,
+                        (double)a->nstored / (double)a->nvox, (double)one->nstored / (double)one->nvox);
+                assert_true(a->nstored < 2 * a->nvox);
+                if (d == 0)
+                    assert_true(a->nruns * 2 < a->nvruns);
+                else
+                    assert_true(a->nstored * 5 < one->nstored);
             }
             for (int f = 1; f < 3; f++)
                 if (memcmp(img[0], img[f], 96 * 96 * 4 * sizeof(float)) != 0) {
-                    fprintf(stderr, "%s scene %d: factor %d renders different bits than all-sparse\n", sets[d], scene,
-                            factors[f]);
+                    fprintf(stderr, "%s scene %d: merge gap %d renders different bits than merge gap 1\n", sets[d],
+                            scene, gaps[f]);
                     fail();
                 }
             for (int f = 0; f < 3; f++) {
