@@ -64,6 +64,8 @@ static const sw_dataset_entry catalog[] = {
       NULL, SW_DS_HARD, 1, { 0, 0, 0 }, SW_VOX_U8, 1 },
     { "noise-N", "hard case: uniform random voxels (fixed seed)", "generated", NULL, "noise",
       NULL, SW_DS_HARD, 1, { 0, 0, 0 }, SW_VOX_U8, 1 },
+    { "shell-N", "sparse case: 3 nested thin shells, empty between them (CT-like)", "generated", NULL,
+      "shell", NULL, SW_DS_HARD, 1, { 0, 0, 0 }, SW_VOX_U8, 1 },
 };
 
 size_t sw_dataset_count(void)
@@ -386,7 +388,7 @@ static int generate(const sw_dataset_entry *e, const int dim[3], sw_volume *out,
         int (*fn)(sw_volume *, const int *, sw_error *);
     } gens[] = {
         { "empty", sw_gen_empty }, { "solid", sw_gen_solid }, { "voxel", sw_gen_voxel },
-        { "checker", sw_gen_checker }, { "slab", sw_gen_slab },
+        { "checker", sw_gen_checker }, { "slab", sw_gen_slab }, { "shell", sw_gen_shell },
     };
     if (!strcmp(e->path, "noise"))
         return sw_gen_noise(out, dim, SW_GEN_NOISE_SEED, err);

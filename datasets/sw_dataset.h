@@ -118,6 +118,13 @@ int sw_gen_checker(sw_volume *out, const int dim[3], sw_error *err);
 /* A plane z = dim[2]/2 .. +thickness-1 of SW_GEN_ON, thickness
  * max(1, min(3, dim[2])). Faces opaque, interior transparent. */
 int sw_gen_slab(sw_volume *out, const int dim[3], sw_error *err);
+/* Three nested ellipsoidal shells (radii 0.92, 0.64, 0.36 of the grid's
+ * inscribed ellipsoid), walls 2 voxels thick along the shortest axis, empty
+ * between them: the outer two of values 16 and 20 (translucent under the
+ * default ramps), the inner one SW_GEN_ON (opaque). CT-like thin walls and
+ * empty interiors, all visible: most scanlines hold a few short runs far
+ * apart (the sparse case of the run-length encoding). */
+int sw_gen_shell(sw_volume *out, const int dim[3], sw_error *err);
 /* Uniform random U8 from a deterministic generator (splitmix64, `seed`). */
 int sw_gen_noise(sw_volume *out, const int dim[3], uint64_t seed, sw_error *err);
 

@@ -21,7 +21,7 @@ static void usage(FILE *f)
             "info   load a catalog volume or a file (.den, .nii[.gz], .mhd, .nhdr, .nrrd,\n"
             "       a directory or printf pattern of 2D slices) and describe it\n\n"
             "Parametric names: phantom-ct-N, empty-N, solid-N, voxel-N, checker-N, slab-N,\n"
-            "noise-N, where N is a size (64) or XxYxZ (64x64x3).\n");
+            "noise-N, shell-N, where N is a size (64) or XxYxZ (64x64x3).\n");
 }
 
 static int print_entry(const sw_dataset_entry *e, void *ctx)

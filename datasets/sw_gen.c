@@ -186,6 +186,51 @@ int sw_gen_slab(sw_volume *out, const int dim[3], sw_error *err)
     return 0;
 }
 
+/* Nested shells: ellipsoidal radius (1 on the inscribed ellipsoid of the
+ * grid, voxel centres as in centre()) and the shells' radii; a voxel is on a
+ * shell when it lies within half the wall thickness of its radius, measured
+ * in voxels along the grid's shortest axis. */
+static const double shell_radius[] = { 0.92, 0.64, 0.36 };
+/* Their values: under the default ramps (opacity 1 from scalar 24, from
+ * gradient 20; a wall voxel's gradient is about half its value) the outer
+ * two walls are translucent (about 0.13 and 0.28 a voxel), the inner one
+ * opaque, so a view sees all three. */
+static const uint8_t shell_value[] = { 16, 20, SW_GEN_ON };
+#define SW_SHELL_WALL 2.0
+
+int sw_gen_shell(sw_volume *out, const int dim[3], sw_error *err)
+{
+    if (alloc_u8(out, dim, err) != 0)
+        return -1;
+    uint8_t *d = out->data;
+    const int hmin = SW_MIN(dim[0], SW_MIN(dim[1], dim[2]));
+    const double half = 0.5 * SW_SHELL_WALL / (0.5 * hmin);   /* half a wall in radius units */
+    size_t i = 0;
+    for (int z = 0; z < dim[2]; z++) {
+        const double pz = centre(z, dim[2]);
+        for (int y = 0; y < dim[1]; y++) {
+            const double py = centre(y, dim[1]);
+            for (int x = 0; x < dim[0]; x++, i++) {
+                const double px = centre(x, dim[0]);
+                const double rho = sqrt(px * px + py * py + pz * pz);
+                uint8_t v = 0;
+                for (size_t k = 0; k < SW_ARRAY_LEN(shell_radius); k++)
+                    if (fabs(rho - shell_radius[k]) <= half)
+                        v = shell_value[k];
+                d[i] = v;
+            }
+        }
+    }
+    char name[64];
+    dims_name(name, sizeof name, "shell", dim);
+    char what[96];
+    snprintf(what, sizeof what, "3 nested ellipsoidal shells, %g-voxel walls of %d, %d, %d at radii %.2f, %.2f, %.2f",
+             SW_SHELL_WALL, shell_value[0], shell_value[1], shell_value[2], shell_radius[0], shell_radius[1],
+             shell_radius[2]);
+    finish(out, name, what);
+    return 0;
+}
+
 static uint64_t splitmix64(uint64_t *s)
 {
     uint64_t z = (*s += 0x9e3779b97f4a7c15ULL);

@@ -2,7 +2,15 @@
  * shearbench compare volpack: the same volume, transfer function, shading,
  * depth cueing and views rendered by VolPack (linked as a library, Debian's
  * libvolpack1-dev) and by shearbench's serial renderer, in one process;
- * ms/frame of both, their ratio, and PSNR between the images per view.
+ * ms/frame of both, their ratio, and PSNR between the images per view. A
+ * view where the two agree to less than --explain-below dB (default
+ * SW_COMPARE_EXPLAIN_DB) is explained: each renderer's PSNR against the
+ * reference ray caster (kernels/sw_raycast.h: the ground truth of
+ * `shearbench accuracy`, step 0.25, min voxel opacity 0, no early
+ * termination), so a low PSNR says which of the two is nearer the truth.
+ * The reference classifies as shearbench does (sw_classify.h), so where the
+ * two renderers classify differently (VolPack gives the voxels of the
+ * volume's faces gradient 0) it sides with shearbench's classification.
  */
 #include <math.h>
 #include <stddef.h>
@@ -18,10 +26,16 @@
 #include "sw_dataset.h"
 #include "sw_image.h"
 #include "sw_opts.h"
+#include "sw_raycast.h"
 #include "sw_render.h"
 #include "sw_run.h"
 
-#define MAX_DATASETS 8
+#define MAX_DATASETS 16
+/* Views whose PSNR against VolPack is below this are explained by both
+ * renderers' error against the reference ray caster (--explain-below). */
+#define SW_COMPARE_EXPLAIN_DB 35.0
+/* The reference's sample step in voxels (as `shearbench accuracy`). */
+#define SW_COMPARE_REF_STEP 0.25
 
 typedef struct vp_voxel {   /* VolPack's example RawVoxel layout */
     short normal;
@@ -166,12 +180,63 @@ static void ours_to_image(const sw_renderer *r, sw_image *img)
         }
 }
 
+/* A view explained: PSNR of each image against the reference ray caster. */
+typedef struct cmp_view {
+    int frame;
+    double psnr;                  /* shearbench vs VolPack */
+    double vp_truth, sb_truth;
+} cmp_view;
+
 typedef struct cmp_row {
     char name[128];
     int dim[3], w, h, frames;
     double vp_ms, sw_ms, psnr_min, psnr_med;
-    double vp_cpu_ms, sw_cpu_ms;   /* thread CPU time: less disturbed by other load */
+    double vp_ms_lo, vp_ms_hi, sw_ms_lo, sw_ms_hi;   /* quartiles of the per-frame times */
+    double ratio_lo, ratio_hi;    /* quartiles of the per-frame ratios */
+    double vp_cpu_ms, sw_cpu_ms;  /* thread CPU time: less disturbed by other load */
+    cmp_view *views;              /* views below --explain-below (nviews) */
+    int nviews;
 } cmp_row;
+
+/* The reference ray caster, set up on first use (most runs need none). */
+typedef struct cmp_ref {
+    sw_raycast rc;
+    int ready;
+    sw_image img;
+} cmp_ref;
+
+static int ref_psnr(cmp_ref *ref, const sw_volume *vol, const sw_render_opts *ro, const sw_view *view,
+                    const sw_image *vp, const sw_image *sb, cmp_view *out, sw_error *err)
+{
+    if (!ref->ready) {
+        sw_render_opts truth = *ro;
+        truth.min_voxel_opacity = 0;
+        if (sw_raycast_init(&ref->rc, vol, &truth, err) != 0)
+            return sw_error_prefix(err, "reference ray caster");
+        if (sw_image_alloc(&ref->img, ro->image_w, ro->image_h, err) != 0) {
+            sw_raycast_free(&ref->rc);
+            return -1;
+        }
+        ref->ready = 1;
+    }
+    sw_image_diff dv, ds;
+    if (sw_raycast_render(&ref->rc, view, SW_COMPARE_REF_STEP, ref->img.rgba, err) != 0 ||
+        sw_image_compare(&ref->img, vp, 4.0 / 255.0, &dv, err) != 0 ||
+        sw_image_compare(&ref->img, sb, 4.0 / 255.0, &ds, err) != 0)
+        return sw_error_prefix(err, "reference ray caster");
+    out->vp_truth = dv.psnr_db;
+    out->sb_truth = ds.psnr_db;
+    return 0;
+}
+
+static void ref_free(cmp_ref *ref)
+{
+    if (!ref->ready)
+        return;
+    sw_raycast_free(&ref->rc);
+    sw_image_free(&ref->img);
+    ref->ready = 0;
+}
 
 static uint64_t thread_cpu_ns(void)
 {
@@ -180,8 +245,8 @@ static uint64_t thread_cpu_ns(void)
     return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
 }
 
-static int compare_one(const char *dataset, const sw_opts *o, int image_auto, int save_images, cmp_row *row,
-                       sw_error *err)
+static int compare_one(const char *dataset, const sw_opts *o, int image_auto, int save_images, double explain_db,
+                       cmp_row *row, sw_error *err)
 {
     sw_volume vol;
     if (sw_dataset_load(dataset, &vol, err) != 0)
@@ -225,6 +290,8 @@ static int compare_one(const char *dataset, const sw_opts *o, int image_auto, in
         goto out;
     }
     sw_view view;
+    cmp_ref ref;
+    memset(&ref, 0, sizeof ref);
     /* one warm-up frame each */
     if (vp_render(&vp, &o->view, err) || sw_render_begin_frame(&r, &o->view, err))
         goto out_free;
@@ -249,6 +316,19 @@ static int compare_one(const char *dataset, const sw_opts *o, int image_auto, in
         if (sw_image_compare(&a, &b, 4.0 / 255.0, &d, err))
             goto out_free;
         ps[n] = isinf(d.psnr_db) ? 999.0 : d.psnr_db;
+        if (ps[n] < explain_db) {   /* who is nearer the truth (after the timed part) */
+            cmp_view *nv = realloc(row->views, (size_t)(row->nviews + 1) * sizeof *nv);
+            if (!nv) {
+                sw_error_set(err, "out of memory");
+                goto out_free;
+            }
+            row->views = nv;
+            cmp_view *cv_ = &row->views[row->nviews++];
+            cv_->frame = n;
+            cv_->psnr = ps[n];
+            if (ref_psnr(&ref, &vol, &ro, &view, &a, &b, cv_, err) != 0)
+                goto out_free;
+        }
         if (save_images && n == 0) {
             char path[256];
             snprintf(path, sizeof path, "compare-%s-volpack.png", vol.name);
@@ -259,12 +339,21 @@ static int compare_one(const char *dataset, const sw_opts *o, int image_auto, in
     }
     row->vp_ms = sw_median(tv, o->frames);
     row->sw_ms = sw_median(ts, o->frames);
+    row->vp_ms_lo = sw_quantile(tv, o->frames, 0.25);
+    row->vp_ms_hi = sw_quantile(tv, o->frames, 0.75);
+    row->sw_ms_lo = sw_quantile(ts, o->frames, 0.25);
+    row->sw_ms_hi = sw_quantile(ts, o->frames, 0.75);
+    row->vp_cpu_ms = sw_median(cv, o->frames);
+    for (int n = 0; n < o->frames; n++)   /* per-frame ratios, paired (cv is done with) */
+        cv[n] = ts[n] / tv[n];
+    row->ratio_lo = sw_quantile(cv, o->frames, 0.25);
+    row->ratio_hi = sw_quantile(cv, o->frames, 0.75);
     row->psnr_min = sw_quantile(ps, o->frames, 0);
     row->psnr_med = sw_median(ps, o->frames);
-    row->vp_cpu_ms = sw_median(cv, o->frames);
     row->sw_cpu_ms = sw_median(cs, o->frames);
     rc = 0;
 out_free:
+    ref_free(&ref);
     free(tv); free(ts); free(ps); free(cv); free(cs);
 out:
     sw_image_free(&a);
@@ -273,6 +362,11 @@ out:
     sw_renderer_free(&r);
     vp_free(&vp);
     sw_volume_free(&vol);
+    if (rc != 0) {
+        free(row->views);
+        row->views = NULL;
+        row->nviews = 0;
+    }
     return rc;
 }
 
@@ -282,7 +376,8 @@ int sw_cmd_compare(int argc, char **argv)
     sw_error err = { { 0 }, 0 };
     const char *datasets[MAX_DATASETS];
     int nds = 0, bench = 0, save = 0, image_auto = 1;
-    /* our own flags first: --bench, --save-images, repeated --dataset */
+    double explain_db = SW_COMPARE_EXPLAIN_DB;
+    /* our own flags first: --bench, --save-images, --explain-below, repeated --dataset */
     char **rest = calloc((size_t)argc + 1, sizeof *rest);
     if (!rest)
         return 1;
@@ -301,6 +396,15 @@ int sw_cmd_compare(int argc, char **argv)
             bench = 1;
         else if (!strcmp(argv[i], "--save-images"))
             save = 1;
+        else if (!strcmp(argv[i], "--explain-below") && i + 1 < argc) {
+            char *end;
+            explain_db = strtod(argv[++i], &end);
+            if (*end || end == argv[i] || !(explain_db >= 0 && explain_db < 1000)) {
+                free(rest);
+                sw_error_usage(&err, "--explain-below: '%s' is not a PSNR in dB (0..999; 0: no explanation)", argv[i]);
+                return sw_cmd_fail("compare", &err);
+            }
+        }
         else if (!strcmp(argv[i], "--dataset") && i + 1 < argc) {
             if (nds >= MAX_DATASETS) {
                 free(rest);
@@ -321,40 +425,77 @@ int sw_cmd_compare(int argc, char **argv)
     int rc = sw_opts_parse(&o, groups, nr, rest, NULL, &err);
     free(rest);
     if (rc == 1) {
-        sw_opts_usage("compare volpack", groups, "[--dataset NAME]... [--bench] [--save-images] [options]",
+        sw_opts_usage("compare volpack", groups,
+                      "[--dataset NAME]... [--bench] [--explain-below DB] [--save-images] [options]",
                       "Renders the same views with VolPack (libvolpack1-dev, linked in) and with\n"
-                      "shearbench's serial renderer: same classification, shading and depth cueing.\n"
-                      "Prints ms/frame of both (medians, one warm-up frame), their ratio, and the\n"
-                      "PSNR between the images. Image size defaults to twice the largest dimension.\n"
-                      "  --bench        the benchmark of `make bench-serial` (use with --frames 60 --step 3)\n"
-                      "  --save-images  write compare-NAME-volpack.png and -shearbench.png of frame 0");
+                      "shearbench's serial renderer: same transfer function, shading and depth cueing.\n"
+                      "Prints ms/frame of both (medians and quartiles, one warm-up frame), their\n"
+                      "ratio, and the PSNR between the images. Image size defaults to twice the\n"
+                      "largest dimension. Views where the two differ (PSNR below --explain-below)\n"
+                      "are explained: both images' PSNR against the reference ray caster (step 0.25,\n"
+                      "min voxel opacity 0, as `shearbench accuracy`), so the table says which of the\n"
+                      "two is nearer the truth.\n"
+                      "  --bench             the benchmark of `make bench-serial` (with --frames 60 --step 3)\n"
+                      "  --explain-below DB  explain views below DB dB (default 35; 0: none)\n"
+                      "  --save-images       write compare-NAME-volpack.png and -shearbench.png of frame 0");
         return 0;
     }
     if (rc < 0)
         return sw_cmd_fail("compare", &err);
     if (nds == 0)
         datasets[nds++] = o.dataset;
-    printf("%-16s %-13s %-9s %6s %12s %14s %7s | %9s %9s %7s | %8s %8s\n", "dataset", "dims", "image",
-           "frames", "volpack ms", "shearbench ms", "ratio", "vp cpu", "sb cpu", "ratio", "PSNR min",
-           "PSNR med");
+    printf("%-16s %-13s %-9s %6s | %-20s | %-20s | %-19s | %6s | %8s %8s\n", "dataset", "dims", "image",
+           "frames", "volpack ms (q1-q3)", "shearbench ms (q1-q3)", "ratio (q1-q3)", "cpu", "PSNR min", "PSNR med");
     int status = 0;
+    cmp_row rows[MAX_DATASETS];
+    int nrows = 0;
     for (int d = 0; d < nds; d++) {
-        cmp_row row;
-        if (compare_one(datasets[d], &o, image_auto, save, &row, &err) != 0) {
+        cmp_row *row = &rows[nrows];
+        if (compare_one(datasets[d], &o, image_auto, save, explain_db, row, &err) != 0) {
             status = sw_cmd_fail("compare", &err);
             break;
         }
-        char dims[32], img[32];
-        snprintf(dims, sizeof dims, "%dx%dx%d", row.dim[0], row.dim[1], row.dim[2]);
-        snprintf(img, sizeof img, "%dx%d", row.w, row.h);
-        printf("%-16s %-13s %-9s %6d %12.3f %14.3f %7.3f | %9.3f %9.3f %7.3f | %8.2f %8.2f\n", row.name, dims,
-               img, row.frames, row.vp_ms, row.sw_ms, row.sw_ms / row.vp_ms, row.vp_cpu_ms, row.sw_cpu_ms,
-               row.sw_cpu_ms / row.vp_cpu_ms, row.psnr_min, row.psnr_med);
+        nrows++;
+        char dims[32], img[32], vps[48], sbs[48], rts[48];
+        snprintf(dims, sizeof dims, "%dx%dx%d", row->dim[0], row->dim[1], row->dim[2]);
+        snprintf(img, sizeof img, "%dx%d", row->w, row->h);
+        snprintf(vps, sizeof vps, "%.3f (%.3f-%.3f)", row->vp_ms, row->vp_ms_lo, row->vp_ms_hi);
+        snprintf(sbs, sizeof sbs, "%.3f (%.3f-%.3f)", row->sw_ms, row->sw_ms_lo, row->sw_ms_hi);
+        snprintf(rts, sizeof rts, "%.3f (%.3f-%.3f)", row->sw_ms / row->vp_ms, row->ratio_lo, row->ratio_hi);
+        printf("%-16s %-13s %-9s %6d | %-20s | %-20s | %-19s | %6.3f | %8.2f %8.2f\n", row->name, dims, img,
+               row->frames, vps, sbs, rts, row->sw_cpu_ms / row->vp_cpu_ms, row->psnr_min, row->psnr_med);
         fflush(stdout);
     }
+    if (!status)
+        printf("(ms: medians of the per-frame times of VolPack and shearbench rendered side by side, frame by\n"
+               " frame, one warm-up frame each; ratio = shearbench / VolPack of the medians, in brackets the\n"
+               " quartiles of the per-frame ratios; cpu = the same ratio of thread CPU times)\n");
+    int nexp = 0;
+    for (int d = 0; d < nrows; d++)
+        nexp += rows[d].nviews;
+    if (nexp > 0) {
+        printf("\nViews below %g dB against VolPack, and each image's PSNR against the reference ray caster\n"
+               "(step %g, min voxel opacity 0, no early ray termination):\n", explain_db, SW_COMPARE_REF_STEP);
+        printf("%-16s %5s %9s %11s %11s %11s   %s\n", "dataset", "frame", "view", "SB vs VP dB", "VP vs ref",
+               "SB vs ref", "nearer the reference");
+        for (int d = 0; d < nrows; d++)
+            for (int k = 0; k < rows[d].nviews; k++) {
+                const cmp_view *v = &rows[d].views[k];
+                char ang[32];
+                snprintf(ang, sizeof ang, "%+.0f deg", o.step * v->frame);
+                const double dt = v->sb_truth - v->vp_truth;
+                printf("%-16s %5d %9s %11.2f %11.2f %11.2f   %s\n", rows[d].name, v->frame, ang, v->psnr, v->vp_truth,
+                       v->sb_truth,
+                       fabs(dt) < 0.05 ? "neither (within 0.05 dB)"
+                       : dt > 0        ? "shearbench"
+                                       : "VolPack");
+            }
+        printf("(view: the rotation about the vertical axis after the start view %s)\n", o.view_spec);
+    }
     if (bench && !status)
-        printf("(ratio = shearbench / VolPack, medians of per-frame wall and thread-CPU times measured\n"
-               " side by side, one warm-up frame each; target <= 0.67 with PSNR >= 30 dB)\n");
+        printf("(goal: ratio <= 0.6 with PSNR min >= 30 dB, or shearbench nearer the truth where lower)\n");
+    for (int d = 0; d < nrows; d++)
+        free(rows[d].views);
     return status;
 }
 

@@ -9,7 +9,10 @@
 
 #include "sw_test.h"
 
+#include <fcntl.h>
+
 #include "sw_commands.h"
+#include "sw_compare.h"
 #include "sw_dataset.h"
 #include "sw_image.h"
 #include "sw_raycast.h"
@@ -248,6 +251,117 @@ static void test_diff(void **state)
     assert_int_equal(rm_tree(dir), 0);
 }
 
+/* Runs `compare` with argv, its stdout into buf. */
+static int compare_captured(char **argv, int argc, char *buf, size_t cap)
+{
+    char path[] = "/tmp/sw-cmpout-XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    fflush(stdout);
+    int saved = dup(1);
+    assert_true(saved >= 0);
+    assert_true(dup2(fd, 1) >= 0);
+    int rc = sw_cmd_compare(argc, argv);
+    fflush(stdout);
+    assert_true(dup2(saved, 1) >= 0);
+    close(saved);
+    assert_true(lseek(fd, 0, SEEK_SET) == 0);
+    ssize_t n = read(fd, buf, cap - 1);
+    assert_true(n >= 0);
+    buf[n] = 0;
+    close(fd);
+    unlink(path);
+    return rc;
+}
+
+/* compare volpack explains the views below --explain-below: each image's
+ * PSNR against the reference ray caster, as computed here independently
+ * for frame 0 (VolPack's 8-bit image, shearbench's rounded to 8 bits as the
+ * command compares them, the ray caster at step 0.25 and min voxel opacity
+ * 0), and which of the two is nearer; none with --explain-below 0. */
+static void test_compare_explains(void **state)
+{
+    (void)state;
+    static char buf[1 << 16];
+    char *argv[] = { "compare", "volpack", "--dataset", "phantom-ct-24", "--size", "48", "--frames", "2",
+                     "--step", "30", "--explain-below", "99", NULL };
+    assert_int_equal(compare_captured(argv, (int)SW_ARRAY_LEN(argv) - 1, buf, sizeof buf), 0);
+    const char *sec = strstr(buf, "Views below 99 dB against VolPack");
+    assert_non_null(sec);
+    double got[2][3];
+    int frames = 0;
+    for (const char *p = strstr(sec, "\nphantom-ct-24"); p; p = strstr(p + 1, "\nphantom-ct-24")) {
+        int fr;
+        double deg;
+        char verdict[32];
+        assert_int_equal(sscanf(p + 1, "phantom-ct-24 %d %lf deg %lf %lf %lf %31s", &fr, &deg, &got[frames][0],
+                                &got[frames][1], &got[frames][2], verdict), 6);
+        assert_int_equal(fr, frames);
+        assert_true(fabs(deg - 30.0 * fr) < 1e-9);
+        const double dt = got[frames][2] - got[frames][1];
+        assert_string_equal(verdict, fabs(dt) < 0.05 ? "neither" : dt > 0 ? "shearbench" : "VolPack");
+        frames++;
+    }
+    assert_int_equal(frames, 2);
+
+    sw_volume vol;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_dataset_load("phantom-ct-24", &vol, &err), 0);
+    sw_render_opts ro;
+    sw_render_opts_default(&ro);
+    ro.image_w = ro.image_h = 48;
+    sw_view view;
+    assert_int_equal(sw_view_parse(&view, "130,-15", &err), 0);
+    sw_image vp = SW_IMAGE_INIT, sb = SW_IMAGE_INIT, ref = SW_IMAGE_INIT;
+    assert_int_equal(sw_image_alloc(&vp, 48, 48, &err), 0);
+    assert_int_equal(sw_image_alloc(&sb, 48, 48, &err), 0);
+    assert_int_equal(sw_image_alloc(&ref, 48, 48, &err), 0);
+    sw_compare_vp *v = sw_compare_vp_new(&vol, &ro, &err);
+    assert_non_null(v);
+    assert_int_equal(sw_compare_vp_render(v, &view, &vp, &err), 0);
+    sw_compare_vp_free(v);
+    sw_renderer r;
+    sw_scratch s;
+    assert_int_equal(sw_renderer_init(&r, &vol, &ro, &err), 0);
+    assert_int_equal(sw_scratch_init(&s, &r, &err), 0);
+    assert_int_equal(sw_render_begin_frame(&r, &view, &err), 0);
+    sw_render_frame_serial(&r, &s);
+    for (int i = 0; i < 48 * 48; i++) {
+        float g = r.final[4 * i];
+        g = g < 0 ? 0 : g > 1 ? 1 : g;
+        g = floorf(g * 255.0f + 0.5f) / 255.0f;
+        sb.rgba[4 * i] = sb.rgba[4 * i + 1] = sb.rgba[4 * i + 2] = g;
+        sb.rgba[4 * i + 3] = 1;
+    }
+    sw_scratch_free(&s);
+    sw_renderer_free(&r);
+    sw_render_opts truth = ro;
+    truth.min_voxel_opacity = 0;
+    sw_raycast rc;
+    assert_int_equal(sw_raycast_init(&rc, &vol, &truth, &err), 0);
+    assert_int_equal(sw_raycast_render(&rc, &view, 0.25, ref.rgba, &err), 0);
+    sw_raycast_free(&rc);
+    sw_image_diff dvs, dv, ds;
+    assert_int_equal(sw_image_compare(&vp, &sb, 4.0 / 255.0, &dvs, &err), 0);
+    assert_int_equal(sw_image_compare(&ref, &vp, 4.0 / 255.0, &dv, &err), 0);
+    assert_int_equal(sw_image_compare(&ref, &sb, 4.0 / 255.0, &ds, &err), 0);
+    assert_true(fabs(got[0][0] - dvs.psnr_db) < 0.006);
+    assert_true(fabs(got[0][1] - dv.psnr_db) < 0.006);
+    assert_true(fabs(got[0][2] - ds.psnr_db) < 0.006);
+    assert_true(dv.psnr_db > 10 && dv.psnr_db < 80 && ds.psnr_db > 10 && ds.psnr_db < 80);
+    sw_image_free(&vp);
+    sw_image_free(&sb);
+    sw_image_free(&ref);
+    sw_volume_free(&vol);
+
+    char *none[] = { "compare", "volpack", "--dataset", "phantom-ct-24", "--size", "48", "--frames", "2",
+                     "--explain-below", "0", NULL };
+    assert_int_equal(compare_captured(none, (int)SW_ARRAY_LEN(none) - 1, buf, sizeof buf), 0);
+    assert_null(strstr(buf, "Views below"));
+    assert_non_null(strstr(buf, "phantom-ct-24"));
+    char *bad[] = { "compare", "volpack", "--explain-below", "loud", NULL };
+    assert_int_equal(sw_cmd_compare(4, bad), 2);
+}
 
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_axis_aligned_agree),
@@ -255,6 +369,7 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_step_correction),
     cmocka_unit_test(test_command),
     cmocka_unit_test(test_diff),
+    cmocka_unit_test(test_compare_explains),
 };
 
 SW_TEST_MAIN("accuracy", tests)

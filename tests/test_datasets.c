@@ -501,6 +501,38 @@ static void test_hard_cases(void **state)
     assert_true(transparent(&v, 5, 5, 9));
     sw_volume_free(&v);
 
+    /* shell: along the x axis through the centre, three 2-voxel walls of
+     * 16, 20 and 200 (outside in), empty between them and at the centre;
+     * the same along y and z (a sphere in a cube); translucent, translucent,
+     * opaque walls under the default ramps */
+    assert_int_equal(sw_dataset_load("shell-64", &v, &err), 0);
+    for (int a = 0; a < 3; a++) {
+        int walls = 0, last = 0, seen[3] = { 0, 0, 0 };
+        for (int i = 0; i < 64; i++) {
+            const int q[3] = { a == 0 ? i : 32, a == 1 ? i : 32, a == 2 ? i : 32 };
+            const int val = u8at(&v, q[0], q[1], q[2]);
+            assert_true(val == 0 || val == 16 || val == 20 || val == SW_GEN_ON);
+            walls += val != 0 && last == 0;
+            seen[0] += val == 16;
+            seen[1] += val == 20;
+            seen[2] += val == SW_GEN_ON;
+            last = val;
+        }
+        assert_int_equal(walls, 6);   /* three shells, crossed twice */
+        for (int k = 0; k < 3; k++)
+            assert_true(seen[k] >= 2 * 2 && seen[k] <= 2 * 3);
+    }
+    assert_int_equal(u8at(&v, 32, 32, 32), 0);
+    {
+        int outer = 0;   /* the outer wall on the +x axis: translucent, not transparent */
+        while (u8at(&v, 63 - outer, 32, 32) == 0)
+            outer++;
+        assert_int_equal(u8at(&v, 63 - outer, 32, 32), 16);
+        assert_false(transparent(&v, 63 - outer, 32, 32));
+        assert_false(opaque(&v, 63 - outer, 32, 32));
+    }
+    sw_volume_free(&v);
+
     sw_volume w;
     assert_int_equal(sw_dataset_load("noise-32", &v, &err), 0);
     assert_int_equal(sw_dataset_load("noise-32", &w, &err), 0);
