@@ -145,11 +145,11 @@ static inline unsigned sw_vi_bits(sw_vi m)
 }
 
 #if defined(__AVX2__)
-/* Lanes 1..7 of a, lane 0 of b. */
-static inline __m256 sw_shift1(__m256 a, __m256 b)
+/* Lane 7 of a, lanes 0..6 of b. */
+static inline __m256 sw_shift1r(__m256 a, __m256 b)
 {
     return _mm256_castsi256_ps(
-        _mm256_alignr_epi8(_mm256_castps_si256(_mm256_permute2f128_ps(a, b, 0x21)), _mm256_castps_si256(a), 4));
+        _mm256_alignr_epi8(_mm256_castps_si256(b), _mm256_castps_si256(_mm256_permute2f128_ps(a, b, 0x21)), 12));
 }
 #endif
 
@@ -320,9 +320,10 @@ static inline __attribute__((always_inline)) __m256i SW_RAW8(const uint8_t *src)
 
 /* Opacity and premultiplied colour of voxels p .. p + 7 from their raw
  * lanes v (SW_RAW8), eight lanes of the scalar decode's arithmetic: the
- * opacity as r->opac[q]'s own expression (float)q / 255.0f (sw_render.c)
- * lane by lane instead of a table gather (make check-fp compares it with
- * the scalar loop's table reads), the colour through a table gather. With
+ * opacity as r->opac[q]'s own expression (float)q * SW_OPAC_SCALE
+ * (sw_render.c) lane by lane instead of a table gather (make check-fp
+ * compares it with the scalar loop's table reads), the colour through a
+ * table gather. With
  * `masked`, lanes outside `live` must be zero in v (they convert to zero
  * opacity and colour: entry 0 of the table times 0) and their depth-cue
  * factors are not read (p may be -1 or reach past the scanline there). */
@@ -335,11 +336,12 @@ static inline __attribute__((always_inline)) void SW_CVT8(const sw_renderer *r, 
     (void)masked;
 #if SW_SHADED
     const float *const ctab = r->shade + 3 * SW_NORMAL_COUNT;
-    const __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(v, 16)), _mm256_set1_ps(255.0f));
+    const __m256 al = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srli_epi32(v, 16)), _mm256_set1_ps(SW_OPAC_SCALE));
     const __m256i ci = _mm256_and_si256(v, _mm256_set1_epi32(0xffff));
 #else
     const float *const ctab = r->ctab;
-    const __m256 al = _mm256_div_ps(_mm256_cvtepi32_ps(_mm256_and_si256(v, _mm256_set1_epi32(0xff))), _mm256_set1_ps(255.0f));
+    const __m256 al = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(v, _mm256_set1_epi32(0xff))),
+                                    _mm256_set1_ps(SW_OPAC_SCALE));
     const __m256i ci = _mm256_mullo_epi32(_mm256_srli_epi32(v, 8), _mm256_set1_epi32(3));
 #endif
     const __m256 col = _mm256_i32gather_ps(ctab, ci, 4);
@@ -552,8 +554,8 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
                 uint32_t nvox = 0;
 #if SW_DIRECT
-                /* both scanlines read into registers (SW_RD), the next eight
-                 * voxels kept for the next vector (kx: their first) */
+                /* both scanlines read into registers (SW_RD), each vector's
+                 * eight voxels kept for the next vector (kx: their first) */
                 sw_rdcur dr[2];
                 int kx[2] = { INT_MIN, INT_MIN };
                 __m256 ka[2] = { _mm256_setzero_ps(), _mm256_setzero_ps() }, kc[2] = { _mm256_setzero_ps(), _mm256_setzero_ps() };
@@ -632,21 +634,25 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 #if SW_DIRECT
                             sw_vf P[2], Q[2], PC[2], QC[2];
                             for (int h = 0; h < 2; h++) {
-                                __m256 pa_, pc_, na_v, nc_v;
-                                if (kx[h] == X - 1) {
-                                    pa_ = ka[h];
-                                    pc_ = kc[h];
+                                /* Q: voxels X .. X + 7; P: X - 1 .. X + 6, lane 0 the
+                                 * last of the eight before (kept from the last vector,
+                                 * else read: at an interval's start no stored run
+                                 * meets them, so the read is a quick zero) */
+                                __m256 qa, qc, ba, bc;
+                                if (kx[h] == X - 8) {
+                                    ba = ka[h];
+                                    bc = kc[h];
                                 } else {
-                                    SW_RD(r, s, &dr[h], dcb[h], X - 1, &pa_, &pc_, &nvox);
+                                    SW_RD(r, s, &dr[h], dcb[h], X - 8, &ba, &bc, &nvox);
                                 }
-                                SW_RD(r, s, &dr[h], dcb[h], X + 7, &na_v, &nc_v, &nvox);
-                                ka[h] = na_v;
-                                kc[h] = nc_v;
-                                kx[h] = X + 7;
-                                P[h] = (sw_vf)pa_;
-                                PC[h] = (sw_vf)pc_;
-                                Q[h] = (sw_vf)sw_shift1(pa_, na_v);
-                                QC[h] = (sw_vf)sw_shift1(pc_, nc_v);
+                                SW_RD(r, s, &dr[h], dcb[h], X, &qa, &qc, &nvox);
+                                ka[h] = qa;
+                                kc[h] = qc;
+                                kx[h] = X;
+                                Q[h] = (sw_vf)qa;
+                                QC[h] = (sw_vf)qc;
+                                P[h] = (sw_vf)sw_shift1r(ba, qa);
+                                PC[h] = (sw_vf)sw_shift1r(bc, qc);
                             }
                             const sw_vf al = wb1 * Q[1] + wb0 * P[1] + wa1 * Q[0] + wa0 * P[0];
 #else

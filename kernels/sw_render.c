@@ -25,10 +25,12 @@ int sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts 
     memcpy(r->spacing, vol->spacing, sizeof r->spacing);
     r->nch = opts->rgb ? 3 : 1;
     r->pstride = r->nch + 1;
-    /* the AVX2 grey decode divides instead of reading this table
-     * (sw_composite_impl.h): keep the two the same expression */
+    /* the AVX2 grey loop multiplies instead of reading this table
+     * (sw_composite_impl.h, SW_OPAC_SCALE): keep the two the same expression
+     * (a product, not q / 255.0f: a vector multiply costs a fraction of a
+     * division) */
     for (int q = 0; q < 256; q++)
-        r->opac[q] = (float)q / 255.0f;
+        r->opac[q] = (float)q * SW_OPAC_SCALE;
     float ramp[256];
     for (int c = 0; c < 3; c++) {
         sw_ramp_eval(&opts->color_ramp[c], ramp, 255);

@@ -45,6 +45,11 @@ static inline uint64_t sw_row_cost(const sw_row_work *w)
     return 4ull * w->pixels + 2ull * w->voxels + w->runs + 1;
 }
 
+/* A stored opacity q (0..255) is q * SW_OPAC_SCALE in every compositing
+ * path: the table r->opac and the vector conversion compute the same
+ * product. */
+#define SW_OPAC_SCALE (1.0f / 255.0f)
+
 /* Floats past a scanline's last voxel that the grey compositing loop may
  * read (it takes a vector of pixels at once; kept zero). */
 #define SW_SCRATCH_PAD 8
