@@ -69,6 +69,17 @@ typedef struct sw_rdcur {
 } sw_rdcur;
 #define SW_RD_NONE (INT_MAX / 2)
 
+/* A voxel scanline of a pair as set up: its stored runs [rl, rle) (both
+ * NULL outside the slice's non-empty scanlines), its voxels, its extent
+ * [lo, hi) (hi 0: no runs) and its depth-cue factor. */
+typedef struct sw_scan {
+    int j;
+    const uint16_t *rl, *rle;
+    const uint8_t *vx;
+    int lo, hi;
+    float dcb;
+} sw_scan;
+
 /* Same as floor() for finite values in int range, without a libm call. */
 static inline int sw_ifloor(double x)
 {
@@ -488,7 +499,12 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 }
             }
 #endif
-            for (int b = 0; b < nb; b++) {
+            /* the block's rows that meet the slice's scanlines: j1 or j0 = v - iy - 1
+             * in [jmin, jmax]; a scanline's set-up (runs, voxels, extent) serves
+             * row b as j1 and row b + 1 as j0 (sc: the last one set up) */
+            const int b_lo = SW_MAX(0, jmin + iy - vb), b_hi = SW_MIN(nb, jmax + iy + 2 - vb);
+            sw_scan sc = { INT_MIN, NULL, NULL, NULL, 0, 0, 1.0f };
+            for (int b = b_lo; b < b_hi; b++) {
                 if (SW_UNLIKELY(done[b]))
                     continue;
                 const int v = vb + b;
@@ -496,61 +512,72 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 int32_t *const lk = r->links + (size_t)v * (size_t)(iw + 1);
                 sw_row_work *const wk = &wks[b];
                 const int j1 = v - iy, j0 = j1 - 1;
-                const int has1 = j1 >= jmin && j1 <= jmax, has0 = j0 >= jmin && j0 <= jmax;
-                if (!has0 && !has1)
-                    continue;
                 if (SW_UNLIKELY(sw_skip_find(lk, 0) >= iw)) {
                     done[b] = 1;                /* the whole row is opaque */
                     ndone++;
                     continue;
                 }
+                /* the two scanlines (0: j0, 1: j1; no runs when outside the slice's) */
+                sw_scan sp[2];
+                for (int h = 0; h < 2; h++) {
+                    const int j = h ? j1 : j0;
+                    if (!h && sc.j == j) {
+                        sp[0] = sc;
+                        continue;
+                    }
+                    sw_scan *const c = &sp[h];
+                    c->j = j;
+                    c->dcb = 1.0f;
+                    if (j < jmin || j > jmax) {
+                        c->rl = c->rle = NULL;
+                        c->vx = NULL;
+                        c->lo = c->hi = 0;
+                        continue;
+                    }
+                    const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
+                    SW_TRACE_R(&ax->run_off[scan], 2 * sizeof *ax->run_off);
+                    SW_TRACE_R(&ax->vox_off[scan], 2 * sizeof *ax->vox_off);
+                    SW_TRACE_R(&ax->scan_lo[scan], sizeof *ax->scan_lo);
+                    SW_TRACE_R(&ax->scan_hi[scan], sizeof *ax->scan_hi);
+                    c->rl = ax->runs + 2 * ax->run_off[scan];
+                    c->rle = ax->runs + 2 * ax->run_off[scan + 1];
+                    c->vx = ax->vox + ax->vox_off[scan] * SW_VB;
+                    c->lo = ax->scan_lo[scan];
+                    c->hi = ax->scan_hi[scan];
+#if SW_DEPTHCUE
+                    c->dcb = r->dc_base * r->dc_k[k] * r->dc_j[j];
+#endif
+                }
+                sc = sp[1];
                 const int ix = r->slice_ix[k];
+                /* pixels the two scanlines can touch; skip the pair when all
+                 * of them are already opaque, before walking any run */
                 int xlo = iw, xhi = 0;
-                {
-                    /* pixels the two scanlines can touch; skip the pair when all
-                     * of them are already opaque, before walking any run */
-                    const size_t s0 = (size_t)k * (size_t)nj + (size_t)j0, s1 = s0 + 1;
-                    if (has0 && ax->scan_hi[s0]) { xlo = ax->scan_lo[s0]; xhi = ax->scan_hi[s0] + 1; }
-                    if (has1 && ax->scan_hi[s1]) {
-                        xlo = SW_MIN(xlo, (int)ax->scan_lo[s1]);
-                        xhi = SW_MAX(xhi, ax->scan_hi[s1] + 1);
-                    }
-                    SW_TRACE_R(&ax->scan_lo[has0 ? s0 : s1], 2 * sizeof(uint16_t));
-                    SW_TRACE_R(&ax->scan_hi[has0 ? s0 : s1], 2 * sizeof(uint16_t));
-                    if (xlo >= xhi)
-                        continue;
-                    SW_TRACE_R(&lk[xlo + ix], sizeof(int32_t));
-                    int32_t u0 = sw_skip_find(lk, xlo + ix);
-                    if (u0 >= xhi + ix) {
-                        wk->skipped += (uint32_t)(xhi - xlo);
-                        continue;
-                    }
+                if (sp[0].hi) { xlo = sp[0].lo; xhi = sp[0].hi + 1; }
+                if (sp[1].hi) {
+                    xlo = SW_MIN(xlo, sp[1].lo);
+                    xhi = SW_MAX(xhi, sp[1].hi + 1);
+                }
+                if (xlo >= xhi)
+                    continue;
+                SW_TRACE_R(&lk[xlo + ix], sizeof(int32_t));
+                if (sw_skip_find(lk, xlo + ix) >= xhi + ix) {
+                    wk->skipped += (uint32_t)(xhi - xlo);
+                    continue;
                 }
                 /* the pair writes only pixels [xlo + ix, xhi + ix) (the grey
                  * loop's whole vectors past them store what was there) */
                 elo[b] = SW_MIN(elo[b], xlo + ix);
                 ehi[b] = SW_MAX(ehi[b], xhi + ix);
                 const float *w = r->slice_w + 4 * k;
-                /* the two scanlines' stored runs (0: j0, 1: j1; none when absent) */
-                const uint16_t *rl[2] = { NULL, NULL }, *rle[2] = { NULL, NULL };
-                const uint8_t *vx0[2] = { NULL, NULL };
-                float dcb[2] = { 1.0f, 1.0f };
-                for (int h = 0; h < 2; h++) {
-                    if (!(h ? has1 : has0))
-                        continue;
-                    const int j = h ? j1 : j0;
-                    const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
-                    SW_TRACE_R(&ax->run_off[scan], 2 * sizeof *ax->run_off);
-                    SW_TRACE_R(&ax->vox_off[scan], 2 * sizeof *ax->vox_off);
-                    rl[h] = ax->runs + 2 * ax->run_off[scan];
-                    rle[h] = ax->runs + 2 * ax->run_off[scan + 1];
-                    vx0[h] = ax->vox + ax->vox_off[scan] * SW_VB;
-                    wk->runs += (uint32_t)((rle[h] - rl[h]) / 2);
-                    SW_TRACE_R(rl[h], (size_t)(rle[h] - rl[h]) * sizeof *rl[h]);   /* the union walk reads them */
-#if SW_DEPTHCUE
-                    dcb[h] = r->dc_base * r->dc_k[k] * r->dc_j[j];
-#endif
-                }
+                const uint16_t *const rl[2] = { sp[0].rl, sp[1].rl }, *const rle[2] = { sp[0].rle, sp[1].rle };
+                const uint8_t *const vx0[2] = { sp[0].vx, sp[1].vx };
+                const float dcb[2] = { sp[0].dcb, sp[1].dcb };
+                for (int h = 0; h < 2; h++)
+                    if (rl[h]) {
+                        wk->runs += (uint32_t)((rle[h] - rl[h]) / 2);
+                        SW_TRACE_R(rl[h], (size_t)(rle[h] - rl[h]) * sizeof *rl[h]);   /* the union walk reads them */
+                    }
                 const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
                 uint32_t nvox = 0;
 #if SW_DIRECT
@@ -583,7 +610,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     c->vox = vx0[h];
                     c->run = rl[h];
                     c->run_end = rle[h];
-                    if (!(h ? has1 : has0)) {
+                    if (!rl[h]) {
                         c->a = s->zero;         /* never decoded: reads zeros */
                         c->c = s->zero;
                         c->dec = ni + 2;
