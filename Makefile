@@ -6,7 +6,7 @@
 #   make SANITIZE=address,undefined | SANITIZE=thread   sanitizer builds (own build dir)
 #   make BUILD=dir  build into another folder (parallel work trees, helpers)
 #   make pgo        a profile-guided build, build-pgo/shearbench (trained on
-#                   datasets the benchmarks do not use); bench-serial times it too
+#                   colin27 and the CT phantom, PGO_TRAIN below)
 
 SHELL := /bin/bash
 CC    ?= cc
@@ -132,12 +132,21 @@ run: $(BIN)
 	$(BIN) matrix harness/matrices/quick.ini --out results/quick
 	$(BIN) report results/quick/results.jsonl --out results/quick/report
 
-BENCH_SERIAL := compare volpack --bench --dataset mri-brain-128 --dataset mri-brain-256 --dataset mri-brain-512 --frames 60 --step 3
-bench-serial: $(BIN) pgo
-	@echo "== the plain build ($(BIN))"
+# The serial renderer against VolPack, side by side in one process, on every
+# kind of volume: MRI heads (dense scanlines), Colin27 at two resolutions, the
+# CT phantom (thin shells, empty interiors), uniform noise and nested thin
+# shells (sparse), one table. Every volume covers the same 180 degrees
+# (--frames 60 --step 3); NAME@N takes N frames of it over that arc, fewer
+# where a frame is long (512^3-class volumes) or where views below 35 dB
+# each need a reference ray-cast image (Colin27: its worst views are
+# explained against the ray caster). A few minutes on a quiet 2-core host.
+BENCH_SERIAL := compare volpack --bench --frames 60 --step 3 \
+  --dataset mri-brain-128 --dataset mri-brain-256 --dataset mri-brain-512@20 \
+  --dataset colin27@20 --dataset colin27-hires@20 \
+  --dataset phantom-ct-128 --dataset phantom-ct-256 --dataset phantom-ct-511@12 \
+  --dataset noise-256@30 --dataset shell-256
+bench-serial: $(BIN)
 	$(BIN) $(BENCH_SERIAL)
-	@echo "== the profile-guided build (build-pgo/shearbench, make pgo)"
-	build-pgo/shearbench $(BENCH_SERIAL)
 
 # Profile-guided build: instrument (build-pgo, PGO=gen), train on what the
 # benchmarks do not measure (colin27, phantom-ct-256: serial, old and new, grey

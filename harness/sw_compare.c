@@ -196,7 +196,27 @@ typedef struct cmp_row {
     double vp_cpu_ms, sw_cpu_ms;  /* thread CPU time: less disturbed by other load */
     cmp_view *views;              /* views below --explain-below (nviews) */
     int nviews;
+    double step;                  /* degrees between frames */
 } cmp_row;
+
+/* "NAME@N": N frames of NAME over the arc the others cover (the step
+ * scaled by frames / N); a spec that names a file is taken whole. Returns
+ * the frames (0: none given) and the name in `name`. */
+static int dataset_frames(const char *spec, char *name, size_t n, sw_error *err)
+{
+    const char *at = strrchr(spec, '@');
+    snprintf(name, n, "%s", spec);
+    if (!at || access(spec, F_OK) == 0)
+        return 0;
+    char *end;
+    long f = strtol(at + 1, &end, 10);
+    if (end == at + 1 || *end || f < 1 || f > 100000)
+        return sw_error_usage(err, "--dataset '%s': '%s' after '@' is not a frame count (1..100000)", spec, at + 1);
+    if ((size_t)(at - spec) >= n)
+        return sw_error_usage(err, "--dataset '%s': name too long", spec);
+    name[at - spec] = '\0';
+    return (int)f;
+}
 
 /* The reference ray caster, set up on first use (most runs need none). */
 typedef struct cmp_ref {
@@ -248,6 +268,8 @@ static uint64_t thread_cpu_ns(void)
 static int compare_one(const char *dataset, const sw_opts *o, int image_auto, int save_images, double explain_db,
                        cmp_row *row, sw_error *err)
 {
+    row->views = NULL;
+    row->nviews = 0;
     sw_volume vol;
     if (sw_dataset_load(dataset, &vol, err) != 0)
         return -1;
@@ -264,6 +286,7 @@ static int compare_one(const char *dataset, const sw_opts *o, int image_auto, in
     }
     memset(row, 0, sizeof *row);
     snprintf(row->name, sizeof row->name, "%s", vol.name);
+    row->step = o->step;
     memcpy(row->dim, vol.dim, sizeof row->dim);
     row->w = ro.image_w;
     row->h = ro.image_h;
@@ -426,7 +449,7 @@ int sw_cmd_compare(int argc, char **argv)
     free(rest);
     if (rc == 1) {
         sw_opts_usage("compare volpack", groups,
-                      "[--dataset NAME]... [--bench] [--explain-below DB] [--save-images] [options]",
+                      "[--dataset NAME[@N]]... [--bench] [--explain-below DB] [--save-images] [options]",
                       "Renders the same views with VolPack (libvolpack1-dev, linked in) and with\n"
                       "shearbench's serial renderer: same transfer function, shading and depth cueing.\n"
                       "Prints ms/frame of both (medians and quartiles, one warm-up frame), their\n"
@@ -435,6 +458,8 @@ int sw_cmd_compare(int argc, char **argv)
                       "are explained: both images' PSNR against the reference ray caster (step 0.25,\n"
                       "min voxel opacity 0, as `shearbench accuracy`), so the table says which of the\n"
                       "two is nearer the truth.\n"
+                      "  --dataset NAME[@N]  a dataset (repeatable, up to 16); @N: N frames of it over the\n"
+                      "                      arc the others cover (--frames x --step degrees)\n"
                       "  --bench             the benchmark of `make bench-serial` (with --frames 60 --step 3)\n"
                       "  --explain-below DB  explain views below DB dB (default 35; 0: none)\n"
                       "  --save-images       write compare-NAME-volpack.png and -shearbench.png of frame 0");
@@ -444,14 +469,26 @@ int sw_cmd_compare(int argc, char **argv)
         return sw_cmd_fail("compare", &err);
     if (nds == 0)
         datasets[nds++] = o.dataset;
-    printf("%-16s %-13s %-9s %6s | %-20s | %-20s | %-19s | %6s | %8s %8s\n", "dataset", "dims", "image",
+    for (int d = 0; d < nds; d++) {   /* every spec checked before any output */
+        char name[1024];
+        if (dataset_frames(datasets[d], name, sizeof name, &err) < 0)
+            return sw_cmd_fail("compare", &err);
+    }
+    printf("%-16s %-13s %-9s %6s | %-23s | %-23s | %-19s | %6s | %8s %8s\n", "dataset", "dims", "image",
            "frames", "volpack ms (q1-q3)", "shearbench ms (q1-q3)", "ratio (q1-q3)", "cpu", "PSNR min", "PSNR med");
     int status = 0;
     cmp_row rows[MAX_DATASETS];
     int nrows = 0;
     for (int d = 0; d < nds; d++) {
         cmp_row *row = &rows[nrows];
-        if (compare_one(datasets[d], &o, image_auto, save, explain_db, row, &err) != 0) {
+        char name[1024];
+        sw_opts od = o;
+        const int nf = dataset_frames(datasets[d], name, sizeof name, &err);
+        if (nf > 0) {
+            od.step = o.step * o.frames / nf;
+            od.frames = nf;
+        }
+        if (compare_one(name, &od, image_auto, save, explain_db, row, &err) != 0) {
             status = sw_cmd_fail("compare", &err);
             break;
         }
@@ -462,7 +499,7 @@ int sw_cmd_compare(int argc, char **argv)
         snprintf(vps, sizeof vps, "%.3f (%.3f-%.3f)", row->vp_ms, row->vp_ms_lo, row->vp_ms_hi);
         snprintf(sbs, sizeof sbs, "%.3f (%.3f-%.3f)", row->sw_ms, row->sw_ms_lo, row->sw_ms_hi);
         snprintf(rts, sizeof rts, "%.3f (%.3f-%.3f)", row->sw_ms / row->vp_ms, row->ratio_lo, row->ratio_hi);
-        printf("%-16s %-13s %-9s %6d | %-20s | %-20s | %-19s | %6.3f | %8.2f %8.2f\n", row->name, dims, img,
+        printf("%-16s %-13s %-9s %6d | %-23s | %-23s | %-19s | %6.3f | %8.2f %8.2f\n", row->name, dims, img,
                row->frames, vps, sbs, rts, row->sw_cpu_ms / row->vp_cpu_ms, row->psnr_min, row->psnr_med);
         fflush(stdout);
     }
@@ -482,7 +519,7 @@ int sw_cmd_compare(int argc, char **argv)
             for (int k = 0; k < rows[d].nviews; k++) {
                 const cmp_view *v = &rows[d].views[k];
                 char ang[32];
-                snprintf(ang, sizeof ang, "%+.0f deg", o.step * v->frame);
+                snprintf(ang, sizeof ang, "%+.0f deg", rows[d].step * v->frame);
                 const double dt = v->sb_truth - v->vp_truth;
                 printf("%-16s %5d %9s %11.2f %11.2f %11.2f   %s\n", rows[d].name, v->frame, ang, v->psnr, v->vp_truth,
                        v->sb_truth,
@@ -490,7 +527,10 @@ int sw_cmd_compare(int argc, char **argv)
                        : dt > 0        ? "shearbench"
                                        : "VolPack");
             }
-        printf("(view: the rotation about the vertical axis after the start view %s)\n", o.view_spec);
+        printf("(view: the rotation about the vertical axis after the start view %s; the reference\n"
+               " classifies as shearbench does, so where the two classify differently (VolPack gives the\n"
+               " voxels on the volume's faces gradient 0) it sides with shearbench's classification)\n",
+               o.view_spec);
     }
     if (bench && !status)
         printf("(goal: ratio <= 0.6 with PSNR min >= 30 dB, or shearbench nearer the truth where lower)\n");
