@@ -1,8 +1,13 @@
 # shearbench — build, install dependencies, test, run, benchmark.
 #
-#   make            install missing Debian packages (as root), build build/shearbench
-#   make run        build, run harness/matrices/quick.ini, print tables, write the report
-#   make test       build, run the whole test suite (prints "N passed, N failed")
+#   make            build build/shearbench (only builds: says which packages
+#                   are missing and the `make deps` to run)
+#   make deps       install the missing Debian packages of harness/debian-packages.txt
+#                   (as root; otherwise prints the one apt-get line and stops)
+#   make run        make deps, build, run harness/matrices/quick.ini, print tables, write the report
+#   make test       make deps, build, run the whole test suite ("tests: N passed, N failed, N skipped")
+#   make check-deps build, then audit the package list against every header,
+#                   library and program the suite uses (tests/check-deps.sh)
 #   make SANITIZE=address,undefined | SANITIZE=thread   sanitizer builds (own build dir)
 #   make BUILD=dir  build into another folder (parallel work trees, helpers)
 #   make pgo        a profile-guided build, build-pgo/shearbench (trained on
@@ -12,11 +17,12 @@ SHELL := /bin/bash
 CC    ?= cc
 CXX   ?= c++
 
-# Debian packages the suite needs; `make deps` installs the missing ones.
-DEB_PACKAGES := build-essential pkg-config libvolpack1-dev mricron-data \
-  libopenexr-dev libopenimageio-dev libpfm4-dev libhwloc-dev libniftiio-dev \
-  libznz-dev libjansson-dev libinih-dev libcmocka-dev libnuma-dev zlib1g-dev \
-  gnuplot-nox chromium
+# Debian packages: one a line in DEB_LIST, "PACKAGE NEED # why" (NEED: build,
+# run or test). `make deps` installs them all; builds check the build ones.
+DEB_LIST     := harness/debian-packages.txt
+DEB_PACKAGES := $(shell sed -e 's/\#.*//' $(DEB_LIST) | awk 'NF { print $$1 }')
+DEB_BUILD    := $(shell sed -e 's/\#.*//' $(DEB_LIST) | awk '$$2 == "build" { print $$1 }')
+deb_missing   = $(shell for p in $(1); do dpkg-query -W -f='$${db:Status-Abbrev}' $$p 2>/dev/null | grep -q '^ii' || echo $$p; done)
 
 SANITIZE ?=
 ifeq ($(SANITIZE),)
@@ -34,8 +40,17 @@ else ifeq ($(SANITIZE),undefined)
 else ifeq ($(SANITIZE),thread)
   BUILD ?= build-tsan
   SANFLAGS := -fsanitize=thread
+else ifeq ($(SANITIZE),fuzzer)
+  # the library for libFuzzer targets (make fuzz-smoke): clang, coverage
+  # instrumentation without libFuzzer's main, ASan and UBSan (UB aborts)
+  BUILD ?= build-fuzz
+  SANFLAGS := -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+else ifeq ($(SANITIZE),coverage)
+  # clang's source-based coverage (make fuzz-coverage)
+  BUILD ?= build-cov
+  SANFLAGS := -fprofile-instr-generate -fcoverage-mapping
 else
-  $(error unknown SANITIZE='$(SANITIZE)': use address,undefined | address | undefined | thread)
+  $(error unknown SANITIZE='$(SANITIZE)': use address,undefined | address | undefined | thread | fuzzer | coverage)
 endif
 
 OPT      ?= -O2
@@ -62,7 +77,6 @@ WARN     := -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes \
 CPPFLAGS += -D_GNU_SOURCE -Ikernels -Iharness -Idatasets -Imachines -Ireports \
             -I/usr/include/nifti
 GIT_COMMIT := $(shell git rev-parse --short HEAD 2>/dev/null || echo unknown)
-CPPFLAGS += -DSW_GIT_COMMIT='"$(GIT_COMMIT)"' -DSW_BUILD_FLAGS='"$(strip $(OPT) $(ARCH) $(SANFLAGS) $(PGOFLAGS))"'
 CFLAGS   += -std=c11 $(OPT) $(ARCH) -ffp-contract=off -g $(WARN) $(SANFLAGS) $(PGOFLAGS) -pthread
 CXXFLAGS += -std=c++17 $(OPT) -g -Wall -Wextra $(SANFLAGS) $(PGOFLAGS) -pthread \
             $(shell pkg-config --cflags OpenImageIO 2>/dev/null)
@@ -77,17 +91,24 @@ CXX_SRCS := $(wildcard $(addsuffix /*.cc,$(MODULE_DIRS)))
 OBJS     := $(C_SRCS:%.c=$(BUILD)/%.o) $(CXX_SRCS:%.cc=$(BUILD)/%.o)
 TEST_SRCS:= $(wildcard tests/test_*.c)
 TESTS    := $(TEST_SRCS:tests/%.c=$(BUILD)/tests/%)
+# Fuzz targets (tests/fuzz/fuzz_NAME.c): with any compiler they link
+# tests/fuzz/driver.c and run their corpus tests/fuzz/corpus/NAME in
+# `make test`; with clang they are libFuzzer programs (fuzz-smoke, fuzz).
+FUZZ_SRCS  := $(wildcard tests/fuzz/fuzz_*.c)
+FUZZ_NAMES := $(FUZZ_SRCS:tests/fuzz/fuzz_%.c=%)
+FUZZ_PLAIN := $(FUZZ_NAMES:%=$(BUILD)/tests/fuzz/fuzz_%)
 BIN      := $(BUILD)/shearbench
 STAMP    := $(BUILD)/.deps-ok
 
-.PHONY: all deps run test check-tsan bench-serial bench-parallel bench-sim bench-effects check-fp pgo clean
+.PHONY: all deps run test test-only run-only check-deps check-tsan check-slurm bench-serial bench-parallel bench-sim \
+        bench-effects check-fp pgo clean fuzz-build fuzz-corpus fuzz-coverage fuzz-smoke fuzz print-fuzz-inc print-ldlibs
 all: $(BIN)
 
-# Dependencies: install what is missing (root), or say the one line to run.
-deps: $(STAMP)
-$(STAMP):
-	@missing=$$(for p in $(DEB_PACKAGES); do \
-	    dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q '^install ok installed' || echo $$p; done); \
+# Dependencies. `make deps` installs what is missing (root), or says the one
+# line to run and stops; `make run` and `make test` call it first. Builds
+# only check the build packages (the stamp is remade when the list changes).
+deps:
+	@missing="$(call deb_missing,$(DEB_PACKAGES))"; \
 	if [ -n "$$missing" ]; then \
 	  if [ "$$(id -u)" = 0 ]; then \
 	    echo "installing missing Debian packages:" $$missing; \
@@ -98,37 +119,90 @@ $(STAMP):
 	    echo "  apt-get install -y" $$missing >&2; exit 1; \
 	  fi; \
 	fi
+$(STAMP): $(DEB_LIST)
+	@missing="$(call deb_missing,$(DEB_BUILD))"; \
+	if [ -n "$$missing" ]; then \
+	  echo "shearbench: the build needs Debian packages that are not installed:" $$missing >&2; \
+	  echo "  run \`make deps\` as root (it installs them), or: apt-get install -y" $$missing >&2; exit 1; \
+	fi
 	@mkdir -p $(BUILD) && touch $@
 
-$(BUILD)/%.o: %.c | $(STAMP)
-	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -MMD -MP -c $< -o $@
+# Provenance. The flags stamp holds the compilers' versions and every flag;
+# it is rewritten only when that text changes, and every object depends on
+# it (so `make OPT=-O0` into the same folder rebuilds). The build-info
+# source (harness/build-info.sh: commit, dirty state, compiler, flags) is
+# regenerated on every make and rewritten only when it changes.
+FLAGS_TEXT := $(shell $(CC) --version 2>/dev/null | head -n1) | $(shell $(CXX) --version 2>/dev/null | head -n1) | \
+  $(CPPFLAGS) | $(CFLAGS) | $(CXXFLAGS) | $(LDFLAGS) | $(LDLIBS)
+BUILD_FLAGS := $(strip $(OPT) $(ARCH) $(SANFLAGS) $(PGOFLAGS))
+$(BUILD)/.flags: FORCE | $(STAMP)
+	@printf '%s\n' '$(subst ','\'',$(FLAGS_TEXT))' | cmp -s - $@ 2>/dev/null || \
+	  printf '%s\n' '$(subst ','\'',$(FLAGS_TEXT))' > $@
+$(BUILD)/build-info.c: FORCE | $(STAMP)
+	@harness/build-info.sh '$(BUILD)' '$(BUILD_FLAGS)' '$(subst ','\'',$(FLAGS_TEXT))' > $@.tmp && \
+	  { cmp -s $@.tmp $@ && rm -f $@.tmp || mv -f $@.tmp $@; }
+$(BUILD)/build-info.o: $(BUILD)/build-info.c $(BUILD)/.flags harness/sw_build_info.h
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+FORCE:
 
-$(BUILD)/%.o: %.cc | $(STAMP)
+$(BUILD)/%.o: %.c $(BUILD)/.flags | $(STAMP)
 	@mkdir -p $(dir $@)
-	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -MMD -MP -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) -MD -MP -c $< -o $@
+
+$(BUILD)/%.o: %.cc $(BUILD)/.flags | $(STAMP)
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -MD -MP -c $< -o $@
 
 $(BUILD)/libshearbench.a: $(OBJS)
 	@rm -f $@
 	ar rcs $@ $^
 
-$(BIN): $(BUILD)/harness/main.o $(BUILD)/libshearbench.a
+# The binary relinks whenever its build info changes (a commit, an edit, other
+# flags). Test programs link the build info too but only order-only: a change
+# of nothing but the build info (a commit, a README edit) does not relink
+# every test; any code change relinks them through the library anyway.
+$(BIN): $(BUILD)/harness/main.o $(BUILD)/build-info.o $(BUILD)/libshearbench.a
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
-$(BUILD)/tests/%: tests/%.c $(BUILD)/libshearbench.a tests/sw_test.h tests/sw_test_fs.h | $(STAMP)
+$(BUILD)/tests/%: tests/%.c $(BUILD)/libshearbench.a $(BUILD)/.flags | $(STAMP) $(BUILD)/build-info.o
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) $< $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -lcmocka -o $@
+	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MD -MP $< $(BUILD)/build-info.o $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -lcmocka -o $@
 
-test: $(BIN) $(TESTS)
-	@BUILD=$(BUILD) tests/run.sh $(TESTS)
+$(BUILD)/tests/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/driver.c $(wildcard tests/fuzz/*.h) $(BUILD)/libshearbench.a | $(STAMP) $(BUILD)/build-info.o
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) -Itests/fuzz $(CFLAGS) $< tests/fuzz/driver.c $(BUILD)/build-info.o $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -o $@
+
+# `make test` = `make deps`, then the build and the suite (tests/run.sh: each
+# program in its own HOME and XDG folders, a timeout each, skips with reasons).
+test:
+	@$(MAKE) --no-print-directory deps
+	@$(MAKE) --no-print-directory test-only
+test-only: $(BIN) $(TESTS) $(FUZZ_PLAIN)
+	@BUILD=$(BUILD) tests/run.sh $(TESTS) $(FUZZ_PLAIN)
+
+# The package list against what this build read, links and runs.
+check-deps: $(BIN) $(TESTS)
+	tests/check-deps.sh --list $(DEB_LIST) --build $(BUILD) --cc '$(CC)' --cxx '$(CXX)' --libs '$(LDLIBS) -lcmocka'
 
 # The thread team under ThreadSanitizer: the determinism matrix of the
-# variants (tests/test_variants.c) in a TSan build of its own.
+# variants (tests/test_variants.c) in a TSan build of its own (5-15 times
+# slower: a longer timeout).
 check-tsan:
 	$(MAKE) SANITIZE=thread build-tsan/tests/test_variants
-	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" tests/run.sh build-tsan/tests/test_variants
+	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" SW_TEST_TIMEOUT=$${SW_TEST_TIMEOUT:-1800} \
+	  tests/run.sh build-tsan/tests/test_variants
 
-run: $(BIN)
+# A real one-node Slurm cluster (munged, slurmctld, slurmd as root, state in
+# a temporary folder): quick.ini as a job array, a task cancelled and
+# resumed, the merge checked against the matrix's cells; every daemon it
+# started is stopped (tests/slurm/check-slurm.sh).
+check-slurm: $(BIN)
+	tests/slurm/check-slurm.sh $(BIN) harness/matrices/quick.ini
+
+run:
+	@$(MAKE) --no-print-directory deps
+	@$(MAKE) --no-print-directory run-only
+run-only: $(BIN)
 	$(BIN) matrix harness/matrices/quick.ini --out results/quick
 	$(BIN) report results/quick/results.jsonl --out results/quick/report
 
@@ -204,12 +278,67 @@ check-fp:
 	exit $$status
 
 # Simulator speed: synthetic references/s at P = 1 and 32 (full
-# classification), then one mri-brain-256 frame at P = 32 on sim-dsm.
+# classification); then the real renderer's references (4-byte words) per
+# host CPU second at P = 32: old and new, 10 mri-brain-256 frames on sim-dsm
+# and svm, one-pass working sets on; and one mri-brain-512 frame (512^2
+# image) on sim-dsm, the whole command timed (loading and classifying
+# included).
 bench-sim: $(BIN)
 	$(BIN) sim --bench --machine sim-dsm
-	$(BIN) sim --machine sim-dsm --procs 32 --dataset mri-brain-256 --variant new --frames 1
+	@set -e; for m in sim-dsm svm; do for v in old new; do \
+	  echo "$$m, $$v, P = 32, mri-brain-256, 10 frames:"; \
+	  $(BIN) sim --machine $$m --procs 32 --dataset mri-brain-256 --variant $$v --frames 10 | grep '^host:'; \
+	done; done
+	@echo "sim-dsm, new, P = 32, mri-brain-256, 10 frames, working sets 1K..16M in one pass:"
+	@$(BIN) sim --machine sim-dsm --procs 32 --dataset mri-brain-256 --variant new --frames 10 --sweep-cache 1K..16M | grep '^host:'
+	@echo "sim-dsm, new, P = 32, one mri-brain-512 frame, 512x512 image (the whole command):"
+	@TIMEFORMAT='  whole command: %R s wall, %U s user CPU, %S s system'; \
+	  time $(BIN) sim --machine sim-dsm --procs 32 --dataset mri-brain-512 --size 512 --variant new --frames 1 | grep '^host:'
+
+# Coverage-guided fuzzing (clang, libFuzzer, ASan + UBSan): every target over
+# its seed corpus, then FUZZ_SECONDS of fuzzing each; a crash, leak, UBSan
+# report or timeout fails with the reproducer's path (tests/fuzz/run.sh).
+# `make fuzz TARGET=name [FUZZ_SECONDS=N]` runs one (N = 0: until stopped).
+FUZZ_SECONDS ?= 20
+FUZZ_BIN := build-fuzz/fuzz
+FUZZ_INC := -D_GNU_SOURCE $(addprefix -I,$(MODULE_DIRS)) -I/usr/include/nifti -Itests/fuzz
+FUZZ_CFLAGS := -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+fuzz-build:
+	$(MAKE) --no-print-directory SANITIZE=fuzzer CC=clang CXX=clang++ ARCH= build-fuzz/libshearbench.a build-fuzz/build-info.o
+	@mkdir -p $(FUZZ_BIN)
+	@for n in $(FUZZ_NAMES); do \
+	  if [ ! $(FUZZ_BIN)/fuzz_$$n -nt tests/fuzz/fuzz_$$n.c ] || [ build-fuzz/libshearbench.a -nt $(FUZZ_BIN)/fuzz_$$n ]; then \
+	    echo "clang fuzz_$$n"; \
+	    clang $(FUZZ_INC) -std=c11 -O1 -g -ffp-contract=off $(FUZZ_CFLAGS) -pthread \
+	      -c tests/fuzz/fuzz_$$n.c -o $(FUZZ_BIN)/fuzz_$$n.o && \
+	    clang++ $(FUZZ_CFLAGS) -pthread $(FUZZ_BIN)/fuzz_$$n.o build-fuzz/build-info.o build-fuzz/libshearbench.a $(LDLIBS) \
+	      -o $(FUZZ_BIN)/fuzz_$$n || exit 1; \
+	  fi; done
+# The seed corpora of the binary and record formats (committed; re-made
+# when a loader's format changes): tests/fuzz/corpus_gen.c.
+fuzz-corpus: $(BUILD)/libshearbench.a $(BUILD)/build-info.o
+	@mkdir -p $(BUILD)/tests/fuzz
+	$(CC) $(CPPFLAGS) $(CFLAGS) tests/fuzz/corpus_gen.c $(BUILD)/build-info.o $(BUILD)/libshearbench.a $(LDFLAGS) $(LDLIBS) -o $(BUILD)/tests/fuzz/corpus_gen
+	$(BUILD)/tests/fuzz/corpus_gen tests/fuzz/corpus
+	@for f in harness/matrices/*.ini; do cp "$$f" "tests/fuzz/corpus/matrix/shipped-$$(basename $$f)"; done
+	@for f in datasets/scenes/*.scene; do cp "$$f" "tests/fuzz/corpus/scene/shipped-$$(basename $$f)"; done
+	@for f in machines/*.machine; do cp "$$f" "tests/fuzz/corpus/machine/shipped-$$(basename $$f)"; done
+	@for f in machines/events/*.events; do cp "$$f" "tests/fuzz/corpus/events/shipped-$$(basename $$f)"; done
+# Which error messages of the parsers the seed corpora reach (clang coverage).
+fuzz-coverage:
+	$(MAKE) --no-print-directory SANITIZE=coverage CC=clang CXX=clang++ ARCH= OPT=-O0 build-cov/libshearbench.a build-cov/build-info.o
+	tests/fuzz/coverage.sh build-cov/libshearbench.a build-cov/build-info.o $(FUZZ_NAMES)
+print-fuzz-inc:
+	@echo $(FUZZ_INC)
+print-ldlibs:
+	@echo $(LDLIBS)
+fuzz-smoke: fuzz-build
+	tests/fuzz/run.sh $(FUZZ_BIN) $(FUZZ_SECONDS) $(FUZZ_NAMES)
+fuzz: fuzz-build
+	@[ -n "$(TARGET)" ] || { echo "make fuzz TARGET=name: one of $(FUZZ_NAMES)" >&2; exit 2; }
+	tests/fuzz/run.sh $(FUZZ_BIN) $(if $(filter command line,$(origin FUZZ_SECONDS)),$(FUZZ_SECONDS),0) $(TARGET)
 
 clean:
 	rm -rf build build-asan build-ubsan build-tsan build-*
 
--include $(OBJS:.o=.d) $(BUILD)/harness/main.d
+-include $(OBJS:.o=.d) $(BUILD)/harness/main.d $(TESTS:=.d)

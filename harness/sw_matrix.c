@@ -1,6 +1,7 @@
 #include "sw_matrix.h"
 #include "sw_scene.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <ini.h>
@@ -14,8 +15,10 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "sw_calib.h"
 #include "sw_dataset.h"
 #include "sw_host.h"
+#include "sw_hostload.h"
 #include "sw_image.h"
 #include "sw_probe.h"
 #include "sw_record.h"
@@ -36,32 +39,109 @@ typedef struct parse_ctx {
     int failed;
     unsigned seen;           /* bit per key: duplicates are errors */
     int key_line[32];
+    char *buf;               /* the whole current line (see reader) */
+    size_t bufcap;
+    const char *rest;        /* the part of a long line inih did not get, or NULL */
+    int rest_after_space;    /* the character before `rest` was whitespace */
 } parse_ctx;
 
-/* inih does not pass line numbers to handlers in Debian's build
- * (INI_HANDLER_LINENO 0), but it reads one line per reader call, so the
- * reader counts them. */
+/* Debian's inih reads lines into a 200-byte buffer on its stack
+ * (INI_MAX_LINE 200, no realloc): a longer line would reach it in pieces,
+ * each parsed as a line of its own ("syntax error" or "given twice" on the
+ * wrong line). So the reader reads whole lines of any length itself and
+ * hands inih one that fits: the line when it does, else its first part
+ * ended by the marker INI_MORE, keeping the rest. inih still decides what
+ * the line is (section, comment, key = value, continuation) from that part,
+ * which holds the line's start and any key; the handler puts the rest back
+ * where the marker ends the value (full_value). inih does not pass line
+ * numbers to handlers in this build (INI_HANDLER_LINENO 0), but it takes
+ * one line per reader call, so the reader counts them. */
+#define INI_MORE '\x1f'
+
+static ssize_t next_line(parse_ctx *c)
+{
+    if (c->f)
+        return getline(&c->buf, &c->bufcap, c->f);
+    if (!c->text[c->pos])
+        return -1;
+    size_t n = strcspn(c->text + c->pos, "\n");
+    if (c->text[c->pos + n] == '\n')
+        n++;
+    if (n + 1 > c->bufcap) {
+        char *nb = realloc(c->buf, n + 1);
+        if (!nb)
+            return -1;
+        c->buf = nb;
+        c->bufcap = n + 1;
+    }
+    memcpy(c->buf, c->text + c->pos, n);
+    c->buf[n] = '\0';
+    c->pos += n;
+    return (ssize_t)n;
+}
+
 static char *reader(char *str, int num, void *stream)
 {
     parse_ctx *c = stream;
-    if (c->f) {
-        char *s = fgets(str, num, c->f);
-        if (s)
-            c->line++;
-        return s;
-    }
-    if (!c->text[c->pos])
+    c->rest = NULL;
+    ssize_t len = next_line(c);
+    if (len < 0)
         return NULL;
-    int n = 0;
-    while (n < num - 1 && c->text[c->pos]) {
-        char ch = c->text[c->pos++];
-        str[n++] = ch;
-        if (ch == '\n')
-            break;
-    }
-    str[n] = '\0';
     c->line++;
+    char *l = c->buf;
+    if (len > 0 && l[len - 1] == '\n')
+        l[--len] = '\0';
+    if (memchr(l, INI_MORE, (size_t)len) && !c->failed) {
+        sw_error_usage(c->err, "%s:%d: a control character (0x1f) in the line", c->path, c->line);
+        c->failed = 1;
+    }
+    /* leading whitespace only tells a continuation line: one character of
+     * it says the same, and the first part then always holds the start */
+    size_t lead = strspn(l, " \t\r\v\f");
+    if (lead > 1) {
+        memmove(l + 1, l + lead, (size_t)len - lead + 1);
+        len -= (ssize_t)(lead - 1);
+    }
+    if (len < num - 1) {
+        memcpy(str, l, (size_t)len + 1);
+        return str;
+    }
+    size_t k = (size_t)num - 2;     /* the part, the marker and the NUL fill str */
+    memcpy(str, l, k);
+    str[k] = INI_MORE;
+    str[k + 1] = '\0';
+    c->rest = l + k;
+    c->rest_after_space = isspace((unsigned char)l[k - 1]) != 0;
     return str;
+}
+
+/* The whole value of the current line: inih's value, and when the line was
+ * long the rest of it, cut at an inline comment (';' after whitespace, as
+ * inih does) and trimmed. *owned is what to free (NULL when nothing). */
+static const char *full_value(parse_ctx *c, const char *value, char **owned)
+{
+    *owned = NULL;
+    size_t n = strlen(value);
+    if (!c->rest || n == 0 || value[n - 1] != INI_MORE)
+        return value;       /* short, or inih cut the part at a comment */
+    const char *t = c->rest;
+    size_t m = 0;
+    for (int sp = c->rest_after_space; t[m] && !(sp && t[m] == ';'); m++)
+        sp = isspace((unsigned char)t[m]) != 0;
+    char *s = malloc(n + m);
+    if (!s)
+        return NULL;
+    memcpy(s, value, n - 1);
+    memcpy(s + n - 1, t, m);
+    s[n - 1 + m] = '\0';
+    size_t e = n - 1 + m, b = 0;
+    while (e > 0 && isspace((unsigned char)s[e - 1]))
+        s[--e] = '\0';
+    while (isspace((unsigned char)s[b]))
+        b++;
+    memmove(s, s + b, e - b + 1);
+    *owned = s;
+    return s;
 }
 
 static const char *const keys[] = { "name", "datasets", "variants", "threads", "chunk", "steal_chunk",
@@ -161,12 +241,25 @@ static int check_dataset(parse_ctx *c, const char *key, const char *name)
     return 0;
 }
 
+static int handle_key(parse_ctx *c, const char *section, const char *name, const char *value);
+
 static int handler(void *user, const char *section, const char *name, const char *value)
 {
     parse_ctx *c = user;
-    sw_matrix *m = c->m;
     if (c->failed)
         return 0;
+    char *owned;
+    const char *v = full_value(c, value, &owned);
+    if (!v)
+        return fail(c, name, "out of memory");
+    int rc = handle_key(c, section, name, v);
+    free(owned);
+    return rc;
+}
+
+static int handle_key(parse_ctx *c, const char *section, const char *name, const char *value)
+{
+    sw_matrix *m = c->m;
     int in_sim = !strcmp(section, "sim");
     if (strcmp(section, "matrix") && !in_sim)
         return fail(c, name, "in unknown section [%s] (known: [matrix], and [sim] for the simulator keys)",
@@ -363,7 +456,7 @@ static int uses_chunk(const char *variant)
 
 static int uses_steal(const char *variant)
 {
-    return !strcmp(variant, "new") || !strcmp(variant, "new-noprofile");
+    return !strcmp(variant, "new") || !strcmp(variant, "new-noprofile") || !strcmp(variant, "new-serialpart");
 }
 
 static void cell_id(const sw_matrix *m, sw_matrix_cell *c)
@@ -389,14 +482,61 @@ static void cell_id(const sw_matrix *m, sw_matrix_cell *c)
              c->dataset, c->variant, c->threads, ch, st, m->frames, m->step, m->image_w, m->image_h, m->view);
 }
 
+/* The cells already made, by id: an open-addressing table of cell indices
+ * (a value given twice in a list makes the same cell twice; it runs once).
+ * Checking each new cell against all earlier ones was quadratic: 33k cells
+ * took 15 s of --dry-run. */
+typedef struct cell_set {
+    int *slot;              /* cell index + 1, 0 = empty */
+    size_t mask;
+} cell_set;
+
+static int cell_set_init(cell_set *h, size_t n, sw_error *err)
+{
+    size_t cap = 16;
+    while (cap < 2 * n)
+        cap *= 2;
+    h->slot = sw_calloc(cap, sizeof *h->slot, err);
+    h->mask = cap - 1;
+    return h->slot ? 0 : -1;
+}
+
+/* 1 when a cell with c's id is in the set, else adds index i and says 0. */
+static int cell_set_seen(cell_set *h, const sw_matrix_cell *cells, int i)
+{
+    const char *id = cells[i].id;
+    size_t k = (size_t)sw_fnv1a(SW_FNV_INIT, id, strlen(id)) & h->mask;
+    for (; h->slot[k]; k = (k + 1) & h->mask)
+        if (!strcmp(cells[h->slot[k] - 1].id, id))
+            return 1;
+    h->slot[k] = i + 1;
+    return 0;
+}
+
 static int expand(sw_matrix *m, sw_error *err)
 {
-    size_t cap = (size_t)m->ndatasets * m->nvariants * m->nthreads * SW_MAX(m->nchunks, 1) * SW_MAX(m->nsteals, 1) *
-                 SW_MAX(m->nmachines, 1) * SW_MAX(m->ncaches, 1) * SW_MAX(m->nlines, 1) * SW_MAX(m->nassocs, 1);
+    /* as many cells as the loops below make (a variant takes the lists it
+     * uses only), not the product of all lists: that was gigabytes */
+    size_t ones = 0, per_geometry = 0;
+    for (int t = 0; t < m->nthreads; t++)
+        ones += m->threads[t] == 1;
+    for (int v = 0; v < m->nvariants; v++) {
+        const char *var = m->variants[v];
+        per_geometry += (!strcmp(var, "serial") ? ones : (size_t)m->nthreads) *
+                        (size_t)(uses_chunk(var) ? m->nchunks : 1) * (size_t)(uses_steal(var) ? m->nsteals : 1);
+    }
+    size_t cap = (size_t)m->ndatasets * per_geometry * SW_MAX(m->nmachines, 1) * SW_MAX(m->ncaches, 1) *
+                 SW_MAX(m->nlines, 1) * SW_MAX(m->nassocs, 1);
     m->cells = sw_calloc(cap ? cap : 1, sizeof *m->cells, err);
     if (!m->cells)
         return -1;
+    cell_set seen;
+    if (cell_set_init(&seen, cap, err) != 0)
+        return -1;
     m->ncells = 0;
+    int dups = 0, has_p1 = 0, has_serial = 0;
+    for (int t = 0; t < m->nthreads; t++)
+        has_p1 |= m->threads[t] == 1;
     int nma = SW_MAX(m->nmachines, 1), nca = SW_MAX(m->ncaches, 1), nli = SW_MAX(m->nlines, 1),
         nas = SW_MAX(m->nassocs, 1);
     for (int d = 0; d < m->ndatasets; d++)
@@ -406,6 +546,7 @@ static int expand(sw_matrix *m, sw_error *err)
                 const char *var = m->variants[v];
                 /* serial has no threads to vary: P = 1 only (once, even when the
                  * threads list lacks 1 or repeats it) */
+                has_serial |= !strcmp(var, "serial");
                 if (!strcmp(var, "serial") && (m->threads[t] != 1))
                     continue;
                 int nc = uses_chunk(var) ? m->nchunks : 1;
@@ -428,16 +569,25 @@ static int expand(sw_matrix *m, sw_error *err)
                             c->assoc = m->assocs[g % nas];
                         }
                         cell_id(m, c);
-                        int dup = 0;
-                        for (int j = 0; j < m->ncells && !dup; j++)
-                            dup = !strcmp(m->cells[j].id, c->id);
-                        if (!dup)
+                        if (cell_set_seen(&seen, m->cells, m->ncells))
+                            dups++;
+                        else
                             m->ncells++;
                     }
             }
+    sw_free(seen.slot);
     if (m->ncells == 0)
         return sw_error_usage(err, "%s: no cells: serial runs at threads = 1 only, and the threads list has no 1",
                               m->path);
+    m->note[0] = '\0';
+    if (has_serial && !has_p1)
+        snprintf(m->note, sizeof m->note, "no serial cells: serial runs at %s = 1 only, and the %s list has no 1",
+                 m->sim ? "procs" : "threads", m->sim ? "procs" : "threads");
+    if (dups) {
+        size_t l = strlen(m->note);
+        snprintf(m->note + l, sizeof m->note - l, "%s%d cell%s listed twice (a value repeated in a list) run%s once",
+                 l ? "; " : "", dups, dups == 1 ? "" : "s", dups == 1 ? "s" : "");
+    }
     return 0;
 }
 
@@ -512,6 +662,9 @@ static int sim_checks(sw_matrix *m, parse_ctx *c)
 static int parse(sw_matrix *m, parse_ctx *c, sw_error *err)
 {
     int rc = ini_parse_stream(reader, c, handler, c);
+    free(c->buf);
+    c->buf = NULL;
+    c->rest = NULL;
     if (c->failed)
         goto bad;
     if (rc > 0) {
@@ -675,7 +828,7 @@ static json_t *cell_config(const sw_matrix *m, const sw_matrix_cell *c)
 }
 
 static int write_failed(const char *results, const sw_matrix *m, const sw_matrix_cell *c, int round,
-                        const char *reason, json_t *host, sw_error *err)
+                        const char *reason, json_t *host, json_t *extra, sw_error *err)
 {
     char when[64];
     time_t now = time(NULL);
@@ -689,6 +842,8 @@ static int write_failed(const char *results, const sw_matrix *m, const sw_matrix
     json_object_set_new(rec, "rounds", json_integer(m->rounds));
     if (host)
         json_object_set(rec, "host", host);
+    if (extra)
+        json_object_update(rec, extra);
     int rc = sw_record_write(results, rec, 1, err);
     json_decref(rec);
     return rc;
@@ -724,7 +879,9 @@ static void save_image(const char *out_dir, const sw_matrix_cell *c, const sw_im
     sw_error err = { { 0 }, 0 };
     if (sw_mkdir_p(path, &err) == 0) {
         snprintf(path, sizeof path, "%s/%s", out_dir, rel);
-        if (access(path, R_OK) == 0 || sw_image_write(path, img, &err) == 0) {
+        /* a file left by an earlier run (--resume) is reused only when it
+         * holds this image: a full disk may have left it empty or cut */
+        if (sw_image_file_matches(path, img, NULL) == 0 || sw_image_write(path, img, &err) == 0) {
             json_object_set_new(rec, "image", json_string(rel));
             return;
         }
@@ -964,15 +1121,73 @@ static void load_dataset(const sw_matrix *m, const sw_matrix_cell *c, loaded_ds 
         snprintf(ds->err, sizeof ds->err, "%s", e2.msg);
 }
 
+/* {"waited_s", "quiet", "why"}: the wait for a quiet host before a cell. */
+static json_t *wait_quiet(int threads, double max_s)
+{
+    sw_hostload last;
+    double waited = 0;
+    int quiet = sw_hostload_wait_quiet(threads, max_s, 0.25, &waited, &last);
+    json_t *o = json_pack("{s:f, s:b, s:f}", "waited_s", waited, "quiet", quiet, "limit_s", max_s);
+    if (o && !quiet)
+        json_object_set_new(o, "why", json_sprintf("gave up after %.1f s: %s", waited, last.why));
+    return o;
+}
+
+/* {"before": probe, "after": probe, "drift_pct": {"v", "prov": "derived"}} */
+static json_t *host_speed_json(double before, double after)
+{
+    json_t *o = json_object();
+    json_object_set_new(o, "before", sw_hostspeed_json(before));
+    json_object_set_new(o, "after", sw_hostspeed_json(after));
+    if (isfinite(before) && isfinite(after) && before > 0)
+        json_object_set_new(o, "drift_pct", json_pack("{s:f, s:s}", "v", 100.0 * (after - before) / before, "prov",
+                                                      "derived"));
+    return o;
+}
+
+/* The host's calibration before the cells, so they need not each take it:
+ * loaded, or taken now (on a quiet host); with --wait-quiet a busy host is
+ * waited for. What happened goes to st->calib. */
+static void ensure_calibration(const sw_matrix_run_opts *ro, sw_matrix_run_stats *st)
+{
+    sw_calib cal;
+    sw_error cerr = { { 0 }, 0 };
+    char why[512];
+    int measured = 0;
+    int rc = sw_calib_get_ex(&cal, &measured, why, sizeof why, &cerr);
+    if (rc != 0 && ro->wait_quiet_s > 0 && strstr(cerr.msg, "busy")) {
+        cerr.msg[0] = '\0';
+        rc = sw_calib_take(&cal, 2, ro->wait_quiet_s, NULL, 0, 0, NULL, &cerr);
+        measured = 1;
+    }
+    if (rc == 0) {
+        char d[512];
+        sw_calib_describe(&cal, d, sizeof d);
+        snprintf(st->calib, sizeof st->calib, "calibration %.3f ns/unit, %.400s%s%.300s", cal.ns_per_unit, d,
+                 measured ? "; taken now: " : "", measured ? why : "");
+    } else {
+        snprintf(st->calib, sizeof st->calib, "calibration unavailable: %s", cerr.msg);
+    }
+}
+
+/* Whether (cell i, round k) is this run's to do (all of them without `only`). */
+static int unit_mine(const sw_matrix_run_opts *ro, int rounds, int i, int k)
+{
+    return !ro->only || ro->only[(size_t)i * (size_t)rounds + (size_t)k - 1];
+}
+
 int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_run_stats *st, sw_error *err)
 {
     memset(st, 0, sizeof *st);
     char results[2048];
     if (sw_mkdir_p(ro->out_dir, err) != 0)
         return -1;
-    snprintf(results, sizeof results, "%s/results.jsonl", ro->out_dir);
+    if (ro->results)
+        snprintf(results, sizeof results, "%s", ro->results);
+    else
+        snprintf(results, sizeof results, "%s/results.jsonl", ro->out_dir);
     json_t *done = NULL;
-    if (ro->resume) {
+    if (ro->resume || ro->results) {
         if (sw_matrix_read_done(results, 1, &done, err) < 0) {
             json_decref(done);
             return -1;
@@ -991,30 +1206,38 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
             }
         }
     }
-    int rounds = SW_MAX(m->rounds, 1), total = 0;
+    int rounds = SW_MAX(m->rounds, 1), total = 0, mine = 0;
     for (int i = 0; i < m->ncells; i++)
         for (int k = 1; k <= rounds; k++)
-            total += !sw_matrix_done_has(done, m->cells[i].id, k);
-    st->skipped = m->ncells * rounds - total;
+            if (unit_mine(ro, rounds, i, k)) {
+                mine++;
+                total += !sw_matrix_done_has(done, m->cells[i].id, k);
+            }
+    st->skipped = mine - total;
 
     json_t *host = NULL;
     sw_host h;
     if (sw_host_collect(&h, NULL) == 0)
         host = sw_host_to_json(&h);
+    sw_probe_attach_summary(host);      /* what the report's machines table shows */
+    if (total > 0 && !m->sim)
+        ensure_calibration(ro, st);
 
     loaded_ds ds;
     memset(&ds, 0, sizeof ds);
     int rc = SW_MATRIX_OK, index = 0;
     double t0 = now_s();
+    double speed = NAN;      /* the last host-speed probe, while nothing happened since */
     /* Cells come dataset-major from expand(), so [g, end) is one dataset;
      * its rounds interleave its cells and it is loaded once. */
     for (int g = 0, end; g < m->ncells && rc == SW_MATRIX_OK; g = end) {
         for (end = g + 1; end < m->ncells && !strcmp(m->cells[end].dataset, m->cells[g].dataset); end++) {
         }
+        speed = NAN;
         for (int round = 1; round <= rounds && rc == SW_MATRIX_OK; round++)
             for (int i = g; i < end; i++) {
                 const sw_matrix_cell *c = &m->cells[i];
-                if (sw_matrix_done_has(done, c->id, round))
+                if (!unit_mine(ro, rounds, i, round) || sw_matrix_done_has(done, c->id, round))
                     continue;
                 if ((ro->stop && *ro->stop) || (ro->max_cells > 0 && st->run >= ro->max_cells)) {
                     rc = SW_MATRIX_STOPPED;
@@ -1023,19 +1246,56 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
                 load_dataset(m, c, &ds);
                 index++;
                 sw_matrix_event ev = { .index = index, .total = total, .cell = c, .round = round,
-                                       .rounds = rounds, .elapsed_s = now_s() - t0 };
+                                       .rounds = rounds, .elapsed_s = now_s() - t0, .host_giter_s = NAN };
                 if (ro->event)
                     ro->event(ro->ctx, &ev);
                 double c0 = now_s();
                 cell_outcome out;
-                if (!ds.have) {
-                    memset(&out, 0, sizeof out);
-                    snprintf(out.reason, sizeof out.reason, "dataset: %s", ds.err);
-                } else if (run_cell(m, c, &ds.r, &ds.vi, host, ro->out_dir, ro->stop, &out, err) != 0) {
-                    rc = -1;
+                json_t *first = NULL, *wq = NULL;
+                double sp_before = NAN;
+                for (int attempt = 0; attempt < 2; attempt++) {
+                    if (!c->sim && ro->wait_quiet_s > 0) {
+                        json_decref(wq);
+                        wq = wait_quiet(c->threads, ro->wait_quiet_s);
+                        speed = NAN;
+                    }
+                    if (!c->sim && !isfinite(speed))
+                        speed = sw_hostspeed_probe();
+                    sp_before = speed;
+                    if (!ds.have) {
+                        memset(&out, 0, sizeof out);
+                        snprintf(out.reason, sizeof out.reason, "dataset: %s", ds.err);
+                    } else if (run_cell(m, c, &ds.r, &ds.vi, host, ro->out_dir, ro->stop, &out, err) != 0) {
+                        rc = -1;
+                        break;
+                    }
+                    if (out.stopped)
+                        break;
+                    if (!c->sim)
+                        speed = sw_hostspeed_probe();
+                    /* a contended run, when the matrix may wait for a quiet
+                     * host: once more, after waiting */
+                    if (attempt || !out.ok || c->sim || !(ro->wait_quiet_s > 0) ||
+                        !json_is_true(json_object_get(out.rec, "contended")))
+                        break;
+                    json_t *fm = json_object_get(json_object_get(out.rec, "result"), "frame_ms");
+                    first = json_pack("{s:s, s:O, s:O}", "why",
+                                      json_string_value(json_object_get(json_object_get(out.rec, "host_load"), "why")),
+                                      "median_ms", json_object_get(fm, "median"), "host_load",
+                                      json_object_get(out.rec, "host_load"));
+                    json_decref(out.rec);
+                    out.rec = NULL;
+                    st->reruns++;
+                    ev.rerun = 1;
+                }
+                if (rc != SW_MATRIX_OK) {
+                    json_decref(first);
+                    json_decref(wq);
                     break;
                 }
                 if (out.stopped) {
+                    json_decref(first);
+                    json_decref(wq);
                     rc = SW_MATRIX_STOPPED;
                     break;
                 }
@@ -1043,20 +1303,35 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
                 if (out.ok) {
                     json_object_set_new(out.rec, "round", json_integer(round));
                     json_object_set_new(out.rec, "rounds", json_integer(rounds));
+                    if (!c->sim)
+                        json_object_set_new(out.rec, "host_speed", host_speed_json(sp_before, speed));
+                    if (wq)
+                        json_object_set(out.rec, "wait_quiet", wq);
+                    if (first)
+                        json_object_set(out.rec, "rerun", first);
+                    if (ro->extra)
+                        json_object_update(out.rec, ro->extra);
                     wrc = sw_record_write(results, out.rec, 1, err);
                     json_t *fm = json_object_get(json_object_get(out.rec, "result"), "frame_ms");
                     ev.median_ms = json_number_value(json_object_get(fm, "median"));
                     ev.p25_ms = json_number_value(json_object_get(fm, "p25"));
                     ev.p75_ms = json_number_value(json_object_get(fm, "p75"));
-                    json_decref(out.rec);
+                    ev.contended = json_is_true(json_object_get(out.rec, "contended"));
+                    /* the record lives until the event is sent */
+                    ev.contended_why = json_string_value(json_object_get(json_object_get(out.rec, "host_load"), "why"));
+                    ev.host_giter_s = speed;
                     st->ok++;
+                    st->contended += ev.contended;
                 } else {
-                    wrc = write_failed(results, m, c, round, out.reason, host, err);
+                    wrc = write_failed(results, m, c, round, out.reason, host, ro->extra, err);
                     st->failed++;
                     ev.reason = out.reason;
                 }
+                json_decref(first);
+                json_decref(wq);
                 st->run++;
                 if (wrc != 0) {
+                    json_decref(out.rec);
                     rc = -1;
                     break;
                 }
@@ -1066,6 +1341,7 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
                 ev.elapsed_s = now_s() - t0;
                 if (ro->event)
                     ro->event(ro->ctx, &ev);
+                json_decref(out.rec);
             }
     }
     if (ds.have)

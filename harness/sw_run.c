@@ -119,7 +119,9 @@ static int run_breakdown(sw_run_result *res, sw_error *err)
 {
     int measured_now = 0;
     sw_error cerr = { { 0 }, 0 };
-    res->have_calib = sw_calib_get(&res->calib, &measured_now, &cerr) == 0;
+    res->have_calib = sw_calib_get_ex(&res->calib, &measured_now, res->calib_retaken, sizeof res->calib_retaken,
+                                      &cerr) == 0;
+    res->calib_measured_now = measured_now;
     if (!res->have_calib)
         snprintf(res->calib_error, sizeof res->calib_error, "%s", cerr.msg);
     sw_bd_thread_input *in = sw_calloc((size_t)res->threads, sizeof *in, err);
@@ -136,7 +138,7 @@ static int run_breakdown(sw_run_result *res, sw_error *err)
                           : p == SW_PH_WARP      ? (double)rt->warp_pixels : NAN;
             x->ns_per_unit = !res->have_calib      ? NAN
                            : p == SW_PH_COMPOSITE ? res->calib.ns_per_unit : res->calib.ns_per_warp_pixel;
-            x->cpi_ideal = res->have_calib ? res->calib.cpi_ideal : sw_value_unavailable(SW_UNAVAIL_UNDEFINED);
+            x->cpi_ideal = res->have_calib ? res->calib.cpi_ideal : sw_value_unavailable(SW_UNAVAIL_NO_CALIBRATION);
             sw_bd_input_counters(x, res->counters, res->counted ? &rt->counts.work[p] : NULL);
         }
         in[t].idle_s = rt->idle_s;
@@ -183,6 +185,8 @@ int sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
             goto fail;
     }
     int done = 0;
+    sw_hostload_sample hb, ha;
+    sw_hostload_sample_now(&hb);
     for (int rep = 0; rep < o->reps; rep++) {
         for (int n = 0; n < o->frames; n++, done++) {
             sw_view_for_frame(&o->view, o->step, n, &view);
@@ -193,7 +197,6 @@ int sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
             setup[done] = fi->setup_ns / 1e6;
             res->profiled_frames += fi->profiled;
             res->partitioned_frames += fi->partitioned;
-            res->profile_ms_total += fi->profile_copy_ns / 1e6;
             res->chunk = fi->chunk;
             res->steal_chunk = fi->steal_chunk;
             for (int t = 0; t < P; t++) {
@@ -223,6 +226,8 @@ int sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
                 progress(ctx, done + 1, total);
         }
     }
+    sw_hostload_sample_now(&ha);
+    sw_hostload_judge(&res->hostload, P, sw_hostload_cpus(), &hb, &ha);
     res->median_ms = sw_median(res->frame_ms, total);
     res->p25_ms = sw_quantile(res->frame_ms, total, 0.25);
     res->p75_ms = sw_quantile(res->frame_ms, total, 0.75);

@@ -8,7 +8,7 @@
 #include <string.h>
 
 const char *const sw_variant_names[SW_VAR_COUNT] = {
-    "serial", "old", "new", "new-noprofile", "new-nosteal", "old-nosteal",
+    "serial", "old", "new", "new-noprofile", "new-nosteal", "old-nosteal", "new-serialpart",
 };
 const char *const sw_chunk_source_names[3] = { "given", "model", "tuned" };
 const char *const sw_phase_names[SW_PH_COUNT] = { "composite", "warp", "profile", "partition" };
@@ -16,6 +16,7 @@ const char *const sw_wait_names[SW_W_COUNT] = { "barrier", "lock", "flag", "idle
 
 #define WARP_BLOCK 16          /* rows of a new-variant warp step between flag checks */
 #define OWN_BLOCK 8            /* rows an owner takes from its own range at a time */
+#define CLEAR_BLOCK 4          /* final rows a thread clears outside the footprint at a time */
 
 int sw_variant_parse(const char *name, sw_variant_kind *out, sw_error *err)
 {
@@ -24,7 +25,8 @@ int sw_variant_parse(const char *name, sw_variant_kind *out, sw_error *err)
             *out = (sw_variant_kind)i;
             return 0;
         }
-    return sw_error_usage(err, "--variant '%s': expected serial, old, new, new-noprofile, new-nosteal or old-nosteal", name);
+    return sw_error_usage(err, "--variant '%s': expected serial, old, new, new-noprofile, new-nosteal, old-nosteal "
+                               "or new-serialpart", name);
 }
 
 void sw_variant_config_default(sw_variant_config *c)
@@ -68,12 +70,21 @@ struct sw_engine {
     uint32_t frame_no;         /* flags hold the frame number of their row */
     int frames_done;
     int profile_k;             /* profile every k frames */
-    /* new: profile and partition */
+    /* new: profile and partition. A profile and a partition hold for the
+     * intermediate image they were made in: the principal axis and the
+     * compositing direction (prof_geom, part_geom); another view's rows are
+     * other scanlines. */
     uint64_t *prof;            /* cost per row of the last profiled frame */
-    uint64_t *cum;             /* cumulative profile */
+    uint64_t *cum;             /* cumulative profile over the partition's rows */
     uint64_t *partial;         /* per-thread block sums */
     int prof_lo, prof_hi, prof_cap;
-    int have_profile, need_partition, have_partition;
+    int part_lo, part_hi;      /* rows cum covers (the partitioned frame's covered rows) */
+    int prof_geom, part_geom;
+    int last_profile;          /* frames_done of the last profiled frame */
+    int have_profile, need_partition, have_partition, have_cum;
+    /* new-serialpart: the chain of boundary searches (flags chain_flag + t) */
+    int chain_flag, chain_row;
+    uint64_t chain_total, chain_before;
     int *bounds;               /* P + 1: composite ranges of this frame */
     int *raw_bounds;           /* P + 1: partition before clamping to the covered rows */
     int *wbounds;              /* P + 1: warp bands */
@@ -84,7 +95,35 @@ struct sw_engine {
 
 static int is_new(sw_variant_kind k)
 {
-    return k == SW_VAR_NEW || k == SW_VAR_NEW_NOPROFILE || k == SW_VAR_NEW_NOSTEAL;
+    return k == SW_VAR_NEW || k == SW_VAR_NEW_NOPROFILE || k == SW_VAR_NEW_NOSTEAL || k == SW_VAR_NEW_SERIALPART;
+}
+
+/* The engine's bookkeeping, for a backend that simulates it (sw_sync.h,
+ * book; NULL natively). The instruction counts are those of the code at
+ * each call site, by inspection of its compiled loop (x86-64, -O2): a queue
+ * operation's loads, compare and store; a prefix-sum or search step; a
+ * profile entry (sw_row_cost: three multiply-adds and a store). */
+enum {
+    BOOK_QUEUE_OP = 6,         /* read head and tail, compare, store one */
+    BOOK_PROBE = 8,            /* a thief weighing one victim's range */
+    BOOK_SUM_ROW = 3,          /* one row of a prefix-sum pass */
+    BOOK_SEARCH_STEP = 6,      /* one step of the partition's binary search */
+    BOOK_PROFILE_ROW = 8,      /* one profile entry */
+    BOOK_WALK_ROW = 5,         /* one row of the serial partition's walk */
+};
+/* Offsets of the three bound arrays in SW_BOOK_BOUNDS (P <= 1024). */
+enum { BOOK_RAW_BOUNDS = 0, BOOK_BOUNDS = 4096, BOOK_WBOUNDS = 8192 };
+
+static inline void book(const sw_engine *e, int tid, sw_book_region g, size_t off, size_t bytes, int w,
+                        uint32_t instructions)
+{
+    if (e->sync.ops->book)
+        e->sync.ops->book(e->sync.be, tid, g, off, bytes, w, instructions);
+}
+
+static inline size_t qoff(int t, int tail)
+{
+    return (size_t)t * sizeof(queue) + (tail ? sizeof(_Atomic int) : 0);
 }
 
 sw_engine *sw_engine_new(sw_renderer *r, const sw_variant_config *cfg, sw_sync sync, sw_error *err)
@@ -172,13 +211,22 @@ static int injected_failure(sw_engine *e, int tid)
     return 0;
 }
 
-/* Composites rows [v0, v1) and accounts them to tid. */
+/* Composites rows [v0, v1) and accounts them to tid; on a profiled frame
+ * their costs go into the profile (each thread writes the rows it did). */
 static void do_rows(sw_engine *e, int tid, int v0, int v1, int set_flags)
 {
     sw_renderer *r = e->r;
     sw_composite_rows(r, &e->scratch[tid], v0, v1);
     sw_thread_work *w = &e->work[tid];
     w->rows += (uint64_t)(v1 - v0);
+    if (e->info.profiled) {
+        e->sync.ops->phase(e->sync.be, tid, SW_PH_PROFILE);
+        for (int v = v0; v < v1; v++)
+            e->prof[v] = sw_row_cost(&r->work[v]);
+        book(e, tid, SW_BOOK_PROFILE, (size_t)v0 * 8, (size_t)(v1 - v0) * 8, 1,
+             (uint32_t)(BOOK_PROFILE_ROW * (v1 - v0)));
+        e->sync.ops->phase(e->sync.be, tid, SW_PH_COMPOSITE);
+    }
     if (e->sync.ops->work) {
         /* a simulated backend's busy time, before the flags publish the rows */
         sw_work_count wc = { 0, 0, 0, 0, 0 };
@@ -200,6 +248,7 @@ static void do_rows(sw_engine *e, int tid, int v0, int v1, int set_flags)
 /* Reports a warp step's pixels to a backend that turns work into time. */
 static void warp_work(sw_engine *e, int tid, uint64_t pixels)
 {
+    e->work[tid].warped += pixels;
     if (e->sync.ops->work) {
         sw_work_count wc = { 0, 0, 0, 0, pixels };
         e->sync.ops->work(e->sync.be, tid, &wc);
@@ -241,8 +290,11 @@ static int old_frame(sw_engine *e, int tid)
             return -1;
         int h = atomic_load_explicit(&e->q[tid].head, memory_order_relaxed);
         int ok = h < atomic_load_explicit(&e->q[tid].tail, memory_order_relaxed);
-        if (ok)
+        book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 8, 0, BOOK_QUEUE_OP);
+        if (ok) {
             atomic_store_explicit(&e->q[tid].head, h + 1, memory_order_relaxed);
+            book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 4, 1, 1);
+        }
         ops->unlock(be, tid, tid);
         if (!ok)
             break;
@@ -253,15 +305,20 @@ static int old_frame(sw_engine *e, int tid)
     for (int d = 1; steal && d < P; d++) {
         int v = (tid + d) % P;
         for (;;) {
-            if (atomic_load_explicit(&e->q[v].head, memory_order_relaxed) >=
-                atomic_load_explicit(&e->q[v].tail, memory_order_relaxed))
+            const int empty = atomic_load_explicit(&e->q[v].head, memory_order_relaxed) >=
+                              atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
+            book(e, tid, SW_BOOK_QUEUES, qoff(v, 0), 8, 0, BOOK_PROBE);
+            if (empty)
                 break;
             if (ops->lock(be, tid, v))
                 return -1;
             int t = atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
             int ok = atomic_load_explicit(&e->q[v].head, memory_order_relaxed) < t;
-            if (ok)
+            book(e, tid, SW_BOOK_QUEUES, qoff(v, 0), 8, 0, BOOK_QUEUE_OP);
+            if (ok) {
                 atomic_store_explicit(&e->q[v].tail, t - 1, memory_order_relaxed);
+                book(e, tid, SW_BOOK_QUEUES, qoff(v, 1), 4, 1, 1);
+            }
             ops->unlock(be, tid, v);
             if (!ok)
                 break;
@@ -286,7 +343,10 @@ static int old_frame(sw_engine *e, int tid)
 
 /* ---- new ---- */
 
-int sw_partition_boundary(const uint64_t *cum, int n, uint64_t total, int t, int P)
+/* sw_partition_boundary, each probe of cum booked for e's backend when e
+ * is given (cum[0] is row `row0` of the engine's cumulative profile). */
+static int boundary_search(const uint64_t *cum, int n, uint64_t total, int t, int P, const sw_engine *e, int tid,
+                           int row0)
 {
     if (n <= 0)
         return 0;
@@ -297,11 +357,21 @@ int sw_partition_boundary(const uint64_t *cum, int n, uint64_t total, int t, int
     int a = 0, z = n - 1;                       /* first row with cum >= target */
     while (a < z) {
         int m = a + (z - a) / 2;
+        if (e)
+            book(e, tid, SW_BOOK_CUMULATIVE, (size_t)(row0 + m) * 8, 8, 0, BOOK_SEARCH_STEP);
         if (cum[m] >= target) z = m; else a = m + 1;
     }
     /* boundary after row a or before it, whichever cumulative cost is closer */
     uint64_t before = a > 0 ? cum[a - 1] : 0;
+    if (e)
+        book(e, tid, SW_BOOK_CUMULATIVE, (size_t)(row0 + (a > 0 ? a - 1 : 0)) * 8, a > 0 ? 16 : 8, 0,
+             BOOK_SEARCH_STEP);
     return (cum[a] - target < target - before) ? a + 1 : a;
+}
+
+int sw_partition_boundary(const uint64_t *cum, int n, uint64_t total, int t, int P)
+{
+    return boundary_search(cum, n, total, t, P, NULL, 0, 0);
 }
 
 int sw_partition_equal_cost(const uint64_t *cost, int n, int P, int *bounds)
@@ -327,51 +397,191 @@ int sw_partition_equal_cost(const uint64_t *cost, int n, int P, int *bounds)
     return 0;
 }
 
-/* Parallel prefix sum of the profile into cum[], then each thread finds its
- * own boundary by binary search: the row whose cumulative cost is closest to
- * total * t / P. Three barriers; only on frames after a profiled frame. */
+/* The profiled cost of row v for a partition of this frame's covered rows
+ * [part_lo, part_hi): the profiled frame's covered rows stretched onto them
+ * (the footprint moves and grows a few rows a frame, tens near an axis
+ * change, and its cost profile moves with it). */
+static inline uint64_t prof_cost(const sw_engine *e, int v)
+{
+    const int pn = e->prof_hi - e->prof_lo, n = e->part_hi - e->part_lo;
+    if (pn <= 0 || n <= 0)
+        return 0;
+    const int x = e->prof_lo + (int)(((int64_t)(v - e->part_lo) * pn + pn / 2) / n);
+    return e->prof[x < e->prof_lo ? e->prof_lo : x >= e->prof_hi ? e->prof_hi - 1 : x];
+}
+
+/* Books the profile entries prof_cost reads for rows [v0, v1). */
+static void book_profile_reads(const sw_engine *e, int tid, int v0, int v1)
+{
+    const int pn = e->prof_hi - e->prof_lo, n = e->part_hi - e->part_lo;
+    if (v1 <= v0 || pn <= 0 || n <= 0 || !e->sync.ops->book)
+        return;
+    const int x0 = e->prof_lo + (int)(((int64_t)(v0 - e->part_lo) * pn + pn / 2) / n);
+    const int x1 = e->prof_lo + (int)(((int64_t)(v1 - 1 - e->part_lo) * pn + pn / 2) / n);
+    const int a = SW_MIN(SW_MAX(x0, e->prof_lo), e->prof_hi - 1), b = SW_MIN(SW_MAX(x1, e->prof_lo), e->prof_hi - 1);
+    book(e, tid, SW_BOOK_PROFILE, (size_t)a * 8, (size_t)(b - a + 1) * 8, 0, (uint32_t)(BOOK_SUM_ROW * (v1 - v0)));
+}
+
+/* Parallel prefix sum of the profile over this frame's covered rows into
+ * cum[], then each thread finds its own boundary by binary search: the row
+ * whose cumulative cost is closest to total * t / P. Three barriers; only
+ * on frames after a profiled frame. */
 static int new_partition(sw_engine *e, int tid)
 {
     const sw_sync_ops *ops = e->sync.ops;
     void *be = e->sync.be;
-    const int P = e->P, lo = e->prof_lo, n = e->prof_hi - e->prof_lo;
+    const int P = e->P, lo = e->part_lo, n = e->part_hi - e->part_lo;
     ops->phase(be, tid, SW_PH_PROFILE);
     int b0 = lo + (int)((int64_t)n * tid / P), b1 = lo + (int)((int64_t)n * (tid + 1) / P);
     uint64_t s = 0;
     for (int v = b0; v < b1; v++)
-        s += e->prof[v];
+        s += prof_cost(e, v);
+    book_profile_reads(e, tid, b0, b1);
     e->partial[tid + 1] = s;
+    book(e, tid, SW_BOOK_PARTIALS, (size_t)(tid + 1) * 8, 8, 1, 1);
     if (ops->barrier(be, tid))
         return -1;
     uint64_t off = 0;
     for (int t = 1; t <= tid; t++)
         off += e->partial[t];
+    if (tid > 0)
+        book(e, tid, SW_BOOK_PARTIALS, 8, (size_t)tid * 8, 0, (uint32_t)(2 * tid));
     for (int v = b0; v < b1; v++) {
-        off += e->prof[v];
+        off += prof_cost(e, v);
         e->cum[v] = off;
     }
+    book_profile_reads(e, tid, b0, b1);
+    if (b1 > b0)
+        book(e, tid, SW_BOOK_CUMULATIVE, (size_t)b0 * 8, (size_t)(b1 - b0) * 8, 1, 0);
     if (ops->barrier(be, tid))
         return -1;
     ops->phase(be, tid, SW_PH_PARTITION);
     uint64_t total = n > 0 ? e->cum[lo + n - 1] : 0;
+    if (n > 0)
+        book(e, tid, SW_BOOK_CUMULATIVE, (size_t)(lo + n - 1) * 8, 8, 0, 2);
     if (tid == 0) {
         e->raw_bounds[0] = lo;
         e->raw_bounds[P] = lo + n;
+        book(e, tid, SW_BOOK_BOUNDS, BOOK_RAW_BOUNDS, 4, 1, 1);
+        book(e, tid, SW_BOOK_BOUNDS, BOOK_RAW_BOUNDS + (size_t)P * 4, 4, 1, 1);
     } else {
-        e->raw_bounds[tid] = lo + sw_partition_boundary(e->cum + lo, n, total, tid, P);
+        e->raw_bounds[tid] = lo + boundary_search(e->cum + lo, n, total, tid, P, e, tid, lo);
+        book(e, tid, SW_BOOK_BOUNDS, BOOK_RAW_BOUNDS + (size_t)tid * 4, 4, 1, 2);
     }
     if (ops->barrier(be, tid))
         return -1;
     return 0;
 }
 
-/* Composite ranges clamped to this frame's covered rows, and warp bands:
- * the pixels between the last row of range t-1 and the first of range t go
- * to whichever of the two has fewer lines. */
+/* The serial partition (the paper's section 4.3, the way it is not done):
+ * without a cumulative profile a thread knows where its range ends only
+ * from where the previous one's ended, so the boundaries are found one
+ * after the other: thread 0 sums the profile, then each thread in turn waits
+ * for its start (a completion flag past the rows' flags), walks the profile
+ * from there to its share and hands the end on. The boundaries are those of
+ * the parallel search (the same closest-row rule). */
+static int new_partition_serial(sw_engine *e, int tid)
+{
+    const sw_sync_ops *ops = e->sync.ops;
+    void *be = e->sync.be;
+    const int P = e->P, lo = e->part_lo, n = e->part_hi - e->part_lo, f0 = e->chain_flag;
+    ops->phase(be, tid, SW_PH_PARTITION);
+    if (tid == 0) {
+        uint64_t total = 0;
+        for (int v = lo; v < lo + n; v++)
+            total += prof_cost(e, v);
+        book_profile_reads(e, tid, lo, lo + n);
+        e->chain_total = total;
+        e->chain_row = 0;
+        e->chain_before = 0;
+        e->raw_bounds[0] = lo;
+        e->raw_bounds[P] = lo + n;
+        book(e, tid, SW_BOOK_BOUNDS, BOOK_RAW_BOUNDS, 4, 1, 1);
+    } else if (ops->flag_wait(be, tid, f0 + tid, e->frame_no)) {
+        return -1;
+    }
+    if (tid + 1 < P) {
+        /* from the row where the previous search stopped to the first whose
+         * cumulative cost reaches this boundary's target */
+        const uint64_t total = e->chain_total;
+        const uint64_t target = (uint64_t)(((unsigned __int128)total * (unsigned)(tid + 1)) / (unsigned)P);
+        int a = e->chain_row;
+        uint64_t before = e->chain_before;
+        const int a0 = a;
+        if (n > 0 && total > 0) {
+            while (a < n - 1 && before + prof_cost(e, lo + a) < target) {
+                before += prof_cost(e, lo + a);
+                a++;
+            }
+            const uint64_t at = before + prof_cost(e, lo + a);
+            e->raw_bounds[tid + 1] = lo + ((at - target < target - before) ? a + 1 : a);
+        } else {
+            e->raw_bounds[tid + 1] = lo + (int)((int64_t)n * (tid + 1) / P);
+        }
+        book_profile_reads(e, tid, lo + a0, lo + a + 1);
+        book(e, tid, SW_BOOK_BOUNDS, BOOK_RAW_BOUNDS + (size_t)(tid + 1) * 4, 4, 1,
+             (uint32_t)(BOOK_WALK_ROW * (a - a0 + 1)));
+        e->chain_row = a;
+        e->chain_before = before;
+        ops->flag_set(be, tid, f0 + tid + 1, e->frame_no);
+    }
+    if (ops->barrier(be, tid))
+        return -1;
+    return 0;
+}
+
+/* Profiled cost of rows [h, t) by the last partition's cumulative profile
+ * (each row also weighs one unit, so rows past its ends count), or the row
+ * count without one: what a thief weighs victims by. */
+static uint64_t remaining_cost(const sw_engine *e, int h, int t)
+{
+    if (t <= h)
+        return 0;
+    if (!e->have_cum)
+        return (uint64_t)(t - h);
+    const int lo = e->part_lo, hi = e->part_hi;
+    const int a = SW_MIN(SW_MAX(h, lo), hi), b = SW_MIN(SW_MAX(t, lo), hi);   /* [a, b): inside */
+    const uint64_t ca = a > lo ? e->cum[a - 1] : 0, cb = b > lo ? e->cum[b - 1] : 0;
+    return (cb - ca) + (uint64_t)(t - h);
+}
+
+/* The thread whose remaining range weighs most (remaining_cost), or -1
+ * when every range is empty. Reads the queues without their locks: the
+ * thief locks the victim it picks and looks again. */
+static int pick_victim(const sw_engine *e, int tid)
+{
+    int best = -1;
+    uint64_t wbest = 0;
+    for (int d = 1; d < e->P; d++) {
+        const int v = (tid + d) % e->P;
+        const int h = atomic_load_explicit(&e->q[v].head, memory_order_relaxed);
+        const int t = atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
+        book(e, tid, SW_BOOK_QUEUES, qoff(v, 0), 8, 0, BOOK_PROBE);
+        if (e->have_cum && t > h && e->part_hi > e->part_lo) {
+            const int a = SW_MIN(SW_MAX(h - 1, e->part_lo), e->part_hi - 1);
+            const int b = SW_MIN(SW_MAX(t - 1, e->part_lo), e->part_hi - 1);
+            book(e, tid, SW_BOOK_CUMULATIVE, (size_t)a * 8, 8, 0, 0);
+            book(e, tid, SW_BOOK_CUMULATIVE, (size_t)b * 8, 8, 0, 0);
+        }
+        const uint64_t w = remaining_cost(e, h, t);
+        if (w > wbest) {
+            wbest = w;
+            best = v;
+        }
+    }
+    return best;
+}
+
+/* Composite ranges clamped to this frame's covered rows, and warp bands
+ * of keys (sw_render.h): thread t warps the keys [wbounds[t], wbounds[t+1])
+ * of the footprint, row_lo - 1 .. row_hi - 1. The pixels between the last
+ * row of range t-1 and the first of range t (key bounds[t] - 1, reading
+ * both rows) go to whichever of the two has fewer lines. The area outside
+ * the footprint is cleared by all threads, in interleaved final rows. */
 static void new_bounds(sw_engine *e)
 {
     sw_renderer *r = e->r;
-    const int P = e->P, lo = r->row_lo, hi = r->row_hi, ih = r->f.ih;
+    const int P = e->P, lo = r->row_lo, hi = r->row_hi;
     int prev = lo;
     for (int t = 0; t <= P; t++) {
         int b = t == 0 ? lo : t == P ? hi : e->raw_bounds[t];
@@ -379,12 +589,12 @@ static void new_bounds(sw_engine *e)
         e->bounds[t] = b;
         prev = b;
     }
-    e->wbounds[0] = 0;
-    e->wbounds[P] = ih;
+    e->wbounds[0] = lo - 1;
+    e->wbounds[P] = hi;
     for (int t = 1; t < P; t++) {
         int b = e->bounds[t];
         int left = b - e->bounds[t - 1], right = e->bounds[t + 1] - b;
-        int wb = (left <= right || b <= 0) ? b : b - 1;
+        int wb = left <= right ? b : b - 1;
         if (wb < e->wbounds[t - 1])
             wb = e->wbounds[t - 1];
         e->wbounds[t] = wb;
@@ -398,17 +608,24 @@ static int new_frame(sw_engine *e, int tid)
     void *be = e->sync.be;
     const int P = e->P;
     if (e->need_partition) {
-        if (new_partition(e, tid))
+        if (e->cfg.kind == SW_VAR_NEW_SERIALPART ? new_partition_serial(e, tid) : new_partition(e, tid))
             return -1;
         if (tid == 0)
             e->info.partitioned = 1;
-        /* every thread derives the same bounds; each sets up its own queue */
-        if (tid == 0)
+        /* one thread clamps the bounds and derives the warp bands; each sets
+         * up its own queue */
+        if (tid == 0) {
             new_bounds(e);
+            book(e, tid, SW_BOOK_BOUNDS, BOOK_RAW_BOUNDS, (size_t)(P + 1) * 4, 0, (uint32_t)(4 * P));
+            book(e, tid, SW_BOOK_BOUNDS, BOOK_BOUNDS, (size_t)(P + 1) * 4, 1, (uint32_t)(2 * P));
+            book(e, tid, SW_BOOK_BOUNDS, BOOK_WBOUNDS, (size_t)(P + 1) * 4, 1, (uint32_t)(6 * P));
+        }
         if (ops->barrier(be, tid))
             return -1;
         atomic_store_explicit(&e->q[tid].head, e->bounds[tid], memory_order_relaxed);
         atomic_store_explicit(&e->q[tid].tail, e->bounds[tid + 1], memory_order_relaxed);
+        book(e, tid, SW_BOOK_BOUNDS, BOOK_BOUNDS + (size_t)tid * 4, 8, 0, 2);
+        book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 8, 1, 2);
         if (ops->barrier(be, tid))
             return -1;
     }
@@ -425,41 +642,49 @@ static int new_frame(sw_engine *e, int tid)
         int h = atomic_load_explicit(&e->q[tid].head, memory_order_relaxed);
         int t = atomic_load_explicit(&e->q[tid].tail, memory_order_relaxed);
         int take = SW_MIN(OWN_BLOCK, t - h);
-        if (take > 0)
+        book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 8, 0, BOOK_QUEUE_OP);
+        if (take > 0) {
             atomic_store_explicit(&e->q[tid].head, h + take, memory_order_relaxed);
+            book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 4, 1, 1);
+        }
         ops->unlock(be, tid, tid);
         if (take <= 0)
             break;
         do_rows(e, tid, h, h + take, 1);
     }
-    /* steal chunks from the far end of other ranges */
+    /* steal chunks from the far end of the range that weighs most */
     if (e->cfg.kind != SW_VAR_NEW_NOSTEAL) {
         const int S = e->steal_chunk;
-        for (int d = 1; d < P; d++) {
-            int v = (tid + d) % P;
-            for (;;) {
-                if (atomic_load_explicit(&e->q[v].head, memory_order_relaxed) >=
-                    atomic_load_explicit(&e->q[v].tail, memory_order_relaxed))
-                    break;
-                if (ops->lock(be, tid, v))
-                    return -1;
-                int h = atomic_load_explicit(&e->q[v].head, memory_order_relaxed);
-                int t = atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
-                int take = SW_MIN(S, t - h);
-                if (take > 0)
-                    atomic_store_explicit(&e->q[v].tail, t - take, memory_order_relaxed);
-                ops->unlock(be, tid, v);
-                if (take <= 0)
-                    break;
-                do_rows(e, tid, t - take, t, 1);
-                e->work[tid].steals++;
-                e->work[tid].steal_rows += (uint64_t)take;
+        for (int v; (v = pick_victim(e, tid)) >= 0;) {
+            if (ops->lock(be, tid, v))
+                return -1;
+            int h = atomic_load_explicit(&e->q[v].head, memory_order_relaxed);
+            int t = atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
+            int take = SW_MIN(S, t - h);
+            book(e, tid, SW_BOOK_QUEUES, qoff(v, 0), 8, 0, BOOK_QUEUE_OP);
+            if (take > 0) {
+                atomic_store_explicit(&e->q[v].tail, t - take, memory_order_relaxed);
+                book(e, tid, SW_BOOK_QUEUES, qoff(v, 1), 4, 1, 1);
             }
+            ops->unlock(be, tid, v);
+            if (take <= 0)
+                continue;
+            do_rows(e, tid, t - take, t, 1);
+            e->work[tid].steals++;
+            e->work[tid].steal_rows += (uint64_t)take;
         }
     }
-    /* warp my band, waiting for rows composited elsewhere */
+    /* warp: my share of the area outside the footprint (CLEAR_BLOCK final
+     * rows in every P * CLEAR_BLOCK), then my band, waiting for rows
+     * composited elsewhere */
     ops->phase(be, tid, SW_PH_WARP);
+    {
+        const int H = r->opts.image_h;
+        for (int y = tid * CLEAR_BLOCK; y < H; y += P * CLEAR_BLOCK)
+            e->work[tid].cleared += sw_warp_clear_on(r, &e->scratch[tid], y, SW_MIN(H, y + CLEAR_BLOCK));
+    }
     const int b0 = e->wbounds[tid], b1 = e->wbounds[tid + 1];
+    book(e, tid, SW_BOOK_BOUNDS, BOOK_WBOUNDS + (size_t)tid * 4, 8, 0, 2);
     for (int c0 = b0; c0 < b1;) {
         /* as many blocks as are composited already, in one warp call (a
          * band block's final pixels lie along a slanted strip that crosses
@@ -510,8 +735,10 @@ static int grow_profile(sw_engine *e, int ih, sw_error *err)
         sw_free(c);
         return -1;
     }
-    if (e->prof)
+    if (e->prof) {
         memcpy(p, e->prof, (size_t)e->prof_cap * sizeof *p);
+        memcpy(c, e->cum, (size_t)e->prof_cap * sizeof *c);   /* thieves weigh by the last partition */
+    }
     sw_free(e->prof);
     sw_free(e->cum);
     e->prof = p;
@@ -522,17 +749,18 @@ static int grow_profile(sw_engine *e, int ih, sw_error *err)
 
 static int dump_profile(const sw_engine *e, sw_error *err)
 {
-    size_t cap = 64 + (size_t)(e->prof_hi - e->prof_lo + 1) * 64, len = 0;
+    size_t cap = 64 + (size_t)(e->part_hi - e->part_lo + 1) * 64, len = 0;
     char *buf = sw_malloc(cap, 1, err);
     if (!buf)
         return -1;
     len += (size_t)snprintf(buf + len, cap - len, "row,cost,cumulative,thread\n");
     int t = 0;
-    for (int v = e->prof_lo; v < e->prof_hi; v++) {
+    for (int v = e->part_lo; v < e->part_hi; v++) {
         while (t < e->P - 1 && v >= e->raw_bounds[t + 1])
             t++;
-        len += (size_t)snprintf(buf + len, cap - len, "%d,%llu,%llu,%d\n", v,
-                                (unsigned long long)e->prof[v], (unsigned long long)e->cum[v], t);
+        const uint64_t c = e->cum[v] - (v > e->part_lo ? e->cum[v - 1] : 0);
+        len += (size_t)snprintf(buf + len, cap - len, "%d,%llu,%llu,%d\n", v, (unsigned long long)c,
+                                (unsigned long long)e->cum[v], t);
     }
     int rc = sw_write_file_atomic(e->cfg.dump_profile, buf, len, err);
     sw_free(buf);
@@ -550,8 +778,10 @@ int sw_engine_render(sw_engine *e, const sw_view *view, sw_error *err)
     memset(&e->info, 0, sizeof e->info);
     memset(e->work, 0, (size_t)P * sizeof *e->work);
     e->frame_no++;
-    if (ops->ensure(e->sync.be, P, ih) != 0)
-        return sw_error_set(err, "out of memory for %d completion flags", ih);
+    /* a completion flag per row, then the serial partition's P */
+    if (ops->ensure(e->sync.be, P, ih + P) != 0)
+        return sw_error_set(err, "out of memory for %d completion flags", ih + P);
+    e->chain_flag = ih;
     e->chunk = e->cfg.chunk > 0 ? e->cfg.chunk : sw_model_chunk_old(ih, P);
     e->steal_chunk = e->cfg.steal_chunk > 0 ? e->cfg.steal_chunk : sw_model_steal_chunk(rows, P);
     e->info.chunk = e->chunk;
@@ -565,13 +795,29 @@ int sw_engine_render(sw_engine *e, const sw_view *view, sw_error *err)
                                   memory_order_relaxed);
         }
     } else if (is_new(k)) {
-        int profiled = k != SW_VAR_NEW_NOPROFILE && e->frames_done % e->profile_k == 0;
-        e->info.profiled = profiled;
+        /* a profile or partition of another intermediate image (the
+         * principal axis or direction changed) describes other scanlines */
+        const int geom = 2 * r->f.c + (r->f.k_step > 0);
+        if (e->have_profile && e->prof_geom != geom)
+            e->have_profile = 0;
+        if (e->have_partition && e->part_geom != geom)
+            e->have_partition = e->have_cum = 0;
         e->need_partition = k != SW_VAR_NEW_NOPROFILE && e->have_profile;
-        if (!e->need_partition && (!e->have_partition || k == SW_VAR_NEW_NOPROFILE)) {
+        const int equal = !e->need_partition && (!e->have_partition || k == SW_VAR_NEW_NOPROFILE);
+        if (equal) {
             /* no profile yet (or never): equal row counts */
             for (int t = 0; t <= P; t++)
                 e->raw_bounds[t] = r->row_lo + (int)((int64_t)rows * t / P);
+        }
+        /* profile every k frames, and a frame that has no partition to go
+         * by, so that the next one has */
+        e->info.profiled = k != SW_VAR_NEW_NOPROFILE &&
+                           (equal || e->frames_done - e->last_profile >= e->profile_k);
+        if ((e->info.profiled || e->need_partition) && grow_profile(e, ih, err) != 0)
+            return -1;
+        if (e->need_partition) {
+            e->part_lo = r->row_lo;
+            e->part_hi = r->row_hi;
         }
         if (!e->need_partition) {
             new_bounds(e);
@@ -590,22 +836,21 @@ int sw_engine_render(sw_engine *e, const sw_view *view, sw_error *err)
         return sw_error_set(err, "a worker failed (status %d); the frame was stopped", rc);
     }
     if (is_new(k)) {
+        const int geom = 2 * r->f.c + (r->f.k_step > 0);
         if (e->need_partition) {
             e->have_profile = 0;
-            e->have_partition = 1;
+            e->have_partition = e->have_cum = 1;
+            e->part_geom = geom;
             if (e->cfg.dump_profile[0] && dump_profile(e, err) != 0)
                 return -1;
         }
         if (e->info.profiled) {
-            uint64_t p0 = sw_now_ns();
-            if (grow_profile(e, ih, err) != 0)
-                return -1;
-            for (int v = r->row_lo; v < r->row_hi; v++)
-                e->prof[v] = sw_row_cost(&r->work[v]);
+            /* the rows' costs were written by the threads that composited them */
             e->prof_lo = r->row_lo;
             e->prof_hi = r->row_hi;
+            e->prof_geom = geom;
+            e->last_profile = e->frames_done;
             e->have_profile = 1;
-            e->info.profile_copy_ns = sw_now_ns() - p0;
         }
     }
     e->info.row_lo = r->row_lo;

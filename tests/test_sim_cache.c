@@ -213,6 +213,8 @@ static void test_local_remote_two_nodes(void **st)
 
 /* ---- page coherence ---- */
 
+/* Page machines: hardware coherence inside a node, HLRC between nodes
+ * (the protocol's own cases are in test_sim_hlrc.c). */
 static void test_svm_page_granularity(void **st)
 {
     (void)st;
@@ -223,35 +225,33 @@ static void test_svm_page_granularity(void **st)
     sim_ctx *s = sim_create(&m, 8, NULL, 1, &err);      /* 2 nodes of 4 */
     if (!s)
         fail_msg("%s", err.msg);
+    uint64_t clocks[8] = { 0 };
+    sim_bind_clocks(s, clocks);
     uintptr_t page = BASE;                  /* even page: home node 0 */
-    assert_true(sim_access(s, 0, page, 4, 1) < m.lat.page_fetch);          /* home node: local */
-    assert_true(sim_access(s, 4, page + 2048, 4, 0) >= m.lat.page_fetch);  /* node 1 fetches the page */
-    assert_true(sim_access(s, 5, page + 3072, 4, 0) < m.lat.page_fetch);   /* same node: page present */
-    sim_access(s, 0, page, 4, 1);           /* write hit at home: node 1 shares the page -> upgrade */
-    sim_access(s, 4, page + 2048, 4, 0);    /* node 1 again: a coherence miss on words never written */
+    assert_true(sim_access(s, 0, page, 4, 1) < m.svm.fault_trap);          /* home node: local */
+    assert_true(sim_access(s, 4, page + 2048, 4, 0) > 2 * m.svm.fault_trap); /* node 1 fetches the page */
+    clocks[5] = 1000000;                    /* after the page's transfer */
+    assert_true(sim_access(s, 5, page + 3072, 4, 0) < m.svm.fault_trap);   /* same node: page present */
+    sim_access(s, 0, page, 4, 1);           /* write hit at home: nobody in node 0 shares the line */
+    assert_int_equal(sim_access(s, 4, page + 2048, 4, 0), m.level[0].hit);  /* node 1 keeps its copy: lazy */
     sim_counts c = total(s, 0);
-    assert_int_equal(c.upgrades, 1);
-    assert_int_equal(c.kind[SIM_COLD], 2);
-    assert_int_equal(c.kind[SIM_FALSE_SHARING], 1);
+    assert_int_equal(c.upgrades, 0);
+    assert_int_equal(c.kind[SIM_COLD], 3);
     assert_int_equal(c.misses, 3);
-
-    sim_stats stats;
-    sim_stats_get(s, 0, &stats);
-    uint64_t p5 = 0;
-    for (int ph = 0; ph < SIM_NPHASES; ph++)
-        p5 += stats.c[5][ph].misses;
-    assert_int_equal(p5, 0);
+    assert_int_equal(c.page_faults, 1);
+    assert_int_equal(c.remote_2hop, 1);     /* the miss that needed a page fault */
+    assert_int_equal(c.local, 2);
     sim_destroy(s);
 
-    /* The same references on a line machine share nothing. */
-    s = synthetic(64 << 10, 32, 2, 4, 8);
+    /* Inside a node the hardware is coherent: a node mate's write
+     * invalidates, the next read is a sharing miss (words 0 and 1 of a line). */
+    s = sim_create(&m, 8, NULL, 1, &err);
+    assert_non_null(s);
+    sim_access(s, 1, page + 4, 4, 0);
     sim_access(s, 0, page, 4, 1);
-    sim_access(s, 4, page + 2048, 4, 0);
-    sim_access(s, 0, page, 4, 1);
-    sim_access(s, 4, page + 2048, 4, 0);
+    sim_access(s, 1, page + 4, 4, 0);
     c = total(s, 0);
-    assert_int_equal(c.kind[SIM_FALSE_SHARING] + c.kind[SIM_TRUE_SHARING], 0);
-    assert_int_equal(c.upgrades, 0);
+    assert_int_equal(c.kind[SIM_FALSE_SHARING], 1);
     sim_destroy(s);
 }
 
@@ -293,6 +293,271 @@ static void test_views_match_separate_runs(void **st)
     assert_true(small.misses > big.misses);
     assert_true(small.kind[SIM_CAPACITY] + small.kind[SIM_CONFLICT] > big.kind[SIM_CAPACITY] + big.kind[SIM_CONFLICT]);
     sim_destroy(all);
+}
+
+/* ---- the fully associative shadow against a plain LRU list ---- */
+
+/* A naive model of one processor's caches: an A-way LRU cache of C lines
+ * and a fully associative LRU list of C lines, for capacity vs conflict. */
+typedef struct naive {
+    int C, A, nfa;
+    uint64_t sa[64][64];    /* per set, MRU first; 0 = empty (lines are + 1) */
+    uint64_t fa[64];
+    uint64_t cold, capacity, conflict, coherence;
+    uint64_t seen[4096], lost[4096];
+} naive;
+
+static int list_touch(uint64_t *l, int n, int cap, uint64_t x, int *hit)
+{
+    int i = 0;
+    while (i < n && l[i] != x)
+        i++;
+    *hit = i < n;
+    if (i == n) {
+        if (n < cap)
+            n++;
+        i = n - 1;
+    }
+    memmove(l + 1, l, (size_t)i * sizeof *l);
+    l[0] = x;
+    return n;
+}
+
+static void list_drop(uint64_t *l, int *n, uint64_t x)
+{
+    for (int i = 0; i < *n; i++)
+        if (l[i] == x) {
+            memmove(l + i, l + i + 1, (size_t)(*n - 1 - i) * sizeof *l);
+            (*n)--;
+            return;
+        }
+}
+
+static void naive_ref(naive *m, uint64_t line)
+{
+    uint64_t x = line + 1;
+    int nsets = m->C / m->A, set = (int)(line % (uint64_t)nsets), n = 0, sa_hit, fa_hit;
+    while (n < m->A && m->sa[set][n])
+        n++;
+    list_touch(m->sa[set], n, m->A, x, &sa_hit);
+    m->nfa = list_touch(m->fa, m->nfa, m->C, x, &fa_hit);
+    if (sa_hit)
+        return;
+    if (!m->seen[line])
+        m->cold++;
+    else if (m->lost[line])
+        m->coherence++;
+    else if (fa_hit)
+        m->conflict++;
+    else
+        m->capacity++;
+    m->seen[line] = 1;
+    m->lost[line] = 0;
+}
+
+static void naive_invalidate(naive *m, uint64_t line)
+{
+    uint64_t x = line + 1;
+    int nsets = m->C / m->A, set = (int)(line % (uint64_t)nsets), n = 0;
+    while (n < m->A && m->sa[set][n])
+        n++;
+    int had = 0;
+    for (int i = 0; i < n; i++)
+        had |= m->sa[set][i] == x;
+    if (!had)
+        return;             /* not a sharer: nothing to invalidate (the shadow keeps it too) */
+    list_drop(m->sa[set], &n, x);
+    m->sa[set][n] = 0;
+    list_drop(m->fa, &m->nfa, x);
+    m->lost[line] = 1;
+}
+
+/* Processor 0 reads a skewed random stream over 1000 lines through a
+ * 32-line 2-way cache (the shadow compacts its log every few hundred
+ * touches); processor 1 writes now and then, invalidating processor 0's
+ * copy when it has one (then the shadow drops the line too, as the notes
+ * say). Capacity, conflict and cold misses of processor 0 must be the plain
+ * model's; its coherence misses are the sharing ones. */
+static void test_shadow_is_exact_lru(void **st)
+{
+    (void)st;
+    static naive m;
+    memset(&m, 0, sizeof m);
+    m.C = 32;
+    m.A = 2;
+    sim_ctx *s = synthetic(32 * 64, 64, 2, 1, 2);
+    uint64_t x = 12345;
+    for (int i = 0; i < 200000; i++) {
+        uint64_t r = xorshift(&x);
+        /* mostly a hot set of 48 lines, sometimes anywhere in 1000 */
+        uint64_t line = (r & 3) ? (r >> 8) % 48 : (r >> 8) % 1000;
+        if ((r >> 40) % 50 == 0) {
+            sim_access(s, 1, BASE + line * 64, 4, 1);
+            naive_invalidate(&m, line);
+        } else {
+            sim_access(s, 0, BASE + line * 64, 4, 0);
+            naive_ref(&m, line);
+        }
+    }
+    sim_stats stt;
+    sim_stats_get(s, 0, &stt);
+    sim_counts c = { 0 };
+    for (int ph = 0; ph < SIM_NPHASES; ph++) {
+        for (int k = 0; k < SIM_NKINDS; k++)
+            c.kind[k] += stt.c[0][ph].kind[k];
+    }
+    assert_true(m.capacity > 1000 && m.conflict > 1000 && m.coherence > 100);
+    assert_int_equal(c.kind[SIM_COLD], m.cold);
+    assert_int_equal(c.kind[SIM_CAPACITY], m.capacity);
+    assert_int_equal(c.kind[SIM_CONFLICT], m.conflict);
+    assert_int_equal(c.kind[SIM_TRUE_SHARING] + c.kind[SIM_FALSE_SHARING], m.coherence);
+    sim_destroy(s);
+}
+
+/* ---- references per word ---- */
+
+/* An access is as many references as the 4-byte words it covers; a line it
+ * touches misses once at most. */
+static void test_refs_are_words(void **st)
+{
+    (void)st;
+    sim_ctx *s = synthetic(64 << 10, 64, 4, 1, 1);
+    sim_access(s, 0, BASE, 16, 0);              /* a pixel: 4 words, line 0 */
+    sim_counts c = total(s, 0);
+    assert_int_equal(c.refs, 4);
+    assert_int_equal(c.misses, 1);
+    sim_access(s, 0, BASE + 8, 256, 0);         /* words 2..65: lines 0..4 */
+    c = total(s, 0);
+    assert_int_equal(c.refs, 4 + 64);
+    assert_int_equal(c.misses, 1 + 4);
+    sim_access(s, 0, BASE + 3, 2, 0);           /* bytes 3 and 4: words 0 and 1 */
+    sim_access(s, 0, BASE + 64 * 8, 12, 1);     /* a store of 3 words, a new line */
+    c = total(s, 0);
+    assert_int_equal(c.refs, 4 + 64 + 2 + 3);
+    assert_int_equal(c.writes, 3);
+    assert_int_equal(c.misses, 6);
+    sim_destroy(s);
+
+    /* With a filter level, its hits are counted in words too. */
+    sim_machine m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sim_machine_load("dash", &m, &err), 0);    /* 16 B lines at L1 and L2 */
+    s = sim_create(&m, 1, NULL, 1, &err);
+    assert_non_null(s);
+    sim_access(s, 0, BASE, 64, 0);              /* 4 lines: 4 misses, 16 words */
+    sim_access(s, 0, BASE, 64, 0);              /* again: 16 words served by L1 */
+    c = total(s, 0);
+    assert_int_equal(c.refs, 32);
+    assert_int_equal(c.misses, 4);
+    assert_int_equal(c.filter_hits, 16);
+    sim_destroy(s);
+}
+
+/* ---- working sets in one pass ---- */
+
+/* Runs the mixed stream on machine m (P processors; on page machines with
+ * a release and an acquire of everybody's vector time every 20000
+ * references, so write notices invalidate pages too). */
+static void drive_sync(sim_ctx *s, int nprocs, int n, uint64_t seed)
+{
+    for (int part = 0; part < n / 20000; part++) {
+        drive(s, nprocs, 20000, seed + (uint64_t)part);
+        if (!sim_is_hlrc(s))
+            continue;
+        uint32_t all[SIM_MAX_PROCS] = { 0 };
+        for (int p = 0; p < nprocs; p++) {
+            sim_release(s, p, 0);
+            uint32_t vc[SIM_MAX_PROCS];
+            sim_vector_time(s, p, vc);
+            for (int q = 0; q < nprocs; q++)
+                if (vc[q] > all[q])
+                    all[q] = vc[q];
+        }
+        for (int p = 0; p < nprocs; p++)
+            sim_acquire(s, p, all, 0);
+    }
+}
+
+/* The one-pass sweep counts, at every size, exactly the misses of a
+ * separate simulation of that size (same stream), per processor and per
+ * phase; checked at three sizes, on a directory machine and on the page
+ * machine (coherence inside nodes, invalidations by write notices). */
+static void test_working_sets_match_separate_runs(void **st)
+{
+    (void)st;
+    const char *machines[2] = { "sim-dsm", "svm" };
+    const int procs[2] = { 4, 8 };
+    for (int mi = 0; mi < 2; mi++) {
+        sim_machine m;
+        sw_error err = { { 0 }, 0 };
+        if (sim_machine_load(machines[mi], &m, &err))
+            fail_msg("%s", err.msg);
+        const int P = procs[mi];
+        uint64_t sizes[11];
+        for (int k = 0; k < 11; k++)
+            sizes[k] = 1024ULL << k;            /* 1 KB .. 1 MB */
+        sim_ctx *all = sim_create(&m, P, NULL, 1, &err);
+        assert_non_null(all);
+        assert_int_equal(sim_enable_working_sets(all, sizes, 11, 0, &err), 0);
+        drive_sync(all, P, 160000, 9);
+        sim_wset_stats ws;
+        assert_int_equal(sim_working_sets_get(all, &ws), 11);
+        if (sim_is_hlrc(all))
+            assert_true(total(all, 0).page_invals > 0);
+        const int check[3] = { 2, 6, 9 };     /* 4 KB, 64 KB, 512 KB */
+        uint64_t prev = UINT64_MAX;
+        for (int i = 0; i < 3; i++) {
+            int k = check[i];
+            const sim_view_spec one = { sizes[k], 0 };
+            sim_ctx *sep = sim_create(&m, P, &one, 1, &err);
+            assert_non_null(sep);
+            drive_sync(sep, P, 160000, 9);
+            sim_stats a;
+            sim_stats_get(sep, 0, &a);
+            uint64_t sum = 0;
+            for (int ph = 0; ph < SIM_NPHASES; ph++) {
+                sim_counts c;
+                sim_stats_sum(&a, ph, &c);
+                if (c.misses != ws.misses[k][ph])
+                    fail_msg("%s, %llu B, phase %s: one pass %llu misses, separate %llu", machines[mi],
+                             (unsigned long long)sizes[k], sim_phase_name((sim_phase)ph),
+                             (unsigned long long)ws.misses[k][ph], (unsigned long long)c.misses);
+                sum += c.misses;
+            }
+            for (int p = 0; p < P; p++) {
+                uint64_t mp = 0;
+                for (int ph = 0; ph < SIM_NPHASES; ph++)
+                    mp += a.c[p][ph].misses;
+                assert_int_equal(ws.proc_misses[k][p], mp);
+            }
+            assert_true(sum < prev);            /* larger caches miss less here */
+            prev = sum;
+            sim_destroy(sep);
+        }
+        /* the machine's own size is the primary cache itself */
+        int own = -1;
+        for (int k = 0; k < 11; k++)
+            if (sizes[k] == m.level[m.nlevels - 1].size)
+                own = k;
+        if (own >= 0) {
+            uint64_t sum = 0;
+            for (int ph = 0; ph < SIM_NPHASES; ph++)
+                sum += ws.misses[own][ph];
+            assert_int_equal(sum, total(all, 0).misses);
+        }
+        sim_destroy(all);
+    }
+    /* sizes must ascend and hold the associativity */
+    sim_machine m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sim_machine_load("sim-dsm", &m, &err), 0);
+    sim_ctx *s = sim_create(&m, 2, NULL, 1, &err);
+    const uint64_t bad[2] = { 4096, 2048 };
+    assert_int_equal(sim_enable_working_sets(s, bad, 2, 0, &err), -1);
+    const uint64_t tiny[1] = { 128 };
+    assert_int_equal(sim_enable_working_sets(s, tiny, 1, 0, &err), -1);
+    assert_non_null(strstr(err.msg, "128"));
+    sim_destroy(s);
 }
 
 /* ---- machine files ---- */
@@ -345,7 +610,10 @@ static void test_shipped_machines(void **st)
     assert_int_equal(m.level[0].write_policy, SIM_WRITE_THROUGH);
     assert_int_equal(m.level[1].size, 512 << 10);
     assert_int_equal(m.level[1].line, 32);
-    assert_true(m.lat.page_fetch > 1000);
+    assert_int_equal(m.level[1].assoc, 2);
+    assert_int_equal(m.clock_mhz, 200);
+    assert_true(m.svm.mem_bus_mb_s == 400 && m.svm.mem_bus_width == 8);
+    assert_true(m.svm.io_bus_mb_s == 100 && m.svm.io_bus_width == 4);
 
     assert_int_equal(sim_machine_load("no-such-machine", &m, &err), -1);
     assert_non_null(strstr(err.msg, "no-such-machine"));
@@ -411,6 +679,16 @@ static void test_machine_file_errors(void **st)
     expect_error(dir, replace(good_machine, "[busy]", "[bus]"), "19: unknown section [bus]");
     expect_error(dir, replace(good_machine, "assoc = 2", "assoc = 2048"), "9: key 'size'");
     expect_error(dir, replace(good_machine, "[latency]\n", "[latency]\nlocal = 5\n"), "17: key 'local': repeated");
+    /* found by fuzz_machine (tests/fuzz/corpus/machine/finding-page-machine-without-levels):
+     * a machine without any cache section used to parse, with 0 levels */
+    {
+        char *nolevels = strdup(replace(good_machine, "[L1]\nsize = 32K\nline = 32\nassoc = 2\nwrite_policy = back\nhit = 1\n", ""));
+        sim_machine m2;
+        char p2[512];
+        assert_int_equal(load_text(dir, nolevels, &m2, &err, p2, sizeof p2), -1);
+        assert_non_null(strstr(err.msg, "needs at least a section [L1]"));
+        free(nolevels);
+    }
 
     /* Overrides for sweeps. */
     assert_int_equal(sim_machine_load("sim-dsm", &m, &err), 0);
@@ -470,6 +748,9 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_local_remote_two_nodes),
     cmocka_unit_test(test_svm_page_granularity),
     cmocka_unit_test(test_views_match_separate_runs),
+    cmocka_unit_test(test_refs_are_words),
+    cmocka_unit_test(test_shadow_is_exact_lru),
+    cmocka_unit_test(test_working_sets_match_separate_runs),
     cmocka_unit_test(test_shipped_machines),
     cmocka_unit_test(test_machine_file_errors),
     cmocka_unit_test(test_parse_size),

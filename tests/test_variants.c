@@ -1,7 +1,9 @@
 /* Tests for kernels/sw_variants on the native team: every parallel variant,
  * thread count and chunk size renders images bit-identical to serial over a
  * view path that crosses all three principal axes in both compositing
- * directions; edge cases (more threads than rows, empty volume, chunks larger
+ * directions, and at the exact views where a final row maps onto an
+ * intermediate-row boundary; the area outside the footprint cleared by every
+ * thread; edge cases (more threads than rows, empty volume, chunks larger
  * than a partition, one thread); a failing worker stops the frame without a
  * hang; the new variant's profile dump. Also run under TSan
  * (make SANITIZE=thread test). */
@@ -23,9 +25,11 @@
 #define IMG 96
 
 /* Oblique and axis views: (principal axis, direction) covers all six
- * combinations for the matrix datasets; view_coverage asserts it. */
+ * combinations for the matrix datasets; view_coverage asserts it. Two
+ * consecutive pairs share their geometry (60,0 and 90,45; 0,60 and 45,45),
+ * so the new variant partitions from a profile there. */
 static const char *const path_views[] = {
-    "0,0", "60,0", "0,60", "90,45", "45,45", "+x", "-y", "200,10",
+    "0,0", "60,0", "90,45", "0,60", "45,45", "+x", "-y", "200,10",
 };
 #define NVIEWS ((int)SW_ARRAY_LEN(path_views))
 
@@ -162,6 +166,41 @@ static void view_coverage(const refset *rs, int seen[3][2])
     }
 }
 
+/* Frames of the view list that the new variant partitions from a profile
+ * (sw_variants.c): a profile and a partition hold for the intermediate
+ * image they were made in (principal axis and direction); a frame with no
+ * partition for its view is profiled, as is every k-th frame after the last
+ * profile; the frame after a profile of its view's geometry partitions. */
+static int expected_partitions(const refset *rs, int k)
+{
+    int have_prof = 0, prof_geom = -1, have_part = 0, part_geom = -1, last = 0, n = 0;
+    for (int i = 0; i < rs->nviews; i++) {
+        sw_factor f;
+        sw_error err;
+        assert_int_equal(sw_factor_compute(&f, &rs->views[i], rs->r.dim, rs->r.spacing, rs->r.opts.image_w,
+                                           rs->r.opts.image_h, &err), 0);
+        const int geom = 2 * f.c + (f.k_step > 0);
+        if (have_prof && prof_geom != geom)
+            have_prof = 0;
+        if (have_part && part_geom != geom)
+            have_part = 0;
+        const int need = have_prof, equal = !need && !have_part;
+        const int profiled = equal || i - last >= k;
+        if (need) {
+            n++;
+            have_prof = 0;
+            have_part = 1;
+            part_geom = geom;
+        }
+        if (profiled) {
+            have_prof = 1;
+            prof_geom = geom;
+            last = i;
+        }
+    }
+    return n;
+}
+
 static void matrix(const char *dataset, int visible_grad)
 {
     refset rs;
@@ -198,8 +237,9 @@ static void matrix(const char *dataset, int visible_grad)
                          sw_variant_names[cfg.kind], cfg.threads, chunk_sizes[c]);
                 int np = check_config(&rs, &cfg, what);
                 if (cfg.kind == SW_VAR_NEW || cfg.kind == SW_VAR_NEW_NOSTEAL) {
-                    /* k = 1: frames 1..n-1 re-partition; k = 2: every other */
-                    assert_int_equal(np, c % 2 ? NVIEWS / 2 : NVIEWS - 1);
+                    /* k = 1: every frame after one of the same geometry
+                     * re-partitions; k = 2: about every other */
+                    assert_int_equal(np, expected_partitions(&rs, c % 2 ? 2 : 1));
                     partitioned += np;
                 } else {
                     assert_int_equal(np, 0);
@@ -256,6 +296,114 @@ static void test_more_threads_than_rows(void **state)
     }
 }
 
+/* The exact views where a final row maps exactly onto an intermediate-row
+ * boundary (the inverse map's slopes are 6e-17 there), on the native team:
+ * every variant at P = 2, 3, 5 against serial (tests/test_views.c sweeps
+ * 360 frames about several axes on a deterministic backend). At 256 x 256
+ * the brain's partition boundaries fall on such rows. */
+static void test_exact_views(void **state)
+{
+    (void)state;
+    static const char *const views[] = { "90,90", "180,180", "270,-90", "45,180", "150,180", "56,90" };
+    refset rs;
+    sw_render_opts o;
+    opts_for_test(&o, 0);
+    o.image_w = o.image_h = 256;
+    refset_init(&rs, "mri-brain-128", &o, views, (int)SW_ARRAY_LEN(views));
+    static const int Ps[] = { 2, 3, 5 };
+    for (size_t k = 0; k < SW_ARRAY_LEN(par_kinds); k++)
+        for (size_t p = 0; p < SW_ARRAY_LEN(Ps); p++) {
+            sw_variant_config cfg;
+            sw_variant_config_default(&cfg);
+            cfg.kind = par_kinds[k];
+            cfg.threads = Ps[p];
+            cfg.profile_every = 0;
+            char what[160];
+            snprintf(what, sizeof what, "exact views %s P=%d", sw_variant_names[cfg.kind], Ps[p]);
+            check_config(&rs, &cfg, what);
+        }
+    refset_free(&rs);
+}
+
+/* new-serialpart on the native team: the partition found one boundary after
+ * the other is new's, frame by frame, and the images are serial's. */
+static void test_serial_partition(void **state)
+{
+    (void)state;
+    refset rs;
+    sw_render_opts o;
+    opts_for_test(&o, 0);
+    static const char *const views[] = { "0,0", "10,0", "20,0", "60,0", "70,0" };
+    refset_init(&rs, "mri-brain-128", &o, views, (int)SW_ARRAY_LEN(views));
+    static const int Ps[] = { 2, 3, 7 };
+    for (size_t p = 0; p < SW_ARRAY_LEN(Ps); p++) {
+        sw_engine *e[2];
+        sw_error err = { { 0 }, 0 };
+        for (int k = 0; k < 2; k++) {
+            sw_variant_config cfg;
+            sw_variant_config_default(&cfg);
+            cfg.kind = k ? SW_VAR_NEW_SERIALPART : SW_VAR_NEW;
+            cfg.threads = Ps[p];
+            cfg.profile_every = 0;
+            check_config(&rs, &cfg, sw_variant_names[cfg.kind]);
+            e[k] = sw_engine_create(&rs.r, &cfg, &err);
+            assert_non_null(e[k]);
+        }
+        int partitioned = 0;
+        for (int i = 0; i < rs.nviews; i++) {
+            for (int k = 0; k < 2; k++)
+                assert_int_equal(sw_engine_render(e[k], &rs.views[i], &err), 0);
+            assert_int_equal(sw_engine_frame(e[0])->partitioned, sw_engine_frame(e[1])->partitioned);
+            partitioned += sw_engine_frame(e[1])->partitioned;
+            assert_memory_equal(sw_engine_bounds(e[0]), sw_engine_bounds(e[1]), (size_t)(Ps[p] + 1) * sizeof(int));
+        }
+        assert_int_equal(partitioned, 3);       /* 10,0 20,0 and 70,0 follow a view of their geometry */
+        for (int k = 0; k < 2; k++)
+            sw_engine_destroy(e[k]);
+    }
+    refset_free(&rs);
+}
+
+/* The final-image area outside the composited footprint is cleared by every
+ * thread (interleaved final rows), not by the first and last band's owners;
+ * the warp's work count is sampled pixels only, never those zero fills. */
+static void test_outside_spread(void **state)
+{
+    (void)state;
+    static const char *const views[] = { "0,0", "130,-15" };
+    refset rs;
+    sw_render_opts o;
+    opts_for_test(&o, 0);
+    o.image_w = o.image_h = 256;
+    refset_init(&rs, "mri-brain-128", &o, views, (int)SW_ARRAY_LEN(views));
+    for (int i = 0; i < rs.nviews; i++) {
+        sw_variant_config cfg;
+        sw_variant_config_default(&cfg);
+        cfg.kind = SW_VAR_NEW;
+        cfg.threads = 4;
+        sw_error err = { { 0 }, 0 };
+        sw_engine *e = sw_engine_create(&rs.r, &cfg, &err);
+        assert_non_null(e);
+        assert_int_equal(sw_engine_render(e, &rs.views[i], &err), 0);
+        uint64_t lo = UINT64_MAX, hi = 0, cleared = 0, warped = 0;
+        for (int t = 0; t < 4; t++) {
+            const sw_thread_work *w = sw_engine_work(e, t);
+            lo = SW_MIN(lo, w->cleared);
+            hi = SW_MAX(hi, w->cleared);
+            cleared += w->cleared;
+            warped += w->warped;
+        }
+        assert_true(cleared > 256 * 256 / 8);   /* rows above and below the brain's footprint */
+        assert_true(warped + cleared <= 256 * 256);
+        if (!(lo > 0 && hi < 2 * lo))
+            fprintf(stderr, "view %s: cleared pixels per thread %llu .. %llu\n", views[i],
+                    (unsigned long long)lo, (unsigned long long)hi);
+        assert_true(lo > 0 && hi < 2 * lo);
+        sw_engine_destroy(e);
+    }
+    refset_free(&rs);
+}
+
 /* An empty volume: no covered rows, every profile cost zero, the partition
  * falls back to equal (empty) ranges; the image is all zero. */
 static void test_empty_volume(void **state)
@@ -276,7 +424,8 @@ static void test_empty_volume(void **state)
     cfg.kind = SW_VAR_NEW;
     cfg.threads = 3;
     cfg.profile_every = 0;
-    assert_int_equal(check_config(&rs, &cfg, "empty new P=3"), NVIEWS - 1);
+    assert_int_equal(check_config(&rs, &cfg, "empty new P=3"), expected_partitions(&rs, 1));
+    assert_true(expected_partitions(&rs, 1) > 0);
     refset_free(&rs);
 }
 
@@ -415,7 +564,8 @@ static void test_dump_profile(void **state)
     refset rs;
     sw_render_opts o;
     opts_for_test(&o, 0);
-    refset_init(&rs, "mri-brain-128", &o, path_views, 2);
+    static const char *const views[] = { "0,0", "10,0" };   /* one principal axis */
+    refset_init(&rs, "mri-brain-128", &o, views, 2);
     const int P = 3;
     sw_variant_config cfg;
     sw_variant_config_default(&cfg);
@@ -427,10 +577,11 @@ static void test_dump_profile(void **state)
     sw_engine *e = sw_engine_create(&rs.r, &cfg, &err);
     assert_non_null(e);
     assert_int_equal(sw_engine_render(e, &rs.views[0], &err), 0);
-    int lo = sw_engine_frame(e)->row_lo, hi = sw_engine_frame(e)->row_hi;
-    /* the dump comes with the first partition: the profile of frame 0 */
+    /* the dump comes with the first partition: the profile of frame 0 over
+     * frame 1's covered rows */
     assert_int_equal(sw_engine_render(e, &rs.views[1], &err), 0);
     assert_int_equal(sw_engine_frame(e)->partitioned, 1);
+    int lo = sw_engine_frame(e)->row_lo, hi = sw_engine_frame(e)->row_hi;
     FILE *fp = fopen(cfg.dump_profile, "r");
     assert_non_null(fp);
     char line[256];
@@ -468,6 +619,9 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_matrix_checker),
     cmocka_unit_test(test_matrix_slab),
     cmocka_unit_test(test_more_threads_than_rows),
+    cmocka_unit_test(test_exact_views),
+    cmocka_unit_test(test_outside_spread),
+    cmocka_unit_test(test_serial_partition),
     cmocka_unit_test(test_empty_volume),
     cmocka_unit_test(test_chunk_larger_than_partition),
     cmocka_unit_test(test_one_thread),
