@@ -363,6 +363,43 @@ static void test_compare_explains(void **state)
     assert_int_equal(sw_cmd_compare(4, bad), 2);
 }
 
+/* --dataset NAME@N: N frames over the arc of --frames x --step (the table's
+ * frames column, the explanation's angles at the scaled step); a count that
+ * is not one is refused before any output. */
+static void test_compare_frames(void **state)
+{
+    (void)state;
+    static char buf[1 << 16];
+    char *argv[] = { "compare", "volpack", "--dataset", "phantom-ct-24@4", "--size", "48", "--frames", "2",
+                     "--step", "30", "--explain-below", "99", NULL };
+    assert_int_equal(compare_captured(argv, (int)SW_ARRAY_LEN(argv) - 1, buf, sizeof buf), 0);
+    const char *row = strstr(buf, "\nphantom-ct-24 ");
+    assert_non_null(row);
+    char dims[32], img[32];
+    int nf = 0;
+    assert_int_equal(sscanf(row + 1, "phantom-ct-24 %31s %31s %d", dims, img, &nf), 3);
+    assert_int_equal(nf, 4);
+    const char *sec = strstr(buf, "Views below 99 dB against VolPack");
+    assert_non_null(sec);
+    int frames = 0;
+    for (const char *p = strstr(sec, "\nphantom-ct-24"); p; p = strstr(p + 1, "\nphantom-ct-24")) {
+        int fr;
+        double deg;
+        assert_int_equal(sscanf(p + 1, "phantom-ct-24 %d %lf deg", &fr, &deg), 2);
+        assert_int_equal(fr, frames);
+        assert_true(fabs(deg - 15.0 * fr) < 1e-9);
+        frames++;
+    }
+    assert_int_equal(frames, 4);
+    const char *bad[] = { "phantom-ct-24@0", "phantom-ct-24@x", "phantom-ct-24@", "phantom-ct-24@3x" };
+    for (size_t i = 0; i < SW_ARRAY_LEN(bad); i++) {
+        char *b[] = { "compare", "volpack", "--dataset", "phantom-ct-24", "--dataset", (char *)bad[i],
+                      "--size", "48", "--frames", "2", NULL };
+        assert_int_equal(compare_captured(b, (int)SW_ARRAY_LEN(b) - 1, buf, sizeof buf), 2);
+        assert_null(strstr(buf, "phantom-ct-24"));
+    }
+}
+
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_axis_aligned_agree),
     cmocka_unit_test(test_oblique_close),
@@ -370,6 +407,7 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_command),
     cmocka_unit_test(test_diff),
     cmocka_unit_test(test_compare_explains),
+    cmocka_unit_test(test_compare_frames),
 };
 
 SW_TEST_MAIN("accuracy", tests)
