@@ -213,12 +213,13 @@ run-only: $(BIN)
 # (--frames 60 --step 3); NAME@N takes N frames of it over that arc, fewer
 # where a frame is long (512^3-class volumes) or where views below 35 dB
 # each need a reference ray-cast image (Colin27: its worst views are
-# explained against the ray caster). A few minutes on a quiet 2-core host.
+# explained against the ray caster; noise: every view, tens of seconds
+# each). A few minutes on a quiet 2-core host.
 BENCH_SERIAL := compare volpack --bench --frames 60 --step 3 \
   --dataset mri-brain-128 --dataset mri-brain-256 --dataset mri-brain-512@20 \
   --dataset colin27@20 --dataset colin27-hires@20 \
   --dataset phantom-ct-128 --dataset phantom-ct-256 --dataset phantom-ct-511@12 \
-  --dataset noise-256@30 --dataset shell-256
+  --dataset noise-256@4 --dataset shell-256
 bench-serial: $(BIN)
 	$(BIN) $(BENCH_SERIAL)
 
