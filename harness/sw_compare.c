@@ -2,7 +2,16 @@
  * VolPack beside shearbench's serial renderer (sw_compare.h): the same
  * volume, transfer function, shading, depth cueing and views rendered by
  * VolPack (linked as a library, Debian's libvolpack1-dev) and by our serial
- * renderer, in one process; `shearbench compare volpack` prints the rows.
+ * renderer, in one process; `shearbench compare volpack` prints the rows. A
+ * view where the two agree to less than the caller's explain_db (the
+ * command's --explain-below, default SW_COMPARE_EXPLAIN_DB) is explained:
+ * each renderer's PSNR against the reference ray caster
+ * (kernels/sw_raycast.h: the ground truth of `shearbench accuracy`, step
+ * 0.25, min voxel opacity 0, no early termination), so a low PSNR says
+ * which of the two is nearer the truth. The reference classifies as
+ * shearbench does (sw_classify.h), so where the two renderers classify
+ * differently (VolPack gives the voxels of the volume's faces gradient 0)
+ * it sides with shearbench's classification.
  */
 #include <math.h>
 #include <stddef.h>
@@ -17,6 +26,7 @@
 #include "sw_dataset.h"
 #include "sw_image.h"
 #include "sw_opts.h"
+#include "sw_raycast.h"
 #include "sw_render.h"
 #include "sw_stats.h"
 
@@ -163,6 +173,46 @@ static void ours_to_image(const sw_renderer *r, sw_image *img)
         }
 }
 
+/* The reference ray caster, set up on first use (most runs need none). */
+typedef struct cmp_ref {
+    sw_raycast rc;
+    int ready;
+    sw_image img;
+} cmp_ref;
+
+static int ref_psnr(cmp_ref *ref, const sw_volume *vol, const sw_render_opts *ro, const sw_view *view,
+                    const sw_image *vp, const sw_image *sb, sw_compare_view *out, sw_error *err)
+{
+    if (!ref->ready) {
+        sw_render_opts truth = *ro;
+        truth.min_voxel_opacity = 0;
+        if (sw_raycast_init(&ref->rc, vol, &truth, err) != 0)
+            return sw_error_prefix(err, "reference ray caster");
+        if (sw_image_alloc(&ref->img, ro->image_w, ro->image_h, err) != 0) {
+            sw_raycast_free(&ref->rc);
+            return -1;
+        }
+        ref->ready = 1;
+    }
+    sw_image_diff dv, ds;
+    if (sw_raycast_render(&ref->rc, view, SW_COMPARE_REF_STEP, ref->img.rgba, err) != 0 ||
+        sw_image_compare(&ref->img, vp, 4.0 / 255.0, &dv, err) != 0 ||
+        sw_image_compare(&ref->img, sb, 4.0 / 255.0, &ds, err) != 0)
+        return sw_error_prefix(err, "reference ray caster");
+    out->vp_truth = dv.psnr_db;
+    out->sb_truth = ds.psnr_db;
+    return 0;
+}
+
+static void ref_free(cmp_ref *ref)
+{
+    if (!ref->ready)
+        return;
+    sw_raycast_free(&ref->rc);
+    sw_image_free(&ref->img);
+    ref->ready = 0;
+}
+
 static uint64_t thread_cpu_ns(void)
 {
     struct timespec ts;
@@ -170,9 +220,11 @@ static uint64_t thread_cpu_ns(void)
     return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
 }
 
-int sw_compare_volpack(const char *dataset, const sw_opts *o, int image_auto, int save_images,
+int sw_compare_volpack(const char *dataset, const sw_opts *o, int image_auto, int save_images, double explain_db,
                        sw_compare_row *row, sw_error *err)
 {
+    row->views = NULL;
+    row->nviews = 0;
     sw_volume vol;
     if (sw_dataset_load(dataset, &vol, err) != 0)
         return -1;
@@ -189,6 +241,7 @@ int sw_compare_volpack(const char *dataset, const sw_opts *o, int image_auto, in
     }
     memset(row, 0, sizeof *row);
     snprintf(row->name, sizeof row->name, "%s", vol.name);
+    row->step = o->step;
     memcpy(row->dim, vol.dim, sizeof row->dim);
     row->w = ro.image_w;
     row->h = ro.image_h;
@@ -215,6 +268,8 @@ int sw_compare_volpack(const char *dataset, const sw_opts *o, int image_auto, in
         goto out;
     }
     sw_view view;
+    cmp_ref ref;
+    memset(&ref, 0, sizeof ref);
     /* one warm-up frame each */
     if (vp_render(&vp, &o->view, err) || sw_render_begin_frame(&r, &o->view, err))
         goto out_free;
@@ -239,6 +294,19 @@ int sw_compare_volpack(const char *dataset, const sw_opts *o, int image_auto, in
         if (sw_image_compare(&a, &b, 4.0 / 255.0, &d, err))
             goto out_free;
         ps[n] = isinf(d.psnr_db) ? 999.0 : d.psnr_db;
+        if (ps[n] < explain_db) {   /* who is nearer the truth (after the timed part) */
+            sw_compare_view *nv = realloc(row->views, (size_t)(row->nviews + 1) * sizeof *nv);
+            if (!nv) {
+                sw_error_set(err, "out of memory");
+                goto out_free;
+            }
+            row->views = nv;
+            sw_compare_view *cv_ = &row->views[row->nviews++];
+            cv_->frame = n;
+            cv_->psnr = ps[n];
+            if (ref_psnr(&ref, &vol, &ro, &view, &a, &b, cv_, err) != 0)
+                goto out_free;
+        }
         if (save_images && n == 0) {
             char path[256];
             snprintf(path, sizeof path, "compare-%s-volpack.png", vol.name);
@@ -249,12 +317,21 @@ int sw_compare_volpack(const char *dataset, const sw_opts *o, int image_auto, in
     }
     row->vp_ms = sw_median(tv, o->frames);
     row->sw_ms = sw_median(ts, o->frames);
+    row->vp_ms_lo = sw_quantile(tv, o->frames, 0.25);
+    row->vp_ms_hi = sw_quantile(tv, o->frames, 0.75);
+    row->sw_ms_lo = sw_quantile(ts, o->frames, 0.25);
+    row->sw_ms_hi = sw_quantile(ts, o->frames, 0.75);
+    row->vp_cpu_ms = sw_median(cv, o->frames);
+    for (int n = 0; n < o->frames; n++)   /* per-frame ratios, paired (cv is done with) */
+        cv[n] = ts[n] / tv[n];
+    row->ratio_lo = sw_quantile(cv, o->frames, 0.25);
+    row->ratio_hi = sw_quantile(cv, o->frames, 0.75);
     row->psnr_min = sw_quantile(ps, o->frames, 0);
     row->psnr_med = sw_median(ps, o->frames);
-    row->vp_cpu_ms = sw_median(cv, o->frames);
     row->sw_cpu_ms = sw_median(cs, o->frames);
     rc = 0;
 out_free:
+    ref_free(&ref);
     free(tv); free(ts); free(ps); free(cv); free(cs);
 out:
     sw_image_free(&a);
@@ -263,6 +340,11 @@ out:
     sw_renderer_free(&r);
     vp_free(&vp);
     sw_volume_free(&vol);
+    if (rc != 0) {
+        free(row->views);
+        row->views = NULL;
+        row->nviews = 0;
+    }
     return rc;
 }
 

@@ -25,10 +25,12 @@ int sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts 
     memcpy(r->spacing, vol->spacing, sizeof r->spacing);
     r->nch = opts->rgb ? 3 : 1;
     r->pstride = r->nch + 1;
-    /* the AVX2 grey decode divides instead of reading this table
-     * (sw_composite_impl.h): keep the two the same expression */
+    /* the AVX2 grey loop multiplies instead of reading this table
+     * (sw_composite_impl.h, SW_OPAC_SCALE): keep the two the same expression
+     * (a product, not q / 255.0f: a vector multiply costs a fraction of a
+     * division) */
     for (int q = 0; q < 256; q++)
-        r->opac[q] = (float)q / 255.0f;
+        r->opac[q] = (float)q * SW_OPAC_SCALE;
     float ramp[256];
     for (int c = 0; c < 3; c++) {
         sw_ramp_eval(&opts->color_ramp[c], ramp, 255);
@@ -41,7 +43,7 @@ int sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts 
     sw_voxel *dense = sw_classify_volume(vol, opts, err);
     if (!dense)
         return sw_error_prefix(err, "classifying '%s'", vol->name);
-    int rc = sw_rle_build(&r->rle, dense, vol->dim, vol->spacing, opts->shading, SW_RLE_DENSE_FACTOR, err);
+    int rc = sw_rle_build(&r->rle, dense, vol->dim, vol->spacing, opts->shading, SW_RLE_MERGE_GAP, err);
     sw_free(dense);
     if (rc != 0)
         return -1;
