@@ -6,6 +6,8 @@
 #                   (as root; otherwise prints the one apt-get line and stops)
 #   make run        make deps, build, run harness/matrices/quick.ini, print tables, write the report
 #   make test       make deps, build, run the whole test suite ("tests: N passed, N failed, N skipped")
+#   make paper      the paper's figures at its scale (harness/matrices/paper-*.ini, simulated),
+#                   the findings table, the report published in reports/paper/
 #   make check-deps build, then audit the package list against every header,
 #                   library and program the suite uses (tests/check-deps.sh)
 #   make SANITIZE=address,undefined | SANITIZE=thread   sanitizer builds (own build dir)
@@ -100,7 +102,7 @@ FUZZ_PLAIN := $(FUZZ_NAMES:%=$(BUILD)/tests/fuzz/fuzz_%)
 BIN      := $(BUILD)/shearbench
 STAMP    := $(BUILD)/.deps-ok
 
-.PHONY: all deps run test test-only run-only check-deps check-tsan check-slurm bench-serial bench-parallel bench-sim \
+.PHONY: all deps run test test-only run-only check-deps check-tsan check-slurm bench-serial bench-parallel bench-sim paper \
         bench-effects check-fp pgo clean fuzz-build fuzz-corpus fuzz-coverage fuzz-smoke fuzz print-fuzz-inc print-ldlibs
 all: $(BIN)
 
@@ -285,6 +287,15 @@ bench-sim: $(BIN)
 	@echo "sim-dsm, new, P = 32, one mri-brain-512 frame, 512x512 image (the whole command):"
 	@TIMEFORMAT='  whole command: %R s wall, %U s user CPU, %S s system'; \
 	  time $(BIN) sim --machine sim-dsm --procs 32 --dataset mri-brain-512 --size 512 --variant new --frames 1 | grep '^host:'
+
+# The paper's figures at the paper's scale: every harness/matrices/paper-*.ini
+# into one results folder (PAPER_JOBS simulated cells at once; an interrupted
+# run resumes), the report with the findings table (reports/paper.md), and
+# its small parts published in reports/paper/ (harness/paper.sh).
+PAPER_OUT  ?= results/paper
+PAPER_JOBS ?= 2
+paper: $(BIN)
+	harness/paper.sh $(BIN) $(PAPER_OUT) reports/paper $(PAPER_JOBS)
 
 # Coverage-guided fuzzing (clang, libFuzzer, ASan + UBSan): every target over
 # its seed corpus, then FUZZ_SECONDS of fuzzing each; a crash, leak, UBSan

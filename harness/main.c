@@ -2,6 +2,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "sw_build_info.h"
 #include "sw_commands.h"
 
 /* Subcommands that are built. Add a line here when a new one lands. */
@@ -22,7 +23,8 @@ static const sw_command commands[] = {
 static void usage(FILE *f)
 {
     fprintf(f, "usage: shearbench COMMAND [options]   (shearbench COMMAND --help for more)\n\n"
-               "Parallel shear-warp volume rendering as a memory-hierarchy benchmark.\n\n"
+               "Parallel shear-warp volume rendering as a memory-hierarchy benchmark.\n"
+               "shearbench --version says which build it is.\n\n"
                "commands:\n");
     for (size_t i = 0; i < SW_ARRAY_LEN(commands); i++)
         fprintf(f, "  %-10s %s\n", commands[i].name, commands[i].summary);
@@ -36,6 +38,13 @@ int main(int argc, char **argv)
     }
     if (!strcmp(argv[1], "-h") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "help")) {
         usage(stdout);
+        return 0;
+    }
+    if (!strcmp(argv[1], "--version")) {
+        /* which build this is: what every record's host.build says */
+        char line[512];
+        sw_build_info_line(sw_build_info_get(), line, sizeof line);
+        printf("shearbench: %s\n", line);
         return 0;
     }
     for (size_t i = 0; i < SW_ARRAY_LEN(commands); i++)

@@ -25,6 +25,7 @@
 #include "sw_run.h"
 #include "sw_variants.h"
 #include "sim_machine.h"
+#include "sw_matrix_int.h"
 
 /* ---- parsing ---------------------------------------------------------------- */
 
@@ -147,10 +148,11 @@ static const char *full_value(parse_ctx *c, const char *value, char **owned)
 static const char *const keys[] = { "name", "datasets", "variants", "threads", "chunk", "steal_chunk",
                                     "frames", "step", "warmup", "reps", "size", "view", "counters",
                                     "cell_budget", "machines", "procs", "cache_size", "line", "assoc",
-                                    "sweep_cache", "scene", "rounds" };
+                                    "sweep_cache", "scene", "rounds", "tune_procs", "tune_chunk",
+                                    "tune_steal_chunk" };
 enum { K_NAME, K_DATASETS, K_VARIANTS, K_THREADS, K_CHUNK, K_STEAL, K_FRAMES, K_STEP, K_WARMUP,
        K_REPS, K_SIZE, K_VIEW, K_COUNTERS, K_BUDGET, K_MACHINES, K_PROCS, K_CACHE, K_LINE, K_ASSOC,
-       K_SWEEP, K_SCENE, K_ROUNDS };
+       K_SWEEP, K_SCENE, K_ROUNDS, K_TUNE_PROCS, K_TUNE_CHUNK, K_TUNE_STEAL };
 
 static int fail(parse_ctx *c, const char *key, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static int fail(parse_ctx *c, const char *key, const char *fmt, ...)
@@ -272,12 +274,13 @@ static int handle_key(parse_ctx *c, const char *section, const char *name, const
         k = K_SIZE;
     if (in_sim && k >= 0 && (k < K_MACHINES || k == K_ROUNDS))
         return fail(c, name, "not a simulator key: put it in [matrix] ([sim] holds machines, procs, cache_size, "
-                             "line, assoc, sweep_cache)");
+                             "line, assoc, sweep_cache, tune_procs, tune_chunk, tune_steal_chunk)");
     if (k < 0)
         return fail(c, name, "unknown key (known: name, datasets, variants, threads, chunk, steal_chunk, "
                              "frames, step, warmup, reps, rounds, size, view, counters, cell_budget, scene; "
                              "simulator: "
-                             "machines, procs, cache_size, line, assoc, sweep_cache)");
+                             "machines, procs, cache_size, line, assoc, sweep_cache, tune_procs, tune_chunk, "
+                             "tune_steal_chunk)");
     if (c->seen & (1u << k))
         return fail(c, name, "given twice (first on line %d)", c->key_line[k]);
     c->seen |= 1u << k;
@@ -349,10 +352,15 @@ static int handle_key(parse_ctx *c, const char *section, const char *name, const
     case K_SIZE: {
         int a, b;
         char ch;
+        if (!strcmp(value, "volume")) {
+            /* each dataset's longest edge, resolved in expand() */
+            m->size_volume = 1;
+            break;
+        }
         if (sscanf(value, "%d%c", &a, &ch) == 1)
             b = a;
         else if (sscanf(value, "%dx%d%c", &a, &b, &ch) != 2)
-            return fail(c, name, "'%s': expected N or WxH", value);
+            return fail(c, name, "'%s': expected N, WxH or volume", value);
         if (a < 1 || b < 1 || a > 16384 || b > 16384)
             return fail(c, name, "'%s': each side must be 1..16384", value);
         m->image_w = a;
@@ -403,6 +411,9 @@ static int handle_key(parse_ctx *c, const char *section, const char *name, const
         m->sim = 1;
         break;
     case K_PROCS: rc = parse_int_list(c, name, value, 0, 1, SIM_MAX_PROCS, m->threads, &m->nthreads); break;
+    case K_TUNE_PROCS: rc = parse_int_list(c, name, value, 0, 1, SIM_MAX_PROCS, m->tune_procs, &m->ntune_procs); break;
+    case K_TUNE_CHUNK: rc = parse_int_list(c, name, value, 0, 1, 1 << 20, m->tune_chunk, &m->ntune_chunk); break;
+    case K_TUNE_STEAL: rc = parse_int_list(c, name, value, 0, 1, 1 << 20, m->tune_steal, &m->ntune_steal); break;
     case K_CACHE:
     case K_LINE:
     case K_ASSOC:
@@ -459,7 +470,7 @@ static int uses_steal(const char *variant)
     return !strcmp(variant, "new") || !strcmp(variant, "new-noprofile") || !strcmp(variant, "new-serialpart");
 }
 
-static void cell_id(const sw_matrix *m, sw_matrix_cell *c)
+void sw_matrix_cell_id(const sw_matrix *m, sw_matrix_cell *c)
 {
     char ch[16] = "auto", st[16] = "auto";
     if (c->chunk)
@@ -468,7 +479,7 @@ static void cell_id(const sw_matrix *m, sw_matrix_cell *c)
         snprintf(st, sizeof st, "%d", c->steal_chunk);
     if (!c->sim) {
         snprintf(c->id, sizeof c->id, "%s/%s/P%d/chunk=%s/steal=%s/f%dx%d/step%g/w%d/%dx%d/view=%s", c->dataset,
-                 c->variant, c->threads, ch, st, m->frames, m->reps, m->step, m->warmup, m->image_w, m->image_h,
+                 c->variant, c->threads, ch, st, m->frames, m->reps, m->step, m->warmup, c->image_w, c->image_h,
                  m->view);
         return;
     }
@@ -477,9 +488,14 @@ static void cell_id(const sw_matrix *m, sw_matrix_cell *c)
     for (int i = 0; i < m->nsweep; i++)
         snprintf(sw + (i ? strlen(sw) : 0), sizeof sw - (i ? strlen(sw) : 0), "%s%llu", i ? "," : "",
                  (unsigned long long)m->sweep[i]);
-    snprintf(c->id, sizeof c->id, "sim:%.64s/cache=%llu/line=%u/assoc=%u/sweep=%s/%s/%s/P%d/chunk=%s/steal=%s/f%d/"
+    /* the first frames reported apart (warmup) are part of the record too;
+     * the default (1) leaves the id as it always was */
+    char wu[16] = "";
+    if (m->warmup != 1)
+        snprintf(wu, sizeof wu, "/w%d", m->warmup);
+    snprintf(c->id, sizeof c->id, "sim:%.64s/cache=%llu/line=%u/assoc=%u/sweep=%s/%s/%s/P%d/chunk=%s/steal=%s/f%d%s/"
              "step%g/%dx%d/view=%s", c->machine, (unsigned long long)c->cache_size, c->line, c->assoc, sw,
-             c->dataset, c->variant, c->threads, ch, st, m->frames, m->step, m->image_w, m->image_h, m->view);
+             c->dataset, c->variant, c->threads, ch, st, m->frames, wu, m->step, c->image_w, c->image_h, m->view);
 }
 
 /* The cells already made, by id: an open-addressing table of cell indices
@@ -539,6 +555,25 @@ static int expand(sw_matrix *m, sw_error *err)
         has_p1 |= m->threads[t] == 1;
     int nma = SW_MAX(m->nmachines, 1), nca = SW_MAX(m->ncaches, 1), nli = SW_MAX(m->nlines, 1),
         nas = SW_MAX(m->nassocs, 1);
+    /* each dataset's final image: the matrix's size, or with size = volume
+     * the volume's longest edge (from the catalog, before anything loads) */
+    int img_w[SW_MATRIX_MAX_LIST], img_h[SW_MATRIX_MAX_LIST];
+    for (int d = 0; d < m->ndatasets; d++) {
+        img_w[d] = m->image_w;
+        img_h[d] = m->image_h;
+        if (!m->size_volume)
+            continue;
+        const sw_dataset_entry *de;
+        int dim[3] = { 0, 0, 0 };
+        sw_error e2 = { { 0 }, 0 };
+        if (sw_dataset_find(m->datasets[d], &de, dim, &e2) != 1 || dim[0] < 1) {
+            sw_free(seen.slot);
+            return sw_error_usage(err, "%s: key 'size': volume: dataset '%s' is not a catalog volume whose "
+                                       "dimensions are known before it is loaded (give the size)",
+                                  m->path, m->datasets[d]);
+        }
+        img_w[d] = img_h[d] = SW_MAX(dim[0], SW_MAX(dim[1], dim[2]));
+    }
     for (int d = 0; d < m->ndatasets; d++)
         for (int v = 0; v < m->nvariants; v++)
           for (int g = 0; g < nma * nca * nli * nas; g++)
@@ -568,7 +603,9 @@ static int expand(sw_matrix *m, sw_error *err)
                             c->line = m->lines[g / nas % nli];
                             c->assoc = m->assocs[g % nas];
                         }
-                        cell_id(m, c);
+                        c->image_w = img_w[d];
+                        c->image_h = img_h[d];
+                        sw_matrix_cell_id(m, c);
                         if (cell_set_seen(&seen, m->cells, m->ncells))
                             dups++;
                         else
@@ -619,7 +656,8 @@ static void defaults(sw_matrix *m, const char *path)
  * fails here, naming the override's line, not in the middle of a run). */
 static int sim_checks(sw_matrix *m, parse_ctx *c)
 {
-    static const int simkeys[] = { K_PROCS, K_CACHE, K_LINE, K_ASSOC, K_SWEEP };
+    static const int simkeys[] = { K_PROCS, K_CACHE, K_LINE, K_ASSOC, K_SWEEP, K_TUNE_PROCS, K_TUNE_CHUNK,
+                                   K_TUNE_STEAL };
     if (!m->sim) {
         for (size_t i = 0; i < SW_ARRAY_LEN(simkeys); i++)
             if (c->seen & (1u << simkeys[i])) {
@@ -742,8 +780,8 @@ int sw_matrix_cell_opts(const sw_matrix *m, const sw_matrix_cell *c, sw_opts *o,
     o->step = m->step;
     o->warmup = m->warmup;
     o->reps = m->reps;
-    o->render.image_w = m->image_w;
-    o->render.image_h = m->image_h;
+    o->render.image_w = c->image_w > 0 ? c->image_w : m->image_w;
+    o->render.image_h = c->image_h > 0 ? c->image_h : m->image_h;
     snprintf(o->view_spec, sizeof o->view_spec, "%s", m->view);
     if (sw_view_parse(&o->view, m->view, err) != 0)
         return -1;
@@ -819,16 +857,16 @@ static json_t *cell_config(const sw_matrix *m, const sw_matrix_cell *c)
         return json_pack("{s:s, s:s, s:i, s:i, s:i, s:i, s:f, s:i, s:i, s:s, s:s, s:I, s:i, s:i}", "dataset",
                          c->dataset, "variant", c->variant, "threads", c->threads, "chunk", c->chunk,
                          "steal_chunk", c->steal_chunk, "frames", m->frames, "step_deg", m->step, "image_w",
-                         m->image_w, "image_h", m->image_h, "view", m->view, "machine", c->machine, "cache_size",
+                         c->image_w, "image_h", c->image_h, "view", m->view, "machine", c->machine, "cache_size",
                          (json_int_t)c->cache_size, "line", (int)c->line, "assoc", (int)c->assoc);
     return json_pack("{s:s, s:s, s:i, s:i, s:i, s:i, s:f, s:i, s:i, s:i, s:i, s:s}", "dataset", c->dataset,
                      "variant", c->variant, "threads", c->threads, "chunk", c->chunk, "steal_chunk",
                      c->steal_chunk, "frames", m->frames, "step_deg", m->step, "warmup", m->warmup, "reps",
-                     m->reps, "image_w", m->image_w, "image_h", m->image_h, "view", m->view);
+                     m->reps, "image_w", c->image_w, "image_h", c->image_h, "view", m->view);
 }
 
-static int write_failed(const char *results, const sw_matrix *m, const sw_matrix_cell *c, int round,
-                        const char *reason, json_t *host, json_t *extra, sw_error *err)
+int sw_matrix_write_failed(const char *results, const sw_matrix *m, const sw_matrix_cell *c, int round,
+                           const char *reason, json_t *host, json_t *extra, sw_error *err)
 {
     char when[64];
     time_t now = time(NULL);
@@ -928,8 +966,8 @@ static json_t *stream_json(const sw_renderer *r, int threads)
     return o;
 }
 
-static void child_run(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
-                      json_t *host, const char *out_dir, int fd)
+void sw_matrix_child_run(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
+                         json_t *host, const char *out_dir, int fd)
 {
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
@@ -1003,7 +1041,7 @@ static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r,
     }
     if (pid == 0) {
         close(pfd[0]);
-        child_run(m, c, r, vi, host, out_dir, pfd[1]);
+        sw_matrix_child_run(m, c, r, vi, host, out_dir, pfd[1]);
     }
     close(pfd[1]);
     size_t cap = 1 << 16, n = 0;
@@ -1086,17 +1124,7 @@ static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r,
     return 0;
 }
 
-/* The renderer of one dataset, built once and shared (copy-on-write) by
- * every run of its cells. */
-typedef struct loaded_ds {
-    sw_renderer r;
-    sw_volume_info vi;
-    char name[SW_MATRIX_NAME];
-    int have;
-    char err[SW_ERROR_MAX];
-} loaded_ds;
-
-static void load_dataset(const sw_matrix *m, const sw_matrix_cell *c, loaded_ds *ds)
+void sw_matrix_load_dataset(const sw_matrix *m, const sw_matrix_cell *c, sw_matrix_loaded *ds)
 {
     if (!strcmp(ds->name, c->dataset))
         return;
@@ -1176,8 +1204,22 @@ static int unit_mine(const sw_matrix_run_opts *ro, int rounds, int i, int k)
     return !ro->only || ro->only[(size_t)i * (size_t)rounds + (size_t)k - 1];
 }
 
+int sw_matrix_cell_tuned(const sw_matrix *m, const sw_matrix_cell *c)
+{
+    if (!c->sim || !m->ntune_procs)
+        return 0;
+    if (!(uses_chunk(c->variant) ? c->chunk == 0 : uses_steal(c->variant) ? c->steal_chunk == 0 : 0))
+        return 0;
+    for (int i = 0; i < m->ntune_procs; i++)
+        if (m->tune_procs[i] == c->threads)
+            return 1;
+    return 0;
+}
+
 int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_run_stats *st, sw_error *err)
 {
+    if (m->sim && (ro->jobs > 1 || m->ntune_procs > 0))
+        return sw_matrix_run_pool(m, ro, st, err);
     memset(st, 0, sizeof *st);
     char results[2048];
     if (sw_mkdir_p(ro->out_dir, err) != 0)
@@ -1223,7 +1265,7 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
     if (total > 0 && !m->sim)
         ensure_calibration(ro, st);
 
-    loaded_ds ds;
+    sw_matrix_loaded ds;
     memset(&ds, 0, sizeof ds);
     int rc = SW_MATRIX_OK, index = 0;
     double t0 = now_s();
@@ -1243,7 +1285,7 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
                     rc = SW_MATRIX_STOPPED;
                     break;
                 }
-                load_dataset(m, c, &ds);
+                sw_matrix_load_dataset(m, c, &ds);
                 index++;
                 sw_matrix_event ev = { .index = index, .total = total, .cell = c, .round = round,
                                        .rounds = rounds, .elapsed_s = now_s() - t0, .host_giter_s = NAN };
@@ -1323,7 +1365,7 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
                     st->ok++;
                     st->contended += ev.contended;
                 } else {
-                    wrc = write_failed(results, m, c, round, out.reason, host, ro->extra, err);
+                    wrc = sw_matrix_write_failed(results, m, c, round, out.reason, host, ro->extra, err);
                     st->failed++;
                     ev.reason = out.reason;
                 }

@@ -14,7 +14,8 @@
  *   chunk       = auto | 4, 8, 16         ; old, old-nosteal only
  *   steal_chunk = auto | 1, 2, 4          ; new, new-noprofile only
  *   frames = 30   step = 3   warmup = 1   reps = 3
- *   size        = 256 | 256x192           ; final image
+ *   size        = 256 | 256x192 | volume  ; final image (volume: square, the side the
+ *                                         ; volume's longest edge; catalog datasets only)
  *   view        = 130,-15
  *   counters    = auto
  *   cell_budget = 600                     ; seconds per cell before it is failed
@@ -31,6 +32,29 @@
  *   assoc       = default | 1, 4
  *   sweep_cache = 1K, 2K, ..., 1M         ; extra cache sizes counted in the same
  *                                         ; pass (the working-set curve; at most 15)
+ *   tune_procs  = 8, 16, 32               ; tune chunk = auto cells at these P (below)
+ *   tune_chunk  = 2, 4, 8                 ; old's first candidates (default 2, 4, 8)
+ *   tune_steal_chunk = 1, 2               ; new's first candidates (default 1, 2)
+ *
+ * Tuning in the matrix (tune_procs given; simulated matrices only). The
+ * paper tuned each variant's chunk for every configuration; here a cell
+ * with chunk = auto (old, old-nosteal: the task chunk; new, new-noprofile,
+ * new-serialpart: the steal chunk) at a P of tune_procs is run at each
+ * candidate chunk, and its record is the fastest candidate's: the lowest
+ * mean simulated frame over the steady frames (after the first `warmup`),
+ * ties to the smaller chunk. Candidates start with the list and grow by
+ * powers of two at the end where the best lies (double the largest while
+ * it stays within the composited rows per processor; halve the smallest
+ * while above 1) until the best is inside. Tuning runs at the machine's
+ * own geometry without the sweep; a cell with cache overrides or a sweep
+ * takes the value tuned there, so only the geometry changes along a line
+ * or cache sweep. Each candidate's record goes to DIR/tuning.jsonl (its id
+ * is the cell id with that chunk given), so a tuning is done once per
+ * results folder, also across matrices, resumes, and is rebuilt from
+ * records alone; the cell's record says chunk_source "tuned" and lists the
+ * candidates under "tuning". With tune_procs, chunk = auto at the other P
+ * is the model default (never the user's tuned store), so the results do
+ * not depend on state outside the folder.
  *
  * Every machine is loaded and every override combination validated while
  * parsing, so a bad value names FILE:LINE: key 'K' and the simulator's reason.
@@ -115,6 +139,7 @@ typedef struct sw_matrix_cell {
     char machine[SW_MATRIX_NAME];
     uint64_t cache_size;           /* overrides, 0 = the machine's value */
     uint32_t line, assoc;
+    int image_w, image_h;          /* final image: the matrix's size, or the volume's with size = volume */
 } sw_matrix_cell;
 
 typedef struct sw_matrix {
@@ -140,6 +165,11 @@ typedef struct sw_matrix {
     uint64_t caches[SW_MATRIX_MAX_LIST];  /* 0 = default */
     uint32_t lines[SW_MATRIX_MAX_LIST], assocs[SW_MATRIX_MAX_LIST];
     uint64_t sweep[SW_MATRIX_SWEEP_MAX];
+    int size_volume;                      /* size = volume */
+    int ntune_procs, ntune_chunk, ntune_steal;
+    int tune_procs[SW_MATRIX_MAX_LIST];   /* P whose chunk = auto cells are tuned */
+    int tune_chunk[SW_MATRIX_MAX_LIST];   /* old's first candidates */
+    int tune_steal[SW_MATRIX_MAX_LIST];   /* new's first candidates */
     sw_matrix_cell *cells;                /* after sw_matrix_expand */
     int ncells;
     char note[256];                       /* what the expansion left out, or "" (e.g. serial
@@ -155,6 +185,10 @@ void sw_matrix_free(sw_matrix *m);
 
 /* The run options of one cell (sw_opts_default plus the matrix settings). */
 int  sw_matrix_cell_opts(const sw_matrix *m, const sw_matrix_cell *c, sw_opts *o, sw_error *err);
+
+/* 1 when cell c is tuned in the matrix (tune_procs): a simulated cell whose
+ * variant has a chunk, with chunk = auto, at a P of tune_procs. */
+int  sw_matrix_cell_tuned(const sw_matrix *m, const sw_matrix_cell *c);
 
 /* One simulated cell on the renderer `r` (which gets the traced kernels:
  * call it in a process of its own, as the runner does): the record
@@ -206,12 +240,15 @@ typedef struct sw_matrix_run_opts {
     json_t *extra;             /* fields set on every record written (e.g. "slurm"); may be NULL */
     volatile sig_atomic_t *stop;  /* set by a signal handler; may be NULL */
     double wait_quiet_s;       /* > 0: wait for a quiet host before each cell, re-run a contended cell once */
+    int jobs;                  /* simulated matrices: cell processes at once (0, 1: one); a native
+                                * matrix runs one cell at a time whatever this says */
     void (*event)(void *ctx, const sw_matrix_event *ev);  /* progress; may be NULL */
     void *ctx;
 } sw_matrix_run_opts;
 
 typedef struct sw_matrix_run_stats {
     int run, ok, failed, skipped;   /* (cell, round) runs */
+    int tuning_runs;                /* runs of tuning candidates (tune_procs) */
     int contended, reruns;          /* ok runs the guard flagged (after any re-run); re-runs */
     char calib[SW_ERROR_MAX];       /* the calibration's state before the cells ("" when none ran) */
 } sw_matrix_run_stats;

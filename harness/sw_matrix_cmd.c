@@ -32,7 +32,8 @@ static void cell_label(const sw_matrix_cell *c, char *out, size_t n)
             snprintf(geo + strlen(geo), sizeof geo - strlen(geo), " line=%u", c->line);
         if (c->assoc)
             snprintf(geo + strlen(geo), sizeof geo - strlen(geo), " assoc=%u", c->assoc);
-        snprintf(out, n, "%.100s %s P=%d on %.100s%s (sim)", c->dataset, c->variant, c->threads, c->machine, geo);
+        snprintf(out, n, "%.100s %s P=%d%s on %.100s%s (sim)", c->dataset, c->variant, c->threads, ch, c->machine,
+                 geo);
         return;
     }
     snprintf(out, n, "%s %s P=%d%s", c->dataset, c->variant, c->threads, ch);
@@ -96,7 +97,7 @@ static void on_signal(int sig)
 
 static void usage(void)
 {
-    printf("usage: shearbench matrix FILE [--out DIR] [--resume] [--wait-quiet SECONDS] [--dry-run]\n"
+    printf("usage: shearbench matrix FILE [--out DIR] [--resume] [--jobs N] [--wait-quiet SECONDS] [--dry-run]\n"
            "       shearbench matrix FILE --slurm [--resume] [--out DIR] [--partition P] [--constraint C]\n"
            "                         [--time T] [--account A]\n"
            "       shearbench matrix FILE --collect DIR\n"
@@ -118,6 +119,8 @@ static void usage(void)
            "options:\n"
            "      --out DIR        results folder\n"
            "      --resume         skip (cell, round) pairs that already have a record\n"
+           "      --jobs N         simulated matrices: N cell processes at once (simulated\n"
+           "                       numbers do not depend on it; native cells run one at a time)\n"
            "      --wait-quiet S   wait up to S seconds for a quiet host before each cell;\n"
            "                       re-run a contended cell once\n"
            "      --dry-run        list the cells and exit\n\n"
@@ -140,7 +143,7 @@ int sw_cmd_matrix(int argc, char **argv)
     static const struct option lo[] = {
         { "out", required_argument, NULL, 'O' }, { "resume", no_argument, NULL, 'R' },
         { "dry-run", no_argument, NULL, 'D' },   { "help", no_argument, NULL, 'h' },
-        { "wait-quiet", required_argument, NULL, 'W' },
+        { "wait-quiet", required_argument, NULL, 'W' }, { "jobs", required_argument, NULL, 'J' },
         { "slurm", no_argument, NULL, 'S' },     { "partition", required_argument, NULL, 'p' },
         { "constraint", required_argument, NULL, 'c' }, { "time", required_argument, NULL, 't' },
         { "account", required_argument, NULL, 'a' }, { "collect", required_argument, NULL, 'C' },
@@ -153,6 +156,7 @@ int sw_cmd_matrix(int argc, char **argv)
     const char *collect = NULL, *status = NULL;
     sw_slurm_opts so = { 0 };
     double wait_quiet = 0;
+    int jobs = 1;
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":h", lo, NULL)) != -1) {
@@ -164,6 +168,16 @@ int sw_cmd_matrix(int argc, char **argv)
             if (sw_parse_double("--wait-quiet", optarg, 0, 86400, &wait_quiet, &err) != 0)
                 return sw_cmd_fail("matrix", &err);
             break;
+        case 'J': {
+            char *end;
+            long v = strtol(optarg, &end, 10);
+            if (!*optarg || *end || v < 1 || v > 64) {
+                sw_error_usage(&err, "--jobs '%s': expected a number of cell processes, 1..64", optarg);
+                return sw_cmd_fail("matrix", &err);
+            }
+            jobs = (int)v;
+            break;
+        }
         case 'S': slurm = 1; break;
         case 'p': so.partition = optarg; break;
         case 'c': so.constraint = optarg; break;
@@ -245,7 +259,10 @@ int sw_cmd_matrix(int argc, char **argv)
     sw_slurm_task tk;
     memset(&tk, 0, sizeof tk);
     if (dry) {
-        if (m.sim)
+        if (m.sim && m.size_volume)
+            printf("matrix %s: %d simulated cells (%d frames each, image the volume's longest edge) -> "
+                   "%s/results.jsonl\n", m.name, m.ncells, m.frames, dir);
+        else if (m.sim)
             printf("matrix %s: %d simulated cells (%d frames each, image %dx%d) -> %s/results.jsonl\n", m.name,
                    m.ncells, m.frames, m.image_w, m.image_h, dir);
         else
@@ -276,7 +293,7 @@ int sw_cmd_matrix(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
     progress_ctx pc = { .tty = isatty(STDERR_FILENO) };
     sw_matrix_run_opts ro = { .out_dir = dir, .resume = resume, .stop = &stop, .event = on_event, .ctx = &pc,
-                              .wait_quiet_s = wait_quiet };
+                              .wait_quiet_s = wait_quiet, .jobs = jobs };
     if (task >= 0 && sw_slurm_task_prepare(&m, argv[optind], dir, task, &tk, &ro, &err) != 0) {
         sw_matrix_free(&m);
         return sw_cmd_fail("matrix", &err);
@@ -298,6 +315,8 @@ int sw_cmd_matrix(int argc, char **argv)
     else
         printf("matrix: %d cell runs (%d ok, %d failed), %d already recorded; results in %s/results.jsonl\n",
                st.run, st.ok, st.failed, st.skipped, dir);
+    if (st.tuning_runs)
+        printf("matrix: %d runs of tuning candidates (records in %s/tuning.jsonl)\n", st.tuning_runs, dir);
     sw_slurm_task_free(&tk);
     if (st.calib[0])
         printf("matrix: %s\n", st.calib);

@@ -31,9 +31,12 @@ int sw_matrix_sim_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer 
     /* chunk = auto: the value tuned on this machine for P and the dataset
      * (shearbench tune --machine), else the model default */
     const char *key = sw_tune_chunk_key(vc.kind);
-    if (key && !strcmp(key, "chunk") && vc.chunk == 0)
+    /* with tuning in the matrix (tune_procs) the tuned cells come here with
+     * their chunk given, and auto elsewhere is the model default: nothing
+     * from the user's store */
+    if (key && !strcmp(key, "chunk") && vc.chunk == 0 && !m->ntune_procs)
         vc.chunk = SW_TUNE_AUTO;
-    if (key && !strcmp(key, "steal_chunk") && vc.steal_chunk == 0)
+    if (key && !strcmp(key, "steal_chunk") && vc.steal_chunk == 0 && !m->ntune_procs)
         vc.steal_chunk = SW_TUNE_AUTO;
     char mkey[128];
     sw_tune_sim_machine_key(mach.name, c->cache_size, c->line, c->assoc, mkey, sizeof mkey);

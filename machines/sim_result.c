@@ -51,6 +51,7 @@ void sim_frames_free(sim_frames *fr)
     free(fr->tot);
     free(fr->ws);
     free(fr->cycles);
+    free(fr->split);
     memset(fr, 0, sizeof *fr);
 }
 
@@ -65,8 +66,10 @@ int sim_render_frames(sw_engine *e, sim_backend *b, const sw_opts *o, int N, sw_
     fr->tot = calloc((size_t)N, sizeof *fr->tot);
     fr->ws = calloc((size_t)N, sizeof *fr->ws);
     fr->cycles = calloc((size_t)N, sizeof *fr->cycles);
+    fr->split = calloc((size_t)N, sizeof *fr->split);
     sim_stats *st = calloc(1, sizeof *st);
-    if (!fr->tot || !fr->ws || !fr->cycles || !st) {
+    uint64_t split_prev[SIM_NWAITS + 2] = { 0 };
+    if (!fr->tot || !fr->ws || !fr->cycles || !fr->split || !st) {
         free(st);
         sim_frames_free(fr);
         return sw_error_set(err, "out of memory for %d frames", N);
@@ -112,6 +115,21 @@ int sim_render_frames(sw_engine *e, sim_backend *b, const sw_opts *o, int N, sw_
         }
         wprev = ws;
         fr->cycles[n] = sim_backend_last_cycles(b);
+        uint64_t split[SIM_NWAITS + 2] = { 0 };
+        for (int t = 0; t < res->threads; t++) {
+            sim_sched_times tt;
+            sim_backend_totals(b, t, &tt);
+            for (int ph = 0; ph < SIM_NPHASES; ph++) {
+                split[0] += tt.busy[ph];
+                split[1] += tt.stall[ph];
+                for (int k = 0; k < SIM_NWAITS; k++)
+                    split[2 + k] += tt.wait[ph][k];
+            }
+        }
+        for (int k = 0; k < SIM_NWAITS + 2; k++) {
+            fr->split[n][k] = split[k] - split_prev[k];
+            split_prev[k] = split[k];
+        }
         outside += cpu_now() - s0;
     }
     fr->host_s = (sw_now_ns() - t0) / 1e9;
@@ -301,12 +319,42 @@ json_t *sim_result_json(const sim_machine *m, sim_backend *b, int procs, int fra
     sim_counts first, steady;
     memset(&first, 0, sizeof first);
     memset(&steady, 0, sizeof steady);
+    static const char *const split_names[SIM_NWAITS + 2] = { "busy", "stall", "barrier", "lock", "flag", "idle" };
+    uint64_t ssplit[SIM_NWAITS + 2] = { 0 }, scycles = 0;
+    double *sms = calloc((size_t)fr->n + 1, sizeof *sms);
+    int ns = 0;
     for (int n = 0; n < fr->n; n++) {
         json_t *o = sim_counts_json(&fr->tot[n], page);
         json_object_set_new(o, "frame_s", json_real(sim_cycles_to_s(m, fr->cycles[n])));
+        json_t *ts_j = json_object();
+        for (int k = 0; k < SIM_NWAITS + 2; k++)
+            json_object_set_new(ts_j, split_names[k], json_real(sim_cycles_to_s(m, fr->split[n][k])));
+        json_object_set_new(o, "time_s", ts_j);
         json_array_append_new(jf, o);
         counts_add(n < fr->first ? &first : &steady, &fr->tot[n]);
+        if (n >= fr->first || fr->first >= fr->n) {
+            for (int k = 0; k < SIM_NWAITS + 2; k++)
+                ssplit[k] += fr->split[n][k];
+            scycles += fr->cycles[n];
+            if (sms)
+                sms[ns] = sim_cycles_to_s(m, fr->cycles[n]) * 1e3;
+            ns++;
+        }
     }
+    /* the steady frames (all of them when every frame is a first one) */
+    const int from = fr->first < fr->n ? fr->first : 0;
+    json_object_set_new(sim, "steady_frame_ms",
+                        json_pack("{s:f, s:f, s:i, s:i}", "mean", ns ? sim_cycles_to_s(m, scycles) * 1e3 / ns : 0.0,
+                                  "median", sms && ns ? sw_median(sms, ns) : 0.0, "frames", ns, "from_frame", from));
+    free(sms);
+    json_t *sts = json_object();
+    for (int k = 0; k < SIM_NWAITS + 2; k++)
+        json_object_set_new(sts, split_names[k], json_real(sim_cycles_to_s(m, ssplit[k])));
+    if (page) {
+        json_object_set_new(sts, "data", json_real(sim_cycles_to_s(m, steady.data_cycles)));
+        json_object_set_new(sts, "diff", json_real(sim_cycles_to_s(m, steady.diff_cycles)));
+    }
+    json_object_set_new(sim, "steady_time_s", sts);
     json_object_set_new(sim, "frames", jf);
     json_object_set_new(sim, "first_frames", json_integer(fr->first));
     json_object_set_new(sim, "first", sim_counts_json(&first, page));

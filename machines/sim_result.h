@@ -8,7 +8,11 @@
  * primary cache's counts and the working-set misses (deltas), so a record
  * can give the first frames (cold caches) apart from the steady state: the
  * first `first` frames (the run's --warmup, clamped to the frames) are
- * "first", the others "steady".
+ * "first", the others "steady". Per frame also its simulated time split
+ * (busy, memory stall, barrier, lock, flag, idle: processor-seconds), and
+ * for the steady frames their mean frame time (`sim.steady_frame_ms`) and
+ * time split (`sim.steady_time_s`): the state a long animation is in, as
+ * native runs time their frames after warm-up ones.
  *
  * Working sets. With a sweep (sim_enable_working_sets), the record's
  * `sim.sweep` holds, per size, misses and miss rates over all frames, the
@@ -37,6 +41,8 @@ typedef struct sim_frames {
     sim_counts *tot;                    /* primary cache, all processors and phases */
     uint64_t (*ws)[SIM_WSET_MAX];       /* working-set misses per size */
     uint64_t *cycles;                   /* makespan */
+    uint64_t (*split)[SIM_NWAITS + 2];  /* busy, stall, then the waits (barrier, lock, flag,
+                                         * idle), summed over processors and phases */
     double host_s, host_cpu_s;          /* the frames' host wall and CPU time */
 } sim_frames;
 

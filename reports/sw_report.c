@@ -19,6 +19,7 @@
 #include "sw_record.h"
 #include "sw_report_extra.h"
 #include "sw_report_hosts.h"
+#include "sw_report_paper.h"
 #include "sw_run.h"
 #include "sw_variants.h"
 
@@ -2973,6 +2974,17 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
     }
     sw_report_extra_free(&ex);
     if (xrc != 0)
+        goto out;
+    /* the paper's findings decided from the records: sw_report_paper.h */
+    sw_report_paper pp;
+    int prc = sw_report_paper_build(inputs, n, ro->out_dir, &pp, err);
+    if (prc == 0) {
+        sw_rx_put(&o.md, pp.md, strlen(pp.md));
+        sw_rx_put(&o.html, pp.html, strlen(pp.html));
+        sw_rx_put(&o.term, pp.term, strlen(pp.term));
+    }
+    sw_report_paper_free(&pp);
+    if (prc != 0)
         goto out;
     if (tail.term.s)
         sw_rx_put(&o.term, tail.term.s, tail.term.n);

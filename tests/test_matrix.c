@@ -1,5 +1,6 @@
 /* Matrix files: errors with file:line:key, expansion, running, resume. */
 #include <ftw.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -56,7 +57,7 @@ static void test_bad_files(void **state)
     expect_error(HEAD "threads = 1\nchunk = 4, -2\n", "bad.ini:5: key 'chunk':", "must be in 1..");
     expect_error(HEAD "threads = 1\nthreads = 2\n", "bad.ini:5: key 'threads':", "given twice (first on line 4)");
     expect_error(HEAD "threads = 1\n[other]\nframes = 3\n", "bad.ini:6: key 'frames':", "unknown section [other]");
-    expect_error(HEAD "threads = 1\nsize = 12by4\n", "bad.ini:5: key 'size':", "expected N or WxH");
+    expect_error(HEAD "threads = 1\nsize = 12by4\n", "bad.ini:5: key 'size':", "expected N, WxH or volume");
     expect_error(HEAD "threads = 1\nscene = no-such-scene\n", "bad.ini:5: key 'scene':", "no-such-scene");
     expect_error(HEAD "threads = 1\nthis line has no equals sign\n", "bad.ini:5:", "syntax error");
     expect_error(HEAD "frames = 3\n", "bad.ini: key 'threads':", "missing");
@@ -461,6 +462,20 @@ static void test_sim_bad_files(void **state)
                  "'big' is not a size");
     expect_error(SIMHEAD "[sim]\nmachines = sim-dsm\nprocs = 2\nsweep_cache = 1K 2K 3K 4K 5K 6K 7K 8K 9K 10K 11K "
                  "12K 13K 14K 15K 16K\n", "bad.ini:7: key 'sweep_cache':", "at most 15");
+    expect_error(SIMHEAD "tune_procs = 8\n", "bad.ini:4: key 'tune_procs':", "give `machines` too");
+    expect_error(SIMHEAD "[sim]\nmachines = sim-dsm\nprocs = 2\ntune_procs = 0\n", "bad.ini:7: key 'tune_procs':",
+                 "must be in 1..64");
+    expect_error(SIMHEAD "[sim]\nmachines = sim-dsm\nprocs = 2\ntune_chunk = 2, x\n", "bad.ini:7: key 'tune_chunk':",
+                 "'x'");
+    /* size = volume needs the dims before loading: a file's are not known */
+    char vol[] = "/tmp/sw_matrix_vol_XXXXXX.den", text[512];
+    int fd = mkstemps(vol, 4);
+    assert_true(fd >= 0);
+    close(fd);
+    snprintf(text, sizeof text, "[matrix]\ndatasets = mri-brain-128, %s\nvariants = old\nsize = volume\n"
+             "[sim]\nmachines = sim-dsm\nprocs = 2\n", vol);
+    expect_error(text, "bad.ini: key 'size': volume:", "not a catalog volume");
+    unlink(vol);
 }
 
 static void test_sim_expand(void **state)
@@ -567,6 +582,153 @@ static void test_sim_run_and_resume(void **state)
     rm_rf(dir);
 }
 
+/* id -> steady mean of every record in a results file; checks what a tuned
+ * record carries */
+static json_t *steady_by_id(const char *path, int *tuned)
+{
+    json_t *out = json_object();
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    char *line = NULL;
+    size_t cap = 0;
+    *tuned = 0;
+    while (getline(&line, &cap, f) > 0) {
+        json_t *rec = json_loads(line, 0, NULL);
+        assert_non_null(rec);
+        const char *id = json_string_value(json_object_get(rec, "cell"));
+        assert_non_null(id);
+        assert_string_equal(json_string_value(json_object_get(rec, "status")), "ok");
+        json_t *sim = json_object_get(rec, "sim");
+        double ms = json_number_value(json_object_get(json_object_get(sim, "steady_frame_ms"), "mean"));
+        assert_true(ms > 0);
+        /* 3 frames, the first apart: 2 steady, and the split covers them */
+        assert_int_equal(json_integer_value(json_object_get(json_object_get(sim, "steady_frame_ms"), "frames")), 2);
+        assert_int_equal(json_array_size(json_object_get(sim, "frames")), 3);
+        assert_non_null(json_object_get(json_object_get(sim, "steady_time_s"), "idle"));
+        json_t *cfg = json_object_get(rec, "config");
+        assert_int_equal(json_integer_value(json_object_get(cfg, "image_w")), 16);   /* size = volume */
+        json_t *tu = json_object_get(rec, "tuning");
+        if (tu) {
+            (*tuned)++;
+            assert_string_equal(json_string_value(json_object_get(cfg, "chunk_source")), "tuned");
+            json_t *cands = json_object_get(tu, "candidates");
+            assert_true(json_array_size(cands) >= 2);
+            /* the record is the chosen candidate's run, the fastest */
+            int chosen = (int)json_integer_value(json_object_get(tu, "chosen"));
+            const char *own = strstr(id, "/old/") ? "chunk" : "steal_chunk";
+            assert_int_equal(json_integer_value(json_object_get(cfg, own)), chosen);
+            for (size_t i = 0; i < json_array_size(cands); i++) {
+                json_t *c = json_array_get(cands, i);
+                double cms = json_number_value(json_object_get(c, "steady_ms"));
+                assert_true(cms >= ms - 1e-9);
+                if (json_integer_value(json_object_get(c, "chunk")) == chosen)
+                    assert_true(fabs(cms - ms) < 1e-9);
+            }
+        }
+        json_object_set_new(out, id, json_real(ms));
+        json_decref(rec);
+    }
+    free(line);
+    fclose(f);
+    return out;
+}
+
+#define SIMTUNE "[matrix]\nname = tiny\ndatasets = checker-16\nvariants = old, new\nframes = 3\nwarmup = 1\n"   \
+                "size = volume\nsteal_chunk = 1, auto\n[sim]\nmachines = sim-dsm\nprocs = 1, 4\ntune_procs = 4\n"
+
+/* Tuning in the matrix and cell processes side by side: the tuned cells'
+ * records are their fastest candidate's, the candidates are in
+ * tuning.jsonl, a given chunk a tuning ran is not run again, an interrupted
+ * run resumes, and one process or two, interrupted or not, give the same
+ * numbers. */
+static void test_sim_tuned_pool(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_matrix_XXXXXX", dir2[] = "/tmp/sw_matrix_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    assert_non_null(mkdtemp(dir2));
+    sw_matrix m;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_matrix_parse_string(&m, "tiny.ini", SIMTUNE, &err), 0);
+    /* old P1, P4; new P1, P4 at steal 1 and auto */
+    assert_int_equal(m.ncells, 6);
+    assert_true(m.size_volume);
+    int tuned = 0;
+    for (int i = 0; i < m.ncells; i++) {
+        assert_int_equal(m.cells[i].image_w, 16);
+        assert_non_null(strstr(m.cells[i].id, "/16x16/"));
+        assert_non_null(strstr(m.cells[i].id, "/f3/step3/"));   /* warm-up 1, the default: no /w */
+        tuned += sw_matrix_cell_tuned(&m, &m.cells[i]);
+    }
+    assert_int_equal(tuned, 2);       /* old and new at P = 4 with chunk = auto */
+    char results[256], tuning[256], results2[256];
+    snprintf(results, sizeof results, "%s/results.jsonl", dir);
+    snprintf(tuning, sizeof tuning, "%s/tuning.jsonl", dir);
+    snprintf(results2, sizeof results2, "%s/results.jsonl", dir2);
+    sw_matrix_run_opts ro = { .out_dir = dir, .jobs = 2, .max_cells = 3 };
+    sw_matrix_run_stats st;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_STOPPED);
+    ro.max_cells = 0;
+    ro.resume = 1;
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_OK);
+    assert_int_equal(st.failed, 0);
+    json_t *ids = json_object();
+    assert_int_equal(check_results(results, ids), 6);
+    json_decref(ids);
+    int nt;
+    json_t *a = steady_by_id(results, &nt);
+    assert_int_equal(nt, 2);
+    /* the candidates: old's 2, 4, 8 at least, new's 1 and 2 at least, each
+     * once, each marked */
+    FILE *f = fopen(tuning, "r");
+    assert_non_null(f);
+    char *line = NULL;
+    size_t cap = 0;
+    int nc = 0, steal1 = 0;
+    while (getline(&line, &cap, f) > 0) {
+        json_t *rec = json_loads(line, 0, NULL);
+        assert_non_null(rec);
+        assert_non_null(json_object_get(rec, "tuning_candidate"));
+        assert_string_equal(json_string_value(json_object_get(json_object_get(rec, "config"), "chunk_source")), "given");
+        const char *id = json_string_value(json_object_get(rec, "cell"));
+        if (strstr(id, "/new/P4/") && strstr(id, "steal=1/")) {
+            /* the given-chunk cell new P4 steal 1 is this run, not a second one */
+            steal1 = 1;
+            json_t *fa = json_object_get(json_object_get(rec, "result"), "frame_ms_all");
+            double ms = (json_number_value(json_array_get(fa, 1)) + json_number_value(json_array_get(fa, 2))) / 2;
+            assert_true(fabs(ms - json_real_value(json_object_get(a, id))) < 1e-9);
+        }
+        nc++;
+        json_decref(rec);
+    }
+    free(line);
+    fclose(f);
+    assert_true(nc >= 5);
+    assert_true(steal1);
+    /* resuming the finished matrix runs nothing, no candidate either */
+    assert_int_equal(sw_matrix_run(&m, &ro, &st, &err), SW_MATRIX_OK);
+    assert_int_equal(st.run, 0);
+    assert_int_equal(st.tuning_runs, 0);
+    assert_int_equal(st.skipped, 6);
+    /* one process, uninterrupted, fresh folder: the same numbers */
+    sw_matrix_run_opts ro2 = { .out_dir = dir2, .jobs = 1 };
+    assert_int_equal(sw_matrix_run(&m, &ro2, &st, &err), SW_MATRIX_OK);
+    json_t *b = steady_by_id(results2, &nt);
+    assert_int_equal(json_object_size(b), 6);
+    const char *k;
+    json_t *v;
+    json_object_foreach(a, k, v) {
+        json_t *w = json_object_get(b, k);
+        assert_non_null(w);
+        assert_true(json_real_value(v) == json_real_value(w));
+    }
+    json_decref(a);
+    json_decref(b);
+    sw_matrix_free(&m);
+    rm_rf(dir);
+    rm_rf(dir2);
+}
+
 static void test_shipped_matrices(void **state)
 {
     (void)state;
@@ -580,6 +742,15 @@ static void test_shipped_matrices(void **state)
         { "harness/matrices/sim-workingset.ini", 2 * 4 },   /* old, new x 4 P, 11 sizes a pass */
         { "harness/matrices/sim-svm.ini", 2 * 2 * 6 },      /* 2 sizes x old, new x 6 P */
         { "harness/matrices/sim-machines.ini", 5 * 2 * 4 }, /* 5 machines x old, new x 4 P */
+        { "harness/matrices/paper-fig4-6.ini", 3 * 3 * 6 },     /* 3 heads x 3 machines x 6 P, old */
+        { "harness/matrices/paper-fig7.ini", 6 },
+        { "harness/matrices/paper-fig8-17.ini", 2 * 5 },        /* old, new x 5 lines at P = 32 */
+        { "harness/matrices/paper-fig9-18.ini", 4 * 2 * 6 },    /* 4 heads x old, new x 6 P */
+        { "harness/matrices/paper-fig12-14.ini", 3 * 2 * 3 * 6 },
+        { "harness/matrices/paper-fig15.ini", 2 * 2 * 6 },
+        { "harness/matrices/paper-fig16.ini", 2 * 6 },
+        { "harness/matrices/paper-fig19.ini", 2 * 5 },          /* P = 1..16 */
+        { "harness/matrices/paper-fig20-22.ini", 3 * 2 * 6 },
         { "harness/matrices/paper-s42-profiling.ini", 2 * 4 },  /* new, new-noprofile x 4 P */
         { "harness/matrices/paper-s43-partition.ini", 3 * 4 },  /* old, new, new-serialpart x 4 P */
         { "harness/matrices/paper-s44-steal.ini", 3 * 3 },      /* old, new x steal 1 and auto x 3 P */
@@ -603,6 +774,13 @@ static void test_shipped_matrices(void **state)
             if (strstr(files[i].path, "quick"))
                 assert_int_equal(m.rounds, 15);
         }
+        if (strstr(files[i].path, "/paper-")) {
+            /* the paper's scale: >= 10 steady frames after the first ones
+             * apart, images of the volume's size, both variants tuned */
+            assert_true(m.frames - m.warmup >= 10 && m.warmup >= 1);
+            assert_true(m.size_volume);
+            assert_true(m.ntune_procs > 0);
+        }
         sw_matrix_free(&m);
     }
 }
@@ -618,6 +796,7 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_sim_bad_files),
     cmocka_unit_test(test_sim_expand),
     cmocka_unit_test(test_sim_run_and_resume),
+    cmocka_unit_test(test_sim_tuned_pool),
     cmocka_unit_test(test_shipped_matrices),
 };
 
