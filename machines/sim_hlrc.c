@@ -184,20 +184,24 @@ static uint64_t bus_take(bus *b, uint64_t t, uint64_t dur)
 }
 
 /* `cycles` of a bus spread evenly over [t0, t1) (a stream at another
- * bus's rate): capacity taken where free, not delayed. */
-static void bus_spread(bus *b, uint64_t t0, uint64_t t1, uint64_t cycles)
+ * bus's rate), each slot giving at most its free capacity; returns the
+ * cycles a busy bus could not give in that time (0 when it kept up). */
+static uint64_t bus_spread(bus *b, uint64_t t0, uint64_t t1, uint64_t cycles)
 {
     if (t1 <= t0 || !cycles)
-        return;
+        return cycles;
     uint64_t k0 = t0 / BUS_SLOT, k1 = (t1 - 1) / BUS_SLOT, n = k1 - k0 + 1;
-    uint64_t per = (cycles + n - 1) / n;
-    for (uint64_t k = k0; k <= k1 && cycles; k++) {
+    uint64_t per = (cycles + n - 1) / n, left = cycles;
+    for (uint64_t k = k0; k <= k1 && left; k++) {
         uint16_t *u = slot_at(b, k);
-        uint64_t take = SW_MIN(per, cycles);
-        if (u)
-            *u = (uint16_t)SW_MIN(BUS_SLOT, *u + take);
-        cycles -= take;
+        uint64_t take = SW_MIN(per, left);
+        if (u) {
+            take = SW_MIN(take, (uint64_t)(BUS_SLOT - *u));
+            *u = (uint16_t)(*u + take);
+        }
+        left -= take;
     }
+    return left;
 }
 
 /* Cycles a bus of `cpb` cycles a byte and `width` bytes a bus cycle is held
@@ -221,7 +225,12 @@ static uint64_t hold_mem(sim_hlrc *h, int n, uint64_t t, uint64_t dur)
 
 /* A DMA of `bytes` between node n's memory and its network interface: the
  * I/O bus carries it, the memory bus streams it at the I/O bus's pace (the
- * bridge); returns the end. */
+ * bridge); returns the end. The memory side takes the memory bus's free
+ * capacity over the transfer; what a memory bus kept busy by the node's
+ * processors (line fills, write-throughs, twins, diffs) cannot give in
+ * that time is served after it, so the DMA ends later: the memory-bus
+ * contention that delays page transfers and synchronization messages
+ * (section 5.5.2 of the paper). */
 static uint64_t dma(sim_hlrc *h, int n, uint64_t bytes, uint64_t t)
 {
     hnode *x = &h->n[n];
@@ -230,8 +239,8 @@ static uint64_t dma(sim_hlrc *h, int n, uint64_t bytes, uint64_t t)
     uint64_t start = end > io ? end - io : 0;
     if (mem > io)   /* a memory bus slower than the I/O bus: it paces */
         return bus_take(x->mem, start, mem);
-    bus_spread(x->mem, start, end, mem);
-    return end;
+    uint64_t left = bus_spread(x->mem, start, end, mem);
+    return left ? bus_take(x->mem, end, left) : end;
 }
 
 uint64_t sim_hlrc_message(sim_hlrc *h, int from, int to, uint32_t bytes, uint64_t now, sim_counts *c)

@@ -216,10 +216,70 @@ static void test_barrier_waits_behind_bus_traffic(void **st)
     assert_true(w1 > w0);
 }
 
+/* ---- a barrier's release behind memory-bus traffic ---- */
+
+static void mbar_worker(void *arg, int proc)
+{
+    bar_case *t = arg;
+    if (proc < 4 || proc == 8) {
+        /* node 0 and one processor of node 2 meet at the barrier */
+        sim_sched_advance(t->s, 20000);
+        sim_barrier_wait(t->s, &t->b);
+        t->after[proc] = sim_sched_clock(t->s, proc);
+    } else if (proc > 8 && t->traffic) {
+        /* node 2's other processors miss on lines of their own node's
+         * pages (homed there: no page fault, only line fills on node 2's
+         * memory bus) for the whole time the barrier takes */
+        for (uint32_t i = 0; i < 4000; i++)
+            sim_sched_access(t->s, HOME3(2, proc * 64 + i / 128) + (i % 128) * 32, 4, 0);
+    }
+}
+
+static uint64_t run_mbarrier(int traffic)
+{
+    sim_machine m;
+    load_svm(&m);
+    /* half the paper's memory bus: three processors' line fills (32 B, 32
+     * bus cycles, one a ~60 cycles each) then ask more than it gives */
+    m.svm.mem_bus_mb_s = 200;
+    sw_error err = { { 0 }, 0 };
+    sim_ctx *c = sim_create(&m, 12, NULL, 1, &err);
+    assert_non_null(c);
+    sim_sched_config cfg = { 1000, 256 << 10, 0 };
+    static bar_case t;
+    memset(&t, 0, sizeof t);
+    t.s = sim_sched_create(c, &cfg, &err);
+    assert_non_null(t.s);
+    t.traffic = traffic;
+    sim_barrier_init(t.s, &t.b, 5);
+    if (sim_sched_run(t.s, 12, mbar_worker, &t, &err))
+        fail_msg("%s", err.msg);
+    uint64_t leave = t.after[8];
+    sim_sched_destroy(t.s);
+    sim_destroy(c);
+    return leave;
+}
+
+/* The paper (section 5.5.2): the contention communication causes "causes
+ * the memory bus in a node to delay delivery of the synchronization messages
+ * of the barrier". The release message to node 2 is a DMA over node 2's
+ * memory bus; with that bus kept busy by node 2's own line fills it arrives
+ * later, though nothing crosses node 2's I/O bus and no page moves. */
+static void test_barrier_waits_behind_memory_bus(void **st)
+{
+    (void)st;
+    uint64_t quiet = run_mbarrier(0), busy = run_mbarrier(1);
+    print_message("barrier leave on node 2: quiet %llu, memory bus busy %llu cycles\n", (unsigned long long)quiet,
+                  (unsigned long long)busy);
+    assert_true(quiet > 20000);
+    assert_true(busy > quiet);
+}
+
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_two_writers_merge_by_diffs),
     cmocka_unit_test(test_read_after_acquire_faults),
     cmocka_unit_test(test_barrier_waits_behind_bus_traffic),
+    cmocka_unit_test(test_barrier_waits_behind_memory_bus),
 };
 
 SW_TEST_MAIN("sim_hlrc", tests)
