@@ -50,9 +50,61 @@ static void scan_count(const sw_voxel *p, size_t si, int ni, uint64_t *n, uint64
     }
 }
 
+/* Slices k0 .. k0 + kb - 1 of axis c (kb <= SW_RLE_GATHER) gathered into
+ * buf, each slice's scanlines contiguous: voxel (i, j) of slice k0 + kk at
+ * buf[(kk * nj + j) * ni + i]. Along an axis whose scanlines are strided in
+ * the dense volume, the passes below read a slice this way instead of a
+ * voxel a cache line: the reads follow the volume's stride-1 direction
+ * (x), the writes a few sequential streams. */
+#define SW_RLE_GATHER 16
+static void slices_gather(sw_voxel *buf, const sw_voxel *dense, int k0, int kb, int ni, int nj, size_t si,
+                          size_t sj, size_t sk)
+{
+    if (sj == 1) {              /* j along x: each row of j is contiguous */
+        for (int kk = 0; kk < kb; kk++) {
+            const sw_voxel *s = dense + (size_t)(k0 + kk) * sk;
+            sw_voxel *d = buf + (size_t)kk * (size_t)nj * (size_t)ni;
+            for (int i = 0; i < ni; i++)
+                for (int j = 0; j < nj; j++)
+                    d[(size_t)j * (size_t)ni + (size_t)i] = s[(size_t)i * si + (size_t)j];
+        }
+    } else {                    /* k along x: kb neighbouring slices share each line */
+        const size_t plane = (size_t)nj * (size_t)ni;
+        for (int j = 0; j < nj; j++)
+            for (int i = 0; i < ni; i++) {
+                const sw_voxel *s = dense + (size_t)k0 * sk + (size_t)j * sj + (size_t)i * si;
+                sw_voxel *d = buf + (size_t)j * (size_t)ni + (size_t)i;
+                for (int kk = 0; kk < kb; kk++)
+                    d[(size_t)kk * plane] = s[(size_t)kk * sk];
+            }
+    }
+}
+
+/* Slice k's voxel (0, 0) and its scanline strides (*psi along i, *psj from
+ * one scanline to the next): in the dense volume when its scanlines are
+ * contiguous there, else in buf, refilled (slices_gather) when k leaves the
+ * gathered block [*k0, *k0 + SW_RLE_GATHER). */
+static const sw_voxel *slice_at(sw_voxel *buf, int *k0, const sw_voxel *dense, int k, int ni, int nj, int nk,
+                                size_t si, size_t sj, size_t sk, size_t *psi, size_t *psj)
+{
+    if (!buf) {
+        *psi = si;
+        *psj = sj;
+        return dense + (size_t)k * sk;
+    }
+    if (k < *k0 || k >= *k0 + SW_RLE_GATHER) {
+        *k0 = k;
+        slices_gather(buf, dense, k, SW_MIN(SW_RLE_GATHER, nk - k), ni, nj, si, sj, sk);
+    }
+    *psi = 1;
+    *psj = (size_t)ni;
+    return buf + (size_t)(k - *k0) * (size_t)nj * (size_t)ni;
+}
+
 /* Two passes over the scanlines: count each one's runs, voxels and span and
  * choose its layout (the offsets arrays hold the counts until they are
- * summed into offsets), then fill. */
+ * summed into offsets), then fill. Slices of an axis whose scanlines are
+ * strided in the volume are read gathered (slice_at). */
 static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int dim[3], int shaded, int dense_factor,
                       sw_error *err)
 {
@@ -73,17 +125,23 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     a->slice_jmax = sw_malloc((size_t)nk, sizeof(int), err);
     a->scan_lo = sw_calloc(nscan, sizeof(uint16_t), err);
     a->scan_hi = sw_calloc(nscan, sizeof(uint16_t), err);
-    if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax || !a->scan_lo || !a->scan_hi)
+    const int gather = si != 1;
+    sw_voxel *buf = gather ? sw_malloc((size_t)SW_RLE_GATHER * (size_t)ni * (size_t)nj, sizeof *buf, err) : NULL;
+    int k0 = -SW_RLE_GATHER;
+    size_t psi, psj;
+    if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax || !a->scan_lo || !a->scan_hi ||
+        (gather && !buf))
         goto fail;
     uint64_t nr = 0, nv = 0, ns = SW_RLE_VOX_FRONT;
     for (int k = 0; k < nk; k++) {
         a->slice_jmin[k] = nj;
         a->slice_jmax[k] = -1;
+        const sw_voxel *slice = slice_at(buf, &k0, dense, k, ni, nj, nk, si, sj, sk, &psi, &psj);
         for (int j = 0; j < nj; j++) {
             const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
             uint64_t n, r;
             int lo, hi;
-            scan_count(dense + (size_t)k * sk + (size_t)j * sj, si, ni, &n, &r, &lo, &hi);
+            scan_count(slice + (size_t)j * psj, psi, ni, &n, &r, &lo, &hi);
             const int dn = r > 0 && (uint64_t)(hi - lo) <= (uint64_t)dense_factor * n;
             const uint64_t stored = dn ? (uint64_t)(hi - lo) : n;
             if (stored > UINT32_MAX - ns || r > UINT32_MAX - nr) {
@@ -114,22 +172,24 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     a->vox = sw_calloc(ns * (uint64_t)a->vbytes + SW_RLE_VOX_PAD, 1, err);
     if (!a->runs || !a->vox)
         goto fail;
+    k0 = -SW_RLE_GATHER;
     for (int k = 0; k < nk; k++) {
+        const sw_voxel *slice = slice_at(buf, &k0, dense, k, ni, nj, nk, si, sj, sk, &psi, &psj);
         for (int j = 0; j < nj; j++) {
             const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
-            const sw_voxel *p = dense + (size_t)k * sk + (size_t)j * sj;
+            const sw_voxel *p = slice + (size_t)j * psj;
             const int dn = sw_rle_scan_dense(a, scan), lo = a->scan_lo[scan];
             uint16_t *run = a->runs + 2 * (size_t)a->run_off[scan];
             uint8_t *vox = a->vox + (size_t)a->vox_off[scan] * (size_t)a->vbytes;
             for (int i = 0; i < ni;) {
-                while (i < ni && p[(size_t)i * si].opacity == 0)
+                while (i < ni && p[(size_t)i * psi].opacity == 0)
                     i++;
                 if (i >= ni)
                     break;
                 const int start = i;
-                for (; i < ni && p[(size_t)i * si].opacity != 0; i++) {
+                for (; i < ni && p[(size_t)i * psi].opacity != 0; i++) {
                     uint8_t *d = dn ? vox + (size_t)(i - lo) * (size_t)a->vbytes : vox;
-                    vox_pack(d, &p[(size_t)i * si], shaded);
+                    vox_pack(d, &p[(size_t)i * psi], shaded);
                     if (!dn)
                         vox += a->vbytes;
                 }
@@ -138,8 +198,10 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
             }
         }
     }
+    sw_free(buf);
     return 0;
 fail:
+    sw_free(buf);
     axis_free(a);
     return -1;
 }

@@ -644,7 +644,8 @@ static void scan_unpack(const sw_rle_axis *a, size_t scan, uint8_t *out)
  * every scanline unpacks to the same voxels, a scanline is dense exactly
  * when its span is within the factor, an axis stores at most factor times
  * its non-transparent voxels, the transparent voxels inside a dense span
- * are zero; and the images of the three encodings are the same bits
+ * are zero; every axis's scanlines hold the classified volume's voxels
+ * along that axis; and the images of the three encodings are the same bits
  * (grey shaded, RGB, unshaded). */
 static void test_rle_layouts(void **state)
 {
@@ -686,6 +687,29 @@ static void test_rle_layouts(void **state)
                 assert_non_null(u1);
                 assert_int_equal(sp->nstored, sp->nvox);
                 assert_int_equal(sp->ndense, 0);
+                /* every scanline of the all-sparse encoding holds the dense
+                 * classification's voxels (i, j, k) of its axis: the slices of
+                 * the strided axes are read gathered, in blocks (sw_rle.c) */
+                const int ia = sw_axis_i(c), ja = sw_axis_j(c);
+                const size_t st[3] = { 1, (size_t)vol.dim[0], (size_t)vol.dim[0] * (size_t)vol.dim[1] };
+                for (size_t s = 0; s < nscan; s++) {
+                    const size_t j = s % (size_t)sp->nj, k = s / (size_t)sp->nj;
+                    scan_unpack(sp, s, u0);
+                    for (int i = 0; i < sp->ni; i++) {
+                        const sw_voxel *v = &cls[(size_t)i * st[ia] + j * st[ja] + k * st[c]];
+                        const uint8_t *u = u0 + (size_t)i * (size_t)sp->vbytes;
+                        const int ok = o.shading ? u[SW_VOX_SHADED_OPACITY] == v->opacity &&
+                                                       (v->opacity == 0 ? u[0] == 0 && u[1] == 0
+                                                                        : u[0] == (v->normal & 0xff) && u[1] == v->normal >> 8)
+                                                 : u[SW_VOX_SCALAR_OPACITY] == v->opacity &&
+                                                       u[SW_VOX_SCALAR_SCALAR] == (v->opacity ? v->scalar : 0);
+                        if (!ok) {
+                            fprintf(stderr, "%s scene %d axis %d scanline %zu voxel %d: not the classified voxel\n",
+                                    sets[d], scene, c, s, i);
+                            fail();
+                        }
+                    }
+                }
                 for (int f = 1; f < 3; f++) {
                     const sw_rle_axis *a = &enc[f].axis[c];
                     assert_int_equal(a->nvox, sp->nvox);
