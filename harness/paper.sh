@@ -23,7 +23,8 @@ PUB=${3:?publish folder}
 JOBS=${4:-2}
 # the order shares the most: the old/new cells of 12-14 are 4-6's, 7's,
 # 16's and 4.4's; the sweeps (9-18) come last and take the tuned chunks
-RECIPES="fig12-14 fig4-6 fig7 fig16 fig8-17 s44-steal fig19 fig20-22 fig15 s42-profiling s43-partition fig9-18"
+RECIPES="fig12-14 fig4-6 fig7 fig16 fig8-17 s44-steal fig19 fig20-22 fig15 s42-profiling s43-partition fig9-18
+  fig9-18-heads"
 
 die() { echo "paper: $*" >&2; exit 1; }
 [ -x "$BIN" ] || die "no binary '$BIN' (make first)"

@@ -745,15 +745,16 @@ static void test_shipped_matrices(void **state)
         { "harness/matrices/paper-fig4-6.ini", 3 * 3 * 6 },     /* 3 heads x 3 machines x 6 P, old */
         { "harness/matrices/paper-fig7.ini", 6 },
         { "harness/matrices/paper-fig8-17.ini", 2 * 5 },        /* old, new x 5 lines at P = 32 */
-        { "harness/matrices/paper-fig9-18.ini", 4 * 2 * 6 },    /* 4 heads x old, new x 6 P */
+        { "harness/matrices/paper-fig9-18.ini", 2 * 6 },        /* 512: old, new x 6 P */
+        { "harness/matrices/paper-fig9-18-heads.ini", 3 * 2 },  /* 3 heads x old, new at P = 32 */
         { "harness/matrices/paper-fig12-14.ini", 3 * 2 * 3 * 6 },
-        { "harness/matrices/paper-fig15.ini", 2 * 2 * 6 },
+        { "harness/matrices/paper-fig15.ini", 2 * 2 * 4 },     /* P = 1, 8, 16, 32 */
         { "harness/matrices/paper-fig16.ini", 2 * 6 },
         { "harness/matrices/paper-fig19.ini", 2 * 5 },          /* P = 1..16 */
         { "harness/matrices/paper-fig20-22.ini", 3 * 2 * 6 },
         { "harness/matrices/paper-s42-profiling.ini", 2 * 4 },  /* new, new-noprofile x 4 P */
         { "harness/matrices/paper-s43-partition.ini", 3 * 4 },  /* old, new, new-serialpart x 4 P */
-        { "harness/matrices/paper-s44-steal.ini", 3 * 3 },      /* old, new x steal 1 and auto x 3 P */
+        { "harness/matrices/paper-s44-steal.ini", 3 },          /* old, new x steal 1 and auto at P = 32 */
     };
     for (size_t i = 0; i < SW_ARRAY_LEN(files); i++) {
         sw_matrix m;
