@@ -48,17 +48,20 @@ else
 fi
 [ "$dirty" = 0 ] || echo "paper: note: build $id is of a tree that differs from commit $commit (dirty)"
 
-# user and system CPU seconds of the finished children so far (bash `times`)
-child_cpu() { times | tail -n 1 | awk '{ n = split($0, f, " "); s = 0
-  for (i = 1; i <= n; i++) { split(f[i], a, "m"); s += a[1] * 60 + a[2] } printf "%.2f", s }'; }
+# CPU: user and system seconds of the finished children so far (bash
+# `times`, run in this shell: in a pipe or $(...) it would count a
+# subshell's children, none)
+child_cpu() { times > "$OUT/.times" || return
+  CPU=$(tail -n 1 "$OUT/.times" | awk '{ n = split($0, f, " "); s = 0
+  for (i = 1; i <= n; i++) { split(f[i], a, "m"); s += a[1] * 60 + a[2] } printf "%.2f", s }'); }
 for r in $RECIPES; do
   f=harness/matrices/paper-$r.ini
   [ -f "$f" ] || die "missing recipe $f"
   echo "== paper-$r"
-  t0=$(date +%s.%N); c0=$(child_cpu)
+  t0=$(date +%s.%N); child_cpu; c0=$CPU
   "$BIN" matrix "$f" --out "$OUT" --resume --jobs "$JOBS"
   rc=$?
-  t1=$(date +%s.%N); c1=$(child_cpu)
+  t1=$(date +%s.%N); child_cpu; c1=$CPU
   awk -v r="$r" -v w="$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')" -v c="$(awk -v a="$c0" -v b="$c1" 'BEGIN { print b - a }')" \
     'BEGIN { printf "paper-%s: wall %.0f s CPU %.0f s (user + system)\n", r, w, c }' | tee -a "$OUT/timing.txt"
   [ $rc = 0 ] || die "paper-$r stopped (exit $rc): run \`make paper\` again to resume"
