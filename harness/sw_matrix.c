@@ -1,4 +1,5 @@
 #include "sw_matrix.h"
+#include "sw_matrix_int.h"
 #include "sw_scene.h"
 
 #include <errno.h>
@@ -46,8 +47,8 @@ int sw_matrix_cell_opts(const sw_matrix *m, const sw_matrix_cell *c, sw_opts *o,
     o->step = m->step;
     o->warmup = m->warmup;
     o->reps = m->reps;
-    o->render.image_w = m->image_w;
-    o->render.image_h = m->image_h;
+    o->render.image_w = c->image_w > 0 ? c->image_w : m->image_w;
+    o->render.image_h = c->image_h > 0 ? c->image_h : m->image_h;
     snprintf(o->view_spec, sizeof o->view_spec, "%s", m->view);
     if (sw_view_parse(&o->view, m->view, err) != 0)
         return -1;
@@ -123,16 +124,16 @@ static json_t *cell_config(const sw_matrix *m, const sw_matrix_cell *c)
         return json_pack("{s:s, s:s, s:i, s:i, s:i, s:i, s:f, s:i, s:i, s:s, s:s, s:I, s:i, s:i}", "dataset",
                          c->dataset, "variant", c->variant, "threads", c->threads, "chunk", c->chunk,
                          "steal_chunk", c->steal_chunk, "frames", m->frames, "step_deg", m->step, "image_w",
-                         m->image_w, "image_h", m->image_h, "view", m->view, "machine", c->machine, "cache_size",
+                         c->image_w, "image_h", c->image_h, "view", m->view, "machine", c->machine, "cache_size",
                          (json_int_t)c->cache_size, "line", (int)c->line, "assoc", (int)c->assoc);
     return json_pack("{s:s, s:s, s:i, s:i, s:i, s:i, s:f, s:i, s:i, s:i, s:i, s:s}", "dataset", c->dataset,
                      "variant", c->variant, "threads", c->threads, "chunk", c->chunk, "steal_chunk",
                      c->steal_chunk, "frames", m->frames, "step_deg", m->step, "warmup", m->warmup, "reps",
-                     m->reps, "image_w", m->image_w, "image_h", m->image_h, "view", m->view);
+                     m->reps, "image_w", c->image_w, "image_h", c->image_h, "view", m->view);
 }
 
-static int write_failed(const char *results, const sw_matrix *m, const sw_matrix_cell *c, int round,
-                        const char *reason, json_t *host, json_t *extra, sw_error *err)
+int sw_matrix_write_failed(const char *results, const sw_matrix *m, const sw_matrix_cell *c, int round,
+                           const char *reason, json_t *host, json_t *extra, sw_error *err)
 {
     char when[64];
     time_t now = time(NULL);
@@ -232,8 +233,8 @@ static json_t *stream_json(const sw_renderer *r, int threads)
     return o;
 }
 
-static void child_run(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
-                      json_t *host, const char *out_dir, int fd)
+void sw_matrix_child_run(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
+                         json_t *host, const char *out_dir, int fd)
 {
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
@@ -304,7 +305,7 @@ static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r,
     }
     if (pid == 0) {
         close(pfd[0]);
-        child_run(m, c, r, vi, host, out_dir, pfd[1]);
+        sw_matrix_child_run(m, c, r, vi, host, out_dir, pfd[1]);
     }
     close(pfd[1]);
     size_t cap = 1 << 16, n = 0;
@@ -387,17 +388,7 @@ static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r,
     return 0;
 }
 
-/* The renderer of one dataset, built once and shared (copy-on-write) by
- * every run of its cells. */
-typedef struct loaded_ds {
-    sw_renderer r;
-    sw_volume_info vi;
-    char name[SW_MATRIX_NAME];
-    int have;
-    char err[SW_ERROR_MAX];
-} loaded_ds;
-
-static void load_dataset(const sw_matrix *m, const sw_matrix_cell *c, loaded_ds *ds)
+void sw_matrix_load_dataset(const sw_matrix *m, const sw_matrix_cell *c, sw_matrix_loaded *ds)
 {
     if (!strcmp(ds->name, c->dataset))
         return;
@@ -477,8 +468,24 @@ static int unit_mine(const sw_matrix_run_opts *ro, int rounds, int i, int k)
     return !ro->only || ro->only[(size_t)i * (size_t)rounds + (size_t)k - 1];
 }
 
+int sw_matrix_cell_tuned(const sw_matrix *m, const sw_matrix_cell *c)
+{
+    if (!c->sim || !m->ntune_procs)
+        return 0;
+    if (!(sw_matrix_uses_chunk(c->variant)   ? c->chunk == 0
+          : sw_matrix_uses_steal(c->variant) ? c->steal_chunk == 0
+                                             : 0))
+        return 0;
+    for (int i = 0; i < m->ntune_procs; i++)
+        if (m->tune_procs[i] == c->threads)
+            return 1;
+    return 0;
+}
+
 int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_run_stats *st, sw_error *err)
 {
+    if (m->sim && (ro->jobs > 1 || m->ntune_procs > 0))
+        return sw_matrix_run_pool(m, ro, st, err);
     memset(st, 0, sizeof *st);
     char results[2048];
     if (sw_mkdir_p(ro->out_dir, err) != 0)
@@ -524,7 +531,7 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
     if (total > 0 && !m->sim)
         ensure_calibration(ro, st);
 
-    loaded_ds ds;
+    sw_matrix_loaded ds;
     memset(&ds, 0, sizeof ds);
     int rc = SW_MATRIX_OK, index = 0;
     double t0 = now_s();
@@ -544,7 +551,7 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
                     rc = SW_MATRIX_STOPPED;
                     break;
                 }
-                load_dataset(m, c, &ds);
+                sw_matrix_load_dataset(m, c, &ds);
                 index++;
                 sw_matrix_event ev = { .index = index, .total = total, .cell = c, .round = round,
                                        .rounds = rounds, .elapsed_s = now_s() - t0, .host_giter_s = NAN };
@@ -624,7 +631,7 @@ int sw_matrix_run(const sw_matrix *m, const sw_matrix_run_opts *ro, sw_matrix_ru
                     st->ok++;
                     st->contended += ev.contended;
                 } else {
-                    wrc = write_failed(results, m, c, round, out.reason, host, ro->extra, err);
+                    wrc = sw_matrix_write_failed(results, m, c, round, out.reason, host, ro->extra, err);
                     st->failed++;
                     ev.reason = out.reason;
                 }

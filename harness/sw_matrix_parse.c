@@ -18,6 +18,7 @@
 #include "sw_scene.h"
 #include "sw_variants.h"
 #include "sim_machine.h"
+#include "sw_matrix_int.h"
 
 typedef struct parse_ctx {
     sw_matrix *m;
@@ -32,10 +33,11 @@ typedef struct parse_ctx {
 static const char *const keys[] = { "name", "datasets", "variants", "threads", "chunk", "steal_chunk",
                                     "frames", "step", "warmup", "reps", "size", "view", "counters",
                                     "cell_budget", "machines", "procs", "cache_size", "line", "assoc",
-                                    "sweep_cache", "scene", "rounds" };
+                                    "sweep_cache", "scene", "rounds", "tune_procs", "tune_chunk",
+                                    "tune_steal_chunk" };
 enum { K_NAME, K_DATASETS, K_VARIANTS, K_THREADS, K_CHUNK, K_STEAL, K_FRAMES, K_STEP, K_WARMUP,
        K_REPS, K_SIZE, K_VIEW, K_COUNTERS, K_BUDGET, K_MACHINES, K_PROCS, K_CACHE, K_LINE, K_ASSOC,
-       K_SWEEP, K_SCENE, K_ROUNDS };
+       K_SWEEP, K_SCENE, K_ROUNDS, K_TUNE_PROCS, K_TUNE_CHUNK, K_TUNE_STEAL };
 
 static int fail(parse_ctx *c, const char *key, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static int fail(parse_ctx *c, const char *key, const char *fmt, ...)
@@ -141,12 +143,13 @@ static int handle_key(parse_ctx *c, const char *section, const char *name, const
         k = K_SIZE;
     if (in_sim && k >= 0 && (k < K_MACHINES || k == K_ROUNDS))
         return fail(c, name, "not a simulator key: put it in [matrix] ([sim] holds machines, procs, cache_size, "
-                             "line, assoc, sweep_cache)");
+                             "line, assoc, sweep_cache, tune_procs, tune_chunk, tune_steal_chunk)");
     if (k < 0)
         return fail(c, name, "unknown key (known: name, datasets, variants, threads, chunk, steal_chunk, "
                              "frames, step, warmup, reps, rounds, size, view, counters, cell_budget, scene; "
                              "simulator: "
-                             "machines, procs, cache_size, line, assoc, sweep_cache)");
+                             "machines, procs, cache_size, line, assoc, sweep_cache, tune_procs, tune_chunk, "
+                             "tune_steal_chunk)");
     if (c->seen & (1u << k))
         return fail(c, name, "given twice (first on line %d)", c->key_line[k]);
     c->seen |= 1u << k;
@@ -218,10 +221,15 @@ static int handle_key(parse_ctx *c, const char *section, const char *name, const
     case K_SIZE: {
         int a, b;
         char ch;
+        if (!strcmp(value, "volume")) {
+            /* each dataset's longest edge, resolved in expand() */
+            m->size_volume = 1;
+            break;
+        }
         if (sscanf(value, "%d%c", &a, &ch) == 1)
             b = a;
         else if (sscanf(value, "%dx%d%c", &a, &b, &ch) != 2)
-            return fail(c, name, "'%s': expected N or WxH", value);
+            return fail(c, name, "'%s': expected N, WxH or volume", value);
         if (a < 1 || b < 1 || a > 16384 || b > 16384)
             return fail(c, name, "'%s': each side must be 1..16384", value);
         m->image_w = a;
@@ -272,6 +280,9 @@ static int handle_key(parse_ctx *c, const char *section, const char *name, const
         m->sim = 1;
         break;
     case K_PROCS: rc = parse_int_list(c, name, value, 0, 1, SIM_MAX_PROCS, m->threads, &m->nthreads); break;
+    case K_TUNE_PROCS: rc = parse_int_list(c, name, value, 0, 1, SIM_MAX_PROCS, m->tune_procs, &m->ntune_procs); break;
+    case K_TUNE_CHUNK: rc = parse_int_list(c, name, value, 0, 1, 1 << 20, m->tune_chunk, &m->ntune_chunk); break;
+    case K_TUNE_STEAL: rc = parse_int_list(c, name, value, 0, 1, 1 << 20, m->tune_steal, &m->ntune_steal); break;
     case K_CACHE:
     case K_LINE:
     case K_ASSOC:
@@ -318,17 +329,17 @@ static int handle_key(parse_ctx *c, const char *section, const char *name, const
     return rc == 0 && !c->failed;
 }
 
-static int uses_chunk(const char *variant)
+int sw_matrix_uses_chunk(const char *variant)
 {
     return !strcmp(variant, "old") || !strcmp(variant, "old-nosteal");
 }
 
-static int uses_steal(const char *variant)
+int sw_matrix_uses_steal(const char *variant)
 {
     return !strcmp(variant, "new") || !strcmp(variant, "new-noprofile") || !strcmp(variant, "new-serialpart");
 }
 
-static void cell_id(const sw_matrix *m, sw_matrix_cell *c)
+void sw_matrix_cell_id(const sw_matrix *m, sw_matrix_cell *c)
 {
     char ch[16] = "auto", st[16] = "auto";
     if (c->chunk)
@@ -337,7 +348,7 @@ static void cell_id(const sw_matrix *m, sw_matrix_cell *c)
         snprintf(st, sizeof st, "%d", c->steal_chunk);
     if (!c->sim) {
         snprintf(c->id, sizeof c->id, "%s/%s/P%d/chunk=%s/steal=%s/f%dx%d/step%g/w%d/%dx%d/view=%s", c->dataset,
-                 c->variant, c->threads, ch, st, m->frames, m->reps, m->step, m->warmup, m->image_w, m->image_h,
+                 c->variant, c->threads, ch, st, m->frames, m->reps, m->step, m->warmup, c->image_w, c->image_h,
                  m->view);
         return;
     }
@@ -346,9 +357,14 @@ static void cell_id(const sw_matrix *m, sw_matrix_cell *c)
     for (int i = 0; i < m->nsweep; i++)
         snprintf(sw + (i ? strlen(sw) : 0), sizeof sw - (i ? strlen(sw) : 0), "%s%llu", i ? "," : "",
                  (unsigned long long)m->sweep[i]);
-    snprintf(c->id, sizeof c->id, "sim:%.64s/cache=%llu/line=%u/assoc=%u/sweep=%s/%s/%s/P%d/chunk=%s/steal=%s/f%d/"
+    /* the first frames reported apart (warmup) are part of the record too;
+     * the default (1) leaves the id as it always was */
+    char wu[16] = "";
+    if (m->warmup != 1)
+        snprintf(wu, sizeof wu, "/w%d", m->warmup);
+    snprintf(c->id, sizeof c->id, "sim:%.64s/cache=%llu/line=%u/assoc=%u/sweep=%s/%s/%s/P%d/chunk=%s/steal=%s/f%d%s/"
              "step%g/%dx%d/view=%s", c->machine, (unsigned long long)c->cache_size, c->line, c->assoc, sw,
-             c->dataset, c->variant, c->threads, ch, st, m->frames, m->step, m->image_w, m->image_h, m->view);
+             c->dataset, c->variant, c->threads, ch, st, m->frames, wu, m->step, c->image_w, c->image_h, m->view);
 }
 
 /* The cells already made, by id: an open-addressing table of cell indices
@@ -392,7 +408,7 @@ static int expand(sw_matrix *m, sw_error *err)
     for (int v = 0; v < m->nvariants; v++) {
         const char *var = m->variants[v];
         per_geometry += (!strcmp(var, "serial") ? ones : (size_t)m->nthreads) *
-                        (size_t)(uses_chunk(var) ? m->nchunks : 1) * (size_t)(uses_steal(var) ? m->nsteals : 1);
+                        (size_t)(sw_matrix_uses_chunk(var) ? m->nchunks : 1) * (size_t)(sw_matrix_uses_steal(var) ? m->nsteals : 1);
     }
     size_t cap = (size_t)m->ndatasets * per_geometry * SW_MAX(m->nmachines, 1) * SW_MAX(m->ncaches, 1) *
                  SW_MAX(m->nlines, 1) * SW_MAX(m->nassocs, 1);
@@ -408,6 +424,25 @@ static int expand(sw_matrix *m, sw_error *err)
         has_p1 |= m->threads[t] == 1;
     int nma = SW_MAX(m->nmachines, 1), nca = SW_MAX(m->ncaches, 1), nli = SW_MAX(m->nlines, 1),
         nas = SW_MAX(m->nassocs, 1);
+    /* each dataset's final image: the matrix's size, or with size = volume
+     * the volume's longest edge (from the catalog, before anything loads) */
+    int img_w[SW_MATRIX_MAX_LIST], img_h[SW_MATRIX_MAX_LIST];
+    for (int d = 0; d < m->ndatasets; d++) {
+        img_w[d] = m->image_w;
+        img_h[d] = m->image_h;
+        if (!m->size_volume)
+            continue;
+        const sw_dataset_entry *de;
+        int dim[3] = { 0, 0, 0 };
+        sw_error e2 = { { 0 }, 0 };
+        if (sw_dataset_find(m->datasets[d], &de, dim, &e2) != 1 || dim[0] < 1) {
+            sw_free(seen.slot);
+            return sw_error_usage(err, "%s: key 'size': volume: dataset '%s' is not a catalog volume whose "
+                                       "dimensions are known before it is loaded (give the size)",
+                                  m->path, m->datasets[d]);
+        }
+        img_w[d] = img_h[d] = SW_MAX(dim[0], SW_MAX(dim[1], dim[2]));
+    }
     for (int d = 0; d < m->ndatasets; d++)
         for (int v = 0; v < m->nvariants; v++)
           for (int g = 0; g < nma * nca * nli * nas; g++)
@@ -418,8 +453,8 @@ static int expand(sw_matrix *m, sw_error *err)
                 has_serial |= !strcmp(var, "serial");
                 if (!strcmp(var, "serial") && (m->threads[t] != 1))
                     continue;
-                int nc = uses_chunk(var) ? m->nchunks : 1;
-                int ns = uses_steal(var) ? m->nsteals : 1;
+                int nc = sw_matrix_uses_chunk(var) ? m->nchunks : 1;
+                int ns = sw_matrix_uses_steal(var) ? m->nsteals : 1;
                 for (int ci = 0; ci < nc; ci++)
                     for (int si = 0; si < ns; si++) {
                         sw_matrix_cell *c = &m->cells[m->ncells];
@@ -427,8 +462,8 @@ static int expand(sw_matrix *m, sw_error *err)
                         snprintf(c->dataset, sizeof c->dataset, "%s", m->datasets[d]);
                         snprintf(c->variant, sizeof c->variant, "%s", var);
                         c->threads = m->threads[t];
-                        c->chunk = uses_chunk(var) ? m->chunks[ci] : 0;
-                        c->steal_chunk = uses_steal(var) ? m->steals[si] : 0;
+                        c->chunk = sw_matrix_uses_chunk(var) ? m->chunks[ci] : 0;
+                        c->steal_chunk = sw_matrix_uses_steal(var) ? m->steals[si] : 0;
                         if (m->sim) {
                             /* g walks machine (outer), cache size, line, associativity */
                             c->sim = 1;
@@ -437,7 +472,9 @@ static int expand(sw_matrix *m, sw_error *err)
                             c->line = m->lines[g / nas % nli];
                             c->assoc = m->assocs[g % nas];
                         }
-                        cell_id(m, c);
+                        c->image_w = img_w[d];
+                        c->image_h = img_h[d];
+                        sw_matrix_cell_id(m, c);
                         if (cell_set_seen(&seen, m->cells, m->ncells))
                             dups++;
                         else
@@ -488,7 +525,8 @@ static void defaults(sw_matrix *m, const char *path)
  * fails here, naming the override's line, not in the middle of a run). */
 static int sim_checks(sw_matrix *m, parse_ctx *c)
 {
-    static const int simkeys[] = { K_PROCS, K_CACHE, K_LINE, K_ASSOC, K_SWEEP };
+    static const int simkeys[] = { K_PROCS, K_CACHE, K_LINE, K_ASSOC, K_SWEEP, K_TUNE_PROCS, K_TUNE_CHUNK,
+                                   K_TUNE_STEAL };
     if (!m->sim) {
         for (size_t i = 0; i < SW_ARRAY_LEN(simkeys); i++)
             if (c->seen & (1u << simkeys[i])) {
