@@ -281,17 +281,9 @@ void sw_matrix_child_run(const sw_matrix *m, const sw_matrix_cell *c, sw_rendere
     _exit(s ? 0 : 1);
 }
 
-typedef struct cell_outcome {
-    int stopped, ok;
-    char reason[SW_ERROR_MAX];
-    json_t *rec;
-} cell_outcome;
-
-static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
-                    json_t *host, const char *out_dir, volatile sig_atomic_t *stop, cell_outcome *out,
-                    sw_error *err)
+pid_t sw_matrix_fork_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
+                          json_t *host, const char *out_dir, int *fd, sw_error *err)
 {
-    memset(out, 0, sizeof *out);
     int pfd[2];
     if (pipe2(pfd, O_CLOEXEC) != 0)
         return sw_error_set(err, "cannot create a pipe: %s", strerror(errno));
@@ -308,6 +300,25 @@ static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r,
         sw_matrix_child_run(m, c, r, vi, host, out_dir, pfd[1]);
     }
     close(pfd[1]);
+    *fd = pfd[0];
+    return pid;
+}
+
+typedef struct cell_outcome {
+    int stopped, ok;
+    char reason[SW_ERROR_MAX];
+    json_t *rec;
+} cell_outcome;
+
+static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
+                    json_t *host, const char *out_dir, volatile sig_atomic_t *stop, cell_outcome *out,
+                    sw_error *err)
+{
+    memset(out, 0, sizeof *out);
+    int fd;
+    pid_t pid = sw_matrix_fork_cell(m, c, r, vi, host, out_dir, &fd, err);
+    if (pid < 0)
+        return -1;
     size_t cap = 1 << 16, n = 0;
     char *buf = malloc(cap);
     double deadline = now_s() + m->cell_budget_s;
@@ -322,7 +333,7 @@ static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r,
             timed_out = 1;
             break;
         }
-        struct pollfd p = { pfd[0], POLLIN, 0 };
+        struct pollfd p = { fd, POLLIN, 0 };
         int pr = poll(&p, 1, (int)SW_MIN(left * 1000 + 1, 200));
         if (pr < 0 && errno != EINTR)
             break;
@@ -337,14 +348,14 @@ static int run_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r,
         }
         if (!buf)
             break;
-        ssize_t got = read(pfd[0], buf + n, cap - n - 1);
+        ssize_t got = read(fd, buf + n, cap - n - 1);
         if (got < 0 && errno == EINTR)
             continue;
         if (got <= 0)
             break;
         n += (size_t)got;
     }
-    close(pfd[0]);
+    close(fd);
     if (out->stopped || timed_out)
         kill(pid, SIGKILL);
     int status = 0;

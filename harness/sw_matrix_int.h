@@ -8,6 +8,7 @@
 #define SW_MATRIX_INT_H
 
 #include <jansson.h>
+#include <sys/types.h>
 
 #include "sw_matrix.h"
 #include "sw_render.h"
@@ -31,6 +32,12 @@ void sw_matrix_load_dataset(const sw_matrix *m, const sw_matrix_cell *c, sw_matr
  * "R<json record>" or "E<message>" down fd. Never returns. */
 void sw_matrix_child_run(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
                          json_t *host, const char *out_dir, int fd) __attribute__((noreturn));
+
+/* Starts a cell process (sw_matrix_child_run) for c: its pid, and in *fd
+ * the read end of the pipe it answers on; -1 with err when no pipe or
+ * process could be made. stdout and stderr are flushed first. */
+pid_t sw_matrix_fork_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_renderer *r, const sw_volume_info *vi,
+                          json_t *host, const char *out_dir, int *fd, sw_error *err);
 
 /* Appends a {"status": "failed"} record for (c, round) to results. */
 int sw_matrix_write_failed(const char *results, const sw_matrix *m, const sw_matrix_cell *c, int round,

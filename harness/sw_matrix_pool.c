@@ -367,27 +367,15 @@ static void event(pool *p, const sw_matrix_cell *c, int index, int finished, int
 static int start_child(pool *p, sw_matrix_loaded *ds, int ui, sw_error *err)
 {
     unit *u = &p->units[ui];
-    int pfd[2];
-    if (pipe2(pfd, O_CLOEXEC) != 0)
-        return sw_error_set(err, "cannot create a pipe: %s", strerror(errno));
-    fflush(stdout);
-    fflush(stderr);
-    pid_t pid = fork();
-    if (pid < 0) {
-        close(pfd[0]);
-        close(pfd[1]);
-        return sw_error_set(err, "cannot fork a cell process: %s", strerror(errno));
-    }
-    if (pid == 0) {
-        close(pfd[0]);
-        sw_matrix_child_run(u->cand >= 0 ? &p->mt : p->m, &u->cell, &ds->r, &ds->vi, p->host, p->ro->out_dir,
-                            pfd[1]);
-    }
-    close(pfd[1]);
+    int fd;
+    pid_t pid = sw_matrix_fork_cell(u->cand >= 0 ? &p->mt : p->m, &u->cell, &ds->r, &ds->vi, p->host,
+                                    p->ro->out_dir, &fd, err);
+    if (pid < 0)
+        return -1;
     child *k = &p->kids[p->nkids++];
     memset(k, 0, sizeof *k);
     k->pid = pid;
-    k->fd = pfd[0];
+    k->fd = fd;
     k->unit = ui;
     k->t0 = now_s();
     k->deadline = k->t0 + p->m->cell_budget_s;
