@@ -78,6 +78,7 @@ typedef struct sw_scan {
     const uint8_t *vx;
     int lo, hi;
     float dcb;
+    uint32_t nr;                  /* stored runs */
 } sw_scan;
 
 /* Same as floor() for finite values in int range, without a libm call. */
@@ -171,6 +172,7 @@ static inline __m256 sw_shift1r(__m256 a, __m256 b)
 #define SW_CAT2(a, b) a##b
 #define SW_CAT(a, b) SW_CAT2(a, b)
 #define SW_DECODE SW_CAT(SW_FN, _decode)
+#define SW_SCAN SW_CAT(SW_FN, _scan)
 #define SW_PSTRIDE (SW_NCH + 1)
 #define SW_VB SW_VOX_BYTES(SW_SHADED)
 /* Voxels from X a decode prepares (at least a vector's worth, SW_VW + 1). */
@@ -307,6 +309,7 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
 
 #if SW_NCH == 1 && defined(__AVX2__)
 #define SW_DIRECT 1
+_Static_assert(SW_UGAP >= 7, "an interval's eight voxels before it are zeros (its first vector's X - 1 unread)");
 #define SW_RAW8 SW_CAT(SW_FN, _raw8)
 #define SW_CVT8 SW_CAT(SW_FN, _cvt8)
 #define SW_RD SW_CAT(SW_FN, _rd)
@@ -398,9 +401,7 @@ static inline __attribute__((always_inline)) void SW_RD_EDGE(const sw_renderer *
     for (;;) {
         const __m256i in = _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(lo), lane),
                                                _mm256_cmpgt_epi32(_mm256_set1_epi32(hi), lane));
-        const int q0 = SW_MAX(p, lo), q1 = SW_MIN(p + 8, hi);
-        *nvox += (uint32_t)(q1 - q0);
-        SW_TRACE_R(vx + (size_t)(q0 - lo) * SW_VB, (size_t)(q1 - q0) * SW_VB);
+        SW_TRACE_R(vx + (size_t)(SW_MAX(p, lo) - lo) * SW_VB, (size_t)(SW_MIN(p + 8, hi) - SW_MAX(p, lo)) * SW_VB);
         v = _mm256_or_si256(v, _mm256_and_si256(SW_RAW8(vx + (ptrdiff_t)(p - lo) * SW_VB), in));
         live = _mm256_or_si256(live, in);
         if (hi >= p + 8 || run >= c->run_end)
@@ -412,6 +413,7 @@ static inline __attribute__((always_inline)) void SW_RD_EDGE(const sw_renderer *
         if (lo >= p + 8)
             break;
     }
+    *nvox += (uint32_t)__builtin_popcount((unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(live)));
     SW_CVT8(r, v, p, dcb, live, 1, oa, oc);
 }
 
@@ -434,6 +436,41 @@ static inline __attribute__((always_inline)) void SW_RD(const sw_renderer *r, sw
 #else
 #define SW_DIRECT 0
 #endif
+
+/* Sets up scanline (j, k) of a pair: its stored runs, voxels, extent and
+ * depth-cue factor (no runs when j is outside the slice's [jmin, jmax]). */
+static inline __attribute__((always_inline)) void SW_SCAN(const sw_renderer *r, sw_scratch *s, sw_scan *c, int k,
+                                                          int j, int jmin, int jmax)
+{
+    (void)s;                            /* used by the traced build's hooks */
+    const sw_rle_axis *ax = r->ax;
+    c->j = j;
+    c->dcb = 1.0f;
+    if (j < jmin || j > jmax) {
+        c->rl = c->rle = NULL;
+        c->vx = NULL;
+        c->lo = c->hi = 0;
+        c->nr = 0;
+        return;
+    }
+    const size_t scan = (size_t)k * (size_t)ax->nj + (size_t)j;
+    SW_TRACE_R(&ax->run_off[scan], 2 * sizeof *ax->run_off);
+    SW_TRACE_R(&ax->vox_off[scan], 2 * sizeof *ax->vox_off);
+    SW_TRACE_R(&ax->scan_lo[scan], sizeof *ax->scan_lo);
+    SW_TRACE_R(&ax->scan_hi[scan], sizeof *ax->scan_hi);
+    const uint32_t r0 = ax->run_off[scan], r1 = ax->run_off[scan + 1];
+    c->rl = ax->runs + 2 * (size_t)r0;
+    c->rle = ax->runs + 2 * (size_t)r1;
+    c->nr = r1 - r0;
+    c->vx = ax->vox + ax->vox_off[scan] * SW_VB;
+    c->lo = ax->scan_lo[scan];
+    c->hi = ax->scan_hi[scan];
+#if SW_DEPTHCUE
+    c->dcb = r->dc_base * r->dc_k[k] * r->dc_j[j];
+#else
+    (void)k;
+#endif
+}
 
 static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 {
@@ -503,9 +540,11 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 #endif
             /* the block's rows that meet the slice's scanlines: j1 or j0 = v - iy - 1
              * in [jmin, jmax]; a scanline's set-up (runs, voxels, extent) serves
-             * row b as j1 and row b + 1 as j0 (sc: the last one set up) */
+             * row b as j1 and row b + 1 as j0 */
             const int b_lo = SW_MAX(0, jmin + iy - vb), b_hi = SW_MIN(nb, jmax + iy + 2 - vb);
-            sw_scan sc = { INT_MIN, NULL, NULL, NULL, 0, 0, 1.0f };
+            sw_scan ring[2];            /* the pair's two set-ups; ring[last]: the last one made */
+            int last = 0;
+            ring[0].j = INT_MIN;
             for (int b = b_lo; b < b_hi; b++) {
                 if (SW_UNLIKELY(done[b]))
                     continue;
@@ -519,46 +558,28 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     ndone++;
                     continue;
                 }
-                /* the two scanlines (0: j0, 1: j1; no runs when outside the slice's) */
-                sw_scan sp[2];
-                for (int h = 0; h < 2; h++) {
-                    const int j = h ? j1 : j0;
-                    if (!h && sc.j == j) {
-                        sp[0] = sc;
-                        continue;
-                    }
-                    sw_scan *const c = &sp[h];
-                    c->j = j;
-                    c->dcb = 1.0f;
-                    if (j < jmin || j > jmax) {
-                        c->rl = c->rle = NULL;
-                        c->vx = NULL;
-                        c->lo = c->hi = 0;
-                        continue;
-                    }
-                    const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
-                    SW_TRACE_R(&ax->run_off[scan], 2 * sizeof *ax->run_off);
-                    SW_TRACE_R(&ax->vox_off[scan], 2 * sizeof *ax->vox_off);
-                    SW_TRACE_R(&ax->scan_lo[scan], sizeof *ax->scan_lo);
-                    SW_TRACE_R(&ax->scan_hi[scan], sizeof *ax->scan_hi);
-                    c->rl = ax->runs + 2 * ax->run_off[scan];
-                    c->rle = ax->runs + 2 * ax->run_off[scan + 1];
-                    c->vx = ax->vox + ax->vox_off[scan] * SW_VB;
-                    c->lo = ax->scan_lo[scan];
-                    c->hi = ax->scan_hi[scan];
-#if SW_DEPTHCUE
-                    c->dcb = r->dc_base * r->dc_k[k] * r->dc_j[j];
-#endif
+                /* the two scanlines (j0, j1; no runs when outside the slice's):
+                 * j0 is the last row's j1 when that row was walked */
+                const sw_scan *s0, *s1;
+                if (ring[last].j == j0) {
+                    s0 = &ring[last];
+                    last ^= 1;
+                } else {
+                    SW_SCAN(r, s, &ring[0], k, j0, jmin, jmax);
+                    s0 = &ring[0];
+                    last = 1;
                 }
-                sc = sp[1];
+                SW_SCAN(r, s, &ring[last], k, j1, jmin, jmax);
+                s1 = &ring[last];
+                const sw_scan *const sp[2] = { s0, s1 };
                 const int ix = r->slice_ix[k];
                 /* pixels the two scanlines can touch; skip the pair when all
                  * of them are already opaque, before walking any run */
                 int xlo = iw, xhi = 0;
-                if (sp[0].hi) { xlo = sp[0].lo; xhi = sp[0].hi + 1; }
-                if (sp[1].hi) {
-                    xlo = SW_MIN(xlo, sp[1].lo);
-                    xhi = SW_MAX(xhi, sp[1].hi + 1);
+                if (sp[0]->hi) { xlo = sp[0]->lo; xhi = sp[0]->hi + 1; }
+                if (sp[1]->hi) {
+                    xlo = SW_MIN(xlo, sp[1]->lo);
+                    xhi = SW_MAX(xhi, sp[1]->hi + 1);
                 }
                 if (xlo >= xhi)
                     continue;
@@ -572,22 +593,21 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 elo[b] = SW_MIN(elo[b], xlo + ix);
                 ehi[b] = SW_MAX(ehi[b], xhi + ix);
                 const float *w = r->slice_w + 4 * k;
-                const uint16_t *const rl[2] = { sp[0].rl, sp[1].rl }, *const rle[2] = { sp[0].rle, sp[1].rle };
-                const uint8_t *const vx0[2] = { sp[0].vx, sp[1].vx };
-                const float dcb[2] = { sp[0].dcb, sp[1].dcb };
+                const uint16_t *const rl[2] = { sp[0]->rl, sp[1]->rl }, *const rle[2] = { sp[0]->rle, sp[1]->rle };
+                const uint8_t *const vx0[2] = { sp[0]->vx, sp[1]->vx };
+                const float dcb[2] = { sp[0]->dcb, sp[1]->dcb };
+                wk->runs += s0->nr + s1->nr;
                 for (int h = 0; h < 2; h++)
-                    if (rl[h]) {
-                        wk->runs += (uint32_t)((rle[h] - rl[h]) / 2);
+                    if (rl[h])
                         SW_TRACE_R(rl[h], (size_t)(rle[h] - rl[h]) * sizeof *rl[h]);   /* the union walk reads them */
-                    }
                 const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
                 uint32_t nvox = 0;
 #if SW_DIRECT
                 /* both scanlines read into registers (SW_RD), each vector's
                  * eight voxels kept for the next vector (kx: their first) */
                 sw_rdcur dr[2];
-                int kx[2] = { INT_MIN, INT_MIN };
-                __m256 ka[2] = { _mm256_setzero_ps(), _mm256_setzero_ps() }, kc[2] = { _mm256_setzero_ps(), _mm256_setzero_ps() };
+                int kx[2];
+                __m256 ka[2], kc[2];
                 for (int h = 0; h < 2; h++) {
                     dr[h].run_end = rle[h];
                     dr[h].vx = vx0[h];
@@ -651,6 +671,15 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                      * seen clear */
                     const int32_t ua = xa + ix, ue = xb + ix;
                     uint32_t seen = 0;
+#if SW_DIRECT
+                    /* voxels xa - 8 .. xa - 1 of both scanlines are zeros (the
+                     * runs before the interval end at least SW_UGAP + 1 before
+                     * it): kept as the vector before a start at xa, unread */
+                    for (int h = 0; h < 2; h++) {
+                        kx[h] = xa - 8;
+                        ka[h] = kc[h] = _mm256_setzero_ps();
+                    }
+#endif
                     SW_TRACE_R(&lk[ua], sizeof(int32_t));
                     int32_t u = sw_skip_find(lk, ua);
                     while (u < ue) {
@@ -795,6 +824,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 }
 
 #undef SW_DECODE
+#undef SW_SCAN
 #undef SW_ZERO
 #undef SW_RAW8
 #undef SW_CVT8
