@@ -61,13 +61,15 @@ typedef struct sw_cursor {
 
 /* A voxel scanline read straight into registers (grey, AVX2): its current
  * stored run [lo, hi), whose voxel lo is at vx, and the runs after it, up
- * to run_end. lo = hi = SW_RD_NONE once there is none (or never was). */
+ * to run_end. Before the first read lo = hi = SW_RD_START (a run that ended
+ * before any window, vx the first run's voxels): the first read takes the
+ * edge path, which moves on to the first run. */
 typedef struct sw_rdcur {
     const uint16_t *run, *run_end;
     const uint8_t *vx;
     int lo, hi;
 } sw_rdcur;
-#define SW_RD_NONE (INT_MAX / 2)
+#define SW_RD_START (INT_MIN / 2)
 
 /* A voxel scanline of a pair as set up: its stored runs [rl, rle) (both
  * NULL outside the slice's non-empty scanlines), its voxels, its extent
@@ -488,16 +490,21 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
         sw_row_work wks[SW_ROW_BLOCK];
         int done[SW_ROW_BLOCK], ndone = 0;
         int32_t elo[SW_ROW_BLOCK], ehi[SW_ROW_BLOCK];   /* r->ext of the block's rows */
+        float *rows[SW_ROW_BLOCK];
+        int32_t *lks[SW_ROW_BLOCK];
         for (int b = 0; b < nb; b++) {
             const int v = vb + b;
-            float *row = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
-            int32_t *lk = r->links + (size_t)v * (size_t)(iw + 1);
+            float *row = rows[b] = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
+            int32_t *lk = lks[b] = r->links + (size_t)v * (size_t)(iw + 1);
             memset(&wks[b], 0, sizeof wks[b]);
             done[b] = 0;
             elo[b] = iw;
             ehi[b] = 0;
             memset(row, 0, (size_t)iw * SW_PSTRIDE * sizeof(float));
-            for (int u = 0; u <= iw; u++)
+            int u = 0;
+            for (sw_vi uv = (sw_vi)SW_LANES; u + SW_VW <= iw + 1; u += SW_VW, uv += SW_VW)
+                memcpy(lk + u, &uv, sizeof uv);
+            for (; u <= iw; u++)
                 lk[u] = u;
             SW_TRACE_W(row, (size_t)iw * SW_PSTRIDE * sizeof(float));
             SW_TRACE_W(lk, (size_t)(iw + 1) * sizeof(int32_t));
@@ -549,8 +556,8 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 if (SW_UNLIKELY(done[b]))
                     continue;
                 const int v = vb + b;
-                float *const row = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
-                int32_t *const lk = r->links + (size_t)v * (size_t)(iw + 1);
+                float *const row = rows[b];
+                int32_t *const lk = lks[b];
                 sw_row_work *const wk = &wks[b];
                 const int j1 = v - iy, j0 = j1 - 1;
                 if (SW_UNLIKELY(sw_skip_find(lk, 0) >= iw)) {
@@ -609,16 +616,10 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 int kx[2];
                 __m256 ka[2], kc[2];
                 for (int h = 0; h < 2; h++) {
+                    dr[h].run = rl[h];
                     dr[h].run_end = rle[h];
                     dr[h].vx = vx0[h];
-                    if (rl[h] < rle[h]) {
-                        dr[h].lo = rl[h][0];
-                        dr[h].hi = rl[h][0] + rl[h][1];
-                        dr[h].run = rl[h] + 2;
-                    } else {
-                        dr[h].lo = dr[h].hi = SW_RD_NONE;
-                        dr[h].run = rle[h];
-                    }
+                    dr[h].lo = dr[h].hi = SW_RD_START;
                 }
 #else
                 sw_cursor cu[2];                /* decode cursors */
