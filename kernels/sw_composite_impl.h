@@ -611,9 +611,10 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 uint32_t nvox = 0;
 #if SW_DIRECT
                 /* both scanlines read into registers (SW_RD), each vector's
-                 * eight voxels kept for the next vector (kx: their first) */
+                 * eight voxels kept for the next vector (kx: their first, the
+                 * same for both: they are read at the same X) */
                 sw_rdcur dr[2];
-                int kx[2];
+                int kx;
                 __m256 ka[2], kc[2];
                 for (int h = 0; h < 2; h++) {
                     dr[h].run = rl[h];
@@ -676,10 +677,9 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     /* voxels xa - 8 .. xa - 1 of both scanlines are zeros (the
                      * runs before the interval end at least SW_UGAP + 1 before
                      * it): kept as the vector before a start at xa, unread */
-                    for (int h = 0; h < 2; h++) {
-                        kx[h] = xa - 8;
+                    kx = xa - 8;
+                    for (int h = 0; h < 2; h++)
                         ka[h] = kc[h] = _mm256_setzero_ps();
-                    }
 #endif
                     SW_TRACE_R(&lk[ua], sizeof(int32_t));
                     int32_t u = sw_skip_find(lk, ua);
@@ -692,13 +692,15 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                              * pixel's arithmetic below */
 #if SW_DIRECT
                             sw_vf P[2], Q[2], PC[2], QC[2];
+                            const int kept = kx == X - 8;
+                            kx = X;
                             for (int h = 0; h < 2; h++) {
                                 /* Q: voxels X .. X + 7; P: X - 1 .. X + 6, lane 0 the
                                  * last of the eight before (kept from the last vector,
                                  * else read: at an interval's start no stored run
                                  * meets them, so the read is a quick zero) */
                                 __m256 qa, qc, ba, bc;
-                                if (kx[h] == X - 8) {
+                                if (kept) {
                                     ba = ka[h];
                                     bc = kc[h];
                                 } else {
@@ -707,7 +709,6 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                 SW_RD(r, s, &dr[h], dcb[h], X, &qa, &qc, &nvox);
                                 ka[h] = qa;
                                 kc[h] = qc;
-                                kx[h] = X;
                                 Q[h] = (sw_vf)qa;
                                 QC[h] = (sw_vf)qc;
                                 P[h] = (sw_vf)sw_shift1r(ba, qa);
@@ -776,7 +777,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                             _mm256_storeu_ps(ta, a_);
                             _mm256_storeu_ps(tc, c_);
                             B[0] = ta[0]; B[1] = ta[1]; CB[0] = tc[0]; CB[1] = tc[1];
-                            kx[0] = kx[1] = INT_MIN;
+                            kx = INT_MIN;
                         }
                         const int xo = X;           /* A[X - xo], A[X + 1 - xo]: voxels X - 1, X (as the decode buffer's A[X], A[X + 1]) */
 #else
