@@ -61,13 +61,15 @@ typedef struct sw_cursor {
 
 /* A voxel scanline read straight into registers (grey, AVX2): its current
  * stored run [lo, hi), whose voxel lo is at vx, and the runs after it, up
- * to run_end. lo = hi = SW_RD_NONE once there is none (or never was). */
+ * to run_end. Before the first read lo = hi = SW_RD_START (a run that ended
+ * before any window, vx the first run's voxels): the first read takes the
+ * edge path, which moves on to the first run. */
 typedef struct sw_rdcur {
     const uint16_t *run, *run_end;
     const uint8_t *vx;
     int lo, hi;
 } sw_rdcur;
-#define SW_RD_NONE (INT_MAX / 2)
+#define SW_RD_START (INT_MIN / 2)
 
 /* A voxel scanline of a pair as set up: its stored runs [rl, rle) (both
  * NULL outside the slice's non-empty scanlines), its voxels, its extent
@@ -78,6 +80,7 @@ typedef struct sw_scan {
     const uint8_t *vx;
     int lo, hi;
     float dcb;
+    uint32_t nr;                  /* stored runs */
 } sw_scan;
 
 /* Same as floor() for finite values in int range, without a libm call. */
@@ -171,6 +174,7 @@ static inline __m256 sw_shift1r(__m256 a, __m256 b)
 #define SW_CAT2(a, b) a##b
 #define SW_CAT(a, b) SW_CAT2(a, b)
 #define SW_DECODE SW_CAT(SW_FN, _decode)
+#define SW_SCAN SW_CAT(SW_FN, _scan)
 #define SW_PSTRIDE (SW_NCH + 1)
 #define SW_VB SW_VOX_BYTES(SW_SHADED)
 /* Voxels from X a decode prepares (at least a vector's worth, SW_VW + 1). */
@@ -307,6 +311,7 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
 
 #if SW_NCH == 1 && defined(__AVX2__)
 #define SW_DIRECT 1
+_Static_assert(SW_UGAP >= 7, "an interval's eight voxels before it are zeros (its first vector's X - 1 unread)");
 #define SW_RAW8 SW_CAT(SW_FN, _raw8)
 #define SW_CVT8 SW_CAT(SW_FN, _cvt8)
 #define SW_RD SW_CAT(SW_FN, _rd)
@@ -398,9 +403,7 @@ static inline __attribute__((always_inline)) void SW_RD_EDGE(const sw_renderer *
     for (;;) {
         const __m256i in = _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(lo), lane),
                                                _mm256_cmpgt_epi32(_mm256_set1_epi32(hi), lane));
-        const int q0 = SW_MAX(p, lo), q1 = SW_MIN(p + 8, hi);
-        *nvox += (uint32_t)(q1 - q0);
-        SW_TRACE_R(vx + (size_t)(q0 - lo) * SW_VB, (size_t)(q1 - q0) * SW_VB);
+        SW_TRACE_R(vx + (size_t)(SW_MAX(p, lo) - lo) * SW_VB, (size_t)(SW_MIN(p + 8, hi) - SW_MAX(p, lo)) * SW_VB);
         v = _mm256_or_si256(v, _mm256_and_si256(SW_RAW8(vx + (ptrdiff_t)(p - lo) * SW_VB), in));
         live = _mm256_or_si256(live, in);
         if (hi >= p + 8 || run >= c->run_end)
@@ -412,6 +415,7 @@ static inline __attribute__((always_inline)) void SW_RD_EDGE(const sw_renderer *
         if (lo >= p + 8)
             break;
     }
+    *nvox += (uint32_t)__builtin_popcount((unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(live)));
     SW_CVT8(r, v, p, dcb, live, 1, oa, oc);
 }
 
@@ -435,6 +439,41 @@ static inline __attribute__((always_inline)) void SW_RD(const sw_renderer *r, sw
 #define SW_DIRECT 0
 #endif
 
+/* Sets up scanline (j, k) of a pair: its stored runs, voxels, extent and
+ * depth-cue factor (no runs when j is outside the slice's [jmin, jmax]). */
+static inline __attribute__((always_inline)) void SW_SCAN(const sw_renderer *r, sw_scratch *s, sw_scan *c, int k,
+                                                          int j, int jmin, int jmax)
+{
+    (void)s;                            /* used by the traced build's hooks */
+    const sw_rle_axis *ax = r->ax;
+    c->j = j;
+    c->dcb = 1.0f;
+    if (j < jmin || j > jmax) {
+        c->rl = c->rle = NULL;
+        c->vx = NULL;
+        c->lo = c->hi = 0;
+        c->nr = 0;
+        return;
+    }
+    const size_t scan = (size_t)k * (size_t)ax->nj + (size_t)j;
+    SW_TRACE_R(&ax->run_off[scan], 2 * sizeof *ax->run_off);
+    SW_TRACE_R(&ax->vox_off[scan], 2 * sizeof *ax->vox_off);
+    SW_TRACE_R(&ax->scan_lo[scan], sizeof *ax->scan_lo);
+    SW_TRACE_R(&ax->scan_hi[scan], sizeof *ax->scan_hi);
+    const uint32_t r0 = ax->run_off[scan], r1 = ax->run_off[scan + 1];
+    c->rl = ax->runs + 2 * (size_t)r0;
+    c->rle = ax->runs + 2 * (size_t)r1;
+    c->nr = r1 - r0;
+    c->vx = ax->vox + ax->vox_off[scan] * SW_VB;
+    c->lo = ax->scan_lo[scan];
+    c->hi = ax->scan_hi[scan];
+#if SW_DEPTHCUE
+    c->dcb = r->dc_base * r->dc_k[k] * r->dc_j[j];
+#else
+    (void)k;
+#endif
+}
+
 static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 {
     const sw_factor *f = &r->f;
@@ -451,16 +490,21 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
         sw_row_work wks[SW_ROW_BLOCK];
         int done[SW_ROW_BLOCK], ndone = 0;
         int32_t elo[SW_ROW_BLOCK], ehi[SW_ROW_BLOCK];   /* r->ext of the block's rows */
+        float *rows[SW_ROW_BLOCK];
+        int32_t *lks[SW_ROW_BLOCK];
         for (int b = 0; b < nb; b++) {
             const int v = vb + b;
-            float *row = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
-            int32_t *lk = r->links + (size_t)v * (size_t)(iw + 1);
+            float *row = rows[b] = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
+            int32_t *lk = lks[b] = r->links + (size_t)v * (size_t)(iw + 1);
             memset(&wks[b], 0, sizeof wks[b]);
             done[b] = 0;
             elo[b] = iw;
             ehi[b] = 0;
             memset(row, 0, (size_t)iw * SW_PSTRIDE * sizeof(float));
-            for (int u = 0; u <= iw; u++)
+            int u = 0;
+            for (sw_vi uv = (sw_vi)SW_LANES; u + SW_VW <= iw + 1; u += SW_VW, uv += SW_VW)
+                memcpy(lk + u, &uv, sizeof uv);
+            for (; u <= iw; u++)
                 lk[u] = u;
             SW_TRACE_W(row, (size_t)iw * SW_PSTRIDE * sizeof(float));
             SW_TRACE_W(lk, (size_t)(iw + 1) * sizeof(int32_t));
@@ -503,15 +547,17 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 #endif
             /* the block's rows that meet the slice's scanlines: j1 or j0 = v - iy - 1
              * in [jmin, jmax]; a scanline's set-up (runs, voxels, extent) serves
-             * row b as j1 and row b + 1 as j0 (sc: the last one set up) */
+             * row b as j1 and row b + 1 as j0 */
             const int b_lo = SW_MAX(0, jmin + iy - vb), b_hi = SW_MIN(nb, jmax + iy + 2 - vb);
-            sw_scan sc = { INT_MIN, NULL, NULL, NULL, 0, 0, 1.0f };
+            sw_scan ring[2];            /* the pair's two set-ups; ring[last]: the last one made */
+            int last = 0;
+            ring[0].j = INT_MIN;
             for (int b = b_lo; b < b_hi; b++) {
                 if (SW_UNLIKELY(done[b]))
                     continue;
                 const int v = vb + b;
-                float *const row = r->inter + (size_t)v * (size_t)iw * SW_PSTRIDE;
-                int32_t *const lk = r->links + (size_t)v * (size_t)(iw + 1);
+                float *const row = rows[b];
+                int32_t *const lk = lks[b];
                 sw_row_work *const wk = &wks[b];
                 const int j1 = v - iy, j0 = j1 - 1;
                 if (SW_UNLIKELY(sw_skip_find(lk, 0) >= iw)) {
@@ -519,46 +565,28 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     ndone++;
                     continue;
                 }
-                /* the two scanlines (0: j0, 1: j1; no runs when outside the slice's) */
-                sw_scan sp[2];
-                for (int h = 0; h < 2; h++) {
-                    const int j = h ? j1 : j0;
-                    if (!h && sc.j == j) {
-                        sp[0] = sc;
-                        continue;
-                    }
-                    sw_scan *const c = &sp[h];
-                    c->j = j;
-                    c->dcb = 1.0f;
-                    if (j < jmin || j > jmax) {
-                        c->rl = c->rle = NULL;
-                        c->vx = NULL;
-                        c->lo = c->hi = 0;
-                        continue;
-                    }
-                    const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
-                    SW_TRACE_R(&ax->run_off[scan], 2 * sizeof *ax->run_off);
-                    SW_TRACE_R(&ax->vox_off[scan], 2 * sizeof *ax->vox_off);
-                    SW_TRACE_R(&ax->scan_lo[scan], sizeof *ax->scan_lo);
-                    SW_TRACE_R(&ax->scan_hi[scan], sizeof *ax->scan_hi);
-                    c->rl = ax->runs + 2 * ax->run_off[scan];
-                    c->rle = ax->runs + 2 * ax->run_off[scan + 1];
-                    c->vx = ax->vox + ax->vox_off[scan] * SW_VB;
-                    c->lo = ax->scan_lo[scan];
-                    c->hi = ax->scan_hi[scan];
-#if SW_DEPTHCUE
-                    c->dcb = r->dc_base * r->dc_k[k] * r->dc_j[j];
-#endif
+                /* the two scanlines (j0, j1; no runs when outside the slice's):
+                 * j0 is the last row's j1 when that row was walked */
+                const sw_scan *s0, *s1;
+                if (ring[last].j == j0) {
+                    s0 = &ring[last];
+                    last ^= 1;
+                } else {
+                    SW_SCAN(r, s, &ring[0], k, j0, jmin, jmax);
+                    s0 = &ring[0];
+                    last = 1;
                 }
-                sc = sp[1];
+                SW_SCAN(r, s, &ring[last], k, j1, jmin, jmax);
+                s1 = &ring[last];
+                const sw_scan *const sp[2] = { s0, s1 };
                 const int ix = r->slice_ix[k];
                 /* pixels the two scanlines can touch; skip the pair when all
                  * of them are already opaque, before walking any run */
                 int xlo = iw, xhi = 0;
-                if (sp[0].hi) { xlo = sp[0].lo; xhi = sp[0].hi + 1; }
-                if (sp[1].hi) {
-                    xlo = SW_MIN(xlo, sp[1].lo);
-                    xhi = SW_MAX(xhi, sp[1].hi + 1);
+                if (sp[0]->hi) { xlo = sp[0]->lo; xhi = sp[0]->hi + 1; }
+                if (sp[1]->hi) {
+                    xlo = SW_MIN(xlo, sp[1]->lo);
+                    xhi = SW_MAX(xhi, sp[1]->hi + 1);
                 }
                 if (xlo >= xhi)
                     continue;
@@ -572,33 +600,27 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 elo[b] = SW_MIN(elo[b], xlo + ix);
                 ehi[b] = SW_MAX(ehi[b], xhi + ix);
                 const float *w = r->slice_w + 4 * k;
-                const uint16_t *const rl[2] = { sp[0].rl, sp[1].rl }, *const rle[2] = { sp[0].rle, sp[1].rle };
-                const uint8_t *const vx0[2] = { sp[0].vx, sp[1].vx };
-                const float dcb[2] = { sp[0].dcb, sp[1].dcb };
+                const uint16_t *const rl[2] = { sp[0]->rl, sp[1]->rl }, *const rle[2] = { sp[0]->rle, sp[1]->rle };
+                const uint8_t *const vx0[2] = { sp[0]->vx, sp[1]->vx };
+                const float dcb[2] = { sp[0]->dcb, sp[1]->dcb };
+                wk->runs += s0->nr + s1->nr;
                 for (int h = 0; h < 2; h++)
-                    if (rl[h]) {
-                        wk->runs += (uint32_t)((rle[h] - rl[h]) / 2);
+                    if (rl[h])
                         SW_TRACE_R(rl[h], (size_t)(rle[h] - rl[h]) * sizeof *rl[h]);   /* the union walk reads them */
-                    }
                 const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
                 uint32_t nvox = 0;
 #if SW_DIRECT
                 /* both scanlines read into registers (SW_RD), each vector's
-                 * eight voxels kept for the next vector (kx: their first) */
+                 * eight voxels kept for the next vector (kx: their first, the
+                 * same for both: they are read at the same X) */
                 sw_rdcur dr[2];
-                int kx[2] = { INT_MIN, INT_MIN };
-                __m256 ka[2] = { _mm256_setzero_ps(), _mm256_setzero_ps() }, kc[2] = { _mm256_setzero_ps(), _mm256_setzero_ps() };
+                int kx;
+                __m256 ka[2], kc[2];
                 for (int h = 0; h < 2; h++) {
+                    dr[h].run = rl[h];
                     dr[h].run_end = rle[h];
                     dr[h].vx = vx0[h];
-                    if (rl[h] < rle[h]) {
-                        dr[h].lo = rl[h][0];
-                        dr[h].hi = rl[h][0] + rl[h][1];
-                        dr[h].run = rl[h] + 2;
-                    } else {
-                        dr[h].lo = dr[h].hi = SW_RD_NONE;
-                        dr[h].run = rle[h];
-                    }
+                    dr[h].lo = dr[h].hi = SW_RD_START;
                 }
 #else
                 sw_cursor cu[2];                /* decode cursors */
@@ -651,6 +673,14 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                      * seen clear */
                     const int32_t ua = xa + ix, ue = xb + ix;
                     uint32_t seen = 0;
+#if SW_DIRECT
+                    /* voxels xa - 8 .. xa - 1 of both scanlines are zeros (the
+                     * runs before the interval end at least SW_UGAP + 1 before
+                     * it): kept as the vector before a start at xa, unread */
+                    kx = xa - 8;
+                    for (int h = 0; h < 2; h++)
+                        ka[h] = kc[h] = _mm256_setzero_ps();
+#endif
                     SW_TRACE_R(&lk[ua], sizeof(int32_t));
                     int32_t u = sw_skip_find(lk, ua);
                     while (u < ue) {
@@ -662,13 +692,15 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                              * pixel's arithmetic below */
 #if SW_DIRECT
                             sw_vf P[2], Q[2], PC[2], QC[2];
+                            const int kept = kx == X - 8;
+                            kx = X;
                             for (int h = 0; h < 2; h++) {
                                 /* Q: voxels X .. X + 7; P: X - 1 .. X + 6, lane 0 the
                                  * last of the eight before (kept from the last vector,
                                  * else read: at an interval's start no stored run
                                  * meets them, so the read is a quick zero) */
                                 __m256 qa, qc, ba, bc;
-                                if (kx[h] == X - 8) {
+                                if (kept) {
                                     ba = ka[h];
                                     bc = kc[h];
                                 } else {
@@ -677,7 +709,6 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                 SW_RD(r, s, &dr[h], dcb[h], X, &qa, &qc, &nvox);
                                 ka[h] = qa;
                                 kc[h] = qc;
-                                kx[h] = X;
                                 Q[h] = (sw_vf)qa;
                                 QC[h] = (sw_vf)qc;
                                 P[h] = (sw_vf)sw_shift1r(ba, qa);
@@ -746,7 +777,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                             _mm256_storeu_ps(ta, a_);
                             _mm256_storeu_ps(tc, c_);
                             B[0] = ta[0]; B[1] = ta[1]; CB[0] = tc[0]; CB[1] = tc[1];
-                            kx[0] = kx[1] = INT_MIN;
+                            kx = INT_MIN;
                         }
                         const int xo = X;           /* A[X - xo], A[X + 1 - xo]: voxels X - 1, X (as the decode buffer's A[X], A[X + 1]) */
 #else
@@ -795,6 +826,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
 }
 
 #undef SW_DECODE
+#undef SW_SCAN
 #undef SW_ZERO
 #undef SW_RAW8
 #undef SW_CVT8
