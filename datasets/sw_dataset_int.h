@@ -34,9 +34,12 @@ void sw_ds_base_name(const char *path, char *out, size_t n);
  * then `skip` bytes (-1: the data ends the file, which must then be plain
  * and regular; `field` names the header field that set it), then reads
  * exactly `need` bytes into *out (caller frees); trailing data is an
- * error. `what` names the data in messages. */
-int sw_ds_read_raw(const char *path, uint64_t at, long long skip, const char *field, long long lines,
-                   size_t need, const char *what, unsigned char **out, sw_error *err);
+ * error. `what` names the data in messages. `gz_field`: NULL, or the header
+ * field that says the file is gzip, as messages name it (then a plain file
+ * is an error). */
+int sw_ds_read_raw(const char *path, const char *gz_field, uint64_t at, long long skip,
+                   const char *field, long long lines, size_t need, const char *what,
+                   unsigned char **out, sw_error *err);
 /* A text header (.mhd, .nhdr): at most SW_DS_HEADER_CAP bytes,
  * NUL-terminated; *complete says whether that was the whole file. */
 #define SW_DS_HEADER_CAP ((size_t)1 << 20)

@@ -244,14 +244,21 @@ static int in_take(ds_in *in, size_t need, const char *what, unsigned char **out
 /* The data of a raw volume: opens `path`, skips `skip` bytes (-1: the data
  * ends the file, which must then be plain and regular), then reads exactly
  * `need` bytes. `field` names the header field that set skip. */
-int sw_ds_read_raw(const char *path, uint64_t at, long long skip, const char *field, long long lines,
-                   size_t need, const char *what, unsigned char **out, sw_error *err)
+int sw_ds_read_raw(const char *path, const char *gz_field, uint64_t at, long long skip,
+                   const char *field, long long lines, size_t need, const char *what,
+                   unsigned char **out, sw_error *err)
 {
     ds_in in;
     *out = NULL;
     if (in_open(&in, path, err) != 0)
         return -1;
     int rc = -1;
+    /* found by fuzz_nrrd: a plain file under "encoding: gzip" was read as
+     * raw voxels (zlib passes plain files through) */
+    if (gz_field && in.direct) {
+        sw_error_set(err, "'%s': %s, but the file is not a gzip stream", path, gz_field);
+        goto done;
+    }
     if (in_skip(&in, at, "the header", err) != 0 || in_skip_lines(&in, lines, err) != 0)
         goto done;
     if (skip < 0) {
@@ -668,10 +675,20 @@ int sw_load_nifti(const char *path, sw_volume *out, sw_error *err)
         goto done;
     }
     const char *dfile = nim->iname ? nim->iname : path;
+    /* found by fuzz_nifti: nifticlib reads a pair's magic ("ni1") in a .nii
+     * as one file, so the data is this file's, after its header, and the
+     * pair's lower bound (0) would make the header bytes the voxels */
+    if (!strcmp(dfile, path) && offset < 352) {
+        sw_error_set(err, "'%s': NIfTI header field vox_offset = %llu: the header's magic \"ni1\" "
+                          "says a .hdr/.img pair, but the data is read from this file, where it "
+                          "follows the 348-byte header and 4 extension bytes (>= 352)", path,
+                     (unsigned long long)offset);
+        goto done;
+    }
     char what[160];
     snprintf(what, sizeof what, "NIfTI dims %dx%dx%d of %s from vox_offset %llu", dim[0], dim[1],
              dim[2], nifti_datatype_string(nim->datatype), (unsigned long long)offset);
-    if (sw_ds_read_raw(dfile, offset, 0, "vox_offset", 0, bytes, what, &buf, err) != 0) {
+    if (sw_ds_read_raw(dfile, NULL, offset, 0, "vox_offset", 0, bytes, what, &buf, err) != 0) {
         sw_error_prefix(err, "'%s': cannot read NIfTI data", path);
         goto done;
     }

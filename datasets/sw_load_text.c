@@ -99,8 +99,8 @@ static int data_path(const char *header, const char *file, char *out, size_t n, 
  * `lines` lines, then `skip` bytes (-1: the data ends the file), then
  * exactly the bytes `dim` x `t` need, and nothing after them: a data file
  * larger than the header says is refused like a shorter one. */
-static int finish_raw(const char *path, const char *dfile, uint64_t at, long long lines,
-                      long long skip, const char *skip_field, const char *dims_field,
+static int finish_raw(const char *path, const char *dfile, const char *gz_field, uint64_t at,
+                      long long lines, long long skip, const char *skip_field, const char *dims_field,
                       sw_raw_type t, int big, const int dim[3], const double spacing[3],
                       sw_volume *out, sw_error *err)
 {
@@ -112,7 +112,7 @@ static int finish_raw(const char *path, const char *dfile, uint64_t at, long lon
     char what[300];
     snprintf(what, sizeof what, "header field %s = %dx%dx%d of %zu-byte elements in '%.200s'",
              dims_field, dim[0], dim[1], dim[2], sw_raw_size(t), path);
-    if (sw_ds_read_raw(dfile, at, skip, skip_field, lines, need, what, &data, err) != 0)
+    if (sw_ds_read_raw(dfile, gz_field, at, skip, skip_field, lines, need, what, &data, err) != 0)
         return -1;
     int rc = sw_ds_raw_to_volume(data, t, big, dim, dfile, out, err);
     free(data);
@@ -304,13 +304,13 @@ int sw_load_mhd(const char *path, sw_volume *out, sw_error *err)
     if (check_dims(path, "DimSize", dims, nd, t, dim, err) != 0)
         goto done;
     if (!strcasecmp(datafile, "LOCAL")) {
-        if (finish_raw(path, path, local_at, 0, header_size, "HeaderSize", "DimSize", t, msb, dim,
+        if (finish_raw(path, path, NULL, local_at, 0, header_size, "HeaderSize", "DimSize", t, msb, dim,
                        spacing, out, err) != 0)
             goto done;
     } else {
         char dp[4096];
         if (data_path(path, datafile, dp, sizeof dp, err) != 0 ||
-            finish_raw(path, dp, 0, 0, header_size, "HeaderSize", "DimSize", t, msb, dim, spacing,
+            finish_raw(path, dp, NULL, 0, 0, header_size, "HeaderSize", "DimSize", t, msb, dim, spacing,
                        out, err) != 0)
             goto done;
     }
@@ -526,11 +526,12 @@ int sw_load_nrrd(const char *path, sw_volume *out, sw_error *err)
         goto done;
     }
     if (datafile[0]) {
-        char dp[4096];
+        char dp[4096], gzf[300];
         /* zlib inflates a gzip data file as it reads it */
+        snprintf(gzf, sizeof gzf, "NRRD field encoding = gzip in '%.250s'", path);
         if (data_path(path, datafile, dp, sizeof dp, err) != 0 ||
-            finish_raw(path, dp, 0, line_skip, byte_skip, "byte skip", "sizes", t, big, dim, spacing,
-                       out, err) != 0)
+            finish_raw(path, dp, gz ? gzf : NULL, 0, line_skip, byte_skip, "byte skip", "sizes", t, big,
+                       dim, spacing, out, err) != 0)
             goto done;
     } else if (gz) {
         sw_error_set(err, "'%s': attached gzip NRRD data is not supported; use a detached "
@@ -540,7 +541,7 @@ int sw_load_nrrd(const char *path, sw_volume *out, sw_error *err)
         sw_error_set(err, "'%s': NRRD header without a data file field and without attached data "
                           "(a blank line, then the data)", path);
         goto done;
-    } else if (finish_raw(path, path, pos, line_skip, byte_skip, "byte skip", "sizes", t, big, dim,
+    } else if (finish_raw(path, path, NULL, pos, line_skip, byte_skip, "byte skip", "sizes", t, big, dim,
                           spacing, out, err) != 0) {
         goto done;
     }

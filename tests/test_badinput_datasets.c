@@ -536,6 +536,16 @@ static void test_gzip_trailer(void **state)
                     "data file: cut.raw.gz\n";
     write_bytes(p, h, strlen(h));
     expect_fail(p, "cut.raw.gz", "truncated gzip stream");
+
+    /* a plain data file under "encoding: gzip", of the size the voxels need:
+     * zlib passes plain files through, so it was read as raw (found by
+     * fuzz_nrrd) */
+    tpath(r, sizeof r, "plain.raw");
+    write_bytes(r, den + 62, 1000);
+    tpath(p, sizeof p, "plain.nhdr");
+    h = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 10 10 10\nencoding: gzip\ndata file: plain.raw\n";
+    write_bytes(p, h, strlen(h));
+    expect_fail(p, "plain.raw': NRRD field encoding = gzip", "not a gzip stream");
 }
 
 /* A NIfTI-1 file with the given vox_offset and 8 voxels after byte 352. */
@@ -581,6 +591,43 @@ static void test_nifti_vox_offset(void **state)
     /* bytes after the volume */
     write_nifti_offset(p, 352, 3);
     expect_fail(p, p, "trailing data");
+}
+
+/* A pair's magic ("ni1") in a .nii: nifticlib reads it as one file, so the
+ * data follows the header here too. With vox_offset 0 (a pair's lower
+ * bound) and dims that cover the whole file, the header's own bytes were
+ * loaded as the voxels (found by fuzz_nifti). */
+static void test_nifti_ni1_in_nii(void **state)
+{
+    (void)state;
+    char p[512];
+    int dims[8] = { 3, 360, 1, 1, 1, 1, 1, 1 };
+    nifti_image *nim = nifti_make_new_nim(dims, DT_UINT8, 1);
+    assert_non_null(nim);
+    nifti_1_header h = nifti_convert_nim2nhdr(nim);
+    nifti_image_free(nim);
+    memcpy(h.magic, "ni1", 4);
+    unsigned char buf[360];
+    memset(buf, 7, sizeof buf);
+    memset(buf + 348, 0, 4);        /* no extensions */
+    tpath(p, sizeof p, "pair.nii");
+    h.vox_offset = 0;
+    memcpy(buf, &h, sizeof h);
+    write_bytes(p, buf, sizeof buf);
+    expect_fail(p, p, "vox_offset = 0");
+    expect_fail(p, "ni1", ">= 352");
+
+    /* from 352 on it is the file's data: 8 voxels */
+    h.dim[1] = 8;
+    h.vox_offset = 352;
+    memcpy(buf, &h, sizeof h);
+    write_bytes(p, buf, sizeof buf);
+    sw_volume v;
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_dataset_load(p, &v, &err), 0);
+    assert_int_equal(v.dim[0], 8);
+    assert_int_equal(((const uint8_t *)v.data)[0], 7);
+    sw_volume_free(&v);
 }
 
 /* Data files larger than the header says are refused, like shorter ones. */
@@ -731,7 +778,7 @@ static const struct CMUnitTest tests[] = {
     T(test_den_truncated), T(test_den_wrong_header), T(test_nifti_bad_dims),
     T(test_dims_overflow), T(test_unknown_name), T(test_nan_float), T(test_bad_text_headers),
     T(test_bad_stack), T(test_endless_data), T(test_gzip_bomb), T(test_gzip_trailer),
-    T(test_nifti_vox_offset), T(test_trailing_data), T(test_resolved_data_path),
+    T(test_nifti_vox_offset), T(test_nifti_ni1_in_nii), T(test_trailing_data), T(test_resolved_data_path),
     T(test_long_header_lines), T(test_stack_gap_and_size), T(test_slice_header_cap),
 };
 
