@@ -8,6 +8,7 @@
  *
  *   build/tests/fuzz/corpus_gen [OUT]   (default tests/fuzz/corpus) */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -127,12 +128,12 @@ static void nifti_valid(const char *name, int datatype, int gz)
     unlink(tmp);
 }
 
-static void nifti_dims(const char *name, const short dim[8], int datatype, float vox_offset)
+static void nifti_magic(const char *name, const char *magic, const short dim[8], int datatype, float vox_offset)
 {
     int dims[8] = { 3, 2, 2, 2, 1, 1, 1, 1 };
     nifti_image *nim = nifti_make_new_nim(dims, datatype, 1);
     nifti_1_header h = nifti_convert_nim2nhdr(nim);
-    memcpy(h.magic, "n+1", 4);
+    memcpy(h.magic, magic, 4);
     h.vox_offset = vox_offset;
     memcpy(h.dim, dim, sizeof h.dim);
     unsigned char buf[352 + 64];
@@ -140,6 +141,11 @@ static void nifti_dims(const char *name, const short dim[8], int datatype, float
     memcpy(buf, &h, sizeof h);
     put("nifti", name, buf, sizeof buf, NULL, 0);
     nifti_image_free(nim);
+}
+
+static void nifti_dims(const char *name, const short dim[8], int datatype, float vox_offset)
+{
+    nifti_magic(name, "n+1", dim, datatype, vox_offset);
 }
 
 static void nifti(void)
@@ -162,6 +168,10 @@ static void nifti(void)
     nifti_dims("bad-vox-offset-negative", ok, DT_UINT8, -4);
     nifti_dims("bad-vox-offset-nan", ok, DT_UINT8, NAN);
     nifti_dims("bad-datatype", ok, DT_COMPLEX64, 352);
+    /* "ni1" (a .hdr/.img pair) in a .nii: nifticlib reads it as one file,
+     * so vox_offset 0 would make the header's 416 bytes the voxels */
+    const short whole[8] = { 3, 416, 1, 1, 1, 1, 1, 1 };
+    nifti_magic("bad-ni1-in-nii-offset-0", "ni1", whole, DT_UINT8, 0);
     put("nifti", "bad-garbage", "this is not a nifti file at all", 31, NULL, 0);
     unsigned char zeros[400] = { 0 };
     put("nifti", "bad-zeros", zeros, sizeof zeros, NULL, 0);
@@ -179,6 +189,43 @@ static void nifti(void)
 /* ---- MetaImage and NRRD (header "\n--8<--\n" data) ------------------------- */
 
 static const char mark[] = "\n--8<--\n";
+
+/* n bytes as a gzip stream (zlib's gzip wrapper, not compress2's zlib one);
+ * *out is malloc'd. */
+static size_t gzip_bytes(const void *in, size_t n, unsigned char **out)
+{
+    z_stream z;
+    memset(&z, 0, sizeof z);
+    if (deflateInit2(&z, 9, Z_DEFLATED, 15 + 16, 9, Z_DEFAULT_STRATEGY) != Z_OK)
+        exit(1);
+    size_t cap = deflateBound(&z, (uLong)n) + 32;
+    *out = malloc(cap);
+    z.next_in = (Bytef *)(uintptr_t)in;
+    z.avail_in = (uInt)n;
+    z.next_out = *out;
+    z.avail_out = (uInt)cap;
+    if (!*out || deflate(&z, Z_FINISH) != Z_STREAM_END)
+        exit(1);
+    size_t len = cap - z.avail_out;
+    deflateEnd(&z);
+    return len;
+}
+
+/* A text header of `head`, then `line` repeated past the loaders' header cap
+ * (1 MiB), as a gzip stream: the header file the loader inflates. */
+static void big_gz_header(const char *target, const char *name, const char *head, const char *line)
+{
+    size_t hl = strlen(head), ll = strlen(line), reps = ((size_t)1 << 20) / ll + 64;
+    char *text = malloc(hl + reps * ll + 1);
+    memcpy(text, head, hl);
+    for (size_t i = 0; i < reps; i++)
+        memcpy(text + hl + i * ll, line, ll);
+    unsigned char *gz;
+    size_t n = gzip_bytes(text, hl + reps * ll, &gz);
+    put(target, name, gz, n, NULL, 0);
+    free(gz);
+    free(text);
+}
 
 static void split(const char *target, const char *name, const char *header, const void *data, size_t n)
 {
@@ -230,6 +277,16 @@ static void mhd(void)
           u8, sizeof u8);
     split("mhd", "bad-dev-zero", "NDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
                                  "ElementDataFile = /dev/zero\n", NULL, 0);
+    /* a gzip data file: the skip and the voxels meet the stream's end */
+    unsigned char *gz;
+    size_t gzn = gzip_bytes(u8, 10, &gz);
+    split("mhd", "bad-gz-headersize-past-end", "NDims = 3\nDimSize = 2 2 2\nElementType = MET_UCHAR\n"
+                                               "HeaderSize = 100\nElementDataFile = in.raw\n", gz, gzn);
+    split("mhd", "bad-gz-short-data", "NDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
+                                      "ElementDataFile = in.raw\n", gz, gzn);
+    free(gz);
+    /* a gzip header that inflates past the header cap without naming its data */
+    big_gz_header("mhd", "bad-gz-header-no-datafile", "NDims = 3\nDimSize = 2 2 2\n", "Comment = x\n");
 }
 
 static void nrrd(void)
@@ -264,6 +321,9 @@ static void nrrd(void)
                              "data file: in.raw\n", f, sizeof f);
     split("nrrd", "bad-short", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 3 2\nencoding: raw\n"
                                "data file: in.raw\n", u8, 10);
+    /* a gzip header that inflates past the header cap without its blank line */
+    big_gz_header("nrrd", "bad-gz-header-no-end", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\n"
+                                                  "encoding: raw\n", "# c\n");
 }
 
 /* ---- slice stacks: the first byte picks pgm / png / tif ------------------- */

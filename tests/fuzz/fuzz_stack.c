@@ -3,12 +3,16 @@
  *   0, 1, 2  the rest is one slice file, written twice (s000, s001) as PGM,
  *            PNG or TIFF; the loader reads the pattern s%03d.EXT;
  *   3        the rest is the stack spec itself (a printf pattern or a folder
- *            name, at most 200 bytes), relative to a folder holding the
- *            valid PGM slices p000 p001 p003 (a gap at 2), the folder d (two
- *            slices) and the empty folder e. */
+ *            name, at most SPEC_MAX bytes: past PATH_MAX, so the loader's
+ *            path-length limits are inputs too), relative to a folder
+ *            holding the valid PGM slices p000 p001 p003 (a gap at 2), the
+ *            folder d (two slices), the empty folder e and the folder m (a
+ *            2x2 and a 3x2 slice). */
 #include <sys/stat.h>
 
 #include "fuzz_volume.h"
+
+#define SPEC_MAX 4400
 
 static void slices(void)
 {
@@ -27,6 +31,11 @@ static void slices(void)
     fuzz_file("d/b.pgm", pgm, sizeof pgm - 1);
     snprintf(p, sizeof p, "%s/e", fuzz_dir());
     mkdir(p, 0700);
+    static const unsigned char wide[] = "P5 3 2 255\n\x01\x02\x03\x04\x05\x06";
+    snprintf(p, sizeof p, "%s/m", fuzz_dir());
+    mkdir(p, 0700);
+    fuzz_file("m/a.pgm", pgm, sizeof pgm - 1);
+    fuzz_file("m/b.pgm", wide, sizeof wide - 1);
 }
 
 static void load(const char *spec, int want_slices);
@@ -63,10 +72,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (size < 1 || size > FUZZ_MAX_INPUT)
         return 0;
     static const char *const ext[3] = { "pgm", "png", "tif" };
-    char name[32], spec[900];
+    char name[32], spec[SPEC_MAX + 512];
     if (data[0] % 4 == 3) {
         slices();
-        if (size - 1 > 200 || memchr(data + 1, 0, size - 1))
+        if (size - 1 > SPEC_MAX || memchr(data + 1, 0, size - 1))
             return 0;
         snprintf(spec, sizeof spec, "%s/%.*s", fuzz_dir(), (int)(size - 1), (const char *)data + 1);
         load(spec, -1);
