@@ -183,11 +183,11 @@ int sw_load_mhd(const char *path, sw_volume *out, sw_error *err)
     memset(out, 0, sizeof *out);
     if (sw_ds_read_head(path, &buf, &len, &complete, err) != 0)
         return -1;
-    int rc = -1, ndims = 0, have_type = 0, have_dims = 0, msb = 0, nd = 0, lineno = 0;
+    int rc = -1, ndims = 0, have_type = 0, have_dims = 0, msb = 0, nd = 0, lineno = 0, nsp = 0;
     long long dims[3] = { 1, 1, 1 }, header_size = 0;
     double spacing[3] = { 1, 1, 1 };
     sw_raw_type t = SW_RAW_U8;
-    char datafile[2048] = "";
+    char datafile[2048] = "", spkey[16] = "";
     size_t pos = 0, local_at = 0;
     while (!datafile[0]) {
         char line[2048];
@@ -245,6 +245,8 @@ int sw_load_mhd(const char *path, sw_volume *out, sw_error *err)
                 }
                 spacing[a] = s[a];
             }
+            nsp = k;
+            snprintf(spkey, sizeof spkey, "%s", key);
         } else if (!strcasecmp(key, "BinaryDataByteOrderMSB") ||
                    !strcasecmp(key, "ElementByteOrderMSB")) {
             if (parse_bool(val, &msb) != 0) {
@@ -298,6 +300,10 @@ int sw_load_mhd(const char *path, sw_volume *out, sw_error *err)
     }
     if (ndims && ndims != nd) {
         sw_error_set(err, "'%s': header field DimSize has %d values but NDims = %d", path, nd, ndims);
+        goto done;
+    }
+    if (nsp && nsp != nd) {   /* a 2-value spacing of a 3D image would leave z at 1 silently */
+        sw_error_set(err, "'%s': header field %s has %d values but DimSize has %d", path, spkey, nsp, nd);
         goto done;
     }
     int dim[3];

@@ -295,6 +295,18 @@ static void test_bad_text_headers(void **state)
     write_bytes(p, h2, strlen(h2));
     expect_fail(p, "ElementType", "MET_LONG_LONG");
 
+    /* two spacings for three dimensions: z would be 1 silently */
+    tpath(p, sizeof p, "spacing2.mhd");
+    const char *hs = "NDims = 3\nDimSize = 4 4 4\nElementSpacing = 0.5 0.5\nElementType = MET_UCHAR\n"
+                     "ElementDataFile = missing.raw\n";
+    write_bytes(p, hs, strlen(hs));
+    expect_fail(p, "ElementSpacing has 2 values", "DimSize has 3");
+    tpath(p, sizeof p, "size2.mhd");
+    const char *hz = "NDims = 3\nDimSize = 4 4 4\nElementSize = 1 1\nElementType = MET_UCHAR\n"
+                     "ElementDataFile = missing.raw\n";
+    write_bytes(p, hz, strlen(hz));
+    expect_fail(p, "ElementSize has 2 values", "DimSize has 3");
+
     tpath(p, sizeof p, "short.mhd");
     char raw[512];
     tpath(raw, sizeof raw, "short.raw");
