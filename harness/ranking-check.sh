@@ -10,6 +10,8 @@
 # with the number of runs the busy-host guard flagged and the rounds left
 # out of the pairing. Exits 1 unless every run gives that ranking.
 # Results go to results/ranking/RUN/. Needs build/shearbench (make).
+# RANKING_REPORT_ONLY=1: no matrix, only the reports and the verdicts over
+# the records already in results/ranking/RUN/ (e.g. after a report change).
 set -uo pipefail
 runs=${1:-10}
 wait_s=${2:-30}
@@ -22,8 +24,12 @@ for i in $(seq 1 "$runs"); do
   mkdir -p "$out"
   wq=()
   [ "$wait_s" != 0 ] && wq=(--wait-quiet "$wait_s")
-  "$bin" matrix "$matrix" --out "$out" "${wq[@]}" > "$out/matrix.log" 2>&1 ||
-    { echo "run $i: the matrix failed (see $out/matrix.log)"; continue; }
+  if [ "${RANKING_REPORT_ONLY:-0}" = 1 ]; then
+    [ -s "$out/results.jsonl" ] || { echo "run $i: no records in $out (run without RANKING_REPORT_ONLY)"; continue; }
+  else
+    "$bin" matrix "$matrix" --out "$out" "${wq[@]}" > "$out/matrix.log" 2>&1 ||
+      { echo "run $i: the matrix failed (see $out/matrix.log)"; continue; }
+  fi
   "$bin" report "$out/results.jsonl" --out "$out/report" --no-plots > "$out/report.txt" 2>&1 ||
     { echo "run $i: the report failed (see $out/report.txt)"; continue; }
   busy=$(grep -c '"contended":true' "$out/results.jsonl")

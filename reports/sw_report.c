@@ -99,7 +99,7 @@ static void busy_para(outputs *o, const rp_set *s, sw_report_summary *sum)
     snprintf(text, sizeof text,
              "The host was busy during %d of %d cell runs: the busy-host guard found other work on the CPUs "
              "they used (%s%.200s). Those cells are marked † in every table; their times include other work's, "
-             "and paired ratios leave their rounds out while a clean round remains. Re-run on a quiet host "
+             "and paired ratios leave their rounds out while a third of the rounds are clean. Re-run on a quiet host "
              "(`shearbench matrix FILE --wait-quiet 60` waits for one and re-runs a contended cell once). "
              "Rule: %s.", busy, runs, why ? "the first: " : "", why ? why : "no reason recorded",
              SW_HOSTLOAD_RULE);
@@ -144,7 +144,7 @@ static void speed_para(outputs *o, const rp_set *s, sw_report_summary *sum)
             if (s->rv[r].drifted)
                 sw_rx_printf(&b, "%s %s round %d (%.0f%%)", shown++ ? "," : "", s->rv[r].dataset, s->rv[r].round,
                              s->rv[r].drift_pct);
-        sw_rx_printf(&b, "%s; left out of the paired ratios while a clean round remains.", drifted > shown ? ", ..." : "");
+        sw_rx_printf(&b, "%s; left out of the paired ratios while a third of the rounds are clean.", drifted > shown ? ", ..." : "");
     } else if (s->nrv) {
         sw_rx_printf(&b, " No round moved more than %.0f%% while it ran.", RP_DRIFT_PCT);
     }

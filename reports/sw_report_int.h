@@ -178,8 +178,9 @@ typedef struct outputs {
  * how many rounds). Two cells of one round ran minutes apart at most, so
  * the drift of a noisy host between rounds cancels in each ratio. Rounds
  * the host drifted in, or in which a cell was contended (set_round_verdicts),
- * are left out (left_out) while a clean round remains; when none does, all
- * shared rounds are used and unclean_only says so. m is NAN with n = 0 when
+ * are left out (left_out) while a third of the shared rounds (at least one)
+ * are clean; when fewer are, all shared rounds are used and unclean_only
+ * says so. m is NAN with n = 0 when
  * no round pairs. */
 typedef struct rp_paired {
     double m, lo, hi;

@@ -171,7 +171,10 @@ rp_paired rp_pair_rounds(const rp_rec *a, const rp_rec *b)
         return p;
     int shared = 0, clean = 0;
     for (int pass = 0; pass < 2; pass++) {
-        int use_all = pass == 1 && clean == 0;
+        /* unclean rounds are left out only while a third of the shared
+         * rounds (at least one) are clean: a ratio from one clean round of
+         * fifteen says less than all fifteen */
+        int use_all = pass == 1 && clean < (shared + 2) / 3;
         if (pass == 1 && !use_all)
             break;
         p.n = 0;
@@ -197,7 +200,7 @@ rp_paired rp_pair_rounds(const rp_rec *a, const rp_rec *b)
             clean = p.n;
     }
     p.left_out = shared - p.n;
-    p.unclean_only = clean == 0 && p.n > 0 && shared > 0;
+    p.unclean_only = clean < (shared + 2) / 3 && p.n > 0 && shared > 0;
     /* unclean_only only when some shared round was unclean */
     if (p.unclean_only) {
         int any = 0;
@@ -298,7 +301,7 @@ static int paired_table(outputs *o, const rp_set *s, const ds_view *dv)
              "both cells have (min–max, rounds). X over serial: serial's round median over X's (> 1: X is faster). "
              "new/old: best new over best old (by pooled median) at that P (< 1: new is faster). Rounds in which "
              "the host speed moved more than %.0f%% or a cell ran on a busy host are left out (\"k of n\") while "
-             "a clean round remains; ‡: no round was clean, all are used.", RP_DRIFT_PCT);
+             "a third of the rounds are clean; ‡: fewer were, all are used.", RP_DRIFT_PCT);
     rp_emit(o, title, &t, note);
     sw_rx_table_free(&t);
     return 0;

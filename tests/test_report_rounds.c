@@ -270,7 +270,35 @@ static void test_drift_busy_and_sanity(void **state)
     rm_rf(dir);
 }
 
+/* One clean round of six: too few to decide alone. The unclean rounds are
+ * used with it (‡), so the one clean round's outlier (new 30% slower than
+ * serial) does not become the P = 1 verdict. */
+static void test_one_clean_round_of_six(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/sw_rounds_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char in[256];
+    snprintf(in, sizeof in, "%s/results.jsonl", dir);
+    FILE *f = fopen(in, "w");
+    assert_non_null(f);
+    for (int r = 1; r <= 6; r++) {
+        put_trust(f, "serial", 1, r, 10, 3.0, 3.0, 0, "aaaaaaaaaaaa");
+        put_trust(f, "new", 1, r, r == 1 ? 13 : 10.2, 3.0, r == 1 ? 3.0 : 2.0, 0, "aaaaaaaaaaaa");
+    }
+    fclose(f);
+    sw_report_summary sum = build(dir, in);
+    const char *t = sum.terminal;
+    assert_int_equal(sum.drifted_rounds, 5);
+    assert_int_equal(sum.p1_disagree, 0);
+    assert_non_null(strstr(t, "ds: sanity check passed: at P = 1 every parallel variant is within 10% of serial "
+                              "(new +2.0%, paired by round), but only on rounds in which the host drifted"));
+    sw_report_summary_free(&sum);
+    rm_rf(dir);
+}
+
 static const struct CMUnitTest tests[] = {
+    cmocka_unit_test(test_one_clean_round_of_six),
     cmocka_unit_test(test_pooled_and_paired),
     cmocka_unit_test(test_one_round_unchanged),
     cmocka_unit_test(test_drift_busy_and_sanity),
