@@ -364,6 +364,26 @@ static void event(pool *p, const sw_matrix_cell *c, int index, int finished, int
     p->ro->event(p->ro->ctx, &ev);
 }
 
+/* Cell c is a record a tuning already made (src: its candidate's record,
+ * or a cell of the same id): a copy of it, marked tuned when k is given,
+ * written as c's record and counted, with no second run. */
+static int reuse_record(pool *p, const sw_matrix_cell *c, json_t *src, const tkey *k, sw_error *err)
+{
+    json_t *rec = json_deep_copy(src);
+    if (!rec)
+        return sw_error_set(err, "out of memory");
+    if (k)
+        mark_tuned(rec, k);
+    json_object_del(rec, "tuning_candidate");
+    int wrc = write_cell_record(p, c, rec, err);
+    p->st->run++;
+    p->st->ok++;
+    p->total++;
+    event(p, c, ++p->index, 1, 1, rec, NULL, 0);
+    json_decref(rec);
+    return wrc ? -1 : 0;
+}
+
 static int start_child(pool *p, sw_matrix_loaded *ds, int ui, sw_error *err)
 {
     unit *u = &p->units[ui];
@@ -630,20 +650,7 @@ static int run_dataset(pool *p, int g, int end, sw_matrix_loaded *ds, sw_error *
                 /* the cell is its best candidate: that record, no second run */
                 sw_matrix_cell cc;
                 candidate_id(p, k, k->chunk[k->chosen], &cc);
-                json_t *rec = json_deep_copy(json_object_get(p->cand, cc.id));
-                if (!rec) {
-                    rc = sw_error_set(err, "out of memory");
-                    goto stop;
-                }
-                mark_tuned(rec, k);
-                json_object_del(rec, "tuning_candidate");
-                int wrc = write_cell_record(p, c, rec, err);
-                p->st->run++;
-                p->st->ok++;
-                p->total++;
-                event(p, c, ++p->index, 1, 1, rec, NULL, 0);
-                json_decref(rec);
-                if (wrc) {
+                if (reuse_record(p, c, json_object_get(p->cand, cc.id), k, err) != 0) {
                     rc = -1;
                     goto stop;
                 }
@@ -653,19 +660,7 @@ static int run_dataset(pool *p, int g, int end, sw_matrix_loaded *ds, sw_error *
             if (json_is_object(same)) {
                 /* a cell with its chunk given that a tuning already ran
                  * (same id): that record, no second run */
-                json_t *rec = json_deep_copy(same);
-                if (!rec) {
-                    rc = sw_error_set(err, "out of memory");
-                    goto stop;
-                }
-                json_object_del(rec, "tuning_candidate");
-                int wrc = write_cell_record(p, c, rec, err);
-                p->st->run++;
-                p->st->ok++;
-                p->total++;
-                event(p, c, ++p->index, 1, 1, rec, NULL, 0);
-                json_decref(rec);
-                if (wrc) {
+                if (reuse_record(p, c, same, NULL, err) != 0) {
                     rc = -1;
                     goto stop;
                 }
