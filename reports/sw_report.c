@@ -370,11 +370,18 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
     builds_para(&o, &set);
     busy_para(&o, &set, sum);
     speed_para(&o, &set, sum);
-    sw_rx_printf(&o.csv_speed, "dataset,row,variant,threads,chunk,steal_chunk,oversubscribed,median_ms,p25_ms,p75_ms,"
-                            "self_speedup,serial_speedup,cell\n");
-    sw_rx_printf(&o.csv_bd, "dataset,row,threads,total_s,busy_s,busy_pct,busy_provenance,memory_s,memory_pct,"
-                         "memory_provenance,barrier_s,barrier_pct,lock_s,lock_pct,flag_s,flag_pct,idle_s,idle_pct,"
-                         "sync_s,sync_provenance,imbalance\n");
+    if (sw_rx_table_init_head(&o.csv_speed, "dataset,row,variant,threads,chunk,steal_chunk,oversubscribed,median_ms,"
+                              "p25_ms,p75_ms,self_speedup,serial_speedup,cell", 0) ||
+        sw_rx_table_init_head(&o.csv_bd, "dataset,row,threads,total_s,busy_s,busy_pct,busy_provenance,memory_s,"
+                              "memory_pct,memory_provenance,barrier_s,barrier_pct,lock_s,lock_pct,flag_s,flag_pct,"
+                              "idle_s,idle_pct,sync_s,sync_provenance,imbalance", 0) ||
+        sw_rx_table_init_head(&o.csv_paired, "dataset,row,threads,rounds,pooled_ratio,paired_median,paired_min,"
+                              "paired_max,rounds_left_out,no_clean_round", 0) ||
+        sw_rx_table_init_head(&o.csv_sim, "dataset,machine,variant,procs,cache_size,line,assoc,frames,refs,misses,"
+                              "cold,capacity,conflict,true_sharing,false_sharing,upgrades,frame_ms,working_set", 0)) {
+        sw_error_set(err, "out of memory");
+        goto out;
+    }
 
     if (nhosts > 0 && machines_section(&o, &set, nhosts) != 0) {
         sw_error_set(err, "out of memory");
@@ -382,8 +389,6 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
     }
     sw_rx_printf(&o.md, "## Speedup\n\n");
     sw_rx_printf(&o.html, "<h2>Speedup</h2>\n");
-    sw_rx_printf(&o.csv_paired, "dataset,row,threads,rounds,pooled_ratio,paired_median,paired_min,paired_max,"
-                                "rounds_left_out,no_clean_round\n");
     sanity_para(NULL, &o.md, &o.html, &set, views, nv, sum);
     for (int d = 0; d < nv; d++)
         if (rp_speedup_tables(&o, &set, &views[d]) != 0) {
@@ -428,8 +433,6 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
             rp_plot_breakdown(&pl, &set, &views[d], d, err);
         }
     }
-    sw_rx_printf(&o.csv_sim, "dataset,machine,variant,procs,cache_size,line,assoc,frames,refs,misses,cold,capacity,"
-                          "conflict,true_sharing,false_sharing,upgrades,frame_ms,working_set\n");
     if (rp_sim_sections(&o, &pl, &set, err) != 0) {
         sw_error_set(err, "out of memory");
         goto out;
@@ -558,30 +561,30 @@ int sw_report_build(const char *const *inputs, int n, const sw_report_opts *ro, 
 
     char path[1400];
     snprintf(path, sizeof path, "%s/report.md", ro->out_dir);
-    if (rp_write_text(path, &o.md, err) != 0)
+    if (sw_rx_write(path, &o.md, err) != 0)
         goto out;
     snprintf(path, sizeof path, "%s/speedup.csv", ro->out_dir);
-    if (rp_write_text(path, &o.csv_speed, err) != 0)
+    if (sw_rx_write_csv(path, &o.csv_speed, err) != 0)
         goto out;
     snprintf(path, sizeof path, "%s/breakdown.csv", ro->out_dir);
-    if (rp_write_text(path, &o.csv_bd, err) != 0)
+    if (sw_rx_write_csv(path, &o.csv_bd, err) != 0)
         goto out;
     for (int d = 0; d < nv; d++)
         if (views[d].max_rounds > 1) {
             snprintf(path, sizeof path, "%s/paired.csv", ro->out_dir);
-            if (rp_write_text(path, &o.csv_paired, err) != 0)
+            if (sw_rx_write_csv(path, &o.csv_paired, err) != 0)
                 goto out;
             break;
         }
     for (int i = 0; i < set.n; i++)
         if (set.r[i].sim && set.r[i].ok) {
             snprintf(path, sizeof path, "%s/sim.csv", ro->out_dir);
-            if (rp_write_text(path, &o.csv_sim, err) != 0)
+            if (sw_rx_write_csv(path, &o.csv_sim, err) != 0)
                 goto out;
             break;
         }
     snprintf(sum->html, sizeof sum->html, "%s/report.html", ro->out_dir);
-    if (rp_write_text(sum->html, &o.html, err) != 0)
+    if (sw_rx_write(sum->html, &o.html, err) != 0)
         goto out;
     if (o.term.oom || tail.term.oom || tail.md.oom || tail.html.oom) {
         sw_error_set(err, "out of memory");
@@ -594,14 +597,13 @@ out:
     free(o.term.s);
     free(o.md.s);
     free(o.html.s);
-    free(o.csv_speed.s);
-    free(o.csv_bd.s);
-    free(o.csv_sim.s);
-    free(o.csv_paired.s);
+    sw_rx_table_free(&o.csv_speed);
+    sw_rx_table_free(&o.csv_bd);
+    sw_rx_table_free(&o.csv_sim);
+    sw_rx_table_free(&o.csv_paired);
     free(tail.term.s);
     free(tail.md.s);
     free(tail.html.s);
-    free(tail.csv_paired.s);
     free(views);
     rp_set_free(&set);
     return rc;

@@ -146,7 +146,7 @@ static int kind_index(char (*kinds)[32], int nk, const char *kind, char *kc, siz
     return k;
 }
 
-static int one_file(sw_rx_ctx *cx, const char *path, int index, sw_rx_buf *csv, sw_error *err)
+static int one_file(sw_rx_ctx *cx, const char *path, int index, sw_rx_table *csv, sw_error *err)
 {
     json_t *root;
     ac_row *r;
@@ -207,24 +207,28 @@ static int one_file(sw_rx_ctx *cx, const char *path, int index, sw_rx_buf *csv, 
         if (r[i].rmse > 0 && r[i].rmse < minpos)
             minpos = r[i].rmse;
         plotted += isfinite(ms[i]) && isfinite(e[i]);
-        sw_rx_csv(csv, path);
-        sw_rx_printf(csv, ",");
-        sw_rx_csv(csv, ds);
-        sw_rx_printf(csv, ",%d,", i + 1);
-        sw_rx_csv(csv, r[i].config);
-        sw_rx_printf(csv, ",");
-        sw_rx_csv(csv, r[i].kind);
+        sw_rx_table_append(csv);   /* the row's raw numbers; empty where the page says n/a */
+        sw_rx_table_next(csv, "%s", path);
+        sw_rx_table_next(csv, "%s", ds);
+        sw_rx_table_next(csv, "%d", i + 1);
+        sw_rx_table_next(csv, "%s", r[i].config);
+        sw_rx_table_next(csv, "%s", r[i].kind);
         const double raw[5] = { r[i].ms, r[i].rmse, r[i].psnr, r[i].max_abs, r[i].frac };
         for (int q = 0; q < 5; q++)
             if (isfinite(raw[q]))
-                sw_rx_printf(csv, ",%.8g", raw[q]);
+                sw_rx_table_next(csv, "%.8g", raw[q]);
             else
-                sw_rx_printf(csv, ",");
-        if (r[i].threads > 0)
-            sw_rx_printf(csv, ",%d,%g,%.4f,%.4f", r[i].threads, r[i].every, r[i].imbalance, r[i].profile_ms);
-        else
-            sw_rx_printf(csv, ",,,,");
-        sw_rx_printf(csv, ",%s\n", front[i] ? "yes" : "no");
+                sw_rx_table_next(csv, "%s", "");
+        if (r[i].threads > 0) {
+            sw_rx_table_next(csv, "%d", r[i].threads);
+            sw_rx_table_next(csv, "%g", r[i].every);
+            sw_rx_table_next(csv, "%.4f", r[i].imbalance);
+            sw_rx_table_next(csv, "%.4f", r[i].profile_ms);
+        } else {
+            for (int q = 0; q < 4; q++)
+                sw_rx_table_next(csv, "%s", "");
+        }
+        sw_rx_table_next(csv, "%s", front[i] ? "yes" : "no");
     }
     /* zero error (the reference itself) has no place on a log axis: it is
      * drawn a factor 4 below the smallest non-zero error, and said so */
@@ -303,7 +307,7 @@ out:
 int sw_report_accuracy_section(sw_rx_ctx *cx, const char *const *inputs, int n, int *files, sw_error *err)
 {
     *files = 0;
-    sw_rx_buf csv = { 0 };
+    sw_rx_table csv = { 0 };
     int rc = 0;
     for (int i = 0; i < n && rc == 0; i++) {
         if (!sw_report_accuracy_detect(inputs[i]))
@@ -312,17 +316,20 @@ int sw_report_accuracy_section(sw_rx_ctx *cx, const char *const *inputs, int n, 
             sw_rx_printf(&cx->md, "## Accuracy against time\n\n");
             sw_rx_printf(&cx->html, "<h2>Accuracy against time</h2>\n");
             sw_rx_printf(&cx->term, "\nAccuracy against time\n");
-            sw_rx_printf(&csv, "file,dataset,row,config,kind,ms_per_frame,rmse,psnr_db,max_abs,frac_over_visible,"
-                               "threads,profile_every_deg,load_imbalance,profile_ms_per_frame,pareto\n");
+            if (sw_rx_table_init_head(&csv, "file,dataset,row,config,kind,ms_per_frame,rmse,psnr_db,max_abs,"
+                                      "frac_over_visible,threads,profile_every_deg,load_imbalance,"
+                                      "profile_ms_per_frame,pareto", 0) != 0)
+                rc = sw_error_set(err, "out of memory");
         }
-        rc = one_file(cx, inputs[i], *files, &csv, err);
+        if (rc == 0)
+            rc = one_file(cx, inputs[i], *files, &csv, err);
         (*files)++;
     }
     if (rc == 0 && *files) {
         char path[1400];
         snprintf(path, sizeof path, "%s/accuracy.csv", cx->xo->out_dir);
-        rc = sw_rx_write(path, &csv, err);
+        rc = sw_rx_write_csv(path, &csv, err);
     }
-    free(csv.s);
+    sw_rx_table_free(&csv);
     return rc;
 }

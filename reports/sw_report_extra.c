@@ -52,23 +52,29 @@ void sw_rx_put(sw_rx_buf *b, const char *s, size_t len)
     b->s[b->n] = '\0';
 }
 
+char *sw_rx_vfmt(const char *fmt, va_list ap)
+{
+    va_list aq;
+    va_copy(aq, ap);
+    int len = vsnprintf(NULL, 0, fmt, aq);
+    va_end(aq);
+    char *s = len < 0 ? NULL : malloc((size_t)len + 1);
+    if (s)
+        vsnprintf(s, (size_t)len + 1, fmt, ap);
+    return s;
+}
+
 void sw_rx_printf(sw_rx_buf *b, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
-    int len = vsnprintf(NULL, 0, fmt, ap);
+    char *tmp = sw_rx_vfmt(fmt, ap);
     va_end(ap);
-    if (len < 0)
-        return;
-    char *tmp = malloc((size_t)len + 1);
     if (!tmp) {
         b->oom = 1;
         return;
     }
-    va_start(ap, fmt);
-    vsnprintf(tmp, (size_t)len + 1, fmt, ap);
-    va_end(ap);
-    sw_rx_put(b, tmp, (size_t)len);
+    sw_rx_put(b, tmp, strlen(tmp));
     free(tmp);
 }
 
@@ -145,142 +151,6 @@ int sw_rx_write(const char *path, const sw_rx_buf *b, sw_error *err)
     if (b->oom)
         return sw_error_set(err, "out of memory building '%s'", path);
     return sw_write_file_atomic(path, b->s ? b->s : "", b->n, err);
-}
-
-/* ---- tables ------------------------------------------------------------------------ */
-
-int sw_rx_table_init(sw_rx_table *t, int rows, int cols, unsigned text_cols)
-{
-    t->rows = rows;
-    t->cols = cols;
-    t->text_cols = text_cols;
-    t->cell = calloc((size_t)rows * (size_t)cols, sizeof *t->cell);
-    return t->cell ? 0 : -1;
-}
-
-void sw_rx_table_set(sw_rx_table *t, int r, int c, const char *fmt, ...)
-{
-    char tmp[1024];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(tmp, sizeof tmp, fmt, ap);
-    va_end(ap);
-    free(t->cell[r * t->cols + c]);
-    t->cell[r * t->cols + c] = strdup(tmp);
-}
-
-static const char *cell(const sw_rx_table *t, int r, int c)
-{
-    const char *s = t->cell[r * t->cols + c];
-    return s ? s : "";
-}
-
-void sw_rx_table_free(sw_rx_table *t)
-{
-    for (int i = 0; t->cell && i < t->rows * t->cols; i++)
-        free(t->cell[i]);
-    free(t->cell);
-    t->cell = NULL;
-}
-
-static int is_text(const sw_rx_table *t, int c)
-{
-    return c == 0 || (c < 32 && (t->text_cols >> c & 1u));
-}
-
-/* display width of UTF-8 text: the non-continuation bytes */
-static int uwidth(const char *s)
-{
-    int w = 0;
-    for (; *s; s++)
-        w += ((unsigned char)*s & 0xC0) != 0x80;
-    return w;
-}
-
-void sw_rx_emit_to(sw_rx_buf *term, sw_rx_buf *md, sw_rx_buf *html, const char *title, const sw_rx_table *t,
-                   const char *note, unsigned flags)
-{
-    enum { MAXC = 64 };
-    const int plain = (flags & SW_RX_PLAIN) != 0;
-    int w[MAXC] = { 0 };
-    int cols = t->cols < MAXC ? t->cols : MAXC;
-    for (int c = 0; c < cols; c++)
-        for (int r = 0; r < t->rows; r++) {
-            int x = uwidth(cell(t, r, c));
-            w[c] = x > w[c] ? x : w[c];
-        }
-    sw_rx_printf(term, "\n%s\n", title);
-    for (int r = 0; r < t->rows; r++) {
-        sw_rx_printf(term, " ");
-        for (int c = 0; c < cols; c++) {
-            const char *s = cell(t, r, c);
-            int pad = w[c] - uwidth(s);
-            if (plain ? c == 0 : is_text(t, c))
-                sw_rx_printf(term, "%s%s%*s", c ? "  " : " ", s, plain || c + 1 < cols ? pad : 0, "");
-            else
-                sw_rx_printf(term, "%s%*s%s", c ? "  " : " ", pad, "", s);
-        }
-        sw_rx_printf(term, "\n");
-        if (r == 0) {
-            sw_rx_printf(term, " ");
-            for (int c = 0; c < cols; c++) {
-                sw_rx_printf(term, c ? "  " : " ");
-                for (int k = 0; k < w[c]; k++)
-                    sw_rx_put(term, "-", 1);
-            }
-            sw_rx_printf(term, "\n");
-        }
-    }
-    sw_rx_printf(md, "### ");
-    sw_rx_md(md, title);
-    sw_rx_printf(md, "\n\n");
-    for (int r = 0; r < t->rows; r++) {
-        sw_rx_printf(md, "|");
-        for (int c = 0; c < t->cols; c++) {
-            sw_rx_printf(md, " ");
-            sw_rx_md(md, cell(t, r, c));
-            sw_rx_printf(md, " |");
-        }
-        sw_rx_printf(md, "\n");
-        if (r == 0) {
-            sw_rx_printf(md, "|");
-            for (int c = 0; c < t->cols; c++)
-                sw_rx_printf(md, (plain ? c == 0 : is_text(t, c)) ? ":---|" : "---:|");
-            sw_rx_printf(md, "\n");
-        }
-    }
-    sw_rx_printf(md, "\n");
-    sw_rx_printf(html, "<h3>");
-    sw_rx_html(html, title);
-    sw_rx_printf(html, "</h3>\n<table>\n");
-    for (int r = 0; r < t->rows; r++) {
-        sw_rx_printf(html, "<tr>");
-        for (int c = 0; c < t->cols; c++) {
-            const char *tag = r == 0 ? "th" : "td";
-            sw_rx_printf(html, "<%s%s>", tag, !plain && is_text(t, c) ? " class=\"t\"" : "");
-            sw_rx_html(html, cell(t, r, c));
-            sw_rx_printf(html, "</%s>", tag);
-        }
-        sw_rx_printf(html, "</tr>\n");
-    }
-    sw_rx_printf(html, "</table>\n");
-    if (note && *note) {
-        sw_rx_printf(term, "  %s\n", note);
-        if (plain)
-            sw_rx_printf(md, "%s\n\n", note);
-        else {
-            sw_rx_md(md, note);
-            sw_rx_printf(md, "\n\n");
-        }
-        sw_rx_printf(html, "<p class=\"note\">");
-        sw_rx_html(html, note);
-        sw_rx_printf(html, "</p>\n");
-    }
-}
-
-void sw_rx_emit(sw_rx_ctx *cx, const char *title, const sw_rx_table *t, const char *note)
-{
-    sw_rx_emit_to(&cx->term, &cx->md, &cx->html, title, t, note, 0);
 }
 
 /* ---- plots ------------------------------------------------------------------------- */

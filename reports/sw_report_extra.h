@@ -26,6 +26,7 @@
 #ifndef SW_REPORT_EXTRA_H
 #define SW_REPORT_EXTRA_H
 
+#include <stdarg.h>
 #include <stddef.h>
 
 #include "sw_util.h"
@@ -76,6 +77,8 @@ void sw_rx_put(sw_rx_buf *b, const char *s, size_t len);
  * -1 when it cannot be read. */
 int  sw_rx_read(sw_rx_buf *b, const char *path);
 void sw_rx_printf(sw_rx_buf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* fmt with ap as a new string (the caller frees it); NULL out of memory */
+char *sw_rx_vfmt(const char *fmt, va_list ap) __attribute__((format(printf, 1, 0)));
 void sw_rx_html(sw_rx_buf *b, const char *s);   /* & < > " ' escaped */
 void sw_rx_md(sw_rx_buf *b, const char *s);     /* | escaped, newlines folded */
 /* Text as markdown paragraphs: a blank line in s starts a new one, other
@@ -91,17 +94,34 @@ int sw_rx_gnuplot(const char *gnuplot, const char *script, const char *term, con
 /* gnuplot string-literal content: quotes, backslashes, newlines -> '_' */
 void sw_rx_gp_clean(char *out, size_t n, const char *s);
 
-/* A table rendered to terminal, Markdown and HTML; text columns are
- * left-aligned (class "t" in the page), the others right. */
+/* The table model (reports/sw_report_table.c): a table of strings, row 0
+ * the header, rendered to terminal, Markdown and HTML (sw_rx_emit_to) and
+ * to CSV (sw_rx_emit_csv); text columns are left-aligned (class "t" in the
+ * page), the others right. A table for the page is made at its size
+ * (sw_rx_table_init); a CSV file's table grows a row at a time as the
+ * report's loops find its rows, beside the page's tables
+ * (sw_rx_table_init_head, sw_rx_table_append, sw_rx_table_next), and keeps
+ * the raw numbers where the page shows them rounded. */
 typedef struct sw_rx_table {
     int rows, cols;
     char **cell;             /* rows x cols, row 0 the header */
     unsigned text_cols;      /* bit c set: column c holds text */
+    int cap_rows;            /* rows cell has room for */
+    int next_col;            /* sw_rx_table_next's column in the last row */
+    int oom;                 /* a cell or row could not be stored */
 } sw_rx_table;
 
 int  sw_rx_table_init(sw_rx_table *t, int rows, int cols, unsigned text_cols);
 void sw_rx_table_set(sw_rx_table *t, int r, int c, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
 void sw_rx_table_free(sw_rx_table *t);
+/* A table of one row, the header: the comma-separated names (as many
+ * columns as names). -1 out of memory. */
+int  sw_rx_table_init_head(sw_rx_table *t, const char *names, unsigned text_cols);
+/* Adds an empty row at the end and returns its index (-1 out of memory,
+ * then t->oom is set and later cells are dropped). */
+int  sw_rx_table_append(sw_rx_table *t);
+/* Sets the next cell (left to right) of the row sw_rx_table_append added. */
+void sw_rx_table_next(sw_rx_table *t, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
 typedef struct sw_rx_ctx {
     const sw_report_extra_opts *xo;
@@ -127,6 +147,12 @@ void sw_rx_emit(sw_rx_ctx *cx, const char *title, const sw_rx_table *t, const ch
 int sw_rx_plot(sw_rx_ctx *cx, const char *tmpl, const char *vars, const char *base, const char *caption);
 /* Writes path (atomically) from b. */
 int sw_rx_write(const char *path, const sw_rx_buf *b, sw_error *err);
+/* The table as CSV: every row, the header first, each cell RFC 4180-quoted
+ * (sw_rx_csv), commas between, a newline after. */
+void sw_rx_emit_csv(sw_rx_buf *csv, const sw_rx_table *t);
+/* sw_rx_emit_csv into path (atomically); -1 with err when t lost a cell to
+ * memory or path cannot be written. */
+int  sw_rx_write_csv(const char *path, const sw_rx_table *t, sw_error *err);
 
 int sw_report_tune_section(sw_rx_ctx *cx, const char *const *inputs, int n, int *curves, sw_error *err);
 int sw_report_accuracy_section(sw_rx_ctx *cx, const char *const *inputs, int n, int *files, sw_error *err);

@@ -170,7 +170,10 @@ typedef struct ds_view {
 typedef sw_rx_table table;
 
 typedef struct outputs {
-    sw_rx_buf term, md, html, csv_speed, csv_bd, csv_sim, csv_paired;
+    sw_rx_buf term, md, html;
+    /* the CSV files' tables (speedup, breakdown, sim, paired), a row added
+     * where the page's table gets its cell */
+    table csv_speed, csv_bd, csv_sim, csv_paired;
 } outputs;
 
 /* The paired ratio of two cells: for every round both measured (ok), a's
@@ -222,8 +225,6 @@ void rp_find_templates(plotter *pl, const char *given);
 void rp_gp_plot(plotter *pl, const char *tmpl, const char *vars, const char *base);
 /* A plot as a figure of the page (SVG inlined, else PNG as a data: URI). */
 void rp_html_embed(sw_rx_buf *h, const plotter *pl, const char *base, const char *caption);
-/* Writes path (atomically) from b. */
-int rp_write_text(const char *path, const sw_rx_buf *b, sw_error *err);
 void rp_plot_speedup(plotter *pl, const rp_set *s, const ds_view *dv, int index, sw_error *err);
 void rp_plot_breakdown(plotter *pl, const rp_set *s, const ds_view *dv, int index, sw_error *err);
 /* The --dump-profile CSV (row,cost,cumulative,thread) as a plot. */

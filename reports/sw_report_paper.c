@@ -16,7 +16,8 @@ int sw_report_paper_build(const char *const *inputs, int n, const char *out_dir,
     sw_paper_eval e;
     if (sw_paper_evaluate(inputs, n, &e, err) != 0)
         return -1;
-    sw_rx_buf md = { 0 }, html = { 0 }, term = { 0 }, csv = { 0 };
+    sw_rx_buf md = { 0 }, html = { 0 }, term = { 0 };
+    sw_rx_table csv = { 0 };
     int rc = 0;
     if (e.paper_records > 0) {
         sw_rx_printf(&md, "## Findings of the paper\n\n");
@@ -35,7 +36,8 @@ int sw_report_paper_build(const char *const *inputs, int n, const char *out_dir,
                      e.holds, e.not_holds, e.undecidable, e.n);
         sw_rx_printf(&term, "\nFindings of the paper: %d hold, %d do not hold, %d undecidable (of %d)\n", e.holds,
                      e.not_holds, e.undecidable, e.n);
-        sw_rx_printf(&csv, "id,figure,verdict,number,why,test\n");
+        if (sw_rx_table_init_head(&csv, "id,figure,verdict,number,why,test", 0) != 0)
+            rc = sw_error_set(err, "out of memory");
         for (int i = 0; i < e.n; i++) {
             const sw_paper_row *r = &e.rows[i];
             char verdict[900];
@@ -65,24 +67,22 @@ int sw_report_paper_build(const char *const *inputs, int n, const char *out_dir,
             if (r->why[0])
                 sw_rx_printf(&term, "  %-22s %-13s %s\n", "", "", r->why);
             const char *fields[6] = { r->id, r->figure, sw_paper_verdict_name(r->verdict), r->number, r->why, r->test };
-            for (int k = 0; k < 6; k++) {
-                if (k)
-                    sw_rx_printf(&csv, ",");
-                sw_rx_csv(&csv, fields[k]);
-            }
-            sw_rx_printf(&csv, "\n");
+            sw_rx_table_append(&csv);
+            for (int k = 0; k < 6; k++)
+                sw_rx_table_next(&csv, "%s", fields[k]);
         }
         sw_rx_printf(&md, "\n");
         sw_rx_printf(&html, "</table>\n");
         char path[1400];
         snprintf(path, sizeof path, "%s/findings.csv", out_dir);
-        rc = sw_rx_write(path, &csv, err);
+        if (rc == 0)
+            rc = sw_rx_write_csv(path, &csv, err);
         out->findings = e.n;
     }
     if (md.oom || html.oom || term.oom) {
         rc = sw_error_set(err, "out of memory");
     }
-    free(csv.s);
+    sw_rx_table_free(&csv);
     sw_paper_eval_free(&e);
     out->md = md.s ? md.s : strdup("");
     out->html = html.s ? html.s : strdup("");

@@ -119,13 +119,6 @@ void rp_gp_plot(plotter *pl, const char *tmpl, const char *vars, const char *bas
     gp_run(pl, tmpl, vars, base, "png");
 }
 
-int rp_write_text(const char *path, const sw_rx_buf *b, sw_error *err)
-{
-    if (b->oom)
-        return sw_error_set(err, "out of memory building '%s'", path);
-    return sw_write_file_atomic(path, b->s ? b->s : "", b->n, err);
-}
-
 void rp_plot_speedup(plotter *pl, const rp_set *s, const ds_view *dv, int index, sw_error *err)
 {
     sw_rx_buf d = { 0 };
@@ -154,7 +147,7 @@ void rp_plot_speedup(plotter *pl, const rp_set *s, const ds_view *dv, int index,
     char dat[1600], base[300], vars[2048], title[300], name[256];
     snprintf(base, sizeof base, "speedup-%d", index);
     snprintf(dat, sizeof dat, "%s/%s.dat", pl->dir, base);
-    if (rp_write_text(dat, &d, err) == 0) {
+    if (sw_rx_write(dat, &d, err) == 0) {
         sw_rx_gp_clean(name, sizeof name, dv->name);
         snprintf(title, sizeof title, "Speedup over %s, %s", isfinite(dv->best_serial) ? "the best serial" : "P=1",
                  name);
@@ -199,7 +192,7 @@ void rp_plot_breakdown(plotter *pl, const rp_set *s, const ds_view *dv, int inde
     char dat[1600], base[300], vars[2048], title[300], name[256];
     snprintf(base, sizeof base, "breakdown-%d", index);
     snprintf(dat, sizeof dat, "%s/%s.dat", pl->dir, base);
-    if (rows && rp_write_text(dat, &d, err) == 0) {
+    if (rows && sw_rx_write(dat, &d, err) == 0) {
         sw_rx_gp_clean(name, sizeof name, dv->name);
         snprintf(title, sizeof title, "Cumulative time over threads, %s", name);
         snprintf(vars, sizeof vars, "datafile='%s'; ncols=%d; plottitle='%s'", dat, split ? 7 : 6, title);
@@ -246,7 +239,7 @@ int rp_plot_profile(plotter *pl, const char *csv, sw_error *err)
     if (rc == 0) {
         char dat[1400], vars[4096];
         snprintf(dat, sizeof dat, "%s/profile.dat", pl->dir);
-        if (rp_write_text(dat, &d, err) == 0) {
+        if (sw_rx_write(dat, &d, err) == 0) {
             snprintf(vars, sizeof vars, "datafile='%s'; bounds='%s'; plottitle='Per-row profile and cumulative profile'",
                      dat, bounds);
             rp_gp_plot(pl, "profile.gp", vars, "profile");

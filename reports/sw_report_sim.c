@@ -83,7 +83,7 @@ static void plot_misses(plotter *pl, const rp_rec *const *rows, int n, int by, c
     char dat[1600], base[64], vars[4096], t[400];
     snprintf(base, sizeof base, "sim-misses-%d", index);
     snprintf(dat, sizeof dat, "%s/%s.dat", pl->dir, base);
-    if (rp_write_text(dat, &d, err) == 0) {
+    if (sw_rx_write(dat, &d, err) == 0) {
         sw_rx_gp_clean(t, sizeof t, title);
         snprintf(vars, sizeof vars, "datafile='%s'; ncols=%d; plottitle='%s'; ylab='misses per 1000 references'",
                  dat, SW_RSIM_KINDS + 2, t);
@@ -323,7 +323,7 @@ static int sim_workingset_tables(outputs *o, plotter *pl, const rp_set *s, int *
         char dat[1600], base[64], vars[2048], tt[400];
         snprintf(base, sizeof base, "sim-workingset-%d", *index);
         snprintf(dat, sizeof dat, "%s/%s.dat", pl->dir, base);
-        if (!pl->reason[0] && rp_write_text(dat, &d, err) == 0) {
+        if (!pl->reason[0] && sw_rx_write(dat, &d, err) == 0) {
             sw_rx_gp_clean(tt, sizeof tt, title);
             snprintf(vars, sizeof vars, "datafile='%s'; nseries=%d; plottitle='%s'", dat, nc, tt);
             rp_gp_plot(pl, "workingset.gp", vars, base);
@@ -501,18 +501,25 @@ int rp_sim_sections(outputs *o, plotter *pl, const rp_set *s, sw_error *err)
         const rp_rec *r = &s->r[i];
         if (!r->sim || !r->ok)
             continue;
-        sw_rx_csv(&o->csv_sim, r->base_dataset);
-        sw_rx_printf(&o->csv_sim, ",");
-        sw_rx_csv(&o->csv_sim, r->machine);
-        sw_rx_printf(&o->csv_sim, ",%s,%d,%llu,%u,%u,%d,%.0f,%.0f", r->variant, r->threads, (unsigned long long)r->cache,
-                  r->line, r->assoc, r->sim_frames, r->refs, r->misses);
+        table *v = &o->csv_sim;
+        sw_rx_table_append(v);   /* out of memory: oom set, cells dropped */
+        sw_rx_table_next(v, "%s", r->base_dataset);
+        sw_rx_table_next(v, "%s", r->machine);
+        sw_rx_table_next(v, "%s", r->variant);
+        sw_rx_table_next(v, "%d", r->threads);
+        sw_rx_table_next(v, "%llu", (unsigned long long)r->cache);
+        sw_rx_table_next(v, "%u", r->line);
+        sw_rx_table_next(v, "%u", r->assoc);
+        sw_rx_table_next(v, "%d", r->sim_frames);
+        sw_rx_table_next(v, "%.0f", r->refs);
+        sw_rx_table_next(v, "%.0f", r->misses);
         for (int k = 0; k < SW_RSIM_KINDS; k++)
-            sw_rx_printf(&o->csv_sim, ",%.0f", r->kind[k]);
-        sw_rx_printf(&o->csv_sim, ",%.0f,%.6f,", r->upgrades, r->med);
+            sw_rx_table_next(v, "%.0f", r->kind[k]);
+        sw_rx_table_next(v, "%.0f", r->upgrades);
+        sw_rx_table_next(v, "%.6f", r->med);
         char ws[32];
         fmt_size(ws, sizeof ws, working_set(r));
-        sw_rx_csv(&o->csv_sim, ws);
-        sw_rx_printf(&o->csv_sim, "\n");
+        sw_rx_table_next(v, "%s", ws);
     }
     return 0;
 }

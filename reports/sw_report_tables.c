@@ -227,11 +227,18 @@ static void fmt_paired(char *out, size_t n, const rp_paired *p)
 
 static void paired_csv(outputs *o, const char *ds, const char *row, int P, double pooled, const rp_paired *p)
 {
-    sw_rx_csv(&o->csv_paired, ds);
-    sw_rx_printf(&o->csv_paired, ",");
-    sw_rx_csv(&o->csv_paired, row);
-    sw_rx_printf(&o->csv_paired, ",%d,%d,%.6f,%.6f,%.6f,%.6f,%d,%s\n", P, p->n, pooled, p->m, p->lo, p->hi,
-                 p->left_out, p->unclean_only ? "yes" : "no");
+    table *t = &o->csv_paired;
+    sw_rx_table_append(t);   /* out of memory: oom set, cells dropped */
+    sw_rx_table_next(t, "%s", ds);
+    sw_rx_table_next(t, "%s", row);
+    sw_rx_table_next(t, "%d", P);
+    sw_rx_table_next(t, "%d", p->n);
+    sw_rx_table_next(t, "%.6f", pooled);
+    sw_rx_table_next(t, "%.6f", p->m);
+    sw_rx_table_next(t, "%.6f", p->lo);
+    sw_rx_table_next(t, "%.6f", p->hi);
+    sw_rx_table_next(t, "%d", p->left_out);
+    sw_rx_table_next(t, "%s", p->unclean_only ? "yes" : "no");
 }
 
 /* "†" after a cell some of whose runs the busy-host guard found contended. */
@@ -406,15 +413,21 @@ int rp_speedup_tables(outputs *o, const rp_set *s, const ds_view *dv)
                             r->ncontended || (one && one->ncontended) || (dv->best_serial_rec &&
                                                                           dv->best_serial_rec->ncontended)
                                 ? " †" : "");
-            sw_rx_csv(&o->csv_speed, dv->name);
-            sw_rx_printf(&o->csv_speed, ",");
-            sw_rx_csv(&o->csv_speed, lab);
-            sw_rx_printf(&o->csv_speed, ",%s,%d,%d,%d,%s,%.6f,%.6f,%.6f,%s,%s,", r->variant, P, r->chunk, r->steal,
-                      r->oversub ? "yes" : "no", r->med, r->p25, r->p75,
-                      one ? a : "unavailable:no-P1-record",
-                      isfinite(dv->best_serial) ? b2 : "unavailable:no-serial-record");
-            sw_rx_csv(&o->csv_speed, r->cell);
-            sw_rx_printf(&o->csv_speed, "\n");
+            table *v = &o->csv_speed;   /* the raw numbers behind both cells */
+            sw_rx_table_append(v);   /* out of memory: oom set, cells dropped */
+            sw_rx_table_next(v, "%s", dv->name);
+            sw_rx_table_next(v, "%s", lab);
+            sw_rx_table_next(v, "%s", r->variant);
+            sw_rx_table_next(v, "%d", P);
+            sw_rx_table_next(v, "%d", r->chunk);
+            sw_rx_table_next(v, "%d", r->steal);
+            sw_rx_table_next(v, "%s", r->oversub ? "yes" : "no");
+            sw_rx_table_next(v, "%.6f", r->med);
+            sw_rx_table_next(v, "%.6f", r->p25);
+            sw_rx_table_next(v, "%.6f", r->p75);
+            sw_rx_table_next(v, "%s", one ? a : "unavailable:no-P1-record");
+            sw_rx_table_next(v, "%s", isfinite(dv->best_serial) ? b2 : "unavailable:no-serial-record");
+            sw_rx_table_next(v, "%s", r->cell);
         }
     }
     if (ratio_row > 0) {
@@ -527,25 +540,32 @@ int rp_breakdown_table(outputs *o, const rp_set *s, const ds_view *dv)
             rp_fmt_num(im, sizeof im, r->imbalance, 2, "n/a");
             sw_rx_table_set(&t, row, 9, "%s", im);
             row++;
-            sw_rx_csv(&o->csv_bd, dv->name);
-            sw_rx_printf(&o->csv_bd, ",");
-            sw_rx_csv(&o->csv_bd, r->label);
-            sw_rx_printf(&o->csv_bd, ",%d,%.6f,", r->threads, r->total_s);
+            table *v = &o->csv_bd;   /* the row's raw seconds and shares */
+            sw_rx_table_append(v);   /* out of memory: oom set, cells dropped */
+            sw_rx_table_next(v, "%s", dv->name);
+            sw_rx_table_next(v, "%s", r->label);
+            sw_rx_table_next(v, "%d", r->threads);
+            sw_rx_table_next(v, "%.6f", r->total_s);
             const rp_val *vals[2] = { &r->busy, &r->memory };
             for (int q = 0; q < 2; q++) {
-                if (vals[q]->have)
-                    sw_rx_printf(&o->csv_bd, "%.6f,%.2f,", vals[q]->v, 100 * vals[q]->v / r->total_s);
-                else
-                    sw_rx_printf(&o->csv_bd, "%s,%s,", vals[q]->prov, vals[q]->prov);
-                sw_rx_csv(&o->csv_bd, vals[q]->prov);
-                sw_rx_printf(&o->csv_bd, ",");
+                if (vals[q]->have) {
+                    sw_rx_table_next(v, "%.6f", vals[q]->v);
+                    sw_rx_table_next(v, "%.2f", 100 * vals[q]->v / r->total_s);
+                } else {
+                    sw_rx_table_next(v, "%s", vals[q]->prov);
+                    sw_rx_table_next(v, "%s", vals[q]->prov);
+                }
+                sw_rx_table_next(v, "%s", vals[q]->prov);
             }
             double sync = 0;
             for (int k = 0; k < K_COUNT; k++) {
                 sync += r->sync_s[k];
-                sw_rx_printf(&o->csv_bd, "%.6f,%.2f,", r->sync_s[k], r->total_s > 0 ? 100 * r->sync_s[k] / r->total_s : 0.0);
+                sw_rx_table_next(v, "%.6f", r->sync_s[k]);
+                sw_rx_table_next(v, "%.2f", r->total_s > 0 ? 100 * r->sync_s[k] / r->total_s : 0.0);
             }
-            sw_rx_printf(&o->csv_bd, "%.6f,%s,%s\n", sync, r->sim ? "simulated" : "measured", im);
+            sw_rx_table_next(v, "%.6f", sync);
+            sw_rx_table_next(v, "%s", r->sim ? "simulated" : "measured");
+            sw_rx_table_next(v, "%s", im);
         }
     char title[512];
     snprintf(title, sizeof title, "Time breakdown, %s: seconds summed over threads and timed frames", dv->name);

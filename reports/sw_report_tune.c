@@ -184,7 +184,7 @@ static void marks(char *out, size_t n, const tc_curve *cv, const tc_point *p, in
             l += (size_t)snprintf(out + l, n - l, "%s%s", l ? ", " : "", m[i]);
 }
 
-static int emit_curve(sw_rx_ctx *cx, tc_curve *cv, int index, int same, sw_rx_buf *csv)
+static int emit_curve(sw_rx_ctx *cx, tc_curve *cv, int index, int same, sw_rx_table *csv)
 {
     qsort(cv->pt, (size_t)cv->n, sizeof cv->pt[0], cmp_point);
     int best = 0, nchosen = 0, nmodel = 0;
@@ -223,11 +223,20 @@ static int emit_curve(sw_rx_ctx *cx, tc_curve *cv, int index, int same, sw_rx_bu
         /* a missing quartile draws no bar rather than a wrong one */
         sw_rx_printf(&dat, "%d %.6f %.6f %.6f %d %d %d\n", p->chunk, p->med, isfinite(p->p25) ? p->p25 : p->med,
                      isfinite(p->p75) ? p->p75 : p->med, is_chosen, is_model, k == best);
-        sw_rx_csv(csv, cv->dataset);
-        sw_rx_printf(csv, ",%s,%d,%s,%d,%.6f,%.6f,%.6f,%d,%.4f,", cv->variant, cv->threads,
-                     cv->steal ? "steal_chunk" : "chunk", p->chunk, p->med, p->p25, p->p75, p->frames, ratio);
-        sw_rx_csv(csv, mk);
-        sw_rx_printf(csv, ",%s,%d\n", cv->mode[0] ? cv->mode : "records", index);
+        sw_rx_table_append(csv);   /* the point's raw numbers */
+        sw_rx_table_next(csv, "%s", cv->dataset);
+        sw_rx_table_next(csv, "%s", cv->variant);
+        sw_rx_table_next(csv, "%d", cv->threads);
+        sw_rx_table_next(csv, "%s", cv->steal ? "steal_chunk" : "chunk");
+        sw_rx_table_next(csv, "%d", p->chunk);
+        sw_rx_table_next(csv, "%.6f", p->med);
+        sw_rx_table_next(csv, "%.6f", p->p25);
+        sw_rx_table_next(csv, "%.6f", p->p75);
+        sw_rx_table_next(csv, "%d", p->frames);
+        sw_rx_table_next(csv, "%.4f", ratio);
+        sw_rx_table_next(csv, "%s", mk);
+        sw_rx_table_next(csv, "%s", cv->mode[0] ? cv->mode : "records");
+        sw_rx_table_next(csv, "%d", index);
     }
     char title[600], note[800];
     snprintf(title, sizeof title, "Chunk tuning, %s, %s, P=%d%s: %s → median ms/frame", cv->dataset, cv->variant,
@@ -288,9 +297,10 @@ int sw_report_tune_section(sw_rx_ctx *cx, const char *const *inputs, int n, int 
     sw_rx_printf(&cx->md, "## Chunk tuning curves\n\n");
     sw_rx_printf(&cx->html, "<h2>Chunk tuning curves</h2>\n");
     sw_rx_printf(&cx->term, "\nChunk tuning curves\n");
-    sw_rx_buf csv = { 0 };
-    sw_rx_printf(&csv, "dataset,variant,threads,axis,chunk,median_ms,p25_ms,p75_ms,frames,ratio_to_fastest,marks,"
-                       "source,curve\n");
+    sw_rx_table csv = { 0 };
+    if (sw_rx_table_init_head(&csv, "dataset,variant,threads,axis,chunk,median_ms,p25_ms,p75_ms,frames,"
+                              "ratio_to_fastest,marks,source,curve", 0) != 0)
+        rc = sw_error_set(err, "out of memory");
     for (int c = 0; c < s.n && rc == 0; c++) {
         if (s.c[c].n < 2)
             continue;
@@ -305,9 +315,9 @@ int sw_report_tune_section(sw_rx_ctx *cx, const char *const *inputs, int n, int 
     if (rc == 0) {
         char path[1400];
         snprintf(path, sizeof path, "%s/chunks.csv", cx->xo->out_dir);
-        rc = sw_rx_write(path, &csv, err);
+        rc = sw_rx_write_csv(path, &csv, err);
     }
-    free(csv.s);
+    sw_rx_table_free(&csv);
 out:
     for (int c = 0; c < s.n; c++)
         free(s.c[c].key);

@@ -32,6 +32,45 @@ static void put_point(FILE *f, const char *variant, int chunk, int steal, int re
             tune ? tune : "", tune ? "}" : "");
 }
 
+/* The CSV format of the table model: the header from the name list, rows
+ * appended one at a time past the first growth, cells quoted only where
+ * RFC 4180 needs it, a skipped cell empty; the same model renders the
+ * page's table. */
+static void test_table_csv(void **state)
+{
+    (void)state;
+    sw_rx_table t = { 0 };
+    assert_int_equal(sw_rx_table_init_head(&t, "name,value,note", 0), 0);
+    assert_int_equal(t.cols, 3);
+    for (int i = 0; i < 40; i++) {
+        assert_int_equal(sw_rx_table_append(&t), i + 1);
+        sw_rx_table_next(&t, "row %d", i);
+        sw_rx_table_next(&t, "%.6f", i / 4.0);
+        if (i == 1)
+            sw_rx_table_next(&t, "%s", "a, \"b\"\nc");
+    }
+    sw_rx_table_next(&t, "%s", "x");
+    sw_rx_table_next(&t, "%s", "one too many");   /* past the last column: dropped */
+    assert_int_equal(t.rows, 41);
+    assert_int_equal(t.oom, 0);
+    sw_rx_buf b = { 0 };
+    sw_rx_emit_csv(&b, &t);
+    assert_non_null(b.s);
+    const char *head = "name,value,note\nrow 0,0.000000,\nrow 1,0.250000,\"a, \"\"b\"\"\nc\"\nrow 2,0.500000,\n";
+    assert_memory_equal(b.s, head, strlen(head));
+    assert_non_null(strstr(b.s, "\nrow 39,9.750000,x\n"));
+    assert_int_equal(b.s[b.n - 1], '\n');
+    sw_rx_buf term = { 0 }, md = { 0 }, html = { 0 };
+    sw_rx_emit_to(&term, &md, &html, "T", &t, NULL, SW_RX_PLAIN);
+    assert_non_null(strstr(md.s, "| row 39 | 9.750000 | x |"));
+    assert_non_null(strstr(html.s, "<td>a, &quot;b&quot;\nc</td>"));
+    free(b.s);
+    free(term.s);
+    free(md.s);
+    free(html.s);
+    sw_rx_table_free(&t);
+}
+
 static void test_tune_curves(void **state)
 {
     (void)state;
@@ -251,6 +290,7 @@ static void test_accuracy_bad(void **state)
 }
 
 static const struct CMUnitTest tests[] = {
+    cmocka_unit_test(test_table_csv),
     cmocka_unit_test(test_tune_curves),
     cmocka_unit_test(test_pareto_known_set),
     cmocka_unit_test(test_accuracy_pareto),
