@@ -17,46 +17,40 @@
 
 /* ---- text header helpers ---- */
 
-/* Parses up to `max` integers; returns how many, -1 on a bad token. */
-static int parse_ints(const char *s, long long *v, int max)
+/* Parses up to `max` numbers separated by white space: base-10 integers
+ * into iv (out of range: a bad token), or, iv NULL, doubles into dv.
+ * Returns how many there are (also past max), -1 on a bad token. */
+static int parse_nums(const char *s, long long *iv, double *dv, int max)
 {
     int k = 0;
-    while (*s) {
+    for (;;) {
         while (isspace((unsigned char)*s))
             s++;
         if (!*s)
-            break;
+            return k;
         char *end;
         errno = 0;
-        long long x = strtoll(s, &end, 10);
-        if (end == s || errno)
+        long long x = iv ? strtoll(s, &end, 10) : 0;
+        double y = iv ? 0 : strtod(s, &end);
+        if (end == s || (iv && errno))
             return -1;
-        if (k < max)
-            v[k] = x;
+        if (k < max && iv)
+            iv[k] = x;
+        else if (k < max)
+            dv[k] = y;
         k++;
         s = end;
     }
-    return k;
+}
+
+static int parse_ints(const char *s, long long *v, int max)
+{
+    return parse_nums(s, v, NULL, max);
 }
 
 static int parse_doubles(const char *s, double *v, int max)
 {
-    int k = 0;
-    while (*s) {
-        while (isspace((unsigned char)*s))
-            s++;
-        if (!*s)
-            break;
-        char *end;
-        double x = strtod(s, &end);
-        if (end == s)
-            return -1;
-        if (k < max)
-            v[k] = x;
-        k++;
-        s = end;
-    }
-    return k;
+    return parse_nums(s, NULL, v, max);
 }
 
 /* Dims from a text header: each 1..INT_MAX; their product times the
@@ -151,22 +145,161 @@ static int header_line(const char *path, const unsigned char *buf, size_t len, i
     return 1;
 }
 
-/* ------------------------------------------------------------ MetaImage */
+/* What both text headers say; each parser fills it from its own field
+ * names, and the two finish alike. */
+typedef struct text_hdr {
+    const char *path;
+    unsigned char *buf;     /* the header as read (capped: sw_ds_read_head) */
+    size_t len, pos;        /* its length; where the next line starts */
+    int complete;           /* buf is the whole file */
+    int lineno;             /* of the last line read */
+    const char *field;      /* how errors name a field: "header field" / "NRRD field" */
+    int ndims;              /* NDims / dimension; 0: not given */
+    int nd;                 /* values in DimSize / sizes; 0: not given */
+    long long dims[3];
+    int have_type;
+    sw_raw_type t;
+    int big;                /* big-endian elements */
+    long long skip;         /* HeaderSize / byte skip */
+    long long lines;        /* line skip (NRRD) */
+    double spacing[3];
+    int nsp;                /* values of a spacing field that must match nd (MetaImage); 0: none */
+    char spkey[16];         /* its name */
+    char datafile[2048];    /* the data file field; "" none */
+} text_hdr;
 
-static int met_type(const char *s, sw_raw_type *t)
+/* Reads path's header into h (out zeroed first); -1 with err when it
+ * cannot be read. hdr_close frees it. */
+static int hdr_open(text_hdr *h, const char *path, const char *field, sw_volume *out, sw_error *err)
 {
-    static const struct { const char *name; sw_raw_type t; } map[] = {
-        { "MET_UCHAR", SW_RAW_U8 }, { "MET_CHAR", SW_RAW_I8 }, { "MET_USHORT", SW_RAW_U16 },
-        { "MET_SHORT", SW_RAW_I16 }, { "MET_UINT", SW_RAW_U32 }, { "MET_INT", SW_RAW_I32 },
-        { "MET_FLOAT", SW_RAW_F32 }, { "MET_DOUBLE", SW_RAW_F64 },
-    };
-    for (size_t i = 0; i < SW_ARRAY_LEN(map); i++)
-        if (!strcasecmp(s, map[i].name)) {
-            *t = map[i].t;
+    memset(out, 0, sizeof *out);
+    memset(h, 0, sizeof *h);
+    h->path = path;
+    h->field = field;
+    for (int a = 0; a < 3; a++) {
+        h->dims[a] = 1;
+        h->spacing[a] = 1;
+    }
+    h->t = SW_RAW_U8;
+    return sw_ds_read_head(path, &h->buf, &h->len, &h->complete, err);
+}
+
+static void hdr_close(text_hdr *h)
+{
+    free(h->buf);
+    h->buf = NULL;
+}
+
+/* The header's next line (header_line). */
+static int hdr_line(text_hdr *h, char *line, size_t n, sw_error *err)
+{
+    return header_line(h->path, h->buf, h->len, h->complete, &h->pos, ++h->lineno, line, n, err);
+}
+
+/* The error of a field whose value is refused: '<path>': <field> <name> =
+ * '<val>': <why>. */
+static int hdr_bad(const text_hdr *h, const char *name, const char *val, const char *why, sw_error *err)
+{
+    return sw_error_set(err, "'%s': %s %s = '%s': %s", h->path, h->field, name, val, why);
+}
+
+/* One integer in lo..hi, else hdr_bad with why. */
+static int hdr_int(const text_hdr *h, const char *name, const char *val, long long lo, long long hi,
+                   const char *why, long long *v, sw_error *err)
+{
+    if (parse_ints(val, v, 1) != 1 || *v < lo || *v > hi)
+        return hdr_bad(h, name, val, why, err);
+    return 0;
+}
+
+/* The dimension count field (NDims / dimension): 2 or 3. */
+static int hdr_ndims(text_hdr *h, const char *name, const char *val, sw_error *err)
+{
+    long long v;
+    if (hdr_int(h, name, val, 2, 3, "must be 2 or 3", &v, err) != 0)
+        return -1;
+    h->ndims = (int)v;
+    return 0;
+}
+
+/* The sizes field (DimSize / sizes): 2 or 3 integers. */
+static int hdr_dims(text_hdr *h, const char *name, const char *val, sw_error *err)
+{
+    h->nd = parse_ints(val, h->dims, 3);
+    if (h->nd < 2 || h->nd > 3)
+        return hdr_bad(h, name, val, "need 2 or 3 integers", err);
+    return 0;
+}
+
+typedef struct type_name {
+    const char *name;
+    sw_raw_type t;
+} type_name;
+
+/* The element type field: val looked up (case aside) in map; hint follows
+ * the refusal. */
+static int hdr_type(text_hdr *h, const char *name, const char *val, const type_name *map, size_t n,
+                    const char *hint, sw_error *err)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!strcasecmp(val, map[i].name)) {
+            h->t = map[i].t;
+            h->have_type = 1;
             return 0;
         }
-    return -1;
+    return sw_error_set(err, "'%s': %s %s = '%s' is not supported%s", h->path, h->field, name, val, hint);
 }
+
+/* The data file field: refused (why) when `bad`, or when longer than the
+ * name fits. */
+static int hdr_datafile(text_hdr *h, const char *name, const char *val, int bad, const char *why, sw_error *err)
+{
+    if (bad)
+        return hdr_bad(h, name, val, why, err);
+    if (strlen(val) >= sizeof h->datafile)
+        return sw_error_set(err, "'%s': %s %s: a name of %zu characters (at most %zu)", h->path, h->field, name,
+                            strlen(val), sizeof h->datafile - 1);
+    snprintf(h->datafile, sizeof h->datafile, "%s", val);
+    return 0;
+}
+
+/* After the header: the dimension count against the sizes (dims_name,
+ * ndims_name as the header calls them), a spacing's count against them,
+ * then the dims themselves. */
+static int hdr_check(const text_hdr *h, const char *dims_name, const char *ndims_name, int dim[3], sw_error *err)
+{
+    if (h->ndims && h->ndims != h->nd)
+        return sw_error_set(err, "'%s': %s %s has %d values but %s = %d", h->path, h->field, dims_name, h->nd,
+                            ndims_name, h->ndims);
+    if (h->nsp && h->nsp != h->nd)   /* a 2-value spacing of a 3D image would leave z at 1 silently */
+        return sw_error_set(err, "'%s': %s %s has %d values but %s has %d", h->path, h->field, h->spkey, h->nsp,
+                            dims_name, h->nd);
+    return check_dims(h->path, dims_name, h->dims, h->nd, h->t, dim, err);
+}
+
+/* The voxels: from the data file h->datafile names (beside the header;
+ * gz_field: it is gzip, named so in errors), or, with attached = 1, from
+ * the header's own file `at` bytes in. */
+static int hdr_data(const text_hdr *h, int attached, uint64_t at, const char *gz_field, const char *skip_field,
+                    const char *dims_field, const int dim[3], sw_volume *out, sw_error *err)
+{
+    if (attached)
+        return finish_raw(h->path, h->path, NULL, at, h->lines, h->skip, skip_field, dims_field, h->t, h->big, dim,
+                          h->spacing, out, err);
+    char dp[4096];
+    if (data_path(h->path, h->datafile, dp, sizeof dp, err) != 0)
+        return -1;
+    return finish_raw(h->path, dp, gz_field, 0, h->lines, h->skip, skip_field, dims_field, h->t, h->big, dim,
+                      h->spacing, out, err);
+}
+
+/* ------------------------------------------------------------ MetaImage */
+
+static const type_name met_types[] = {
+    { "MET_UCHAR", SW_RAW_U8 }, { "MET_CHAR", SW_RAW_I8 }, { "MET_USHORT", SW_RAW_U16 },
+    { "MET_SHORT", SW_RAW_I16 }, { "MET_UINT", SW_RAW_U32 }, { "MET_INT", SW_RAW_I32 },
+    { "MET_FLOAT", SW_RAW_F32 }, { "MET_DOUBLE", SW_RAW_F64 },
+};
 
 static int parse_bool(const char *s, int *v)
 {
@@ -175,27 +308,62 @@ static int parse_bool(const char *s, int *v)
     return -1;
 }
 
+/* One MetaImage field into h; *local_at: where attached data starts (the
+ * end of the ElementDataFile line, which ends the header). */
+static int mhd_field(text_hdr *h, const char *key, const char *val, size_t pos, size_t *local_at, sw_error *err)
+{
+    if (!strcasecmp(key, "NDims"))
+        return hdr_ndims(h, "NDims", val, err);
+    if (!strcasecmp(key, "DimSize"))
+        return hdr_dims(h, "DimSize", val, err);
+    if (!strcasecmp(key, "ElementType"))
+        return hdr_type(h, "ElementType", val, met_types, SW_ARRAY_LEN(met_types),
+                        " (MET_UCHAR, MET_CHAR, MET_USHORT, MET_SHORT, MET_UINT, MET_INT, MET_FLOAT, MET_DOUBLE)", err);
+    if (!strcasecmp(key, "ElementSpacing") || !strcasecmp(key, "ElementSize")) {
+        double s[3] = { 1, 1, 1 };
+        int k = parse_doubles(val, s, 3);
+        if (k < 2 || k > 3)
+            return hdr_bad(h, key, val, "need 2 or 3 numbers", err);
+        for (int a = 0; a < k; a++) {
+            if (!(s[a] > 0) || !isfinite(s[a]))
+                return sw_error_set(err, "'%s': header field %s: spacing %g must be > 0", h->path, key, s[a]);
+            h->spacing[a] = s[a];
+        }
+        h->nsp = k;
+        snprintf(h->spkey, sizeof h->spkey, "%s", key);
+        return 0;
+    }
+    if (!strcasecmp(key, "BinaryDataByteOrderMSB") || !strcasecmp(key, "ElementByteOrderMSB"))
+        return parse_bool(val, &h->big) != 0 ? hdr_bad(h, key, val, "must be True or False", err) : 0;
+    if (!strcasecmp(key, "HeaderSize"))
+        return hdr_int(h, "HeaderSize", val, -1, LLONG_MAX, "must be >= -1", &h->skip, err);
+    if (!strcasecmp(key, "CompressedData")) {
+        int c = 0;
+        if (parse_bool(val, &c) != 0 || c)
+            return hdr_bad(h, "CompressedData", val, "only uncompressed data is supported", err);
+        return 0;
+    }
+    if (!strcasecmp(key, "ElementNumberOfChannels")) {
+        long long c;
+        return hdr_int(h, "ElementNumberOfChannels", val, 1, 1, "only 1 channel is supported", &c, err);
+    }
+    if (!strcasecmp(key, "ElementDataFile")) {
+        *local_at = pos;
+        return hdr_datafile(h, "ElementDataFile", val, !*val || !strcasecmp(val, "LIST") || strchr(val, '%'),
+                            "need LOCAL or one file name", err);
+    }
+    return 0;
+}
+
 int sw_load_mhd(const char *path, sw_volume *out, sw_error *err)
 {
-    unsigned char *buf;
-    size_t len;
-    int complete;
-    memset(out, 0, sizeof *out);
-    if (sw_ds_read_head(path, &buf, &len, &complete, err) != 0)
+    text_hdr h;
+    if (hdr_open(&h, path, "header field", out, err) != 0)
         return -1;
-    int rc = -1, ndims = 0, have_type = 0, have_dims = 0, msb = 0, nd = 0, lineno = 0, nsp = 0;
-    long long dims[3] = { 1, 1, 1 }, header_size = 0;
-    double spacing[3] = { 1, 1, 1 };
-    sw_raw_type t = SW_RAW_U8;
-    char datafile[2048] = "", spkey[16] = "";
-    size_t pos = 0, local_at = 0;
-    while (!datafile[0]) {
-        char line[2048];
-        int hl = header_line(path, buf, len, complete, &pos, ++lineno, line, sizeof line, err);
-        if (hl < 0)
-            goto done;
-        if (hl == 0)
-            break;
+    int rc = -1, hl = 0;
+    size_t local_at = 0;
+    char line[2048];
+    while (!h.datafile[0] && (hl = hdr_line(&h, line, sizeof line, err)) > 0) {
         char *eq = strchr(line, '=');
         char *key = sw_trim(line);
         if (!*key)
@@ -206,149 +374,45 @@ int sw_load_mhd(const char *path, sw_volume *out, sw_error *err)
         }
         *eq = '\0';
         key = sw_trim(line);
-        char *val = sw_trim(eq + 1);
-        if (!strcasecmp(key, "NDims")) {
-            long long v;
-            if (parse_ints(val, &v, 1) != 1 || v < 2 || v > 3) {
-                sw_error_set(err, "'%s': header field NDims = '%s': must be 2 or 3", path, val);
-                goto done;
-            }
-            ndims = (int)v;
-        } else if (!strcasecmp(key, "DimSize")) {
-            nd = parse_ints(val, dims, 3);
-            if (nd < 2 || nd > 3) {
-                sw_error_set(err, "'%s': header field DimSize = '%s': need 2 or 3 integers", path,
-                             val);
-                goto done;
-            }
-            have_dims = 1;
-        } else if (!strcasecmp(key, "ElementType")) {
-            if (met_type(val, &t) != 0) {
-                sw_error_set(err, "'%s': header field ElementType = '%s' is not supported "
-                                  "(MET_UCHAR, MET_CHAR, MET_USHORT, MET_SHORT, MET_UINT, "
-                                  "MET_INT, MET_FLOAT, MET_DOUBLE)", path, val);
-                goto done;
-            }
-            have_type = 1;
-        } else if (!strcasecmp(key, "ElementSpacing") || !strcasecmp(key, "ElementSize")) {
-            double s[3] = { 1, 1, 1 };
-            int k = parse_doubles(val, s, 3);
-            if (k < 2 || k > 3) {
-                sw_error_set(err, "'%s': header field %s = '%s': need 2 or 3 numbers", path, key, val);
-                goto done;
-            }
-            for (int a = 0; a < k; a++) {
-                if (!(s[a] > 0) || !isfinite(s[a])) {
-                    sw_error_set(err, "'%s': header field %s: spacing %g must be > 0", path, key,
-                                 s[a]);
-                    goto done;
-                }
-                spacing[a] = s[a];
-            }
-            nsp = k;
-            snprintf(spkey, sizeof spkey, "%s", key);
-        } else if (!strcasecmp(key, "BinaryDataByteOrderMSB") ||
-                   !strcasecmp(key, "ElementByteOrderMSB")) {
-            if (parse_bool(val, &msb) != 0) {
-                sw_error_set(err, "'%s': header field %s = '%s': must be True or False", path, key,
-                             val);
-                goto done;
-            }
-        } else if (!strcasecmp(key, "HeaderSize")) {
-            if (parse_ints(val, &header_size, 1) != 1 || header_size < -1) {
-                sw_error_set(err, "'%s': header field HeaderSize = '%s': must be >= -1", path, val);
-                goto done;
-            }
-        } else if (!strcasecmp(key, "CompressedData")) {
-            int c = 0;
-            if (parse_bool(val, &c) != 0 || c) {
-                sw_error_set(err, "'%s': header field CompressedData = '%s': only uncompressed "
-                                  "data is supported", path, val);
-                goto done;
-            }
-        } else if (!strcasecmp(key, "ElementNumberOfChannels")) {
-            long long c;
-            if (parse_ints(val, &c, 1) != 1 || c != 1) {
-                sw_error_set(err, "'%s': header field ElementNumberOfChannels = '%s': only 1 "
-                                  "channel is supported", path, val);
-                goto done;
-            }
-        } else if (!strcasecmp(key, "ElementDataFile")) {
-            if (!*val || !strcasecmp(val, "LIST") || strchr(val, '%')) {
-                sw_error_set(err, "'%s': header field ElementDataFile = '%s': need LOCAL or one "
-                                  "file name", path, val);
-                goto done;
-            }
-            if (strlen(val) >= sizeof datafile) {
-                sw_error_set(err, "'%s': header field ElementDataFile: a name of %zu characters "
-                                  "(at most %zu)", path, strlen(val), sizeof datafile - 1);
-                goto done;
-            }
-            snprintf(datafile, sizeof datafile, "%s", val);
-            local_at = pos;
-        }
+        if (mhd_field(&h, key, sw_trim(eq + 1), h.pos, &local_at, err) != 0)
+            goto done;
     }
-    if (!datafile[0] && !complete) {
+    if (hl < 0)
+        goto done;
+    if (!h.datafile[0] && !h.complete) {
         sw_error_set(err, "'%s': no ElementDataFile in the first %zu bytes of the MetaImage header",
                      path, SW_DS_HEADER_CAP);
         goto done;
     }
-    if (!have_dims || !have_type || !datafile[0]) {
+    if (!h.nd || !h.have_type || !h.datafile[0]) {
         sw_error_set(err, "'%s': MetaImage header lacks %s", path,
-                     !have_dims ? "DimSize" : !have_type ? "ElementType" : "ElementDataFile");
-        goto done;
-    }
-    if (ndims && ndims != nd) {
-        sw_error_set(err, "'%s': header field DimSize has %d values but NDims = %d", path, nd, ndims);
-        goto done;
-    }
-    if (nsp && nsp != nd) {   /* a 2-value spacing of a 3D image would leave z at 1 silently */
-        sw_error_set(err, "'%s': header field %s has %d values but DimSize has %d", path, spkey, nsp, nd);
+                     !h.nd ? "DimSize" : !h.have_type ? "ElementType" : "ElementDataFile");
         goto done;
     }
     int dim[3];
-    if (check_dims(path, "DimSize", dims, nd, t, dim, err) != 0)
+    if (hdr_check(&h, "DimSize", "NDims", dim, err) != 0 ||
+        hdr_data(&h, !strcasecmp(h.datafile, "LOCAL"), local_at, NULL, "HeaderSize", "DimSize", dim, out, err) != 0)
         goto done;
-    if (!strcasecmp(datafile, "LOCAL")) {
-        if (finish_raw(path, path, NULL, local_at, 0, header_size, "HeaderSize", "DimSize", t, msb, dim,
-                       spacing, out, err) != 0)
-            goto done;
-    } else {
-        char dp[4096];
-        if (data_path(path, datafile, dp, sizeof dp, err) != 0 ||
-            finish_raw(path, dp, NULL, 0, 0, header_size, "HeaderSize", "DimSize", t, msb, dim, spacing,
-                       out, err) != 0)
-            goto done;
-    }
     rc = 0;
 done:
-    free(buf);
+    hdr_close(&h);
     return rc;
 }
 
 /* ----------------------------------------------------------------- NRRD */
 
-static int nrrd_type(const char *s, sw_raw_type *t)
-{
-    static const struct { const char *name; sw_raw_type t; } map[] = {
-        { "uchar", SW_RAW_U8 }, { "unsigned char", SW_RAW_U8 }, { "uint8", SW_RAW_U8 },
-        { "uint8_t", SW_RAW_U8 }, { "signed char", SW_RAW_I8 }, { "int8", SW_RAW_I8 },
-        { "int8_t", SW_RAW_I8 }, { "ushort", SW_RAW_U16 }, { "unsigned short", SW_RAW_U16 },
-        { "unsigned short int", SW_RAW_U16 }, { "uint16", SW_RAW_U16 },
-        { "uint16_t", SW_RAW_U16 }, { "short", SW_RAW_I16 }, { "short int", SW_RAW_I16 },
-        { "signed short", SW_RAW_I16 }, { "signed short int", SW_RAW_I16 },
-        { "int16", SW_RAW_I16 }, { "int16_t", SW_RAW_I16 }, { "uint", SW_RAW_U32 },
-        { "unsigned int", SW_RAW_U32 }, { "uint32", SW_RAW_U32 }, { "uint32_t", SW_RAW_U32 },
-        { "int", SW_RAW_I32 }, { "signed int", SW_RAW_I32 }, { "int32", SW_RAW_I32 },
-        { "int32_t", SW_RAW_I32 }, { "float", SW_RAW_F32 }, { "double", SW_RAW_F64 },
-    };
-    for (size_t i = 0; i < SW_ARRAY_LEN(map); i++)
-        if (!strcasecmp(s, map[i].name)) {
-            *t = map[i].t;
-            return 0;
-        }
-    return -1;
-}
+static const type_name nrrd_types[] = {
+    { "uchar", SW_RAW_U8 }, { "unsigned char", SW_RAW_U8 }, { "uint8", SW_RAW_U8 },
+    { "uint8_t", SW_RAW_U8 }, { "signed char", SW_RAW_I8 }, { "int8", SW_RAW_I8 },
+    { "int8_t", SW_RAW_I8 }, { "ushort", SW_RAW_U16 }, { "unsigned short", SW_RAW_U16 },
+    { "unsigned short int", SW_RAW_U16 }, { "uint16", SW_RAW_U16 },
+    { "uint16_t", SW_RAW_U16 }, { "short", SW_RAW_I16 }, { "short int", SW_RAW_I16 },
+    { "signed short", SW_RAW_I16 }, { "signed short int", SW_RAW_I16 },
+    { "int16", SW_RAW_I16 }, { "int16_t", SW_RAW_I16 }, { "uint", SW_RAW_U32 },
+    { "unsigned int", SW_RAW_U32 }, { "uint32", SW_RAW_U32 }, { "uint32_t", SW_RAW_U32 },
+    { "int", SW_RAW_I32 }, { "signed int", SW_RAW_I32 }, { "int32", SW_RAW_I32 },
+    { "int32_t", SW_RAW_I32 }, { "float", SW_RAW_F32 }, { "double", SW_RAW_F64 },
+};
 
 /* "(1,0,0) (0,2,0) none" -> the length of each vector. */
 static int parse_space_directions(const char *s, double *sp, int max)
@@ -387,34 +451,65 @@ static int parse_space_directions(const char *s, double *sp, int max)
     return k;
 }
 
+/* One NRRD field into h; *gz: the encoding is gzip. */
+static int nrrd_field(text_hdr *h, const char *key, const char *val, int *gz, sw_error *err)
+{
+    if (!strcasecmp(key, "dimension"))
+        return hdr_ndims(h, "dimension", val, err);
+    if (!strcasecmp(key, "sizes"))
+        return hdr_dims(h, "sizes", val, err);
+    if (!strcasecmp(key, "type"))
+        return hdr_type(h, "type", val, nrrd_types, SW_ARRAY_LEN(nrrd_types), "", err);
+    int dirs = !strcasecmp(key, "space directions");
+    if (dirs || !strcasecmp(key, "spacings")) {
+        double s[3] = { 1, 1, 1 };
+        int k = dirs ? parse_space_directions(val, s, 3) : parse_doubles(val, s, 3);
+        if (dirs ? k < 0 : k < 2)
+            return hdr_bad(h, dirs ? "space directions" : "spacings", val,
+                           dirs ? "bad vector" : "need 2 or 3 numbers", err);
+        for (int a = 0; a < SW_MIN(k, 3); a++)
+            h->spacing[a] = isfinite(s[a]) && s[a] > 0 ? s[a] : 1.0;
+        return 0;
+    }
+    if (!strcasecmp(key, "endian")) {
+        if (strcasecmp(val, "big") && strcasecmp(val, "little"))
+            return hdr_bad(h, "endian", val, "must be little or big", err);
+        h->big = !strcasecmp(val, "big");
+        return 0;
+    }
+    if (!strcasecmp(key, "encoding")) {
+        if (strcasecmp(val, "raw") && strcasecmp(val, "gzip") && strcasecmp(val, "gz"))
+            return hdr_bad(h, "encoding", val, "only raw and gzip are supported", err);
+        *gz = !!strcasecmp(val, "raw");
+        return 0;
+    }
+    if (!strcasecmp(key, "data file") || !strcasecmp(key, "datafile"))
+        return hdr_datafile(h, "data file", val,
+                            !*val || !strncasecmp(val, "LIST", 4) || strchr(val, '%') || strchr(val, ' '),
+                            "need one file name", err);
+    if (!strcasecmp(key, "byte skip"))
+        return hdr_int(h, "byte skip", val, -1, LLONG_MAX, "must be >= -1", &h->skip, err);
+    if (!strcasecmp(key, "line skip"))
+        return hdr_int(h, "line skip", val, 0, LLONG_MAX, "must be >= 0", &h->lines, err);
+    return 0;
+}
+
 int sw_load_nrrd(const char *path, sw_volume *out, sw_error *err)
 {
-    unsigned char *buf;
-    size_t len;
-    int complete;
-    memset(out, 0, sizeof *out);
-    if (sw_ds_read_head(path, &buf, &len, &complete, err) != 0)
+    text_hdr h;
+    if (hdr_open(&h, path, "NRRD field", out, err) != 0)
         return -1;
-    int rc = -1, dimension = 0, nd = 0, have_type = 0, big = 0, gz = 0, lineno = 1, ended = 0;
-    long long sizes[3] = { 1, 1, 1 }, byte_skip = 0, line_skip = 0;
-    double spacing[3] = { 1, 1, 1 };
-    sw_raw_type t = SW_RAW_U8;
-    char datafile[2048] = "";
-    size_t pos = 0;
-    if (len < 8 || memcmp(buf, "NRRD000", 7) != 0) {
+    int rc = -1, gz = 0, ended = 0, hl;
+    if (h.len < 8 || memcmp(h.buf, "NRRD000", 7) != 0) {
         sw_error_set(err, "'%s': not a NRRD file (no NRRD000x magic on the first line)", path);
         goto done;
     }
-    while (pos < len && buf[pos] != '\n')
-        pos++;
-    pos++;
-    for (;;) {
-        char line[2048];
-        int hl = header_line(path, buf, len, complete, &pos, ++lineno, line, sizeof line, err);
-        if (hl < 0)
-            goto done;
-        if (hl == 0)
-            break;
+    while (h.pos < h.len && h.buf[h.pos] != '\n')
+        h.pos++;
+    h.pos++;
+    h.lineno = 1;
+    char line[2048];
+    while ((hl = hdr_line(&h, line, sizeof line, err)) > 0) {
         if (!line[0]) {
             ended = 1;
             break;  /* blank line: end of header, attached data follows */
@@ -429,115 +524,32 @@ int sw_load_nrrd(const char *path, sw_volume *out, sw_error *err)
             goto done;
         }
         *colon = '\0';
-        char *key = sw_trim(line), *val = sw_trim(colon + 2);
-        if (!strcasecmp(key, "dimension")) {
-            long long v;
-            if (parse_ints(val, &v, 1) != 1 || v < 2 || v > 3) {
-                sw_error_set(err, "'%s': NRRD field dimension = '%s': must be 2 or 3", path, val);
-                goto done;
-            }
-            dimension = (int)v;
-        } else if (!strcasecmp(key, "sizes")) {
-            nd = parse_ints(val, sizes, 3);
-            if (nd < 2 || nd > 3) {
-                sw_error_set(err, "'%s': NRRD field sizes = '%s': need 2 or 3 integers", path, val);
-                goto done;
-            }
-        } else if (!strcasecmp(key, "type")) {
-            if (nrrd_type(val, &t) != 0) {
-                sw_error_set(err, "'%s': NRRD field type = '%s' is not supported", path, val);
-                goto done;
-            }
-            have_type = 1;
-        } else if (!strcasecmp(key, "spacings")) {
-            double s[3] = { 1, 1, 1 };
-            int k = parse_doubles(val, s, 3);
-            if (k < 2) {
-                sw_error_set(err, "'%s': NRRD field spacings = '%s': need 2 or 3 numbers", path, val);
-                goto done;
-            }
-            for (int a = 0; a < SW_MIN(k, 3); a++)
-                spacing[a] = isfinite(s[a]) && s[a] > 0 ? s[a] : 1.0;
-        } else if (!strcasecmp(key, "space directions")) {
-            double s[3] = { 1, 1, 1 };
-            int k = parse_space_directions(val, s, 3);
-            if (k < 0) {
-                sw_error_set(err, "'%s': NRRD field space directions = '%s': bad vector", path, val);
-                goto done;
-            }
-            for (int a = 0; a < SW_MIN(k, 3); a++)
-                spacing[a] = isfinite(s[a]) && s[a] > 0 ? s[a] : 1.0;
-        } else if (!strcasecmp(key, "endian")) {
-            if (!strcasecmp(val, "big"))
-                big = 1;
-            else if (!strcasecmp(val, "little"))
-                big = 0;
-            else {
-                sw_error_set(err, "'%s': NRRD field endian = '%s': must be little or big", path, val);
-                goto done;
-            }
-        } else if (!strcasecmp(key, "encoding")) {
-            if (!strcasecmp(val, "raw"))
-                gz = 0;
-            else if (!strcasecmp(val, "gzip") || !strcasecmp(val, "gz"))
-                gz = 1;
-            else {
-                sw_error_set(err, "'%s': NRRD field encoding = '%s': only raw and gzip are "
-                                  "supported", path, val);
-                goto done;
-            }
-        } else if (!strcasecmp(key, "data file") || !strcasecmp(key, "datafile")) {
-            if (!*val || !strncasecmp(val, "LIST", 4) || strchr(val, '%') || strchr(val, ' ')) {
-                sw_error_set(err, "'%s': NRRD field data file = '%s': need one file name", path,
-                             val);
-                goto done;
-            }
-            if (strlen(val) >= sizeof datafile) {
-                sw_error_set(err, "'%s': NRRD field data file: a name of %zu characters (at most "
-                                  "%zu)", path, strlen(val), sizeof datafile - 1);
-                goto done;
-            }
-            snprintf(datafile, sizeof datafile, "%s", val);
-        } else if (!strcasecmp(key, "byte skip")) {
-            if (parse_ints(val, &byte_skip, 1) != 1 || byte_skip < -1) {
-                sw_error_set(err, "'%s': NRRD field byte skip = '%s': must be >= -1", path, val);
-                goto done;
-            }
-        } else if (!strcasecmp(key, "line skip")) {
-            if (parse_ints(val, &line_skip, 1) != 1 || line_skip < 0) {
-                sw_error_set(err, "'%s': NRRD field line skip = '%s': must be >= 0", path, val);
-                goto done;
-            }
-        }
+        if (nrrd_field(&h, sw_trim(line), sw_trim(colon + 2), &gz, err) != 0)
+            goto done;
     }
-    if (!nd || !have_type) {
-        sw_error_set(err, "'%s': NRRD header lacks the %s field", path, !nd ? "sizes" : "type");
+    if (hl < 0)
         goto done;
-    }
-    if (dimension && dimension != nd) {
-        sw_error_set(err, "'%s': NRRD field sizes has %d values but dimension = %d", path, nd,
-                     dimension);
+    if (!h.nd || !h.have_type) {
+        sw_error_set(err, "'%s': NRRD header lacks the %s field", path, !h.nd ? "sizes" : "type");
         goto done;
     }
     int dim[3];
-    if (check_dims(path, "sizes", sizes, nd, t, dim, err) != 0)
+    if (hdr_check(&h, "sizes", "dimension", dim, err) != 0)
         goto done;
-    if (gz && byte_skip == -1) {
+    if (gz && h.skip == -1) {
         sw_error_set(err, "'%s': NRRD byte skip -1 needs raw encoding", path);
         goto done;
     }
-    if (!ended && !complete) {
+    if (!ended && !h.complete) {
         sw_error_set(err, "'%s': the NRRD header does not end (no blank line) in its first %zu bytes",
                      path, SW_DS_HEADER_CAP);
         goto done;
     }
-    if (datafile[0]) {
-        char dp[4096], gzf[300];
+    if (h.datafile[0]) {
+        char gzf[300];
         /* zlib inflates a gzip data file as it reads it */
         snprintf(gzf, sizeof gzf, "NRRD field encoding = gzip in '%.250s'", path);
-        if (data_path(path, datafile, dp, sizeof dp, err) != 0 ||
-            finish_raw(path, dp, gz ? gzf : NULL, 0, line_skip, byte_skip, "byte skip", "sizes", t, big,
-                       dim, spacing, out, err) != 0)
+        if (hdr_data(&h, 0, 0, gz ? gzf : NULL, "byte skip", "sizes", dim, out, err) != 0)
             goto done;
     } else if (gz) {
         sw_error_set(err, "'%s': attached gzip NRRD data is not supported; use a detached "
@@ -547,12 +559,11 @@ int sw_load_nrrd(const char *path, sw_volume *out, sw_error *err)
         sw_error_set(err, "'%s': NRRD header without a data file field and without attached data "
                           "(a blank line, then the data)", path);
         goto done;
-    } else if (finish_raw(path, path, NULL, pos, line_skip, byte_skip, "byte skip", "sizes", t, big, dim,
-                          spacing, out, err) != 0) {
+    } else if (hdr_data(&h, 1, h.pos, NULL, "byte skip", "sizes", dim, out, err) != 0) {
         goto done;
     }
     rc = 0;
 done:
-    free(buf);
+    hdr_close(&h);
     return rc;
 }
