@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 #define VOLPACK_EXAMPLES "/usr/share/doc/libvolpack1-dev/examples/"
@@ -172,22 +173,6 @@ typedef struct cache_header {
 static const char cache_magic[8] = { 'S', 'W', 'V', 'O', 'L', '\r', '\n', '\032' };
 #define CACHE_VERSION 1
 
-static int write_all(int fd, const void *p, size_t n)
-{
-    const char *c = p;
-    while (n > 0) {
-        ssize_t w = write(fd, c, SW_MIN(n, (size_t)1 << 30));
-        if (w < 0) {
-            if (errno == EINTR)
-                continue;
-            return -1;
-        }
-        c += w;
-        n -= (size_t)w;
-    }
-    return 0;
-}
-
 static int read_all(int fd, void *p, size_t n)
 {
     char *c = p;
@@ -230,30 +215,9 @@ int sw_volume_cache_write(const char *path, const sw_volume *v, uint64_t key, sw
     snprintf(h.name, sizeof h.name, "%s", v->name);
     snprintf(h.source, sizeof h.source, "%s", v->source);
 
-    char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp)
-        return sw_error_set(err, "cache path too long: '%s'", path);
-    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0)
-        return sw_error_set(err, "cannot create '%s': %s", tmp, strerror(errno));
-    if (write_all(fd, &h, sizeof h) != 0 || write_all(fd, v->data, (size_t)h.data_bytes) != 0 ||
-        fsync(fd) != 0) {
-        int e = errno;
-        close(fd);
-        unlink(tmp);
-        return sw_error_set(err, "cannot write '%s': %s", path, strerror(e));
-    }
-    if (close(fd) != 0) {
-        int e = errno;
-        unlink(tmp);
-        return sw_error_set(err, "cannot write '%s': %s", path, strerror(e));
-    }
-    if (rename(tmp, path) != 0) {
-        int e = errno;
-        unlink(tmp);
-        return sw_error_set(err, "cannot rename '%s' to '%s': %s", tmp, path, strerror(e));
-    }
-    return 0;
+    struct iovec parts[2] = { { .iov_base = &h, .iov_len = sizeof h },
+                              { .iov_base = v->data, .iov_len = (size_t)h.data_bytes } };
+    return sw_write_file_atomicv(path, parts, 2, err);
 }
 
 int sw_volume_cache_read(const char *path, uint64_t key, sw_volume *out, sw_error *err)

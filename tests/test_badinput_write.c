@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 #include <jansson.h>
@@ -18,6 +19,7 @@
 #include "sw_test.h"
 #include "sw_test_bounded.h"
 #include "sw_test_fs.h"
+#include "sw_text.h"
 
 #define WRITE_TIMEOUT_S 20.0
 
@@ -279,10 +281,41 @@ static void test_file_matches(void **state)
     sw_image_free(&other);
 }
 
+/* sw_write_file_atomicv: the parts end to end (an empty one too); on a
+ * full disk -1 naming the file and the errno, nothing left, not even the
+ * temporary. */
+static void test_atomic_parts(void **state)
+{
+    fixture *f = *state;
+    char path[512], left[1024];
+    snprintf(path, sizeof path, "%s/parts.bin", f->dir);
+    static char big[256 << 10];
+    memset(big, 'x', sizeof big);
+    struct iovec parts[3] = { { "head:", 5 }, { NULL, 0 }, { big, sizeof big } };
+    sw_error err = { { 0 }, 0 };
+    assert_int_equal(sw_write_file_atomicv(path, parts, 3, &err), 0);
+    char *data;
+    size_t n;
+    assert_int_equal(sw_read_file(path, "parts", 1 << 20, &data, &n, &err), 0);
+    assert_int_equal(n, 5 + sizeof big);
+    assert_memory_equal(data, "head:", 5);
+    assert_memory_equal(data + 5, big, sizeof big);
+    free(data);
+    assert_int_equal(entries(f->dir, left, sizeof left), 1);
+
+    full_fs_or_skip(f, 1 << 20, 64 << 10);
+    snprintf(path, sizeof path, "%s/parts.bin", f->fs.dir);
+    assert_int_equal(sw_write_file_atomicv(path, parts, 3, &err), -1);
+    assert_non_null(strstr(err.msg, path));
+    assert_non_null(strstr(err.msg, strerror(ENOSPC)));
+    assert_int_equal(entries(f->fs.dir, left, sizeof left), 0);
+}
+
 #define T(fn) cmocka_unit_test_setup_teardown(fn, setup, teardown)
 static const struct CMUnitTest tests[] = {
     T(test_exr_header_fails), T(test_png_limit), T(test_full_disk_exr_png),
     T(test_render_full_disk), T(test_matrix_resume_rewrites_bad_image), T(test_file_matches),
+    T(test_atomic_parts),
 };
 
 SW_TEST_MAIN("badinput_write", tests)

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -103,7 +104,7 @@ uint64_t sw_fnv1a(uint64_t h, const void *data, size_t n)
     return h;
 }
 
-int sw_write_file_atomic(const char *path, const void *data, size_t n, sw_error *err)
+int sw_write_file_atomicv(const char *path, const struct iovec *parts, int nparts, sw_error *err)
 {
     char tmp[4096];
     if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp)
@@ -111,32 +112,42 @@ int sw_write_file_atomic(const char *path, const void *data, size_t n, sw_error 
     int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0)
         return sw_error_set(err, "cannot create '%s': %s", tmp, strerror(errno));
-    const char *p = data;
-    size_t left = n;
-    while (left > 0) {
-        ssize_t w = write(fd, p, left);
-        if (w < 0) {
-            if (errno == EINTR)
+    int e = 0;
+    for (int i = 0; i < nparts && !e; i++) {
+        const char *p = parts[i].iov_base;
+        size_t left = parts[i].iov_len;
+        while (left > 0) {
+            ssize_t w = write(fd, p, SW_MIN(left, (size_t)1 << 30));
+            if (w < 0 && errno == EINTR)
                 continue;
-            int e = errno;
-            close(fd);
-            unlink(tmp);
-            return sw_error_set(err, "cannot write '%s': %s", path, strerror(e));
+            if (w < 0) {
+                e = errno;
+                break;
+            }
+            p += w;
+            left -= (size_t)w;
         }
-        p += w;
-        left -= (size_t)w;
     }
-    if (fsync(fd) != 0 || close(fd) != 0) {
-        int e = errno;
+    if (!e && fsync(fd) != 0)
+        e = errno;
+    if (close(fd) != 0 && !e)
+        e = errno;
+    if (e) {
         unlink(tmp);
         return sw_error_set(err, "cannot write '%s': %s", path, strerror(e));
     }
     if (rename(tmp, path) != 0) {
-        int e = errno;
+        e = errno;
         unlink(tmp);
         return sw_error_set(err, "cannot rename '%s' to '%s': %s", tmp, path, strerror(e));
     }
     return 0;
+}
+
+int sw_write_file_atomic(const char *path, const void *data, size_t n, sw_error *err)
+{
+    struct iovec one = { .iov_base = (void *)data, .iov_len = n };
+    return sw_write_file_atomicv(path, &one, 1, err);
 }
 
 int sw_mkdir_p(const char *path, sw_error *err)

@@ -50,6 +50,10 @@ uint64_t sw_fnv1a(uint64_t h, const void *data, size_t n);
 /* Writes `n` bytes to `path` atomically: a temporary file in the same
  * directory, fsync, rename. On failure nothing is left behind. */
 int sw_write_file_atomic(const char *path, const void *data, size_t n, sw_error *err);
+struct iovec;   /* <sys/uio.h> */
+/* The same for a file made of several buffers, written one after the
+ * other (e.g. a header and the data it describes). */
+int sw_write_file_atomicv(const char *path, const struct iovec *parts, int nparts, sw_error *err);
 
 /* mkdir -p; 0 or -1 with err. */
 int sw_mkdir_p(const char *path, sw_error *err);
