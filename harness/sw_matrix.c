@@ -306,7 +306,9 @@ pid_t sw_matrix_fork_cell(const sw_matrix *m, const sw_matrix_cell *c, sw_render
 
 typedef struct cell_outcome {
     int stopped, ok;
-    char reason[SW_ERROR_MAX];
+    /* why the cell failed; room for the longest whole: a dataset's error
+     * (SW_ERROR_MAX) after "dataset: " */
+    char reason[sizeof "dataset: " + SW_ERROR_MAX];
     json_t *rec;
 } cell_outcome;
 

@@ -229,10 +229,12 @@ typedef double sw_v8d __attribute__((vector_size(64)));
 typedef long long sw_v8l __attribute__((vector_size(64)));
 typedef float sw_v8f __attribute__((vector_size(32)));
 
-static inline sw_v8d v8d_sel(sw_v8l m, sw_v8d a, sw_v8d b)     /* m ? a : b */
-{
-    return (sw_v8d)(((sw_v8l)a & m) | ((sw_v8l)b & ~m));
-}
+/* m ? a : b, lane by lane. A macro, not a function: a function taking or
+ * returning a 64-byte vector has an ABI that differs with and without
+ * AVX-512 (GCC's -Wpsabi on a baseline build, make ARCH=); the macro has
+ * no call boundary, and each argument is an expression without side
+ * effects. */
+#define v8d_sel(m, a, b) ((sw_v8d)(((sw_v8l)(a) & (m)) | ((sw_v8l)(b) & ~(m))))
 
 static int shade_table_vec(const sw_render_opts *o, const double rot[9], const double L[][3], const double H[][3],
                            const double *normals, int nch, float *table)
