@@ -10,6 +10,9 @@ extern "C" {
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
 #include <memory>
 #include <string>
 #include <vector>
@@ -101,6 +104,20 @@ extern "C" int sw_stack_oiio_write(const char *path, int width, int height, int 
         return sw_error_set(err, "cannot write image '%s': %s", path, e.c_str());
     }
     ImageSpec spec(width, height, 1, bits == 8 ? TypeDesc::UINT8 : TypeDesc::UINT16);
+    // TIFF stamps every file with a DateTime (the time of writing): it is
+    // SOURCE_DATE_EPOCH when that is set, so the same pixels make the same
+    // file (the fuzz seeds, tests/fuzz/corpus_gen.c). Formats that write
+    // no date unless asked (PNG) are left without one.
+    const char *epoch = getenv("SOURCE_DATE_EPOCH");
+    char *end = nullptr;
+    long long when = epoch ? strtoll(epoch, &end, 10) : 0;
+    if (epoch && *epoch && end && !*end && !strcmp(out->format_name(), "tiff")) {
+        time_t t = (time_t)when;
+        struct tm tm;
+        char date[32];
+        if (gmtime_r(&t, &tm) && strftime(date, sizeof date, "%Y:%m:%d %H:%M:%S", &tm))
+            spec.attribute("DateTime", date);
+    }
     if (!out->open(path, spec)) {
         std::string e = out->geterror();
         return sw_error_set(err, "cannot write image '%s': %s", path, e.c_str());

@@ -6,7 +6,10 @@
  * are the shipped files plus hand-written bad cases, kept in the corpus
  * folders as they are.
  *
- *   build/tests/fuzz/corpus_gen [OUT]   (default tests/fuzz/corpus) */
+ *   build/tests/fuzz/corpus_gen [OUT]   (default tests/fuzz/corpus)
+ *
+ * Every seed but the records (a real matrix run's lines, with its
+ * timings) comes out the same each time. */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -128,7 +131,10 @@ static void nifti_valid(const char *name, int datatype, int gz)
     unlink(tmp);
 }
 
-static void nifti_magic(const char *name, const char *magic, const short dim[8], int datatype, float vox_offset)
+/* A header made field by field (not by nifticlib's writer): magic, dims,
+ * datatype, vox_offset, then zeros to `len` bytes (at most 416). */
+static void nifti_magic(const char *name, const char *magic, const short dim[8], int datatype, float vox_offset,
+                        size_t len)
 {
     int dims[8] = { 3, 2, 2, 2, 1, 1, 1, 1 };
     nifti_image *nim = nifti_make_new_nim(dims, datatype, 1);
@@ -139,13 +145,13 @@ static void nifti_magic(const char *name, const char *magic, const short dim[8],
     unsigned char buf[352 + 64];
     memset(buf, 0, sizeof buf);
     memcpy(buf, &h, sizeof h);
-    put("nifti", name, buf, sizeof buf, NULL, 0);
+    put("nifti", name, buf, len < sizeof buf ? len : sizeof buf, NULL, 0);
     nifti_image_free(nim);
 }
 
 static void nifti_dims(const char *name, const short dim[8], int datatype, float vox_offset)
 {
-    nifti_magic(name, "n+1", dim, datatype, vox_offset);
+    nifti_magic(name, "n+1", dim, datatype, vox_offset, 352 + 64);
 }
 
 static void nifti(void)
@@ -155,7 +161,9 @@ static void nifti(void)
     nifti_valid("valid-f32", DT_FLOAT32, 0);
     nifti_valid("valid-u8-gz", DT_UINT8, 1);
     const short ok[8] = { 3, 2, 2, 2, 1, 1, 1, 1 };
-    nifti_dims("valid-hand", ok, DT_UINT8, 352);
+    /* the made header with exactly its 8 voxels after byte 352 (more
+     * would be trailing data, refused) */
+    nifti_magic("valid-hand", "n+1", ok, DT_UINT8, 352, 352 + 8);
     const short d0[8] = { 9, 2, 2, 2, 1, 1, 1, 1 }, neg[8] = { 3, 2, -5, 2, 1, 1, 1, 1 };
     const short zero[8] = { 3, 0, 2, 2, 1, 1, 1, 1 }, four[8] = { 4, 2, 2, 2, 3, 1, 1, 1 };
     const short big[8] = { 3, 100, 100, 100, 1, 1, 1, 1 };
@@ -171,7 +179,7 @@ static void nifti(void)
     /* "ni1" (a .hdr/.img pair) in a .nii: nifticlib reads it as one file,
      * so vox_offset 0 would make the header's 416 bytes the voxels */
     const short whole[8] = { 3, 416, 1, 1, 1, 1, 1, 1 };
-    nifti_magic("bad-ni1-in-nii-offset-0", "ni1", whole, DT_UINT8, 0);
+    nifti_magic("bad-ni1-in-nii-offset-0", "ni1", whole, DT_UINT8, 0, 352 + 64);
     put("nifti", "bad-garbage", "this is not a nifti file at all", 31, NULL, 0);
     unsigned char zeros[400] = { 0 };
     put("nifti", "bad-zeros", zeros, sizeof zeros, NULL, 0);
@@ -519,6 +527,9 @@ int main(int argc, char **argv)
     if (argc > 1)
         outdir = argv[1];
     mkdir(outdir, 0755);
+    /* the TIFF slice's DateTime (sw_stack_write_slice): fixed, so the same
+     * code writes the same seeds */
+    setenv("SOURCE_DATE_EPOCH", "0", 1);
     den();
     nifti();
     mhd();
