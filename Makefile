@@ -116,7 +116,7 @@ FUZZ_PLAIN := $(FUZZ_NAMES:%=$(BUILD)/tests/fuzz/fuzz_%)
 BIN      := $(BUILD)/shearbench
 STAMP    := $(BUILD)/.deps-ok
 
-.PHONY: all deps run test test-only run-only check-deps check-layers print-layers check-tsan check-slurm bench-serial bench-parallel bench-sim paper \
+.PHONY: all deps run test test-only run-only check-deps check-layers print-layers check-tsan check-slurm bench-serial bench-parallel bench-sim check-sim-stable paper \
         bench-effects check-fp pgo clean fuzz-build fuzz-corpus fuzz-coverage fuzz-smoke fuzz print-fuzz-inc print-ldlibs
 all: $(BIN)
 
@@ -306,6 +306,12 @@ check-fp:
 # and svm, one-pass working sets on; and one mri-brain-512 frame (512^2
 # image) on sim-dsm, the whole command timed (loading and classifying
 # included).
+# The simulator's numbers against stored checksums (tests/sim-stable.sums):
+# 55 cases over every machine, old and new, P = 1/4/32, sweeps; host timing
+# left out. A change meant to change simulated numbers reruns it with --update.
+check-sim-stable: $(BIN)
+	tests/check-sim-stable.sh $(BIN)
+
 bench-sim: $(BIN)
 	$(BIN) sim --bench --machine sim-dsm
 	@set -e; for m in sim-dsm svm; do for v in old new; do \
