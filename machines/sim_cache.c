@@ -60,6 +60,14 @@ static inline way *cache_set(const cache *c, uint64_t line)
     return c->w + (line & c->setmask) * c->assoc;
 }
 
+/* set[0..n) moves to set[1..n], making room at the MRU end (n is below the
+ * associativity; a loop, as n is mostly 1 or 3, cheaper than a memmove call). */
+static inline void ways_push_down(way *set, uint32_t n)
+{
+    for (uint32_t i = n; i > 0; i--)
+        set[i] = set[i - 1];
+}
+
 /* Finds line in its set and makes it MRU; NULL on a miss. */
 static inline way *cache_lookup(const cache *c, way *set, uint64_t line)
 {
@@ -70,7 +78,7 @@ static inline way *cache_lookup(const cache *c, way *set, uint64_t line)
             return NULL;
         if (w_line(&set[i]) == line) {
             way t = set[i];
-            memmove(set + 1, set, i * sizeof *set);
+            ways_push_down(set, i);
             set[0] = t;
             return set;
         }
@@ -140,6 +148,12 @@ static void tab_delete(shadow *h, fent *e)
     h->tab[i].key = FREE;
 }
 
+/* Host prefetches: the access path's state is far larger than the host's
+ * caches (a set, a directory entry, a shadow table entry are each a host
+ * miss), so a miss asks for all it will touch before touching any of it. */
+static inline void host_prefetch(const void *p) { __builtin_prefetch(p, 1, 3); }
+static inline void tab_prefetch(const shadow *h, uint64_t key) { host_prefetch(&h->tab[mix(key) & h->tmask]); }
+
 /* The line's position record: its way in c, else its table entry. */
 static inline uint32_t *lpos_of(shadow *h, const cache *c, uint64_t line, uint32_t j)
 {
@@ -200,6 +214,16 @@ static void shadow_trim(shadow *h, const cache *c)
             if (w && w->lpos == j)
                 w->lpos = NIL;      /* still cached, no longer in the shadow */
         }
+    }
+    /* the next trim's line (dead entries before it skipped now): its table
+     * entry and set, fetched ahead */
+    uint32_t j = h->lhead;
+    while (j < h->ltail && !live_get(h, j))
+        j++;
+    h->lhead = j;
+    if (j < h->ltail) {
+        tab_prefetch(h, h->log[j]);
+        host_prefetch(cache_set(c, h->log[j]));
     }
 }
 
@@ -538,7 +562,7 @@ static int filter_access(sim_ctx *s, int proc, uint64_t lo, uint64_t hi, int wr)
             }
             if (wr && f->write_through)
                 continue;
-            memmove(set + 1, set, (c->assoc - 1) * sizeof *set);
+            ways_push_down(set, c->assoc - 1);
             set[0] = (way){ .key = w_make(line, 0, ST_S) };
         }
         if (lvl > served)
@@ -623,6 +647,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
     const uint64_t domain = s->is_page ? s->node_ent_mask[mynode] : ~0ULL;
     uint32_t slot = NIL, lat = 0, fault = 0;
     int cold = 0, fetched = 0, ws_inval = 0;
+    int fault_checked = 0;      /* the protocol ran: did it run out of memory? */
 
     for (int vi = 0; vi < s->nviews; vi++) {
         view *V = s->v[vi];
@@ -648,11 +673,20 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 cold = !(chunk_of(s, slot)->ever[slot & CHUNK_MASK] & bit);
             }
             way *victim = &set[c->assoc - 1];
+            if (!cold)
+                tab_prefetch(sh, line);
+            if (V->vm)
+                host_prefetch(vm_of(V, slot));
+            if (w_state(victim)) {
+                tab_prefetch(sh, w_line(victim));
+                if (V->vm)
+                    host_prefetch(vm_of(V, victim->slot));
+            }
             if (w_state(victim)) {
                 end_life(s, V, vi, e, victim, WHY_REPLACED);
                 shadow_leave(sh, victim, 1);
             }
-            memmove(set + 1, set, (c->assoc - 1) * sizeof *set);
+            ways_push_down(set, c->assoc - 1);
             w = set;
             *w = (way){ .key = w_make(line, (unsigned)ph, ST_S), .slot = slot, .lpos = NIL };
             w->lpos = shadow_miss(sh, c, line, cold, &fa_hit);
@@ -668,8 +702,10 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 cnt->kind[fa_hit ? SIM_CONFLICT : SIM_CAPACITY]++;
             }
             if (s->is_page) {
-                if (vi == 0 && s->h)
+                if (vi == 0 && s->h) {
                     fault = sim_hlrc_miss(s->h, proc, lo >> s->page_shift, now, cnt, &fetched);
+                    fault_checked = 1;
+                }
                 loc = vi == 0 && fetched ? LOC_REMOTE2 : LOC_LOCAL;
                 if (m) {
                     /* a node mate holding it modified supplies it and keeps a shared copy */
@@ -787,6 +823,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 }
             }
             if (wr && s->is_page) {
+                fault_checked = 1;
                 uint32_t pm = (1u << s->page_shift) - 1;
                 lat += sim_hlrc_write(s->h, proc, lo >> s->page_shift, (uint32_t)(lo & pm) >> 2,
                                       (uint32_t)(hi & pm) >> 2, now + lat + wait, cnt);
@@ -805,7 +842,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
             ws_drop(s, domain & ~bit, line, slot);
         ws_touch(s, e, ph, line, slot);
     }
-    if (s->h && sim_hlrc_failed(s->h))
+    if (fault_checked && sim_hlrc_failed(s->h))
         sim_cache_fail(s, "page table");
     return lat;
 }

@@ -55,6 +55,7 @@ typedef struct bus {
     uint16_t used[BUS_SLOTS];
 } bus;
 
+#define MEM_SMALL 256
 typedef struct hnode {
     uint32_t applied[SIM_MAX_PROCS];    /* intervals of each processor applied here */
     bus *mem, *io;                      /* the node's memory bus and I/O bus */
@@ -65,6 +66,7 @@ struct sim_hlrc {
     int nprocs, ppn, nnodes;
     uint32_t page, wpp, nbits;          /* page bytes, words a page, bitmap words */
     double mem_cpb, io_cpb;             /* cycles a byte on the buses */
+    uint32_t mem_small[MEM_SMALL + 1];  /* mem_cycles of 0..MEM_SMALL bytes (line fills, upgrades) */
     sim_hlrc_drop_fn drop;
     void *drop_ctx;
     /* page table: chunk number -> chunk (open addressing on key + 1) */
@@ -115,6 +117,8 @@ void sim_hlrc_destroy(sim_hlrc *h)
     sw_free(h);
 }
 
+static uint64_t bus_cycles(double cpb, uint32_t width, uint64_t bytes);
+
 sim_hlrc *sim_hlrc_create(const sim_machine *m, int nprocs, sim_hlrc_drop_fn drop, void *drop_ctx, sw_error *err)
 {
     sim_hlrc *h = sw_calloc(1, sizeof *h, err);
@@ -129,6 +133,8 @@ sim_hlrc *sim_hlrc_create(const sim_machine *m, int nprocs, sim_hlrc_drop_fn dro
     h->nbits = (h->wpp + 63) / 64;
     h->mem_cpb = m->clock_mhz / m->svm.mem_bus_mb_s;   /* MB/s = bytes/us; cycles/us = MHz */
     h->io_cpb = m->clock_mhz / m->svm.io_bus_mb_s;
+    for (uint32_t b = 0; b <= MEM_SMALL; b++)
+        h->mem_small[b] = (uint32_t)bus_cycles(h->mem_cpb, m->svm.mem_bus_width, b);
     h->drop = drop;
     h->drop_ctx = drop_ctx;
     h->tsize = (uint32_t)(sizeof(trec) + h->nbits * sizeof(uint64_t));
@@ -166,19 +172,32 @@ static inline uint16_t *slot_at(bus *b, uint64_t k)
  * slots from t on; returns when its last cycle is served. */
 static uint64_t bus_take(bus *b, uint64_t t, uint64_t dur)
 {
+    if (!dur)
+        return t;
     uint64_t k = t / BUS_SLOT, end = t;
+    /* the arrival's slot: its free cycles from t on */
+    uint64_t from = t - k * BUS_SLOT;
+    uint16_t *u = slot_at(b, k);
+    uint64_t used = u ? *u : 0, start = used > from ? used : from;
+    if (start < BUS_SLOT) {
+        uint64_t take = SW_MIN(dur, BUS_SLOT - start);
+        if (u)
+            *u = (uint16_t)(start + take > used ? SW_MIN(BUS_SLOT, used + take) : used);
+        dur -= take;
+        end = k * BUS_SLOT + start + take;
+    }
+    /* later slots: their free cycles from their start */
     while (dur) {
-        uint64_t s0 = k * BUS_SLOT, from = t > s0 ? t - s0 : 0;
-        uint16_t *u = slot_at(b, k);
-        uint64_t used = u ? *u : 0, start = used > from ? used : from;
-        if (start < BUS_SLOT) {
-            uint64_t take = SW_MIN(dur, BUS_SLOT - start);
-            if (u)
-                *u = (uint16_t)(start + take > used ? SW_MIN(BUS_SLOT, used + take) : used);
-            dur -= take;
-            end = s0 + start + take;
-        }
         k++;
+        u = slot_at(b, k);
+        used = u ? *u : 0;
+        if (used < BUS_SLOT) {
+            uint64_t take = SW_MIN(dur, BUS_SLOT - used);
+            if (u)
+                *u = (uint16_t)(used + take);
+            dur -= take;
+            end = k * BUS_SLOT + used + take;
+        }
     }
     return end;
 }
@@ -212,7 +231,10 @@ static uint64_t bus_cycles(double cpb, uint32_t width, uint64_t bytes)
     return (uint64_t)ceil((double)(beats * width) * cpb - 1e-9);
 }
 
-static uint64_t mem_cycles(const sim_hlrc *h, uint64_t bytes) { return bus_cycles(h->mem_cpb, h->m.svm.mem_bus_width, bytes); }
+static uint64_t mem_cycles(const sim_hlrc *h, uint64_t bytes)
+{
+    return bytes <= MEM_SMALL ? h->mem_small[bytes] : bus_cycles(h->mem_cpb, h->m.svm.mem_bus_width, bytes);
+}
 static uint64_t io_cycles(const sim_hlrc *h, uint64_t bytes) { return bus_cycles(h->io_cpb, h->m.svm.io_bus_width, bytes); }
 
 static inline uint64_t max64(uint64_t a, uint64_t b) { return a > b ? a : b; }
