@@ -390,21 +390,16 @@ static uint32_t chunk_new(sim_ctx *s, uint64_t key)
         s->chunks_cap = ncap;
     }
     uint32_t id = s->nchunks;
-    lchunk *c = sw_calloc(1, sizeof *c, NULL);
+    lchunk *c = sim_slab_alloc(&s->slab, sizeof *c);
     if (!c)
         return NIL;
     for (int v = 0; v < s->nviews; v++) {
         view *V = s->v[v];
         if (!V->vm)
             continue;
-        vmeta *m = sw_malloc(CHUNK_LINES, sizeof *m, NULL);
-        if (!m) {
-            for (int u = 0; u < v; u++)
-                if (s->v[u]->vm)
-                    sw_free(s->v[u]->vm[id]);
-            sw_free(c);
-            return NIL;
-        }
+        vmeta *m = sim_slab_alloc(&s->slab, CHUNK_LINES * sizeof *m);
+        if (!m)
+            return NIL;     /* what was taken stays in the slab until the end */
         for (uint32_t k = 0; k < CHUNK_LINES; k++)
             m[k] = (vmeta){ 0, 0, NIL, -1 };
         V->vm[id] = m;

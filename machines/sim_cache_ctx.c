@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 static int log2u(uint64_t v)
 {
@@ -18,16 +19,77 @@ static int log2u(uint64_t v)
     return s;
 }
 
-static int cache_init(cache *c, uint64_t size, uint32_t line, uint32_t assoc, sw_error *err)
+/* ---- host memory ---- */
+
+/* The slab's blocks: mapped anonymous memory (zeroed, touched lazily),
+ * aligned to and asking for 2 MB pages. A block holds SLAB_BLOCK bytes or
+ * one larger request. */
+#define HUGE_PAGE ((size_t)2 << 20)
+#define SLAB_BLOCK ((size_t)8 << 20)
+
+static sim_block *block_map(size_t len)
+{
+    size_t span = len + HUGE_PAGE;
+    unsigned char *p = mmap(NULL, span, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED)
+        return NULL;
+    unsigned char *a = (unsigned char *)(((uintptr_t)p + HUGE_PAGE - 1) & ~(uintptr_t)(HUGE_PAGE - 1));
+    if (a > p)
+        munmap(p, (size_t)(a - p));
+    if (p + span > a + len)
+        munmap(a + len, (size_t)(p + span - (a + len)));
+#ifdef MADV_HUGEPAGE
+    madvise(a, len, MADV_HUGEPAGE);     /* advice only: small pages otherwise */
+#endif
+    sim_block *b = (sim_block *)(void *)a;
+    b->len = len;
+    return b;
+}
+
+void *sim_slab_alloc(sim_slab *sl, size_t bytes)
+{
+    bytes = (bytes + 63) & ~(size_t)63;
+    if (bytes > sl->left) {
+        size_t len = bytes + 64 > SLAB_BLOCK ? (bytes + 64 + HUGE_PAGE - 1) & ~(HUGE_PAGE - 1) : SLAB_BLOCK;
+        sim_block *b = block_map(len);
+        if (!b)
+            return NULL;
+        b->next = sl->blocks;
+        sl->blocks = b;
+        sl->at = (unsigned char *)b + 64;
+        sl->left = len - 64;
+    }
+    void *p = sl->at;
+    sl->at += bytes;
+    sl->left -= bytes;
+    return p;
+}
+
+void sim_slab_free(sim_slab *sl)
+{
+    while (sl->blocks) {
+        sim_block *b = sl->blocks;
+        sl->blocks = b->next;
+        munmap(b, b->len);
+    }
+    sl->at = NULL;
+    sl->left = 0;
+}
+
+/* A cache's ways: from the slab when given one (the views), else the heap
+ * (the small filter levels). */
+static int cache_init(cache *c, uint64_t size, uint32_t line, uint32_t assoc, sim_slab *sl, sw_error *err)
 {
     uint64_t nsets = size / line / assoc;
     c->assoc = assoc;
     c->setmask = nsets - 1;
-    c->w = sw_calloc(nsets * assoc, sizeof(way), err);
+    c->w = sl ? sim_slab_alloc(sl, nsets * assoc * sizeof(way)) : sw_calloc(nsets * assoc, sizeof(way), err);
+    if (!c->w && sl)
+        sw_error_set(err, "out of memory for a %llu-byte cache", (unsigned long long)size);
     return c->w ? 0 : -1;
 }
 
-static int shadow_init(shadow *h, uint32_t cap, sw_error *err)
+static int shadow_init(shadow *h, uint32_t cap, sim_slab *sl, sw_error *err)
 {
     uint64_t nb = 1;
     while (nb < (uint64_t)cap * 2)
@@ -37,11 +99,13 @@ static int shadow_init(shadow *h, uint32_t cap, sw_error *err)
     h->lhead = h->ltail = 0;
     h->lcap = 8 * cap + 64;
     h->tmask = nb - 1;
-    h->tab = sw_malloc(nb, sizeof(fent), err);
-    h->log = sw_malloc(h->lcap, sizeof(uint64_t), err);
-    h->live = sw_calloc((h->lcap + 63) / 64, sizeof(uint64_t), err);
-    if (!h->tab || !h->log || !h->live)
+    h->tab = sim_slab_alloc(sl, nb * sizeof(fent));
+    h->log = sim_slab_alloc(sl, h->lcap * sizeof(uint64_t));
+    h->live = sim_slab_alloc(sl, (h->lcap + 63) / 64 * sizeof(uint64_t));
+    if (!h->tab || !h->log || !h->live) {
+        sw_error_set(err, "out of memory for the fully associative shadow of %u lines", cap);
         return -1;
+    }
     for (uint64_t i = 0; i < nb; i++)
         h->tab[i].key = FREE;
     return 0;
@@ -49,19 +113,11 @@ static int shadow_init(shadow *h, uint32_t cap, sw_error *err)
 
 /* ---- construction ---- */
 
-static void view_free(const sim_ctx *s, view *V)
+static void view_free(view *V)
 {
     if (!V)
         return;
-    for (int e = 0; e < s->nent; e++) {
-        sw_free(V->c[e].w);
-        sw_free(V->sh[e].tab);
-        sw_free(V->sh[e].log);
-        sw_free(V->sh[e].live);
-    }
-    if (V->vm)
-        for (uint32_t i = 0; i < s->nchunks; i++)
-            sw_free(V->vm[i]);
+    /* caches, shadows and directory chunks are the context's slab's */
     free(V->vm);
     free(V->nwpool);
     sw_free(V);
@@ -72,7 +128,7 @@ void sim_destroy(sim_ctx *s)
     if (!s)
         return;
     for (int v = 0; v < s->nviews; v++)
-        view_free(s, s->v[v]);
+        view_free(s->v[v]);
     for (int l = 0; l < s->nfilt; l++) {
         if (!s->f[l])
             continue;
@@ -80,8 +136,7 @@ void sim_destroy(sim_ctx *s)
             sw_free(s->f[l]->c[p].w);
         sw_free(s->f[l]);
     }
-    for (uint32_t i = 0; i < s->nchunks; i++)
-        sw_free(s->ch[i]);
+    sim_slab_free(&s->slab);        /* line chunks, the views' caches and shadows */
     free(s->ch);
     sw_free(s->ckey); sw_free(s->cidx);
     sw_free(s->pkey); sw_free(s->pnode);
@@ -135,7 +190,7 @@ sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views
         f->hit = lv->hit;
         f->write_through = lv->write_policy == SIM_WRITE_THROUGH;
         for (int p = 0; p < nprocs; p++)
-            if (cache_init(&f->c[p], lv->size, lv->line, lv->assoc, err))
+            if (cache_init(&f->c[p], lv->size, lv->line, lv->assoc, NULL, err))
                 goto fail;
     }
     if (s->is_page && !(s->h = sim_hlrc_create(m, nprocs, sim_cache_page_lost, s, err)))
@@ -176,7 +231,8 @@ sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views
         V->st.line = cline;
         V->st.assoc = assoc;
         for (int e = 0; e < s->nent; e++)
-            if (cache_init(&V->c[e], size, cline, assoc, err) || shadow_init(&V->sh[e], V->nlines, err))
+            if (cache_init(&V->c[e], size, cline, assoc, &s->slab, err) ||
+                shadow_init(&V->sh[e], V->nlines, &s->slab, err))
                 goto fail;
         if (s->nent > 1 && !(V->vm = calloc(1, sizeof *V->vm))) {
             sw_error_set(err, "out of memory for the directory");

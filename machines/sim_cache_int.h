@@ -96,6 +96,19 @@ typedef struct lchunk {
     uint64_t key;                   /* chunk number + 1 */
 } lchunk;
 
+/* Host memory for the big, randomly probed state (caches, shadows, line
+ * chunks): blocks on 2 MB pages where the host offers them (a page walk per
+ * probe otherwise); see sim_cache_ctx.c. */
+typedef struct sim_block {
+    struct sim_block *next;
+    size_t len;
+} sim_block;
+typedef struct sim_slab {
+    sim_block *blocks;          /* every block, freed at the end */
+    unsigned char *at;          /* the rest of the newest block */
+    size_t left;
+} sim_slab;
+
 typedef struct view {
     uint64_t size;
     uint32_t assoc, nlines;
@@ -137,6 +150,7 @@ struct sim_ctx {
     uint8_t *pnode;
     uint32_t pcap, pcount;
 
+    sim_slab slab;              /* the views' caches and shadows, line chunks, directory chunks */
     int nviews;
     view *v[SIM_MAX_VIEWS];
     int nfilt;
@@ -150,6 +164,11 @@ struct sim_ctx {
     int failed;
     char errmsg[256];
 };
+
+/* `bytes` of zeroed memory from the slab, 64-byte aligned; NULL when out
+ * of memory. Freed only with the context. */
+void *sim_slab_alloc(sim_slab *sl, size_t bytes);
+void sim_slab_free(sim_slab *sl);
 
 /* Out of memory inside the access path: counts stop, the message is kept. */
 void sim_cache_fail(sim_ctx *s, const char *what);
