@@ -148,12 +148,6 @@ static void tab_delete(shadow *h, fent *e)
     h->tab[i].key = FREE;
 }
 
-/* Host prefetches: the access path's state is far larger than the host's
- * caches (a set, a directory entry, a shadow table entry are each a host
- * miss), so a miss asks for all it will touch before touching any of it. */
-static inline void host_prefetch(const void *p) { __builtin_prefetch(p, 1, 3); }
-static inline void tab_prefetch(const shadow *h, uint64_t key) { host_prefetch(&h->tab[mix(key) & h->tmask]); }
-
 /* The line's position record: its way in c, else its table entry. */
 static inline uint32_t *lpos_of(shadow *h, const cache *c, uint64_t line, uint32_t j)
 {
@@ -214,16 +208,6 @@ static void shadow_trim(shadow *h, const cache *c)
             if (w && w->lpos == j)
                 w->lpos = NIL;      /* still cached, no longer in the shadow */
         }
-    }
-    /* the next trim's line (dead entries before it skipped now): its table
-     * entry and set, fetched ahead */
-    uint32_t j = h->lhead;
-    while (j < h->ltail && !live_get(h, j))
-        j++;
-    h->lhead = j;
-    if (j < h->ltail) {
-        tab_prefetch(h, h->log[j]);
-        host_prefetch(cache_set(c, h->log[j]));
     }
 }
 
@@ -668,15 +652,6 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 cold = !(chunk_of(s, slot)->ever[slot & CHUNK_MASK] & bit);
             }
             way *victim = &set[c->assoc - 1];
-            if (!cold)
-                tab_prefetch(sh, line);
-            if (V->vm)
-                host_prefetch(vm_of(V, slot));
-            if (w_state(victim)) {
-                tab_prefetch(sh, w_line(victim));
-                if (V->vm)
-                    host_prefetch(vm_of(V, victim->slot));
-            }
             if (w_state(victim)) {
                 end_life(s, V, vi, e, victim, WHY_REPLACED);
                 shadow_leave(sh, victim, 1);
