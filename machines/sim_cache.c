@@ -109,6 +109,18 @@ static void cache_remove(const cache *c, way *w)
 static inline int live_get(const shadow *h, uint32_t j) { return (int)(h->live[j >> 6] >> (j & 63) & 1); }
 static inline void live_set(shadow *h, uint32_t j) { h->live[j >> 6] |= 1ULL << (j & 63); }
 static inline void live_clear(shadow *h, uint32_t j) { h->live[j >> 6] &= ~(1ULL << (j & 63)); }
+/* The first live position from j on (there must be one: the shadow holds
+ * a line, count > 0, and no touch is half done). */
+static inline uint32_t live_next(const shadow *h, uint32_t j)
+{
+    uint64_t w = h->live[j >> 6] >> (j & 63);
+    if (w)
+        return j + (uint32_t)__builtin_ctzll(w);
+    j = (j | 63) + 1;
+    while (!(w = h->live[j >> 6]))
+        j += 64;
+    return j + (uint32_t)__builtin_ctzll(w);
+}
 
 static inline fent *tab_find(const shadow *h, uint64_t key)
 {
@@ -191,9 +203,7 @@ static inline uint32_t log_push(shadow *h, const cache *c, uint64_t line)
 static void shadow_trim(shadow *h, const cache *c)
 {
     while (h->count > h->cap) {
-        uint32_t j = h->lhead;
-        while (!live_get(h, j))
-            j++;
+        uint32_t j = live_next(h, h->lhead);
         h->lhead = j + 1;
         live_clear(h, j);
         h->count--;
