@@ -10,6 +10,7 @@
 
 #include "sim_cache.h"
 #include "sim_hlrc.h"
+#include "sim_slab.h"
 #include "sim_wset.h"
 
 #define NIL UINT32_MAX
@@ -96,19 +97,6 @@ typedef struct lchunk {
     uint64_t key;                   /* chunk number + 1 */
 } lchunk;
 
-/* Host memory for the big, randomly probed state (caches, shadows, line
- * chunks): blocks on 2 MB pages where the host offers them (a page walk per
- * probe otherwise); see sim_cache_ctx.c. */
-typedef struct sim_block {
-    struct sim_block *next;
-    size_t len;
-} sim_block;
-typedef struct sim_slab {
-    sim_block *blocks;          /* every block, freed at the end */
-    unsigned char *at;          /* the rest of the newest block */
-    size_t left;
-} sim_slab;
-
 typedef struct view {
     uint64_t size;
     uint32_t assoc, nlines;
@@ -164,11 +152,6 @@ struct sim_ctx {
     int failed;
     char errmsg[256];
 };
-
-/* `bytes` of zeroed memory from the slab, 64-byte aligned; NULL when out
- * of memory. Freed only with the context. */
-void *sim_slab_alloc(sim_slab *sl, size_t bytes);
-void sim_slab_free(sim_slab *sl);
 
 /* Out of memory inside the access path: counts stop, the message is kept. */
 void sim_cache_fail(sim_ctx *s, const char *what);

@@ -1,6 +1,8 @@
 /* sim_wset — one-pass working-set sweep (see sim_wset.h). */
 #include "sim_wset.h"
 
+#include "sim_slab.h"
+
 #include <string.h>
 
 #define EMPTY UINT32_MAX
@@ -16,15 +18,14 @@ struct sim_wset {
     uint64_t size[SIM_WSET_MAX];
     wlevel lv[SIM_WSET_MAX];
     uint64_t misses[SIM_WSET_MAX][SIM_MAX_PROCS][SIM_NPHASES];
+    sim_slab slab;                  /* the tags */
 };
 
 void sim_wset_destroy(sim_wset *w)
 {
     if (!w)
         return;
-    for (int k = 0; k < w->nsizes; k++)
-        for (int e = 0; e < w->nent; e++)
-            sw_free(w->lv[k].tags[e]);
+    sim_slab_free(&w->slab);
     sw_free(w);
 }
 
@@ -55,10 +56,11 @@ sim_wset *sim_wset_create(int nent, uint32_t line, uint32_t assoc, const uint64_
         uint64_t nsets = sizes[k] / line / assoc;
         w->lv[k].setmask = nsets - 1;
         for (int e = 0; e < nent; e++) {
-            uint32_t *t = w->lv[k].tags[e] = sw_malloc(nsets * assoc, sizeof(uint32_t), err);
+            uint32_t *t = w->lv[k].tags[e] = sim_slab_alloc(&w->slab, nsets * assoc * sizeof(uint32_t));
             if (!t) {
                 sim_wset_destroy(w);
-                return NULL;
+                return sw_error_set(err, "out of memory for the working-set tags (%llu bytes)",
+                                    (unsigned long long)sizes[k]), NULL;
             }
             memset(t, 0xff, nsets * assoc * sizeof(uint32_t));
         }
