@@ -18,17 +18,16 @@ static int log2u(uint64_t v)
     return s;
 }
 
-/* A cache's ways: from the slab when given one (the views), else the heap
- * (the small filter levels). */
+/* A cache's ways, from the slab. */
 static int cache_init(cache *c, uint64_t size, uint32_t line, uint32_t assoc, sim_slab *sl, sw_error *err)
 {
     uint64_t nsets = size / line / assoc;
     c->assoc = assoc;
     c->setmask = nsets - 1;
-    c->w = sl ? sim_slab_alloc(sl, nsets * assoc * sizeof(way)) : sw_calloc(nsets * assoc, sizeof(way), err);
-    if (!c->w && sl)
-        sw_error_set(err, "out of memory for a %llu-byte cache", (unsigned long long)size);
-    return c->w ? 0 : -1;
+    c->w = sim_slab_alloc(sl, nsets * assoc * sizeof(way));
+    if (!c->w)
+        return sw_error_set(err, "out of memory for a %llu-byte cache", (unsigned long long)size), -1;
+    return 0;
 }
 
 static int shadow_init(shadow *h, uint32_t cap, sim_slab *sl, sw_error *err)
@@ -71,14 +70,9 @@ void sim_destroy(sim_ctx *s)
         return;
     for (int v = 0; v < s->nviews; v++)
         view_free(s->v[v]);
-    for (int l = 0; l < s->nfilt; l++) {
-        if (!s->f[l])
-            continue;
-        for (int p = 0; p < s->nprocs; p++)
-            sw_free(s->f[l]->c[p].w);
+    for (int l = 0; l < s->nfilt; l++)
         sw_free(s->f[l]);
-    }
-    sim_slab_free(&s->slab);        /* line chunks, the views' caches and shadows */
+    sim_slab_free(&s->slab);        /* every cache and shadow, line chunks */
     free(s->ch);
     sw_free(s->ckey); sw_free(s->cidx);
     sw_free(s->pkey); sw_free(s->pnode);
@@ -132,7 +126,7 @@ sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views
         f->hit = lv->hit;
         f->write_through = lv->write_policy == SIM_WRITE_THROUGH;
         for (int p = 0; p < nprocs; p++)
-            if (cache_init(&f->c[p], lv->size, lv->line, lv->assoc, NULL, err))
+            if (cache_init(&f->c[p], lv->size, lv->line, lv->assoc, &s->slab, err))
                 goto fail;
     }
     if (s->is_page && !(s->h = sim_hlrc_create(m, nprocs, sim_cache_page_lost, s, err)))

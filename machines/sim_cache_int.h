@@ -138,7 +138,7 @@ struct sim_ctx {
     uint8_t *pnode;
     uint32_t pcap, pcount;
 
-    sim_slab slab;              /* the views' caches and shadows, line chunks, directory chunks */
+    sim_slab slab;              /* every cache and shadow, line and directory chunks */
     int nviews;
     view *v[SIM_MAX_VIEWS];
     int nfilt;

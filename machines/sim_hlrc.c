@@ -1,5 +1,6 @@
 /* sim_hlrc — home-based lazy release consistency (see sim_hlrc.h). */
 #include "sim_hlrc.h"
+#include "sim_slab.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -74,6 +75,7 @@ struct sim_hlrc {
     uint32_t *cidx;
     uint32_t ccap, nchunks, chunks_cap;
     pchunk **ch;
+    sim_slab slab;                      /* the chunks */
     uint64_t memo_key;
     uint32_t memo_idx;
     /* twin records */
@@ -101,8 +103,7 @@ void sim_hlrc_destroy(sim_hlrc *h)
 {
     if (!h)
         return;
-    for (uint32_t i = 0; i < h->nchunks; i++)
-        sw_free(h->ch[i]);
+    sim_slab_free(&h->slab);
     free(h->ch);
     sw_free(h->ckey);
     sw_free(h->cidx);
@@ -360,7 +361,7 @@ static hpage *page_get(sim_hlrc *h, uint64_t page)
                 h->ch = nc;
                 h->chunks_cap = ncap;
             }
-            pchunk *c = sw_calloc(1, sizeof *c, NULL);
+            pchunk *c = sim_slab_alloc(&h->slab, sizeof *c);
             if (!c) {
                 h->failed = 1;
                 return NULL;

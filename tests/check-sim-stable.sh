@@ -15,6 +15,14 @@
 # simulated times, protocol counts, the sweep, per-thread counts, the image)
 # must be byte-for-byte the same.
 #
+# The sums are those of the default build (`make`: -O2 -march=native) on the
+# development VM's CPU: the traced kernels' references depend on the
+# instruction set the renderer was compiled for (an ARCH= build counts
+# 25.8 M references where the default counts 29.7 M for sim-dsm, old, P = 32,
+# 10 mri-brain-256 frames; the images are the same), so another build or
+# another host's -march=native may need its own --update from a trusted
+# commit first.
+#
 # It fails (exit 1) naming each case whose output differs (or that failed to
 # run); --keep DIR leaves the normalized outputs there to diff against a
 # build that still matches. --update rewrites the sums: only for a change
