@@ -60,6 +60,14 @@ static inline way *cache_set(const cache *c, uint64_t line)
     return c->w + (line & c->setmask) * c->assoc;
 }
 
+/* set[0..n) moves to set[1..n], making room at the MRU end (n is below the
+ * associativity; a loop, as n is mostly 1 or 3, cheaper than a memmove call). */
+static inline void ways_push_down(way *set, uint32_t n)
+{
+    for (uint32_t i = n; i > 0; i--)
+        set[i] = set[i - 1];
+}
+
 /* Finds line in its set and makes it MRU; NULL on a miss. */
 static inline way *cache_lookup(const cache *c, way *set, uint64_t line)
 {
@@ -70,7 +78,7 @@ static inline way *cache_lookup(const cache *c, way *set, uint64_t line)
             return NULL;
         if (w_line(&set[i]) == line) {
             way t = set[i];
-            memmove(set + 1, set, i * sizeof *set);
+            ways_push_down(set, i);
             set[0] = t;
             return set;
         }
@@ -101,6 +109,18 @@ static void cache_remove(const cache *c, way *w)
 static inline int live_get(const shadow *h, uint32_t j) { return (int)(h->live[j >> 6] >> (j & 63) & 1); }
 static inline void live_set(shadow *h, uint32_t j) { h->live[j >> 6] |= 1ULL << (j & 63); }
 static inline void live_clear(shadow *h, uint32_t j) { h->live[j >> 6] &= ~(1ULL << (j & 63)); }
+/* The first live position from j on (there must be one: the shadow holds
+ * a line, count > 0, and no touch is half done). */
+static inline uint32_t live_next(const shadow *h, uint32_t j)
+{
+    uint64_t w = h->live[j >> 6] >> (j & 63);
+    if (w)
+        return j + (uint32_t)__builtin_ctzll(w);
+    j = (j | 63) + 1;
+    while (!(w = h->live[j >> 6]))
+        j += 64;
+    return j + (uint32_t)__builtin_ctzll(w);
+}
 
 static inline fent *tab_find(const shadow *h, uint64_t key)
 {
@@ -183,9 +203,7 @@ static inline uint32_t log_push(shadow *h, const cache *c, uint64_t line)
 static void shadow_trim(shadow *h, const cache *c)
 {
     while (h->count > h->cap) {
-        uint32_t j = h->lhead;
-        while (!live_get(h, j))
-            j++;
+        uint32_t j = live_next(h, h->lhead);
         h->lhead = j + 1;
         live_clear(h, j);
         h->count--;
@@ -366,21 +384,16 @@ static uint32_t chunk_new(sim_ctx *s, uint64_t key)
         s->chunks_cap = ncap;
     }
     uint32_t id = s->nchunks;
-    lchunk *c = sw_calloc(1, sizeof *c, NULL);
+    lchunk *c = sim_slab_alloc(&s->slab, sizeof *c);
     if (!c)
         return NIL;
     for (int v = 0; v < s->nviews; v++) {
         view *V = s->v[v];
         if (!V->vm)
             continue;
-        vmeta *m = sw_malloc(CHUNK_LINES, sizeof *m, NULL);
-        if (!m) {
-            for (int u = 0; u < v; u++)
-                if (s->v[u]->vm)
-                    sw_free(s->v[u]->vm[id]);
-            sw_free(c);
-            return NIL;
-        }
+        vmeta *m = sim_slab_alloc(&s->slab, CHUNK_LINES * sizeof *m);
+        if (!m)
+            return NIL;     /* what was taken stays in the slab until the end */
         for (uint32_t k = 0; k < CHUNK_LINES; k++)
             m[k] = (vmeta){ 0, 0, NIL, -1 };
         V->vm[id] = m;
@@ -538,7 +551,7 @@ static int filter_access(sim_ctx *s, int proc, uint64_t lo, uint64_t hi, int wr)
             }
             if (wr && f->write_through)
                 continue;
-            memmove(set + 1, set, (c->assoc - 1) * sizeof *set);
+            ways_push_down(set, c->assoc - 1);
             set[0] = (way){ .key = w_make(line, 0, ST_S) };
         }
         if (lvl > served)
@@ -623,6 +636,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
     const uint64_t domain = s->is_page ? s->node_ent_mask[mynode] : ~0ULL;
     uint32_t slot = NIL, lat = 0, fault = 0;
     int cold = 0, fetched = 0, ws_inval = 0;
+    int fault_checked = 0;      /* the protocol ran: did it run out of memory? */
 
     for (int vi = 0; vi < s->nviews; vi++) {
         view *V = s->v[vi];
@@ -652,7 +666,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 end_life(s, V, vi, e, victim, WHY_REPLACED);
                 shadow_leave(sh, victim, 1);
             }
-            memmove(set + 1, set, (c->assoc - 1) * sizeof *set);
+            ways_push_down(set, c->assoc - 1);
             w = set;
             *w = (way){ .key = w_make(line, (unsigned)ph, ST_S), .slot = slot, .lpos = NIL };
             w->lpos = shadow_miss(sh, c, line, cold, &fa_hit);
@@ -668,8 +682,10 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 cnt->kind[fa_hit ? SIM_CONFLICT : SIM_CAPACITY]++;
             }
             if (s->is_page) {
-                if (vi == 0 && s->h)
+                if (vi == 0 && s->h) {
                     fault = sim_hlrc_miss(s->h, proc, lo >> s->page_shift, now, cnt, &fetched);
+                    fault_checked = 1;
+                }
                 loc = vi == 0 && fetched ? LOC_REMOTE2 : LOC_LOCAL;
                 if (m) {
                     /* a node mate holding it modified supplies it and keeps a shared copy */
@@ -787,6 +803,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 }
             }
             if (wr && s->is_page) {
+                fault_checked = 1;
                 uint32_t pm = (1u << s->page_shift) - 1;
                 lat += sim_hlrc_write(s->h, proc, lo >> s->page_shift, (uint32_t)(lo & pm) >> 2,
                                       (uint32_t)(hi & pm) >> 2, now + lat + wait, cnt);
@@ -805,7 +822,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
             ws_drop(s, domain & ~bit, line, slot);
         ws_touch(s, e, ph, line, slot);
     }
-    if (s->h && sim_hlrc_failed(s->h))
+    if (fault_checked && sim_hlrc_failed(s->h))
         sim_cache_fail(s, "page table");
     return lat;
 }

@@ -18,16 +18,19 @@ static int log2u(uint64_t v)
     return s;
 }
 
-static int cache_init(cache *c, uint64_t size, uint32_t line, uint32_t assoc, sw_error *err)
+/* A cache's ways, from the slab. */
+static int cache_init(cache *c, uint64_t size, uint32_t line, uint32_t assoc, sim_slab *sl, sw_error *err)
 {
     uint64_t nsets = size / line / assoc;
     c->assoc = assoc;
     c->setmask = nsets - 1;
-    c->w = sw_calloc(nsets * assoc, sizeof(way), err);
-    return c->w ? 0 : -1;
+    c->w = sim_slab_alloc(sl, nsets * assoc * sizeof(way));
+    if (!c->w)
+        return sw_error_set(err, "out of memory for a %llu-byte cache", (unsigned long long)size), -1;
+    return 0;
 }
 
-static int shadow_init(shadow *h, uint32_t cap, sw_error *err)
+static int shadow_init(shadow *h, uint32_t cap, sim_slab *sl, sw_error *err)
 {
     uint64_t nb = 1;
     while (nb < (uint64_t)cap * 2)
@@ -37,11 +40,13 @@ static int shadow_init(shadow *h, uint32_t cap, sw_error *err)
     h->lhead = h->ltail = 0;
     h->lcap = 8 * cap + 64;
     h->tmask = nb - 1;
-    h->tab = sw_malloc(nb, sizeof(fent), err);
-    h->log = sw_malloc(h->lcap, sizeof(uint64_t), err);
-    h->live = sw_calloc((h->lcap + 63) / 64, sizeof(uint64_t), err);
-    if (!h->tab || !h->log || !h->live)
+    h->tab = sim_slab_alloc(sl, nb * sizeof(fent));
+    h->log = sim_slab_alloc(sl, h->lcap * sizeof(uint64_t));
+    h->live = sim_slab_alloc(sl, (h->lcap + 63) / 64 * sizeof(uint64_t));
+    if (!h->tab || !h->log || !h->live) {
+        sw_error_set(err, "out of memory for the fully associative shadow of %u lines", cap);
         return -1;
+    }
     for (uint64_t i = 0; i < nb; i++)
         h->tab[i].key = FREE;
     return 0;
@@ -49,19 +54,11 @@ static int shadow_init(shadow *h, uint32_t cap, sw_error *err)
 
 /* ---- construction ---- */
 
-static void view_free(const sim_ctx *s, view *V)
+static void view_free(view *V)
 {
     if (!V)
         return;
-    for (int e = 0; e < s->nent; e++) {
-        sw_free(V->c[e].w);
-        sw_free(V->sh[e].tab);
-        sw_free(V->sh[e].log);
-        sw_free(V->sh[e].live);
-    }
-    if (V->vm)
-        for (uint32_t i = 0; i < s->nchunks; i++)
-            sw_free(V->vm[i]);
+    /* caches, shadows and directory chunks are the context's slab's */
     free(V->vm);
     free(V->nwpool);
     sw_free(V);
@@ -72,16 +69,10 @@ void sim_destroy(sim_ctx *s)
     if (!s)
         return;
     for (int v = 0; v < s->nviews; v++)
-        view_free(s, s->v[v]);
-    for (int l = 0; l < s->nfilt; l++) {
-        if (!s->f[l])
-            continue;
-        for (int p = 0; p < s->nprocs; p++)
-            sw_free(s->f[l]->c[p].w);
+        view_free(s->v[v]);
+    for (int l = 0; l < s->nfilt; l++)
         sw_free(s->f[l]);
-    }
-    for (uint32_t i = 0; i < s->nchunks; i++)
-        sw_free(s->ch[i]);
+    sim_slab_free(&s->slab);        /* every cache and shadow, line chunks */
     free(s->ch);
     sw_free(s->ckey); sw_free(s->cidx);
     sw_free(s->pkey); sw_free(s->pnode);
@@ -135,7 +126,7 @@ sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views
         f->hit = lv->hit;
         f->write_through = lv->write_policy == SIM_WRITE_THROUGH;
         for (int p = 0; p < nprocs; p++)
-            if (cache_init(&f->c[p], lv->size, lv->line, lv->assoc, err))
+            if (cache_init(&f->c[p], lv->size, lv->line, lv->assoc, &s->slab, err))
                 goto fail;
     }
     if (s->is_page && !(s->h = sim_hlrc_create(m, nprocs, sim_cache_page_lost, s, err)))
@@ -176,7 +167,8 @@ sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views
         V->st.line = cline;
         V->st.assoc = assoc;
         for (int e = 0; e < s->nent; e++)
-            if (cache_init(&V->c[e], size, cline, assoc, err) || shadow_init(&V->sh[e], V->nlines, err))
+            if (cache_init(&V->c[e], size, cline, assoc, &s->slab, err) ||
+                shadow_init(&V->sh[e], V->nlines, &s->slab, err))
                 goto fail;
         if (s->nent > 1 && !(V->vm = calloc(1, sizeof *V->vm))) {
             sw_error_set(err, "out of memory for the directory");

@@ -10,6 +10,7 @@
 
 #include "sim_cache.h"
 #include "sim_hlrc.h"
+#include "sim_slab.h"
 #include "sim_wset.h"
 
 #define NIL UINT32_MAX
@@ -137,6 +138,7 @@ struct sim_ctx {
     uint8_t *pnode;
     uint32_t pcap, pcount;
 
+    sim_slab slab;              /* every cache and shadow, line and directory chunks */
     int nviews;
     view *v[SIM_MAX_VIEWS];
     int nfilt;
