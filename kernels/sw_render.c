@@ -244,6 +244,11 @@ void sw_warp_rect(sw_renderer *r, int x0, int y0, int x1, int y1)
     warp_rect_native(r, NULL, x0, y0, x1, y1);
 }
 
+int sw_warp_snap_rows(const sw_renderer *r)
+{
+    return 1 + sw_warp_snap_rows_of(r);
+}
+
 uint64_t sw_warp_clear(sw_renderer *r, int y0, int y1)
 {
     return warp_band_native_clear(r, NULL, y0, y1);

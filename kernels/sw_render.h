@@ -178,6 +178,12 @@ void sw_warp_rect(sw_renderer *r, int x0, int y0, int x1, int y1);
  * row_lo - 2 and row_hi): with bands over keys row_lo - 1 .. row_hi - 1,
  * the whole image. Returns the pixels zeroed. */
 uint64_t sw_warp_clear(sw_renderer *r, int y0, int y1);
+/* Where two bands meet inside a final row, the row's pixels change owner
+ * at a multiple of 16 pixels (256 bytes: no final-image line has two
+ * writers, sw_warp_impl.h), so a band of keys [b0, b1) may take pixels of
+ * the next keys: it reads rows [b0, b1 + sw_warp_snap_rows(r)) (at least
+ * b1 + 1) of this frame's view. */
+int sw_warp_snap_rows(const sw_renderer *r);
 
 /* The same three through r's warp functions on the caller's scratch (what
  * the variants call, so the simulator can substitute its traced build). */

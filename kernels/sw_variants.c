@@ -683,6 +683,9 @@ static int new_frame(sw_engine *e, int tid)
             e->work[tid].cleared += sw_warp_clear_on(r, &e->scratch[tid], y, SW_MIN(H, y + CLEAR_BLOCK));
     }
     const int b0 = e->wbounds[tid], b1 = e->wbounds[tid + 1];
+    /* a block of keys [c0, c1) reads rows up to c1 + ex (the line-aligned
+     * row ends, sw_warp_snap_rows) */
+    const int ex = sw_warp_snap_rows(r);
     book(e, tid, SW_BOOK_BOUNDS, BOOK_WBOUNDS + (size_t)tid * 4, 8, 0, 2);
     for (int c0 = b0; c0 < b1;) {
         /* as many blocks as are composited already, in one warp call (a
@@ -691,7 +694,7 @@ static int new_frame(sw_engine *e, int tid)
          * larger calls warp faster); if none is, wait for the next one */
         int c1 = c0, n1 = SW_MAX(c0, r->row_lo);
         while (c1 < b1) {
-            const int d1 = SW_MIN(b1, c1 + WARP_BLOCK), m1 = SW_MIN(d1 + 1, r->row_hi);
+            const int d1 = SW_MIN(b1, c1 + WARP_BLOCK), m1 = SW_MIN(d1 + ex, r->row_hi);
             int v = n1;
             while (v < m1 && ops->flag_get(be, tid, v) == e->frame_no)
                 v++;
@@ -702,7 +705,7 @@ static int new_frame(sw_engine *e, int tid)
         }
         if (c1 == c0) {
             c1 = SW_MIN(b1, c0 + WARP_BLOCK);
-            for (int v = SW_MAX(c0, r->row_lo); v < SW_MIN(c1 + 1, r->row_hi); v++)
+            for (int v = SW_MAX(c0, r->row_lo); v < SW_MIN(c1 + ex, r->row_hi); v++)
                 if (ops->flag_wait(be, tid, v, e->frame_no))
                     return -1;
         }

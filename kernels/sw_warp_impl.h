@@ -25,6 +25,18 @@
  * where the map is nearly flat (|slope| < SW_WARP_FLAT) rounding can move
  * an end by any distance (at 90 degrees a slope is 6e-17: v is the same
  * double along a row) and the ends are searched for exactly instead.
+ *
+ * Line-aligned ends. Where two owners meet inside a final row, the pixel
+ * where they meet is moved to a multiple of SW_WARP_OWN_PX (256 bytes of
+ * final image: a whole line on every machine described, so two threads
+ * never write one line; sw_warp_snap). Every boundary of a row moves by the
+ * same rule, so the ends still partition the row: inside the footprint
+ * the boundary moves toward the higher keys' side (the lower keys' owner
+ * takes up to SW_WARP_OWN_PX - 1 pixels of the next keys, whose rows it
+ * waits for, sw_warp_snap_rows), at the footprint's low edge toward the
+ * outside (the band takes exact zeros from the clear). The work count stays
+ * that of the exact keys: a pixel moved across counts where it is sampled,
+ * zeros taken from the outside do not count.
  */
 
 #ifndef SW_TRACE_R
@@ -170,6 +182,34 @@ static void sw_warp_key_cols(const sw_renderer *r, double cv, double lo_v, doubl
         x1--;
     *px0 = x0;
     *px1 = x1;
+}
+
+/* Final pixels per ownership unit of a row (16-byte pixels: 256 bytes). */
+#define SW_WARP_OWN_PX 16
+
+/* Key rows past k1 that pixels of keys [k0, k1) read once their row ends
+ * are moved by sw_warp_snap (v moves by |inv[3]| a pixel along a row, and a
+ * pixel of key k reads row k + 1). */
+static inline int sw_warp_snap_rows_of(const sw_renderer *r)
+{
+    return (int)ceil(fabs(r->f.inv[3]) * (SW_WARP_OWN_PX - 1)) + 1;
+}
+
+/* The exact pixel x of a row (terms cv) where keys below k end and keys k
+ * and above begin, moved to a multiple of SW_WARP_OWN_PX (0 and W stay):
+ * toward the keys >= k, except at the footprint's low edge (k = row_lo -
+ * 1), toward the outside. Whether v rises along the row is decided as
+ * sw_warp_exact_range decides it. */
+static inline int sw_warp_snap(const sw_renderer *r, double cv, int x, int k)
+{
+    const int W = r->opts.image_w, G = SW_WARP_OWN_PX;
+    if (x <= 0 || x >= W)
+        return x;
+    int up = r->f.inv[3] * (W - 1) + cv >= cv;  /* keys >= k to the right */
+    if (k == r->row_lo - 1)
+        up = !up;
+    const int d = up ? (x + G - 1) / G * G : x / G * G;
+    return SW_MIN(d, W);
 }
 
 /* First Y in [0, H) (H if none) where the row's extreme v (op 0: its
@@ -561,18 +601,34 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
     /* final rows that can hold a pixel of the keys */
     int ya, yb;
     sw_warp_key_rows(r, lo_v, hi_v, &ya, &yb);
+    const int rb = b1 + 1 + sw_warp_snap_rows_of(r);
+    /* a band at the footprint's edges takes zeros of the outside: not counted */
+    const int edge = b0 == r->row_lo - 1, top = b1 == r->row_hi;
     for (int ys = ya, ye; ys < yb; ys = ye) {
         /* strips of 16 rows (as the rectangle warp), first the band's
          * interval of each row, then the strip in tiles of SW_WARP_TILE_W
          * columns, each with the non-zero columns of the band's rows (b0 ..
          * b1, read by its pixels) where the tile reaches them */
         ye = SW_MIN(yb, (ys / 16 + 1) * 16);
-        int bx0[16], bx1[16], smin = W, smax = 0;
+        int bx0[16], bx1[16], kx0[16], kx1[16], smin = W, smax = 0;
         for (int Y = ys; Y < ye; Y++) {
             double cu, cv;
             sw_warp_row_terms(inv, Y, &cu, &cv);
             int x0, x1;
             sw_warp_key_cols(r, cv, lo_v, hi_v, &x0, &x1);
+            /* counted (kx): the moved ends, the exact ones at the edges */
+            kx0[Y - ys] = x0;
+            kx1[Y - ys] = x1;
+            if (x0 < x1) {
+                const int rise = inv[3] * (W - 1) + cv >= cv;
+                const int kl = rise ? b0 : b1, kr = rise ? b1 : b0;
+                const int s0 = sw_warp_snap(r, cv, x0, kl), s1 = sw_warp_snap(r, cv, x1, kr);
+                const int lo_exact = rise ? edge : top, hi_exact = rise ? top : edge;
+                kx0[Y - ys] = lo_exact ? x0 : s0;
+                kx1[Y - ys] = hi_exact ? x1 : s1;
+                x0 = s0;
+                x1 = s1;
+            }
             bx0[Y - ys] = x0;
             bx1[Y - ys] = x1;
             if (x0 < x1) {
@@ -583,7 +639,7 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
         for (int cx = smin; cx < smax; cx += SW_WARP_TILE_W) {
             const int cx1 = SW_MIN(cx + SW_WARP_TILE_W, smax);
             int ulo, uhi;
-            sw_warp_rect_cols(r, s, cx, ys, cx1, ye, b0, b1 + 1, &ulo, &uhi);
+            sw_warp_rect_cols(r, s, cx, ys, cx1, ye, b0, rb, &ulo, &uhi);
             for (int Y = ys; Y < ye; Y++) {
                 const int x0 = SW_MAX(bx0[Y - ys], cx), x1 = SW_MIN(bx1[Y - ys], cx1);
                 if (x0 >= x1)
@@ -602,8 +658,10 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
                 memset(out + 4 * (size_t)xb, 0, (size_t)(x1 - xb) * 4 * sizeof(float));
                 if (x1 > xb)
                     SW_TRACE_W(out + 4 * (size_t)xb, (size_t)(x1 - xb) * 4 * sizeof(float));
-                n += (uint64_t)(xb - xa);
-                SW_WARP_WORK(xb - xa);
+                const int na = SW_MAX(xa, SW_MAX(x0, kx0[Y - ys])), nb = SW_MIN(xb, SW_MIN(x1, kx1[Y - ys]));
+                const int nw = nb > na ? nb - na : 0;
+                n += (uint64_t)nw;
+                SW_WARP_WORK(nw);
             }
         }
     }
@@ -628,8 +686,16 @@ static uint64_t SW_WARP_CLEAR_FN(sw_renderer *r, sw_scratch *s, int y0, int y1)
         sw_warp_row_terms(r->f.inv, Y, &cu, &cv);
         int x0, x1;
         sw_warp_key_cols(r, cv, (double)(r->row_lo - 1), (double)r->row_hi, &x0, &x1);
-        if (x0 >= x1)
+        if (x0 >= x1) {
             x0 = x1 = W;
+        } else {
+            /* the band's line-aligned ends (sw_warp_snap) */
+            const int rise = r->f.inv[3] * (W - 1) + cv >= cv;
+            const int s0 = sw_warp_snap(r, cv, x0, rise ? r->row_lo - 1 : r->row_hi);
+            const int s1 = sw_warp_snap(r, cv, x1, rise ? r->row_hi : r->row_lo - 1);
+            x0 = s0;
+            x1 = s1;
+        }
         float *out = r->final + (size_t)Y * (size_t)W * 4;
         if (x0 > 0) {
             memset(out, 0, (size_t)x0 * 4 * sizeof(float));

@@ -124,6 +124,7 @@ static void test_warp_owners(void **state)
     const size_t nf = (size_t)IMG_W * IMG_H * 4;
     float *ref = malloc(nf * sizeof *ref);
     unsigned char *owner = malloc(nf);
+    static int who[IMG_W * IMG_H];      /* the part that wrote each pixel */
     assert_non_null(ref);
     assert_non_null(owner);
     static const int Ps[] = { 2, 3, 5 };
@@ -155,6 +156,12 @@ static void test_warp_owners(void **state)
                             sw_warp_clear(&r, y, SW_MIN(IMG_H, y + 5));
                     }
                     mark_written(r.final, nf, owner);
+                    for (size_t i = 0; i < nf; i += 4) {
+                        uint32_t u;
+                        memcpy(&u, &r.final[i], sizeof u);
+                        if (u != POISON)
+                            who[i / 4] = t;
+                    }
                     for (size_t i = 0; i < nf; i++) {
                         uint32_t u;
                         memcpy(&u, &r.final[i], sizeof u);
@@ -172,6 +179,16 @@ static void test_warp_owners(void **state)
                                 owner[i]);
                         fail();
                     }
+                /* no two parts write one 16-pixel unit of a row (256 bytes
+                 * of final image: a line on every machine, sw_warp_impl.h) */
+                for (int y = 0; y < IMG_H; y++)
+                    for (int x = 0; x < IMG_W; x++)
+                        if (who[y * IMG_W + x] != who[y * IMG_W + x / 16 * 16]) {
+                            fprintf(stderr, "%s frame %d P=%d: pixels (%d, %d) and (%d, %d) of one line, parts %d and %d\n",
+                                    sweep_starts[a], n, P, x / 16 * 16, y, x, y, who[y * IMG_W + x / 16 * 16],
+                                    who[y * IMG_W + x]);
+                            fail();
+                        }
                 checked++;
             }
         }
