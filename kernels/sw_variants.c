@@ -52,10 +52,16 @@ int sw_model_steal_chunk(int rows, int threads)
     return c < 1 ? 1 : c > 32 ? 32 : c;
 }
 
+/* One thread's queue, alone in 256 bytes: a line on every machine
+ * described (the Origin2000's are 128 bytes; 64 put two threads' queues
+ * in one of its lines, the owner's and a thief's updates invalidating
+ * each other's). */
+#define QUEUE_BYTES 256
 typedef struct queue {
     _Atomic int head, tail;    /* old: chunk sequence indices; new: rows */
-    char pad[56];
+    char pad[QUEUE_BYTES - 2 * sizeof(_Atomic int)];
 } queue;
+_Static_assert(sizeof(queue) == QUEUE_BYTES, "a queue fills its lines");
 
 struct sw_engine {
     sw_renderer *r;

@@ -293,6 +293,30 @@ static void test_bookkeeping_traced(void **state)
     assert_true(o.phase[SIM_PHASE_SYNC].refs > 0);
 }
 
+/* Each thread's task queue has lines of its own on a machine with 128-byte
+ * lines (the Origin2000): queue updates cause no false sharing (with the
+ * queues 64 bytes apart, the owner's and the thieves' updates of two
+ * queues in one line invalidated each other). */
+static void test_queues_own_lines(void **state)
+{
+    (void)state;
+    sw_error err = { { 0 }, 0 };
+    sim_machine m;
+    if (sim_machine_load("machines/origin2000.machine", &m, &err) != 0)
+        fail_msg("%s", err.msg);
+    assert_int_equal((int)m.level[m.nlevels - 1].line, 128);
+    static const sw_variant_kind kinds[] = { SW_VAR_OLD, SW_VAR_NEW };
+    for (size_t i = 0; i < SW_ARRAY_LEN(kinds); i++) {
+        sim_result s;
+        simulate("mri-brain-128", kinds[i], 4, &m, &s);
+        assert_true(s.phase[SIM_PHASE_SYNC].refs > 0);
+        if (s.phase[SIM_PHASE_SYNC].kind[SIM_FALSE_SHARING])
+            fprintf(stderr, "variant %d: %llu false-sharing misses on the queues\n", (int)kinds[i],
+                    (unsigned long long)s.phase[SIM_PHASE_SYNC].kind[SIM_FALSE_SHARING]);
+        assert_int_equal(s.phase[SIM_PHASE_SYNC].kind[SIM_FALSE_SHARING], 0);
+    }
+}
+
 /* new-serialpart: the same partition as new's, found one boundary after
  * the other (each thread waits on the previous one's flag). */
 static void test_serial_partition(void **state)
@@ -446,6 +470,7 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_busy_as_the_kernels_run),
     cmocka_unit_test(test_bookkeeping_traced),
     cmocka_unit_test(test_serial_partition),
+    cmocka_unit_test(test_queues_own_lines),
     cmocka_unit_test(test_refs_count_accesses),
     cmocka_unit_test(test_svm_deterministic),
     cmocka_unit_test(test_address_map_is_the_buffer_list),
