@@ -184,8 +184,8 @@ static void test_warp_owners(void **state)
                 for (int y = 0; y < IMG_H; y++)
                     for (int x = 0; x < IMG_W; x++)
                         if (who[y * IMG_W + x] != who[y * IMG_W + x / 16 * 16]) {
-                            fprintf(stderr, "%s frame %d P=%d: pixels (%d, %d) and (%d, %d) of one line, parts %d and %d\n",
-                                    sweep_starts[a], n, P, x / 16 * 16, y, x, y, who[y * IMG_W + x / 16 * 16],
+                            fprintf(stderr, "%s frame %d P=%d: row %d, pixels %d and %d of one line: parts %d, %d\n",
+                                    sweep_starts[a], n, P, y, x / 16 * 16, x, who[y * IMG_W + x / 16 * 16],
                                     who[y * IMG_W + x]);
                             fail();
                         }
