@@ -122,7 +122,7 @@ static inline uint32_t live_next(const shadow *h, uint32_t j)
     return j + (uint32_t)__builtin_ctzll(w);
 }
 
-static inline fent *tab_find(const shadow *h, uint64_t key)
+static inline fent *tab_find(const shadow *h, uint32_t key)
 {
     for (uint64_t i = mix(key) & h->tmask;; i = (i + 1) & h->tmask) {
         fent *e = &h->tab[i];
@@ -133,7 +133,7 @@ static inline fent *tab_find(const shadow *h, uint64_t key)
     }
 }
 
-static void tab_insert(shadow *h, uint64_t key, uint32_t lpos)
+static void tab_insert(shadow *h, uint32_t key, uint32_t lpos)
 {
     uint64_t i = mix(key) & h->tmask;
     while (h->tab[i].key != FREE)
@@ -147,7 +147,7 @@ static void tab_delete(shadow *h, fent *e)
 {
     uint64_t i = (uint64_t)(e - h->tab);
     for (uint64_t j = (i + 1) & h->tmask;; j = (j + 1) & h->tmask) {
-        uint64_t k = h->tab[j].key;
+        uint32_t k = h->tab[j].key;
         if (k == FREE)
             break;
         uint64_t home = mix(k) & h->tmask;
@@ -160,26 +160,33 @@ static void tab_delete(shadow *h, fent *e)
     h->tab[i].key = FREE;
 }
 
-/* The line's position record: its way in c, else its table entry. */
-static inline uint32_t *lpos_of(shadow *h, const cache *c, uint64_t line, uint32_t j)
+/* The line of a slot (cline: the chunks' first lines). */
+static inline uint64_t slot_line(const uint64_t *cline, uint32_t slot)
 {
-    way *w = cache_find(c, line);
-    if (w && w->lpos == j)
-        return &w->lpos;
-    fent *e = tab_find(h, line);
-    return e ? &e->lpos : NULL;
+    return cline[slot >> CHUNK_SHIFT] + (slot & CHUNK_MASK);
 }
 
-static void log_compact(shadow *h, const cache *c)
+/* The position record of the line in slot, live at log position j: its
+ * table entry, else its way in c. */
+static inline uint32_t *lpos_of(shadow *h, const cache *c, const uint64_t *cline, uint32_t slot, uint32_t j)
+{
+    fent *e = tab_find(h, slot);
+    if (e && e->lpos == j)
+        return &e->lpos;
+    way *w = cache_find(c, slot_line(cline, slot));
+    return w && w->lpos == j ? &w->lpos : NULL;
+}
+
+static void log_compact(shadow *h, const cache *c, const uint64_t *cline)
 {
     uint32_t n = 0;
     for (uint32_t j = h->lhead; j < h->ltail; j++) {
         if (!live_get(h, j))
             continue;
-        uint64_t line = h->log[j];
-        uint32_t *pp = lpos_of(h, c, line, j);
+        uint32_t slot = h->log[j];
+        uint32_t *pp = lpos_of(h, c, cline, slot, j);
         live_clear(h, j);
-        h->log[n] = line;
+        h->log[n] = slot;
         live_set(h, n);
         if (pp)
             *pp = n;
@@ -189,18 +196,18 @@ static void log_compact(shadow *h, const cache *c)
     h->ltail = n;
 }
 
-/* Appends a touch of line: its position. */
-static inline uint32_t log_push(shadow *h, const cache *c, uint64_t line)
+/* Appends a touch of the line in slot: its position. */
+static inline uint32_t log_push(shadow *h, const cache *c, const uint64_t *cline, uint32_t slot)
 {
     if (h->ltail == h->lcap)
-        log_compact(h, c);
-    h->log[h->ltail] = line;
+        log_compact(h, c, cline);
+    h->log[h->ltail] = slot;
     live_set(h, h->ltail);
     return h->ltail++;
 }
 
 /* Drops the least recently used lines while the shadow is over capacity. */
-static void shadow_trim(shadow *h, const cache *c)
+static void shadow_trim(shadow *h, const cache *c, const uint64_t *cline)
 {
     while (h->count > h->cap) {
         uint32_t j = live_next(h, h->lhead);
@@ -209,12 +216,12 @@ static void shadow_trim(shadow *h, const cache *c)
         h->count--;
         /* the shadow's oldest line has mostly left the cache already: the
          * table first */
-        uint64_t line = h->log[j];
-        fent *e = tab_find(h, line);
+        uint32_t slot = h->log[j];
+        fent *e = tab_find(h, slot);
         if (e && e->lpos == j) {
             tab_delete(h, e);
         } else {
-            way *w = cache_find(c, line);
+            way *w = cache_find(c, slot_line(cline, slot));
             if (w && w->lpos == j)
                 w->lpos = NIL;      /* still cached, no longer in the shadow */
         }
@@ -222,7 +229,7 @@ static void shadow_trim(shadow *h, const cache *c)
 }
 
 /* A hit in the cache c: way w becomes the shadow's most recent line. */
-static inline void shadow_hit(shadow *h, const cache *c, way *w)
+static inline void shadow_hit(shadow *h, const cache *c, const uint64_t *cline, way *w)
 {
     if (w->lpos != NIL) {
         if (w->lpos == h->ltail - 1)
@@ -231,18 +238,19 @@ static inline void shadow_hit(shadow *h, const cache *c, way *w)
     } else {
         h->count++;                 /* back into the shadow */
     }
-    w->lpos = log_push(h, c, w_line(w));
+    w->lpos = log_push(h, c, cline, w->slot);
     if (h->count > h->cap)
-        shadow_trim(h, c);
+        shadow_trim(h, c, cline);
 }
 
-/* A miss of the cache c on line (its way not yet in c): *fa_hit = 1 when the
+/* A miss of the cache c on the line in slot (its way not yet in c): *fa_hit = 1 when the
  * shadow held it (never when `first`: the line's first touch by this
  * processor, which no shadow can hold). Returns the position to keep in the
  * line's new way. */
-static uint32_t shadow_miss(shadow *h, const cache *c, uint64_t line, int first, int *fa_hit)
+static uint32_t shadow_miss(shadow *h, const cache *c, const uint64_t *cline, uint32_t slot, int first,
+                            int *fa_hit)
 {
-    fent *e = first ? NULL : tab_find(h, line);
+    fent *e = first ? NULL : tab_find(h, slot);
     if (e) {
         *fa_hit = 1;
         live_clear(h, e->lpos);
@@ -251,9 +259,9 @@ static uint32_t shadow_miss(shadow *h, const cache *c, uint64_t line, int first,
         *fa_hit = 0;
         h->count++;
     }
-    uint32_t p = log_push(h, c, line);
+    uint32_t p = log_push(h, c, cline, slot);
     if (h->count > h->cap)
-        shadow_trim(h, c);
+        shadow_trim(h, c, cline);
     return p;
 }
 
@@ -264,15 +272,15 @@ static void shadow_leave(shadow *h, const way *v, int keep)
     if (v->lpos == NIL)
         return;
     if (keep) {
-        tab_insert(h, w_line(v), v->lpos);
+        tab_insert(h, v->slot, v->lpos);
     } else {
         live_clear(h, v->lpos);
         h->count--;
     }
 }
 
-/* The shadow loses a line the cache does not hold (invalidation). */
-static void shadow_drop(shadow *h, uint64_t key)
+/* The shadow loses a line (its slot) the cache does not hold (invalidation). */
+static void shadow_drop(shadow *h, uint32_t key)
 {
     fent *e = tab_find(h, key);
     if (e) {
@@ -372,6 +380,10 @@ static uint32_t chunk_new(sim_ctx *s, uint64_t key)
         if (!nc)
             return NIL;
         s->ch = nc;
+        uint64_t *nl = realloc(s->cline, ncap * sizeof *nl);
+        if (!nl)
+            return NIL;
+        s->cline = nl;
         for (int v = 0; v < s->nviews; v++) {
             view *V = s->v[v];
             if (!V->vm)
@@ -400,6 +412,7 @@ static uint32_t chunk_new(sim_ctx *s, uint64_t key)
     }
     c->key = key;
     s->ch[id] = c;
+    s->cline[id] = (key - 1) << CHUNK_SHIFT;
     uint32_t j = (uint32_t)(mix(key) & (s->ccap - 1));
     while (s->ckey[j]) j = (j + 1) & (s->ccap - 1);
     s->ckey[j] = key;
@@ -611,7 +624,7 @@ void sim_cache_page_lost(void *ctx, int node, uint64_t page)
                     shadow_leave(&V->sh[q], qw, 0);
                     cache_remove(&V->c[q], qw);
                 } else {
-                    shadow_drop(&V->sh[q], line);
+                    shadow_drop(&V->sh[q], slot);
                 }
             }
             m->sharers &= ~procs;
@@ -651,7 +664,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
         const int hit = w != NULL;
         int fa_hit = 0;
         if (hit)
-            shadow_hit(sh, c, w);       /* its shadow state is in the way */
+            shadow_hit(sh, c, s->cline, w);     /* its shadow state is in the way */
         int loc = LOC_LOCAL, upg = 0;
         uint64_t upg_others = 0;
         if (!hit) {
@@ -669,7 +682,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
             ways_push_down(set, c->assoc - 1);
             w = set;
             *w = (way){ .key = w_make(line, (unsigned)ph, ST_S), .slot = slot, .lpos = NIL };
-            w->lpos = shadow_miss(sh, c, line, cold, &fa_hit);
+            w->lpos = shadow_miss(sh, c, s->cline, slot, cold, &fa_hit);
             cnt->misses++;
             vmeta *m = V->vm ? vm_of(V, slot) : NULL;
             if (cold) {
@@ -748,7 +761,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                                 shadow_leave(&V->sh[q], qw, 0);
                                 cache_remove(&V->c[q], qw);
                             } else {
-                                shadow_drop(&V->sh[q], line);
+                                shadow_drop(&V->sh[q], w->slot);
                             }
                         }
                         m->sharers |= bit;

@@ -41,7 +41,7 @@ static int shadow_init(shadow *h, uint32_t cap, sim_slab *sl, sw_error *err)
     h->lcap = 8 * cap + 64;
     h->tmask = nb - 1;
     h->tab = sim_slab_alloc(sl, nb * sizeof(fent));
-    h->log = sim_slab_alloc(sl, h->lcap * sizeof(uint64_t));
+    h->log = sim_slab_alloc(sl, h->lcap * sizeof(uint32_t));
     h->live = sim_slab_alloc(sl, (h->lcap + 63) / 64 * sizeof(uint64_t));
     if (!h->tab || !h->log || !h->live) {
         sw_error_set(err, "out of memory for the fully associative shadow of %u lines", cap);
@@ -74,6 +74,7 @@ void sim_destroy(sim_ctx *s)
         sw_free(s->f[l]);
     sim_slab_free(&s->slab);        /* every cache and shadow, line chunks */
     free(s->ch);
+    free(s->cline);
     sw_free(s->ckey); sw_free(s->cidx);
     sw_free(s->pkey); sw_free(s->pnode);
     sim_hlrc_destroy(s->h);
@@ -281,7 +282,7 @@ uint64_t sim_memory_bytes(const sim_ctx *s)
     for (int v = 0; v < s->nviews; v++) {
         const view *V = s->v[v];
         uint64_t per = (uint64_t)V->nlines * sizeof(way) + (V->sh[0].tmask + 1) * sizeof(fent) +
-                       (uint64_t)V->sh[0].lcap * (sizeof(uint64_t) + 1.0 / 8);
+                       (uint64_t)V->sh[0].lcap * (sizeof(uint32_t) + 1.0 / 8);
         b += sizeof *V + per * (uint64_t)s->nent;
         if (V->vm)
             b += (uint64_t)s->nchunks * CHUNK_LINES * sizeof(vmeta);

@@ -48,26 +48,30 @@ typedef struct cache {
 } cache;
 
 /* The fully associative LRU shadow of one cache (same number of lines).
- * Its LRU order is an access log: a touch appends the line and marks the
- * position live (clearing the line's previous position), so the LRU line is
- * the oldest live entry. Where a line's latest position is kept: in its way
- * while the cache holds the line (a hit touches nothing else), in `tab`
- * (open addressing on the line, backward-shift deletion) when only the
- * shadow does. The log is compacted in place when full: at most cap live
- * entries of 8 cap + 64, so a compaction's lookups are a seventh of the
- * touches since the last one at most. Same order as a list, exactly. */
+ * Its LRU order is an access log: a touch appends the line's line-table
+ * slot and marks the position live (clearing the line's previous position),
+ * so the LRU line is the oldest live entry. Where a line's latest position
+ * is kept: in its way while the cache holds the line (a hit touches nothing
+ * else), in `tab` (open addressing on the slot, backward-shift deletion)
+ * when only the shadow does. The log is compacted in place when full: at
+ * most cap live entries of 8 cap + 64, so a compaction's lookups are a
+ * seventh of the touches since the last one at most. Same order as a list,
+ * exactly. Entries are keyed by the 32-bit slot, not the line, so a table
+ * entry is 8 bytes and a log entry 4 (half the host cache misses' reach);
+ * the line of a slot, where the cache must be searched, is the chunk's
+ * first line (sim_ctx.cline) plus the offset. */
 typedef struct fent {
-    uint64_t key;       /* line; FREE when empty */
-    uint32_t lpos, pad;
+    uint32_t key;       /* slot; FREE when empty */
+    uint32_t lpos;
 } fent;
 
-#define FREE UINT64_MAX
+#define FREE NIL
 
 typedef struct shadow {
     uint32_t cap, count;            /* lines it can hold, lines it holds */
     uint64_t tmask;
     fent *tab;
-    uint64_t *log;                  /* the line of each touch */
+    uint32_t *log;                  /* the slot of each touch */
     uint64_t *live;                 /* bit per log position */
     uint32_t lhead, ltail, lcap;    /* live entries lie in log[lhead, ltail) */
 } shadow;
@@ -131,6 +135,7 @@ struct sim_ctx {
     uint32_t *cidx;
     uint32_t ccap, nchunks, chunks_cap;
     lchunk **ch;                /* by chunk index */
+    uint64_t *cline;            /* by chunk index: its first line */
     uint64_t memo_key;          /* last chunk looked up (key + 1) */
     uint32_t memo_idx;
     /* page -> node for first-touch placement on line machines */
