@@ -57,7 +57,7 @@ static inline uint64_t mix(uint64_t k)
 
 static inline way *cache_set(const cache *c, uint64_t line)
 {
-    return c->w + (line & c->setmask) * c->assoc;
+    return c->w + (line & c->setmask) * c->stride;
 }
 
 /* set[0..n) moves to set[1..n], making room at the MRU end (n is below the
@@ -160,6 +160,44 @@ static void tab_delete(shadow *h, fent *e)
     h->tab[i].key = FREE;
 }
 
+/* The shadow room of a set of c (see cache). */
+static inline fent *set_room(const cache *c, uint64_t line) { return (fent *)(cache_set(c, line) + c->assoc); }
+
+/* The entry of the line (slot) that the shadow holds and c does not: in its
+ * set's room, else in the overflow table; NULL when neither has it. */
+static inline fent *sh_find(const shadow *h, const cache *c, uint64_t line, uint32_t slot)
+{
+    fent *r = set_room(c, line);
+    for (uint32_t i = 1; i <= c->nroom; i++)
+        if (r[i].key == slot)
+            return &r[i];
+    return r[0].key ? tab_find(h, slot) : NULL;
+}
+
+static inline void sh_insert(shadow *h, const cache *c, uint64_t line, uint32_t slot, uint32_t lpos)
+{
+    fent *r = set_room(c, line);
+    for (uint32_t i = 1; i <= c->nroom; i++)
+        if (r[i].key == FREE) {
+            r[i] = (fent){ slot, lpos };
+            return;
+        }
+    r[0].key++;
+    tab_insert(h, slot, lpos);
+}
+
+/* Removes e, an entry sh_find gave for line. */
+static inline void sh_delete(shadow *h, const cache *c, uint64_t line, fent *e)
+{
+    fent *r = set_room(c, line);
+    if ((uintptr_t)e > (uintptr_t)r && (uintptr_t)e <= (uintptr_t)(r + c->nroom)) {
+        e->key = FREE;
+    } else {
+        tab_delete(h, e);
+        r[0].key--;
+    }
+}
+
 /* The line of a slot (cline: the chunks' first lines). */
 static inline uint64_t slot_line(const uint64_t *cline, uint32_t slot)
 {
@@ -170,10 +208,11 @@ static inline uint64_t slot_line(const uint64_t *cline, uint32_t slot)
  * table entry, else its way in c. */
 static inline uint32_t *lpos_of(shadow *h, const cache *c, const uint64_t *cline, uint32_t slot, uint32_t j)
 {
-    fent *e = tab_find(h, slot);
+    uint64_t line = slot_line(cline, slot);
+    fent *e = sh_find(h, c, line, slot);
     if (e && e->lpos == j)
         return &e->lpos;
-    way *w = cache_find(c, slot_line(cline, slot));
+    way *w = cache_find(c, line);
     return w && w->lpos == j ? &w->lpos : NULL;
 }
 
@@ -217,11 +256,12 @@ static void shadow_trim(shadow *h, const cache *c, const uint64_t *cline)
         /* the shadow's oldest line has mostly left the cache already: the
          * table first */
         uint32_t slot = h->log[j];
-        fent *e = tab_find(h, slot);
+        uint64_t line = slot_line(cline, slot);
+        fent *e = sh_find(h, c, line, slot);
         if (e && e->lpos == j) {
-            tab_delete(h, e);
+            sh_delete(h, c, line, e);
         } else {
-            way *w = cache_find(c, slot_line(cline, slot));
+            way *w = cache_find(c, line);
             if (w && w->lpos == j)
                 w->lpos = NIL;      /* still cached, no longer in the shadow */
         }
@@ -247,14 +287,14 @@ static inline void shadow_hit(shadow *h, const cache *c, const uint64_t *cline, 
  * shadow held it (never when `first`: the line's first touch by this
  * processor, which no shadow can hold). Returns the position to keep in the
  * line's new way. */
-static uint32_t shadow_miss(shadow *h, const cache *c, const uint64_t *cline, uint32_t slot, int first,
-                            int *fa_hit)
+static uint32_t shadow_miss(shadow *h, const cache *c, const uint64_t *cline, uint64_t line, uint32_t slot,
+                            int first, int *fa_hit)
 {
-    fent *e = first ? NULL : tab_find(h, slot);
+    fent *e = first ? NULL : sh_find(h, c, line, slot);
     if (e) {
         *fa_hit = 1;
         live_clear(h, e->lpos);
-        tab_delete(h, e);
+        sh_delete(h, c, line, e);
     } else {
         *fa_hit = 0;
         h->count++;
@@ -267,26 +307,26 @@ static uint32_t shadow_miss(shadow *h, const cache *c, const uint64_t *cline, ui
 
 /* Way v leaves the cache (replaced or invalidated): the shadow keeps the
  * line when replaced, drops it when invalidated. */
-static void shadow_leave(shadow *h, const way *v, int keep)
+static void shadow_leave(shadow *h, const cache *c, const way *v, int keep)
 {
     if (v->lpos == NIL)
         return;
     if (keep) {
-        tab_insert(h, v->slot, v->lpos);
+        sh_insert(h, c, w_line(v), v->slot, v->lpos);
     } else {
         live_clear(h, v->lpos);
         h->count--;
     }
 }
 
-/* The shadow loses a line (its slot) the cache does not hold (invalidation). */
-static void shadow_drop(shadow *h, uint32_t key)
+/* The shadow loses a line (and slot) the cache c does not hold (invalidation). */
+static void shadow_drop(shadow *h, const cache *c, uint64_t line, uint32_t slot)
 {
-    fent *e = tab_find(h, key);
+    fent *e = sh_find(h, c, line, slot);
     if (e) {
         live_clear(h, e->lpos);
         h->count--;
-        tab_delete(h, e);
+        sh_delete(h, c, line, e);
     }
 }
 
@@ -444,10 +484,10 @@ static uint32_t table_get(sim_ctx *s, uint64_t line, int proc)
     }
     uint32_t off = (uint32_t)(line & CHUNK_MASK);
     lchunk *c = s->ch[id];
-    if (!c->known[off]) {
+    /* nobody has touched it: this access (the caller) is its first, which
+     * decides the home (it sets `ever` before returning) */
+    if (!c->ever[off])
         c->home[off] = (uint8_t)line_home(s, line, proc);
-        c->known[off] = 1;
-    }
     return id << CHUNK_SHIFT | off;
 }
 
@@ -621,10 +661,10 @@ void sim_cache_page_lost(void *ctx, int node, uint64_t page)
                 way *qw = cache_find(&V->c[q], line);
                 if (qw) {
                     end_life(s, V, vi, q, qw, WHY_INVALIDATED);
-                    shadow_leave(&V->sh[q], qw, 0);
+                    shadow_leave(&V->sh[q], &V->c[q], qw, 0);
                     cache_remove(&V->c[q], qw);
                 } else {
-                    shadow_drop(&V->sh[q], slot);
+                    shadow_drop(&V->sh[q], &V->c[q], line, slot);
                 }
             }
             m->sharers &= ~procs;
@@ -677,12 +717,12 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
             way *victim = &set[c->assoc - 1];
             if (w_state(victim)) {
                 end_life(s, V, vi, e, victim, WHY_REPLACED);
-                shadow_leave(sh, victim, 1);
+                shadow_leave(sh, c, victim, 1);
             }
             ways_push_down(set, c->assoc - 1);
             w = set;
             *w = (way){ .key = w_make(line, (unsigned)ph, ST_S), .slot = slot, .lpos = NIL };
-            w->lpos = shadow_miss(sh, c, s->cline, slot, cold, &fa_hit);
+            w->lpos = shadow_miss(sh, c, s->cline, line, slot, cold, &fa_hit);
             cnt->misses++;
             vmeta *m = V->vm ? vm_of(V, slot) : NULL;
             if (cold) {
@@ -758,10 +798,10 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                             way *qw = cache_find(&V->c[q], line);
                             if (qw) {
                                 end_life(s, V, vi, q, qw, WHY_INVALIDATED);
-                                shadow_leave(&V->sh[q], qw, 0);
+                                shadow_leave(&V->sh[q], &V->c[q], qw, 0);
                                 cache_remove(&V->c[q], qw);
                             } else {
-                                shadow_drop(&V->sh[q], w->slot);
+                                shadow_drop(&V->sh[q], &V->c[q], line, w->slot);
                             }
                         }
                         m->sharers |= bit;

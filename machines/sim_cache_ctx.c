@@ -18,15 +18,27 @@ static int log2u(uint64_t v)
     return s;
 }
 
-/* A cache's ways, from the slab. */
-static int cache_init(cache *c, uint64_t size, uint32_t line, uint32_t assoc, sim_slab *sl, sw_error *err)
+/* A cache's ways, from the slab; with a shadow room per set when `room`
+ * (2 to 4 ways' worth, about the set's share of the lines only a fully
+ * associative cache of its size would hold). */
+static int cache_init(cache *c, uint64_t size, uint32_t line, uint32_t assoc, int room, sim_slab *sl,
+                      sw_error *err)
 {
     uint64_t nsets = size / line / assoc;
+    uint32_t r = !room ? 0 : assoc < 2 ? 2 : assoc > 4 ? 4 : assoc;
     c->assoc = assoc;
+    c->stride = assoc + r;
+    c->nroom = r ? 2 * r - 1 : 0;
     c->setmask = nsets - 1;
-    c->w = sim_slab_alloc(sl, nsets * assoc * sizeof(way));
+    c->w = sim_slab_alloc(sl, nsets * c->stride * sizeof(way));
     if (!c->w)
         return sw_error_set(err, "out of memory for a %llu-byte cache", (unsigned long long)size), -1;
+    for (uint64_t i = 0; r && i < nsets; i++) {
+        fent *f = (fent *)(c->w + i * c->stride + assoc);
+        f[0] = (fent){ 0, 0 };
+        for (uint32_t k = 1; k <= c->nroom; k++)
+            f[k] = (fent){ FREE, 0 };
+    }
     return 0;
 }
 
@@ -127,7 +139,7 @@ sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views
         f->hit = lv->hit;
         f->write_through = lv->write_policy == SIM_WRITE_THROUGH;
         for (int p = 0; p < nprocs; p++)
-            if (cache_init(&f->c[p], lv->size, lv->line, lv->assoc, &s->slab, err))
+            if (cache_init(&f->c[p], lv->size, lv->line, lv->assoc, 0, &s->slab, err))
                 goto fail;
     }
     if (s->is_page && !(s->h = sim_hlrc_create(m, nprocs, sim_cache_page_lost, s, err)))
@@ -168,7 +180,7 @@ sim_ctx *sim_create(const sim_machine *m, int nprocs, const sim_view_spec *views
         V->st.line = cline;
         V->st.assoc = assoc;
         for (int e = 0; e < s->nent; e++)
-            if (cache_init(&V->c[e], size, cline, assoc, &s->slab, err) ||
+            if (cache_init(&V->c[e], size, cline, assoc, 1, &s->slab, err) ||
                 shadow_init(&V->sh[e], V->nlines, &s->slab, err))
                 goto fail;
         if (s->nent > 1 && !(V->vm = calloc(1, sizeof *V->vm))) {
@@ -209,12 +221,13 @@ void sim_stats_get(const sim_ctx *s, int view_index, sim_stats *out)
     *out = V->st;
     for (int e = 0; e < s->nent; e++) {
         const cache *c = &V->c[e];
-        uint64_t n = (uint64_t)V->nlines;
-        for (uint64_t i = 0; i < n; i++) {
-            const way *w = &c->w[i];
-            if (w_state(w) && (w_flags(w) & F_PENDING))
-                out->c[e][w_phase(w)].kind[(w_flags(w) & F_ESSENTIAL) ? SIM_TRUE_SHARING : SIM_FALSE_SHARING]++;
-        }
+        for (uint64_t i = 0; i <= c->setmask; i++)
+            for (uint32_t k = 0; k < c->assoc; k++) {
+                const way *w = &c->w[i * c->stride + k];
+                if (w_state(w) && (w_flags(w) & F_PENDING))
+                    out->c[e][w_phase(w)].kind[(w_flags(w) & F_ESSENTIAL) ? SIM_TRUE_SHARING
+                                                                          : SIM_FALSE_SHARING]++;
+            }
     }
 }
 
@@ -281,7 +294,7 @@ uint64_t sim_memory_bytes(const sim_ctx *s)
                  (uint64_t)s->pcap * 9;
     for (int v = 0; v < s->nviews; v++) {
         const view *V = s->v[v];
-        uint64_t per = (uint64_t)V->nlines * sizeof(way) + (V->sh[0].tmask + 1) * sizeof(fent) +
+        uint64_t per = (V->c[0].setmask + 1) * V->c[0].stride * sizeof(way) + (V->sh[0].tmask + 1) * sizeof(fent) +
                        (uint64_t)V->sh[0].lcap * (sizeof(uint32_t) + 1.0 / 8);
         b += sizeof *V + per * (uint64_t)s->nent;
         if (V->vm)

@@ -41,10 +41,16 @@ static inline uint64_t w_make(uint64_t line, unsigned phase, unsigned state)
 }
 static inline int w_is(const way *w, uint64_t line) { return (w->key >> 8) == line && (w->key & 3); }
 
+/* A set is `stride` ways' room: its `assoc` ways, then (the views' caches,
+ * which have a shadow) the set's shadow room, 2 (stride - assoc) fents:
+ * [0].key counts the set's lines in the shadow's overflow table, [1, nroom]
+ * are lines of the set that the shadow holds and the cache lost (FREE when
+ * empty). A miss's victim enters the room of the set it is read from and
+ * the missing line is looked for there: one host line for a 2-way set. */
 typedef struct cache {
-    uint32_t assoc;
+    uint32_t assoc, stride, nroom;
     uint64_t setmask;
-    way *w;             /* (setmask + 1) * assoc ways */
+    way *w;             /* (setmask + 1) * stride ways */
 } cache;
 
 /* The fully associative LRU shadow of one cache (same number of lines).
@@ -52,8 +58,9 @@ typedef struct cache {
  * slot and marks the position live (clearing the line's previous position),
  * so the LRU line is the oldest live entry. Where a line's latest position
  * is kept: in its way while the cache holds the line (a hit touches nothing
- * else), in `tab` (open addressing on the slot, backward-shift deletion)
- * when only the shadow does. The log is compacted in place when full: at
+ * else), when only the shadow does in its set's room (see cache) or, when
+ * that is full, in `tab` (open addressing on the slot, backward-shift
+ * deletion). The log is compacted in place when full: at
  * most cap live entries of 8 cap + 64, so a compaction's lookups are a
  * seventh of the touches since the last one at most. Same order as a list,
  * exactly. Entries are keyed by the 32-bit slot, not the line, so a table
@@ -96,8 +103,7 @@ typedef struct vmeta {
 typedef struct lchunk {
     uint64_t ever[CHUNK_LINES];     /* entities that ever touched the line */
     uint64_t wsh[CHUNK_LINES];      /* working sets: who touched it since its last invalidation */
-    uint8_t home[CHUNK_LINES];      /* home node, fixed at the line's first touch */
-    uint8_t known[CHUNK_LINES];     /* home decided */
+    uint8_t home[CHUNK_LINES];      /* home node, fixed at the line's first touch (ever 0 before) */
     uint64_t key;                   /* chunk number + 1 */
 } lchunk;
 
