@@ -447,7 +447,7 @@ static uint32_t chunk_new(sim_ctx *s, uint64_t key)
         if (!m)
             return NIL;     /* what was taken stays in the slab until the end */
         for (uint32_t k = 0; k < CHUNK_LINES; k++)
-            m[k] = (vmeta){ 0, 0, NIL, -1 };
+            m[k] = (vmeta){ 0, 0, 0, NIL, -1 };
         V->vm[id] = m;
     }
     c->key = key;
@@ -558,6 +558,7 @@ static void end_life(sim_ctx *s, view *V, int vi, int e, const way *w, int why)
         uint64_t bit = 1ULL << e;
         if (why == WHY_INVALIDATED) m->lost |= bit; else m->lost &= ~bit;
         m->sharers &= ~bit;
+        m->mod &= ~bit;
         if (m->owner == e)
             m->owner = -1;
     }
@@ -742,7 +743,8 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 loc = vi == 0 && fetched ? LOC_REMOTE2 : LOC_LOCAL;
                 if (m) {
                     /* a node mate holding it modified supplies it and keeps a shared copy */
-                    uint64_t mates = m->sharers & domain & ~bit;
+                    uint64_t mates = m->mod & domain & ~bit;
+                    m->mod &= ~mates;
                     while (mates) {
                         int q = __builtin_ctzll(mates);
                         mates &= mates - 1;
@@ -761,6 +763,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                         way *ow = cache_find(&V->c[m->owner], line);
                         if (ow)
                             w_set_state(ow, ST_S);
+                        m->mod &= ~(1ULL << m->owner);
                         m->owner = -1;
                     }
                     m->sharers |= bit;
@@ -806,6 +809,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                         }
                         m->sharers |= bit;
                         m->owner = e;
+                        m->mod |= bit;
                         w_set_state(w, ST_M);
                         if (vi == 0)
                             ws_inval = 1;

@@ -83,8 +83,12 @@ typedef struct shadow {
     uint32_t lhead, ltail, lcap;    /* live entries lie in log[lhead, ltail) */
 } shadow;
 
+/* A line's directory entry in a view (32 bytes: never across two host
+ * lines). mod: the entities whose copy is modified (on a page machine
+ * several nodes' processors may hold it so; a miss downgrades its node
+ * mates' copies from this, without searching every sharer's cache). */
 typedef struct vmeta {
-    uint64_t sharers, lost;
+    uint64_t sharers, lost, mod;
     uint32_t nw;        /* index into the view's mask pool, NIL = never written */
     int32_t owner;      /* entity holding it modified, -1 none */
 } vmeta;
