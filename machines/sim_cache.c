@@ -14,13 +14,16 @@
  *    order as an access log (see shadow); a line that is also in the
  *    set-associative cache keeps its shadow state in its way, so a hit
  *    touches the way, the log's tail and a bit of a small bitmap only; the
- *    lines the cache lost but the shadow still holds are in an
- *    open-addressing table, probed on misses. O(1) amortized per touch.
+ *    lines the cache lost but the shadow still holds are in their set's
+ *    shadow room (after the set's ways, so a miss's victim and missing line
+ *    touch the set's host line only), the ones a full room cannot take in
+ *    an open-addressing table. O(1) amortized per touch.
  *  - Cached ways remember their line-table slot (stable: chunks never move),
  *    so a hit probes neither the table nor the shadow's, and the home node
  *    is read only for misses and upgrades.
  *    A way is 16 bytes (line, state, flags and the phase of its miss packed
- *    in one word), so a 4-way set is one 64-byte host line.
+ *    in one word), so a 2-way set and its shadow room are one 64-byte host
+ *    line, a 4-way set's ways another. The shadow keys lines by slot.
  *  - Coherence entities are the processors. On page machines the directory
  *    of a view is only consulted inside a node; the pages themselves are the
  *    HLRC protocol's (sim_hlrc.c), which calls back sim_cache_page_lost()
