@@ -14,13 +14,16 @@
  *    order as an access log (see shadow); a line that is also in the
  *    set-associative cache keeps its shadow state in its way, so a hit
  *    touches the way, the log's tail and a bit of a small bitmap only; the
- *    lines the cache lost but the shadow still holds are in an
- *    open-addressing table, probed on misses. O(1) amortized per touch.
+ *    lines the cache lost but the shadow still holds are in their set's
+ *    shadow room (after the set's ways, so a miss's victim and missing line
+ *    touch the set's host line only), the ones a full room cannot take in
+ *    an open-addressing table. O(1) amortized per touch.
  *  - Cached ways remember their line-table slot (stable: chunks never move),
  *    so a hit probes neither the table nor the shadow's, and the home node
  *    is read only for misses and upgrades.
  *    A way is 16 bytes (line, state, flags and the phase of its miss packed
- *    in one word), so a 4-way set is one 64-byte host line.
+ *    in one word), so a 2-way set and its shadow room are one 64-byte host
+ *    line, a 4-way set's ways another. The shadow keys lines by slot.
  *  - Coherence entities are the processors. On page machines the directory
  *    of a view is only consulted inside a node; the pages themselves are the
  *    HLRC protocol's (sim_hlrc.c), which calls back sim_cache_page_lost()
@@ -57,7 +60,7 @@ static inline uint64_t mix(uint64_t k)
 
 static inline way *cache_set(const cache *c, uint64_t line)
 {
-    return c->w + (line & c->setmask) * c->assoc;
+    return c->w + (line & c->setmask) * c->stride;
 }
 
 /* set[0..n) moves to set[1..n], making room at the MRU end (n is below the
@@ -122,7 +125,7 @@ static inline uint32_t live_next(const shadow *h, uint32_t j)
     return j + (uint32_t)__builtin_ctzll(w);
 }
 
-static inline fent *tab_find(const shadow *h, uint64_t key)
+static inline fent *tab_find(const shadow *h, uint32_t key)
 {
     for (uint64_t i = mix(key) & h->tmask;; i = (i + 1) & h->tmask) {
         fent *e = &h->tab[i];
@@ -133,7 +136,7 @@ static inline fent *tab_find(const shadow *h, uint64_t key)
     }
 }
 
-static void tab_insert(shadow *h, uint64_t key, uint32_t lpos)
+static void tab_insert(shadow *h, uint32_t key, uint32_t lpos)
 {
     uint64_t i = mix(key) & h->tmask;
     while (h->tab[i].key != FREE)
@@ -147,7 +150,7 @@ static void tab_delete(shadow *h, fent *e)
 {
     uint64_t i = (uint64_t)(e - h->tab);
     for (uint64_t j = (i + 1) & h->tmask;; j = (j + 1) & h->tmask) {
-        uint64_t k = h->tab[j].key;
+        uint32_t k = h->tab[j].key;
         if (k == FREE)
             break;
         uint64_t home = mix(k) & h->tmask;
@@ -160,26 +163,72 @@ static void tab_delete(shadow *h, fent *e)
     h->tab[i].key = FREE;
 }
 
-/* The line's position record: its way in c, else its table entry. */
-static inline uint32_t *lpos_of(shadow *h, const cache *c, uint64_t line, uint32_t j)
+/* The shadow room of a set of c (see cache). */
+static inline fent *set_room(const cache *c, uint64_t line) { return (fent *)(cache_set(c, line) + c->assoc); }
+
+/* The entry of the line (slot) that the shadow holds and c does not: in its
+ * set's room, else in the overflow table; NULL when neither has it. */
+static inline fent *sh_find(const shadow *h, const cache *c, uint64_t line, uint32_t slot)
 {
-    way *w = cache_find(c, line);
-    if (w && w->lpos == j)
-        return &w->lpos;
-    fent *e = tab_find(h, line);
-    return e ? &e->lpos : NULL;
+    fent *r = set_room(c, line);
+    for (uint32_t i = 1; i <= c->nroom; i++)
+        if (r[i].key == slot)
+            return &r[i];
+    return r[0].key ? tab_find(h, slot) : NULL;
 }
 
-static void log_compact(shadow *h, const cache *c)
+static inline void sh_insert(shadow *h, const cache *c, uint64_t line, uint32_t slot, uint32_t lpos)
+{
+    fent *r = set_room(c, line);
+    for (uint32_t i = 1; i <= c->nroom; i++)
+        if (r[i].key == FREE) {
+            r[i] = (fent){ slot, lpos };
+            return;
+        }
+    r[0].key++;
+    tab_insert(h, slot, lpos);
+}
+
+/* Removes e, an entry sh_find gave for line. */
+static inline void sh_delete(shadow *h, const cache *c, uint64_t line, fent *e)
+{
+    fent *r = set_room(c, line);
+    if ((uintptr_t)e > (uintptr_t)r && (uintptr_t)e <= (uintptr_t)(r + c->nroom)) {
+        e->key = FREE;
+    } else {
+        tab_delete(h, e);
+        r[0].key--;
+    }
+}
+
+/* The line of a slot (cline: the chunks' first lines). */
+static inline uint64_t slot_line(const uint64_t *cline, uint32_t slot)
+{
+    return cline[slot >> CHUNK_SHIFT] + (slot & CHUNK_MASK);
+}
+
+/* The position record of the line in slot, live at log position j: its
+ * table entry, else its way in c. */
+static inline uint32_t *lpos_of(shadow *h, const cache *c, const uint64_t *cline, uint32_t slot, uint32_t j)
+{
+    uint64_t line = slot_line(cline, slot);
+    fent *e = sh_find(h, c, line, slot);
+    if (e && e->lpos == j)
+        return &e->lpos;
+    way *w = cache_find(c, line);
+    return w && w->lpos == j ? &w->lpos : NULL;
+}
+
+static void log_compact(shadow *h, const cache *c, const uint64_t *cline)
 {
     uint32_t n = 0;
     for (uint32_t j = h->lhead; j < h->ltail; j++) {
         if (!live_get(h, j))
             continue;
-        uint64_t line = h->log[j];
-        uint32_t *pp = lpos_of(h, c, line, j);
+        uint32_t slot = h->log[j];
+        uint32_t *pp = lpos_of(h, c, cline, slot, j);
         live_clear(h, j);
-        h->log[n] = line;
+        h->log[n] = slot;
         live_set(h, n);
         if (pp)
             *pp = n;
@@ -189,18 +238,18 @@ static void log_compact(shadow *h, const cache *c)
     h->ltail = n;
 }
 
-/* Appends a touch of line: its position. */
-static inline uint32_t log_push(shadow *h, const cache *c, uint64_t line)
+/* Appends a touch of the line in slot: its position. */
+static inline uint32_t log_push(shadow *h, const cache *c, const uint64_t *cline, uint32_t slot)
 {
     if (h->ltail == h->lcap)
-        log_compact(h, c);
-    h->log[h->ltail] = line;
+        log_compact(h, c, cline);
+    h->log[h->ltail] = slot;
     live_set(h, h->ltail);
     return h->ltail++;
 }
 
 /* Drops the least recently used lines while the shadow is over capacity. */
-static void shadow_trim(shadow *h, const cache *c)
+static void shadow_trim(shadow *h, const cache *c, const uint64_t *cline)
 {
     while (h->count > h->cap) {
         uint32_t j = live_next(h, h->lhead);
@@ -209,10 +258,11 @@ static void shadow_trim(shadow *h, const cache *c)
         h->count--;
         /* the shadow's oldest line has mostly left the cache already: the
          * table first */
-        uint64_t line = h->log[j];
-        fent *e = tab_find(h, line);
+        uint32_t slot = h->log[j];
+        uint64_t line = slot_line(cline, slot);
+        fent *e = sh_find(h, c, line, slot);
         if (e && e->lpos == j) {
-            tab_delete(h, e);
+            sh_delete(h, c, line, e);
         } else {
             way *w = cache_find(c, line);
             if (w && w->lpos == j)
@@ -222,7 +272,7 @@ static void shadow_trim(shadow *h, const cache *c)
 }
 
 /* A hit in the cache c: way w becomes the shadow's most recent line. */
-static inline void shadow_hit(shadow *h, const cache *c, way *w)
+static inline void shadow_hit(shadow *h, const cache *c, const uint64_t *cline, way *w)
 {
     if (w->lpos != NIL) {
         if (w->lpos == h->ltail - 1)
@@ -231,54 +281,55 @@ static inline void shadow_hit(shadow *h, const cache *c, way *w)
     } else {
         h->count++;                 /* back into the shadow */
     }
-    w->lpos = log_push(h, c, w_line(w));
+    w->lpos = log_push(h, c, cline, w->slot);
     if (h->count > h->cap)
-        shadow_trim(h, c);
+        shadow_trim(h, c, cline);
 }
 
-/* A miss of the cache c on line (its way not yet in c): *fa_hit = 1 when the
+/* A miss of the cache c on the line in slot (its way not yet in c): *fa_hit = 1 when the
  * shadow held it (never when `first`: the line's first touch by this
  * processor, which no shadow can hold). Returns the position to keep in the
  * line's new way. */
-static uint32_t shadow_miss(shadow *h, const cache *c, uint64_t line, int first, int *fa_hit)
+static uint32_t shadow_miss(shadow *h, const cache *c, const uint64_t *cline, uint64_t line, uint32_t slot,
+                            int first, int *fa_hit)
 {
-    fent *e = first ? NULL : tab_find(h, line);
+    fent *e = first ? NULL : sh_find(h, c, line, slot);
     if (e) {
         *fa_hit = 1;
         live_clear(h, e->lpos);
-        tab_delete(h, e);
+        sh_delete(h, c, line, e);
     } else {
         *fa_hit = 0;
         h->count++;
     }
-    uint32_t p = log_push(h, c, line);
+    uint32_t p = log_push(h, c, cline, slot);
     if (h->count > h->cap)
-        shadow_trim(h, c);
+        shadow_trim(h, c, cline);
     return p;
 }
 
 /* Way v leaves the cache (replaced or invalidated): the shadow keeps the
  * line when replaced, drops it when invalidated. */
-static void shadow_leave(shadow *h, const way *v, int keep)
+static void shadow_leave(shadow *h, const cache *c, const way *v, int keep)
 {
     if (v->lpos == NIL)
         return;
     if (keep) {
-        tab_insert(h, w_line(v), v->lpos);
+        sh_insert(h, c, w_line(v), v->slot, v->lpos);
     } else {
         live_clear(h, v->lpos);
         h->count--;
     }
 }
 
-/* The shadow loses a line the cache does not hold (invalidation). */
-static void shadow_drop(shadow *h, uint64_t key)
+/* The shadow loses a line (and slot) the cache c does not hold (invalidation). */
+static void shadow_drop(shadow *h, const cache *c, uint64_t line, uint32_t slot)
 {
-    fent *e = tab_find(h, key);
+    fent *e = sh_find(h, c, line, slot);
     if (e) {
         live_clear(h, e->lpos);
         h->count--;
-        tab_delete(h, e);
+        sh_delete(h, c, line, e);
     }
 }
 
@@ -372,6 +423,10 @@ static uint32_t chunk_new(sim_ctx *s, uint64_t key)
         if (!nc)
             return NIL;
         s->ch = nc;
+        uint64_t *nl = realloc(s->cline, ncap * sizeof *nl);
+        if (!nl)
+            return NIL;
+        s->cline = nl;
         for (int v = 0; v < s->nviews; v++) {
             view *V = s->v[v];
             if (!V->vm)
@@ -395,11 +450,12 @@ static uint32_t chunk_new(sim_ctx *s, uint64_t key)
         if (!m)
             return NIL;     /* what was taken stays in the slab until the end */
         for (uint32_t k = 0; k < CHUNK_LINES; k++)
-            m[k] = (vmeta){ 0, 0, NIL, -1 };
+            m[k] = (vmeta){ 0, 0, 0, NIL, -1 };
         V->vm[id] = m;
     }
     c->key = key;
     s->ch[id] = c;
+    s->cline[id] = (key - 1) << CHUNK_SHIFT;
     uint32_t j = (uint32_t)(mix(key) & (s->ccap - 1));
     while (s->ckey[j]) j = (j + 1) & (s->ccap - 1);
     s->ckey[j] = key;
@@ -431,10 +487,10 @@ static uint32_t table_get(sim_ctx *s, uint64_t line, int proc)
     }
     uint32_t off = (uint32_t)(line & CHUNK_MASK);
     lchunk *c = s->ch[id];
-    if (!c->known[off]) {
+    /* nobody has touched it: this access (the caller) is its first, which
+     * decides the home (it sets `ever` before returning) */
+    if (!c->ever[off])
         c->home[off] = (uint8_t)line_home(s, line, proc);
-        c->known[off] = 1;
-    }
     return id << CHUNK_SHIFT | off;
 }
 
@@ -505,6 +561,7 @@ static void end_life(sim_ctx *s, view *V, int vi, int e, const way *w, int why)
         uint64_t bit = 1ULL << e;
         if (why == WHY_INVALIDATED) m->lost |= bit; else m->lost &= ~bit;
         m->sharers &= ~bit;
+        m->mod &= ~bit;
         if (m->owner == e)
             m->owner = -1;
     }
@@ -608,10 +665,10 @@ void sim_cache_page_lost(void *ctx, int node, uint64_t page)
                 way *qw = cache_find(&V->c[q], line);
                 if (qw) {
                     end_life(s, V, vi, q, qw, WHY_INVALIDATED);
-                    shadow_leave(&V->sh[q], qw, 0);
+                    shadow_leave(&V->sh[q], &V->c[q], qw, 0);
                     cache_remove(&V->c[q], qw);
                 } else {
-                    shadow_drop(&V->sh[q], line);
+                    shadow_drop(&V->sh[q], &V->c[q], line, slot);
                 }
             }
             m->sharers &= ~procs;
@@ -651,7 +708,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
         const int hit = w != NULL;
         int fa_hit = 0;
         if (hit)
-            shadow_hit(sh, c, w);       /* its shadow state is in the way */
+            shadow_hit(sh, c, s->cline, w);     /* its shadow state is in the way */
         int loc = LOC_LOCAL, upg = 0;
         uint64_t upg_others = 0;
         if (!hit) {
@@ -664,12 +721,12 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
             way *victim = &set[c->assoc - 1];
             if (w_state(victim)) {
                 end_life(s, V, vi, e, victim, WHY_REPLACED);
-                shadow_leave(sh, victim, 1);
+                shadow_leave(sh, c, victim, 1);
             }
             ways_push_down(set, c->assoc - 1);
             w = set;
             *w = (way){ .key = w_make(line, (unsigned)ph, ST_S), .slot = slot, .lpos = NIL };
-            w->lpos = shadow_miss(sh, c, line, cold, &fa_hit);
+            w->lpos = shadow_miss(sh, c, s->cline, line, slot, cold, &fa_hit);
             cnt->misses++;
             vmeta *m = V->vm ? vm_of(V, slot) : NULL;
             if (cold) {
@@ -689,7 +746,8 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                 loc = vi == 0 && fetched ? LOC_REMOTE2 : LOC_LOCAL;
                 if (m) {
                     /* a node mate holding it modified supplies it and keeps a shared copy */
-                    uint64_t mates = m->sharers & domain & ~bit;
+                    uint64_t mates = m->mod & domain & ~bit;
+                    m->mod &= ~mates;
                     while (mates) {
                         int q = __builtin_ctzll(mates);
                         mates &= mates - 1;
@@ -708,6 +766,7 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                         way *ow = cache_find(&V->c[m->owner], line);
                         if (ow)
                             w_set_state(ow, ST_S);
+                        m->mod &= ~(1ULL << m->owner);
                         m->owner = -1;
                     }
                     m->sharers |= bit;
@@ -745,14 +804,15 @@ static uint32_t access_unit(sim_ctx *s, int proc, uint64_t line, uint64_t lo, ui
                             way *qw = cache_find(&V->c[q], line);
                             if (qw) {
                                 end_life(s, V, vi, q, qw, WHY_INVALIDATED);
-                                shadow_leave(&V->sh[q], qw, 0);
+                                shadow_leave(&V->sh[q], &V->c[q], qw, 0);
                                 cache_remove(&V->c[q], qw);
                             } else {
-                                shadow_drop(&V->sh[q], line);
+                                shadow_drop(&V->sh[q], &V->c[q], line, w->slot);
                             }
                         }
                         m->sharers |= bit;
                         m->owner = e;
+                        m->mod |= bit;
                         w_set_state(w, ST_M);
                         if (vi == 0)
                             ws_inval = 1;

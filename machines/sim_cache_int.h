@@ -41,39 +41,54 @@ static inline uint64_t w_make(uint64_t line, unsigned phase, unsigned state)
 }
 static inline int w_is(const way *w, uint64_t line) { return (w->key >> 8) == line && (w->key & 3); }
 
+/* A set is `stride` ways' room: its `assoc` ways, then (the views' caches,
+ * which have a shadow) the set's shadow room, 2 (stride - assoc) fents:
+ * [0].key counts the set's lines in the shadow's overflow table, [1, nroom]
+ * are lines of the set that the shadow holds and the cache lost (FREE when
+ * empty). A miss's victim enters the room of the set it is read from and
+ * the missing line is looked for there: one host line for a 2-way set. */
 typedef struct cache {
-    uint32_t assoc;
+    uint32_t assoc, stride, nroom;
     uint64_t setmask;
-    way *w;             /* (setmask + 1) * assoc ways */
+    way *w;             /* (setmask + 1) * stride ways */
 } cache;
 
 /* The fully associative LRU shadow of one cache (same number of lines).
- * Its LRU order is an access log: a touch appends the line and marks the
- * position live (clearing the line's previous position), so the LRU line is
- * the oldest live entry. Where a line's latest position is kept: in its way
- * while the cache holds the line (a hit touches nothing else), in `tab`
- * (open addressing on the line, backward-shift deletion) when only the
- * shadow does. The log is compacted in place when full: at most cap live
- * entries of 8 cap + 64, so a compaction's lookups are a seventh of the
- * touches since the last one at most. Same order as a list, exactly. */
+ * Its LRU order is an access log: a touch appends the line's line-table
+ * slot and marks the position live (clearing the line's previous position),
+ * so the LRU line is the oldest live entry. Where a line's latest position
+ * is kept: in its way while the cache holds the line (a hit touches nothing
+ * else), when only the shadow does in its set's room (see cache) or, when
+ * that is full, in `tab` (open addressing on the slot, backward-shift
+ * deletion). The log is compacted in place when full: at
+ * most cap live entries of 8 cap + 64, so a compaction's lookups are a
+ * seventh of the touches since the last one at most. Same order as a list,
+ * exactly. Entries are keyed by the 32-bit slot, not the line, so a table
+ * entry is 8 bytes and a log entry 4 (half the host cache misses' reach);
+ * the line of a slot, where the cache must be searched, is the chunk's
+ * first line (sim_ctx.cline) plus the offset. */
 typedef struct fent {
-    uint64_t key;       /* line; FREE when empty */
-    uint32_t lpos, pad;
+    uint32_t key;       /* slot; FREE when empty */
+    uint32_t lpos;
 } fent;
 
-#define FREE UINT64_MAX
+#define FREE NIL
 
 typedef struct shadow {
     uint32_t cap, count;            /* lines it can hold, lines it holds */
     uint64_t tmask;
     fent *tab;
-    uint64_t *log;                  /* the line of each touch */
+    uint32_t *log;                  /* the slot of each touch */
     uint64_t *live;                 /* bit per log position */
     uint32_t lhead, ltail, lcap;    /* live entries lie in log[lhead, ltail) */
 } shadow;
 
+/* A line's directory entry in a view (32 bytes: never across two host
+ * lines). mod: the entities whose copy is modified (on a page machine
+ * several nodes' processors may hold it so; a miss downgrades its node
+ * mates' copies from this, without searching every sharer's cache). */
 typedef struct vmeta {
-    uint64_t sharers, lost;
+    uint64_t sharers, lost, mod;
     uint32_t nw;        /* index into the view's mask pool, NIL = never written */
     int32_t owner;      /* entity holding it modified, -1 none */
 } vmeta;
@@ -92,8 +107,7 @@ typedef struct vmeta {
 typedef struct lchunk {
     uint64_t ever[CHUNK_LINES];     /* entities that ever touched the line */
     uint64_t wsh[CHUNK_LINES];      /* working sets: who touched it since its last invalidation */
-    uint8_t home[CHUNK_LINES];      /* home node, fixed at the line's first touch */
-    uint8_t known[CHUNK_LINES];     /* home decided */
+    uint8_t home[CHUNK_LINES];      /* home node, fixed at the line's first touch (ever 0 before) */
     uint64_t key;                   /* chunk number + 1 */
 } lchunk;
 
@@ -131,6 +145,7 @@ struct sim_ctx {
     uint32_t *cidx;
     uint32_t ccap, nchunks, chunks_cap;
     lchunk **ch;                /* by chunk index */
+    uint64_t *cline;            /* by chunk index: its first line */
     uint64_t memo_key;          /* last chunk looked up (key + 1) */
     uint32_t memo_idx;
     /* page -> node for first-touch placement on line machines */
