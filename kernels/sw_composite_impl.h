@@ -60,16 +60,19 @@ typedef struct sw_cursor {
 } sw_cursor;
 
 /* A voxel scanline read straight into registers (grey, AVX2): its current
- * stored run [lo, hi), whose voxel lo is at vx, and the runs after it, up
- * to run_end. Before the first read lo = hi = SW_RD_START (a run that ended
- * before any window, vx the first run's voxels): the first read takes the
- * edge path, which moves on to the first run. */
+ * stored run [lo, hi), whose voxel lo is at vx, the start of the run after
+ * it (nlo; SW_RD_END past the last) and the runs after that, up to run_end.
+ * Past the last run lo = hi = nlo = SW_RD_END. Before the first read
+ * lo = SW_RD_START, hi = lo - SW_RLE_RUN_PAD (an empty run whose pad ends
+ * where the first run's voxels begin, vx): the first read moves on to the
+ * first run. */
 typedef struct sw_rdcur {
     const uint16_t *run, *run_end;
     const uint8_t *vx;
-    int lo, hi;
+    int lo, hi, nlo;
 } sw_rdcur;
 #define SW_RD_START (INT_MIN / 2)
+#define SW_RD_END (INT_MAX / 2)
 
 /* A voxel scanline of a pair as set up: its stored runs [rl, rle) (both
  * NULL outside the slice's non-empty scanlines), its voxels, its extent
@@ -254,7 +257,7 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
     uint32_t nvox = 0;
     while (p < t) {
         while (end <= p) {              /* advance to the run ending after p */
-            vox += (end - pos) * SW_VB;
+            vox += (end - pos + SW_RLE_RUN_PAD) * SW_VB;   /* the run and its pad (sw_rle.h) */
             if (SW_UNLIKELY(run_end - run <= 2)) {
                 run = run_end;
                 pos = end = ni;
@@ -364,7 +367,15 @@ static inline __attribute__((always_inline)) void SW_CVT8(const sw_renderer *r, 
 #endif
     const __m256 col = _mm256_i32gather_ps(ctab, ci, 4);
 #if SW_DEPTHCUE
-    const __m256 dc = masked ? _mm256_maskload_ps(r->dc_i + p, live) : _mm256_loadu_ps(r->dc_i + p);
+    /* unmasked: the lanes outside the scanline (p may be -7 .. ni - 1 there)
+     * read no factor; the others' are finite, so a zero voxel stays zero */
+    const unsigned ni = (unsigned)r->f.ni;
+    const __m256i lane = _mm256_add_epi32(_mm256_set1_epi32(p), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+    const __m256 dc = masked ? _mm256_maskload_ps(r->dc_i + p, live)
+                      : SW_UNLIKELY((unsigned)p + 8u > ni)
+                          ? _mm256_maskload_ps(r->dc_i + p, _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_setzero_si256(), lane),
+                                                                                 _mm256_cmpgt_epi32(_mm256_set1_epi32((int)ni), lane)))
+                          : _mm256_loadu_ps(r->dc_i + p);
     const __m256 w = _mm256_mul_ps(_mm256_mul_ps(al, _mm256_set1_ps(dcb)), dc);
 #else
     const __m256 w = al;
@@ -373,28 +384,14 @@ static inline __attribute__((always_inline)) void SW_CVT8(const sw_renderer *r, 
     *oc = _mm256_mul_ps(w, col);
 }
 
-/* SW_RD's window where it is not inside the current run: moves the cursor
- * past the runs that end at or before p (later windows start no earlier)
- * and blends the lanes of every run the window meets, each from its own
- * load (a window may straddle a gap: the runs' voxels follow one another in
- * the encoding, not at their distance). A read starts at most seven voxels
- * before a run it meets (the encoding's front pad, SW_RLE_VOX_FRONT, keeps
- * the first scanline's inside) and ends inside the run's successors or the
- * end pad. */
-static inline __attribute__((always_inline)) void SW_RD_EDGE(const sw_renderer *r, sw_scratch *s, sw_rdcur *c,
-                                                             float dcb, int p, __m256 *oa, __m256 *oc, uint32_t *nvox)
+/* SW_RD's window where it meets the current run and the next (stored runs
+ * closer than 8, merge gaps below 8 only): blends the lanes of every run the
+ * window meets, each from its own load (the runs' voxels follow one another
+ * in the encoding, not at their distance). */
+static __attribute__((noinline)) void SW_RD_EDGE(const sw_renderer *r, sw_scratch *s, const sw_rdcur *c, float dcb,
+                                                 int p, __m256 *oa, __m256 *oc, uint32_t *nvox)
 {
     (void)s;                            /* used by the traced build's hooks */
-    while (c->hi <= p && c->run < c->run_end) {
-        c->vx += (size_t)(c->hi - c->lo) * SW_VB;
-        c->lo = c->run[0];
-        c->hi = c->lo + c->run[1];
-        c->run += 2;
-    }
-    if (c->hi <= p || p + 8 <= c->lo) {  /* in a gap, or past the last run */
-        *oa = *oc = _mm256_setzero_ps();
-        return;
-    }
     const __m256i lane = _mm256_add_epi32(_mm256_set1_epi32(p), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
     __m256i v = _mm256_setzero_si256(), live = _mm256_setzero_si256();
     const uint16_t *run = c->run;
@@ -408,7 +405,7 @@ static inline __attribute__((always_inline)) void SW_RD_EDGE(const sw_renderer *
         live = _mm256_or_si256(live, in);
         if (hi >= p + 8 || run >= c->run_end)
             break;
-        vx += (size_t)(hi - lo) * SW_VB;
+        vx += (size_t)(hi - lo + SW_RLE_RUN_PAD) * SW_VB;
         lo = run[0];
         hi = lo + run[1];
         run += 2;
@@ -421,19 +418,37 @@ static inline __attribute__((always_inline)) void SW_RD_EDGE(const sw_renderer *
 
 /* Opacity and premultiplied colour of voxels p .. p + 7 of a scanline
  * (zeros outside its stored runs), lane for lane the decode's arithmetic.
- * Calls come with non-decreasing p for a cursor. */
+ * Calls come with non-decreasing p for a cursor: the cursor moves past the
+ * runs that end at or before p, and a window that meets its run is one
+ * unmasked load from the run's voxels (the pads around a stored run are
+ * zeros, sw_rle.h), unless the next run starts inside it too. */
 static inline __attribute__((always_inline)) void SW_RD(const sw_renderer *r, sw_scratch *s, sw_rdcur *c, float dcb,
                                                         int p, __m256 *oa, __m256 *oc, uint32_t *nvox)
 {
     (void)s;                            /* used by the traced build's hooks */
-    if (SW_LIKELY(p >= c->lo && p + 8 <= c->hi)) {   /* inside the current run */
-        const uint8_t *src = c->vx + (size_t)(p - c->lo) * SW_VB;
-        *nvox += 8;
-        SW_TRACE_R(src, 8 * SW_VB);
-        SW_CVT8(r, SW_RAW8(src), p, dcb, _mm256_setzero_si256(), 0, oa, oc);
+    while (SW_UNLIKELY(c->hi <= p)) {
+        if (c->run >= c->run_end) {
+            c->lo = c->hi = c->nlo = SW_RD_END;
+            break;
+        }
+        c->vx += (size_t)(c->hi - c->lo + SW_RLE_RUN_PAD) * SW_VB;   /* the run and its pad */
+        c->lo = c->run[0];
+        c->hi = c->lo + c->run[1];
+        c->run += 2;
+        c->nlo = c->run < c->run_end ? c->run[0] : SW_RD_END;
+    }
+    if (p + 8 <= c->lo) {               /* in a gap, or past the last run */
+        *oa = *oc = _mm256_setzero_ps();
         return;
     }
-    SW_RD_EDGE(r, s, c, dcb, p, oa, oc, nvox);
+    if (SW_UNLIKELY(p + 8 > c->nlo)) {  /* the next run starts inside too */
+        SW_RD_EDGE(r, s, c, dcb, p, oa, oc, nvox);
+        return;
+    }
+    const int a = SW_MAX(p, c->lo), b = SW_MIN(p + 8, c->hi);
+    SW_TRACE_R(c->vx + (size_t)(a - c->lo) * SW_VB, (size_t)(b - a) * SW_VB);
+    *nvox += (uint32_t)(b - a);
+    SW_CVT8(r, SW_RAW8(c->vx + (ptrdiff_t)(p - c->lo) * SW_VB), p, dcb, _mm256_setzero_si256(), 0, oa, oc);
 }
 #else
 #define SW_DIRECT 0
@@ -620,7 +635,9 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     dr[h].run = rl[h];
                     dr[h].run_end = rle[h];
                     dr[h].vx = vx0[h];
-                    dr[h].lo = dr[h].hi = SW_RD_START;
+                    dr[h].lo = SW_RD_START;
+                    dr[h].hi = SW_RD_START - SW_RLE_RUN_PAD;
+                    dr[h].nlo = SW_RD_START;
                 }
 #else
                 sw_cursor cu[2];                /* decode cursors */

@@ -30,9 +30,10 @@ static void vox_pack(uint8_t *d, const sw_voxel *v, int shaded)
 
 /* Scanline (j, k): n non-transparent voxels in nr runs from lo to hi - 1
  * (lo = hi = 0 when none), stored as ns runs of nstored voxels with gaps
- * shorter than gap merged. With `run` / `vox` non-NULL, also writes the
- * stored runs and packs their voxels (merged gaps as the zeros already
- * there). */
+ * shorter than gap merged (each run's voxels followed by SW_RLE_RUN_PAD
+ * zeros, not counted in nstored). With `run` / `vox` non-NULL, also writes
+ * the stored runs and packs their voxels (merged gaps and pads as the zeros
+ * already there). */
 static void scan_encode(const sw_voxel *p, size_t si, int ni, int gap, int shaded, int vbytes, uint16_t *run,
                         uint8_t *vox, uint64_t *n, uint64_t *nr, uint64_t *ns, uint64_t *nstored, int *lo, int *hi)
 {
@@ -68,7 +69,8 @@ static void scan_encode(const sw_voxel *p, size_t si, int ni, int gap, int shade
         }
         if (vox)
             for (int q = start; q < i; q++)
-                vox_pack(vox + (size_t)(*nstored + (uint64_t)(q - s0)) * (size_t)vbytes, &p[(size_t)q * si], shaded);
+                vox_pack(vox + (size_t)(*nstored + *ns * SW_RLE_RUN_PAD + (uint64_t)(q - s0)) * (size_t)vbytes,
+                         &p[(size_t)q * si], shaded);
     }
     if (s0 >= 0) {
         if (run) {
@@ -162,7 +164,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax || !a->scan_lo || !a->scan_hi ||
         (gather && !buf))
         goto fail;
-    uint64_t nr = 0, nvr = 0, nv = 0, ns = SW_RLE_VOX_FRONT;
+    uint64_t nr = 0, nvr = 0, nv = 0, nst = 0, ns = SW_RLE_VOX_FRONT;
     for (int k = 0; k < nk; k++) {
         a->slice_jmin[k] = nj;
         a->slice_jmax[k] = -1;
@@ -173,7 +175,8 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
             int lo, hi;
             scan_encode(slice + (size_t)j * psj, psi, ni, a->merge_gap, shaded, a->vbytes, NULL, NULL,
                         &n, &r, &sr, &stored, &lo, &hi);
-            if (stored > UINT32_MAX - ns || sr > UINT32_MAX - nr) {
+            const uint64_t slots = stored + sr * SW_RLE_RUN_PAD;   /* with the runs' pads */
+            if (slots > UINT32_MAX - ns || sr > UINT32_MAX - nr) {
                 sw_error_set(err, "more than %u stored voxels or runs along this axis: more than the encoding's "
                              "32-bit scanline offsets hold", (unsigned)UINT32_MAX);
                 goto fail;
@@ -183,7 +186,8 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
             nr += sr;
             nvr += r;
             nv += n;
-            ns += stored;
+            ns += slots;
+            nst += stored;
             a->scan_lo[scan] = (uint16_t)lo;
             a->scan_hi[scan] = (uint16_t)hi;
             if (r > 0) {
@@ -197,7 +201,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     a->nruns = nr;
     a->nvruns = nvr;
     a->nvox = nv;
-    a->nstored = ns - SW_RLE_VOX_FRONT;
+    a->nstored = nst;
     a->runs = sw_malloc(nr ? 2 * nr : 1, sizeof *a->runs, err);
     a->vox = sw_calloc(ns * (uint64_t)a->vbytes + SW_RLE_VOX_PAD, 1, err);
     if (!a->runs || !a->vox)
@@ -254,7 +258,8 @@ size_t sw_rle_bytes(const sw_rle_volume *r)
     for (int c = 0; c < 3; c++) {
         const sw_rle_axis *a = &r->axis[c];
         size_t nscan = (size_t)a->nj * (size_t)a->nk + 1;
-        b += nscan * (2 * sizeof(uint32_t) + 2 * sizeof(uint16_t)) + a->nruns * 4 + a->nstored * (size_t)a->vbytes;
+        b += nscan * (2 * sizeof(uint32_t) + 2 * sizeof(uint16_t)) + a->nruns * 4 +
+             (a->nstored + a->nruns * SW_RLE_RUN_PAD) * (size_t)a->vbytes;
     }
     return b;
 }

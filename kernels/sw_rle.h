@@ -51,6 +51,16 @@
 /* Transparent gaps shorter than this are stored inside a run (above). */
 #define SW_RLE_MERGE_GAP 16
 
+/* Zero voxels stored after each stored run's voxels. A read of eight
+ * voxels at p from a run's own voxels, for any p in [start - 7, end - 1]
+ * (any window that meets the run), stays in stored bytes whose lanes
+ * outside the run are zeros: the seven before the run are the pad of the
+ * run before it (or of an earlier scanline, or SW_RLE_VOX_FRONT), the
+ * seven after it its own. Where the stored runs are at least 8 apart (the
+ * merge gap SW_RLE_MERGE_GAP >= 8), such a window meets no other run, so the
+ * compositing loop reads it with one unmasked load. */
+#define SW_RLE_RUN_PAD 7
+
 /* Bytes of a stored voxel, and where its fields are. */
 #define SW_VOX_BYTES(shaded) ((shaded) ? 3 : 2)
 #define SW_VOX_SHADED_OPACITY 2     /* normal at 0, 1 */
@@ -62,7 +72,8 @@ typedef struct sw_rle_axis {
     int vbytes;               /* bytes a stored voxel: SW_VOX_BYTES(shaded) */
     int ni, nj, nk;
     uint32_t *run_off;        /* nj*nk + 1: first stored run of scanline k*nj + j (index into runs / 2) */
-    uint32_t *vox_off;        /* nj*nk + 1: first stored voxel of scanline k*nj + j (32 bits: 8
+    uint32_t *vox_off;        /* nj*nk + 1: first stored voxel of scanline k*nj + j, each run's voxels
+                                 followed by SW_RLE_RUN_PAD zeros (32 bits: 8
                                  bytes a scanline less of the stream the compositing loop reads;
                                  an axis of 2^32 or more stored voxels is refused, sw_rle_build) */
     uint16_t *runs;           /* 2 per stored run: start, length */
@@ -71,7 +82,8 @@ typedef struct sw_rle_axis {
     uint16_t *scan_lo, *scan_hi;  /* per scanline: first non-transparent voxel, last + 1 (0, 0: none) */
     uint64_t nruns;           /* stored runs */
     uint64_t nvruns, nvox;    /* runs of non-transparent voxels (the stored runs of merge gap 1), voxels */
-    uint64_t nstored;         /* stored voxels: nvox plus the transparent ones of merged gaps */
+    uint64_t nstored;         /* stored voxels: nvox plus the transparent ones of merged gaps (the
+                                 runs' pads not counted: nruns * SW_RLE_RUN_PAD more) */
     int merge_gap;            /* the merge gap it was built with (>= 1) */
 } sw_rle_axis;
 

@@ -635,6 +635,9 @@ static void scan_unpack(const sw_rle_axis *a, size_t scan, uint8_t *out)
         const int start = a->runs[2 * r], len = a->runs[2 * r + 1];
         memcpy(out + (size_t)start * (size_t)vb, vox, (size_t)len * (size_t)vb);
         vox += (size_t)len * (size_t)vb;
+        for (int q = 0; q < SW_RLE_RUN_PAD * vb; q++)   /* the run's pad (sw_rle.h): zeros */
+            assert_int_equal(vox[q], 0);
+        vox += (size_t)SW_RLE_RUN_PAD * (size_t)vb;
     }
     assert_true(vox == a->vox + (size_t)a->vox_off[scan + 1] * (size_t)vb);
 }
