@@ -60,16 +60,15 @@ typedef struct sw_cursor {
 } sw_cursor;
 
 /* A voxel scanline read straight into registers (grey, AVX2): its current
- * stored run [lo, hi), whose voxel lo is at vx, the start of the run after
- * it (nlo; SW_RD_END past the last) and the runs after that, up to run_end.
- * Past the last run lo = hi = nlo = SW_RD_END. Before the first read
+ * stored run [lo, hi), whose voxel lo is at vx, and the runs after it, up
+ * to run_end. Past the last run lo = hi = SW_RD_END. Before the first read
  * lo = SW_RD_START, hi = lo - SW_RLE_RUN_PAD (an empty run whose pad ends
  * where the first run's voxels begin, vx): the first read moves on to the
  * first run. */
 typedef struct sw_rdcur {
     const uint16_t *run, *run_end;
     const uint8_t *vx;
-    int lo, hi, nlo;
+    int lo, hi;
 } sw_rdcur;
 #define SW_RD_START (INT_MIN / 2)
 #define SW_RD_END (INT_MAX / 2)
@@ -384,8 +383,8 @@ static inline __attribute__((always_inline)) void SW_CVT8(const sw_renderer *r, 
     *oc = _mm256_mul_ps(w, col);
 }
 
-/* SW_RD's window where it meets the current run and the next (stored runs
- * closer than 8, merge gaps below 8 only): blends the lanes of every run the
+/* SW_RD's window where stored runs may be closer than 8 (merge gaps below
+ * 8 only), so a window may meet the current run and the next: blends the lanes of every run the
  * window meets, each from its own load (the runs' voxels follow one another
  * in the encoding, not at their distance). */
 static __attribute__((noinline)) void SW_RD_EDGE(const sw_renderer *r, sw_scratch *s, const sw_rdcur *c, float dcb,
@@ -421,27 +420,28 @@ static __attribute__((noinline)) void SW_RD_EDGE(const sw_renderer *r, sw_scratc
  * Calls come with non-decreasing p for a cursor: the cursor moves past the
  * runs that end at or before p, and a window that meets its run is one
  * unmasked load from the run's voxels (the pads around a stored run are
- * zeros, sw_rle.h), unless the next run starts inside it too. */
+ * zeros, sw_rle.h): with stored runs at least 8 apart (`close` 0: merge gap
+ * >= 8) it meets no other run. */
 static inline __attribute__((always_inline)) void SW_RD(const sw_renderer *r, sw_scratch *s, sw_rdcur *c, float dcb,
-                                                        int p, __m256 *oa, __m256 *oc, uint32_t *nvox)
+                                                        int p, int close, __m256 *oa, __m256 *oc, uint32_t *nvox)
 {
     (void)s;                            /* used by the traced build's hooks */
     while (SW_UNLIKELY(c->hi <= p)) {
         if (c->run >= c->run_end) {
-            c->lo = c->hi = c->nlo = SW_RD_END;
+            c->lo = c->hi = SW_RD_END;
             break;
         }
         c->vx += (size_t)(c->hi - c->lo + SW_RLE_RUN_PAD) * SW_VB;   /* the run and its pad */
         c->lo = c->run[0];
         c->hi = c->lo + c->run[1];
         c->run += 2;
-        c->nlo = c->run < c->run_end ? c->run[0] : SW_RD_END;
     }
     if (p + 8 <= c->lo) {               /* in a gap, or past the last run */
         *oa = *oc = _mm256_setzero_ps();
         return;
     }
-    if (SW_UNLIKELY(p + 8 > c->nlo)) {  /* the next run starts inside too */
+    if (SW_UNLIKELY(close)) {
+        /* (lanes of the next run as well, where it starts inside) */
         SW_RD_EDGE(r, s, c, dcb, p, oa, oc, nvox);
         return;
     }
@@ -496,6 +496,9 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
     const int iw = f->iw, ni = f->ni, nj = f->nj;
     const float maxop = (float)r->opts.max_ray_opacity;
     (void)ni;
+#if SW_DIRECT
+    const int close = ax->merge_gap < 8;   /* stored runs may be closer than a window (SW_RD) */
+#endif
     /* Rows are taken in blocks of SW_ROW_BLOCK, slice-major within a
      * block: a voxel scanline serves two consecutive rows (j1 of row v is j0
      * of row v + 1), so its second use finds it in L1. Each row still sees
@@ -637,7 +640,6 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     dr[h].vx = vx0[h];
                     dr[h].lo = SW_RD_START;
                     dr[h].hi = SW_RD_START - SW_RLE_RUN_PAD;
-                    dr[h].nlo = SW_RD_START;
                 }
 #else
                 sw_cursor cu[2];                /* decode cursors */
@@ -721,9 +723,9 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                     ba = ka[h];
                                     bc = kc[h];
                                 } else {
-                                    SW_RD(r, s, &dr[h], dcb[h], X - 8, &ba, &bc, &nvox);
+                                    SW_RD(r, s, &dr[h], dcb[h], X - 8, close, &ba, &bc, &nvox);
                                 }
-                                SW_RD(r, s, &dr[h], dcb[h], X, &qa, &qc, &nvox);
+                                SW_RD(r, s, &dr[h], dcb[h], X, close, &qa, &qc, &nvox);
                                 ka[h] = qa;
                                 kc[h] = qc;
                                 Q[h] = (sw_vf)qa;
@@ -786,11 +788,11 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                         {
                             __m256 a_, c_;
                             float ta[8], tc[8];
-                            SW_RD(r, s, &dr[0], dcb[0], X - 1, &a_, &c_, &nvox);
+                            SW_RD(r, s, &dr[0], dcb[0], X - 1, close, &a_, &c_, &nvox);
                             _mm256_storeu_ps(ta, a_);
                             _mm256_storeu_ps(tc, c_);
                             A[0] = ta[0]; A[1] = ta[1]; CA[0] = tc[0]; CA[1] = tc[1];
-                            SW_RD(r, s, &dr[1], dcb[1], X - 1, &a_, &c_, &nvox);
+                            SW_RD(r, s, &dr[1], dcb[1], X - 1, close, &a_, &c_, &nvox);
                             _mm256_storeu_ps(ta, a_);
                             _mm256_storeu_ps(tc, c_);
                             B[0] = ta[0]; B[1] = ta[1]; CB[0] = tc[0]; CB[1] = tc[1];
