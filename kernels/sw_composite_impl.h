@@ -626,7 +626,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     if (rl[h])
                         SW_TRACE_R(rl[h], (size_t)(rle[h] - rl[h]) * sizeof *rl[h]);   /* the union walk reads them */
                 const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
-                uint32_t nvox = 0;
+                uint32_t nvox = 0, npix = 0;    /* the pair's counts, added to wk at its end */
 #if SW_DIRECT
                 /* both scanlines read into registers (SW_RD), each vector's
                  * eight voxels kept for the next vector (kx: their first, the
@@ -769,7 +769,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                 SW_TRACE_W(px, 2 * SW_VW * sizeof(float));
                                 memcpy(px, &o0, sizeof o0);
                                 memcpy(px + SW_VW, &o1, sizeof o1);
-                                wk->pixels += (uint32_t)__builtin_popcount(bits);
+                                npix += (uint32_t)__builtin_popcount(bits);
                                 for (unsigned ob = bits & sw_vi_bits(na_ >= maxop); SW_UNLIKELY(ob); ob &= ob - 1) {
                                     const int l = __builtin_ctz(ob);
                                     lk[u + l] = u + l + 1;
@@ -820,7 +820,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                             if (na_ > 1.0f)
                                 na_ = 1.0f;
                             px[SW_NCH] = na_;
-                            wk->pixels++;
+                            npix++;
                             if (na_ >= maxop)
                                 lk[u] = u + 1;
                         }
@@ -833,6 +833,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 nvox = cu[0].nvox + cu[1].nvox;
 #endif
                 wk->voxels += nvox;
+                wk->pixels += npix;
             }
         }
         for (int b = 0; b < nb; b++) {
