@@ -74,13 +74,12 @@ typedef struct sw_rdcur {
 #define SW_RD_END (INT_MAX / 2)
 
 /* A voxel scanline of a pair as set up: its stored runs [rl, rle) (both
- * NULL outside the slice's non-empty scanlines), its voxels, its extent
- * [lo, hi) (hi 0: no runs) and its depth-cue factor. */
+ * NULL outside the slice's non-empty scanlines), its voxels and its
+ * depth-cue factor. */
 typedef struct sw_scan {
     int j;
     const uint16_t *rl, *rle;
     const uint8_t *vx;
-    int lo, hi;
     float dcb;
     uint32_t nr;                  /* stored runs */
 } sw_scan;
@@ -193,9 +192,7 @@ static inline __m256 sw_shift1r(__m256 a, __m256 b)
 /* Grey: pixel intervals of a pair whose gap is shorter than this are
  * visited as one (the vectors cross the gap's zero-opacity pixels, masked
  * out); RGB visits pixel by pixel and joins only touching intervals. */
-#ifndef SW_UNION_GAP
-#define SW_UNION_GAP 8
-#endif
+#define SW_UNION_GAP SW_RLE_UNION_GAP   /* the encoding's pair intervals (sw_rle.h) */
 #if SW_NCH == 1
 #define SW_UGAP SW_UNION_GAP
 #else
@@ -454,7 +451,7 @@ static inline __attribute__((always_inline)) void SW_RD(const sw_renderer *r, sw
 #define SW_DIRECT 0
 #endif
 
-/* Sets up scanline (j, k) of a pair: its stored runs, voxels, extent and
+/* Sets up scanline (j, k) of a pair: its stored runs, voxels and
  * depth-cue factor (no runs when j is outside the slice's [jmin, jmax]). */
 static inline __attribute__((always_inline)) void SW_SCAN(const sw_renderer *r, sw_scratch *s, sw_scan *c, int k,
                                                           int j, int jmin, int jmax)
@@ -466,22 +463,17 @@ static inline __attribute__((always_inline)) void SW_SCAN(const sw_renderer *r, 
     if (j < jmin || j > jmax) {
         c->rl = c->rle = NULL;
         c->vx = NULL;
-        c->lo = c->hi = 0;
         c->nr = 0;
         return;
     }
     const size_t scan = (size_t)k * (size_t)ax->nj + (size_t)j;
     SW_TRACE_R(&ax->run_off[scan], 2 * sizeof *ax->run_off);
     SW_TRACE_R(&ax->vox_off[scan], 2 * sizeof *ax->vox_off);
-    SW_TRACE_R(&ax->scan_lo[scan], sizeof *ax->scan_lo);
-    SW_TRACE_R(&ax->scan_hi[scan], sizeof *ax->scan_hi);
     const uint32_t r0 = ax->run_off[scan], r1 = ax->run_off[scan + 1];
     c->rl = ax->runs + 2 * (size_t)r0;
     c->rle = ax->runs + 2 * (size_t)r1;
     c->nr = r1 - r0;
     c->vx = ax->vox + ax->vox_off[scan] * SW_VB;
-    c->lo = ax->scan_lo[scan];
-    c->hi = ax->scan_hi[scan];
 #if SW_DEPTHCUE
     c->dcb = r->dc_base * r->dc_k[k] * r->dc_j[j];
 #else
@@ -558,8 +550,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     __builtin_prefetch(&ax->vox_off[sq2], 0, 3);
                     __builtin_prefetch(&ax->run_off[sq], 0, 3);
                     __builtin_prefetch(&ax->run_off[sq2], 0, 3);
-                    __builtin_prefetch(&ax->scan_lo[sq], 0, 3);
-                    __builtin_prefetch(&ax->scan_hi[sq], 0, 3);
+                    __builtin_prefetch(&ax->pair_off[(size_t)kq * (size_t)(nj + 1) + (size_t)jq], 0, 3);
                 }
             }
 #endif
@@ -583,8 +574,24 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     ndone++;
                     continue;
                 }
+                /* the pair's intervals (sw_rle.h); skip the pair when all the
+                 * pixels they span are already opaque, before any set-up */
+                const size_t pq = (size_t)k * (size_t)(nj + 1) + (size_t)j1;
+                SW_TRACE_R(&ax->pair_off[pq], 2 * sizeof *ax->pair_off);
+                const uint16_t *iv = ax->pairs + 2 * (size_t)ax->pair_off[pq];
+                const uint16_t *const ive = ax->pairs + 2 * (size_t)ax->pair_off[pq + 1];
+                if (iv == ive)
+                    continue;
+                SW_TRACE_R(iv, (size_t)(ive - iv) * sizeof *iv);
+                const int ix = r->slice_ix[k];
+                const int xlo = iv[0], xhi = ive[-1] + 1;
+                SW_TRACE_R(&lk[xlo + ix], sizeof(int32_t));
+                if (sw_skip_find(lk, xlo + ix) >= xhi + ix) {
+                    wk->skipped += (uint32_t)(xhi - xlo);
+                    continue;
+                }
                 /* the two scanlines (j0, j1; no runs when outside the slice's):
-                 * j0 is the last row's j1 when that row was walked */
+                 * j0 is the last row's j1 when that row was set up */
                 const sw_scan *s0, *s1;
                 if (ring[last].j == j0) {
                     s0 = &ring[last];
@@ -597,22 +604,6 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 SW_SCAN(r, s, &ring[last], k, j1, jmin, jmax);
                 s1 = &ring[last];
                 const sw_scan *const sp[2] = { s0, s1 };
-                const int ix = r->slice_ix[k];
-                /* pixels the two scanlines can touch; skip the pair when all
-                 * of them are already opaque, before walking any run */
-                int xlo = iw, xhi = 0;
-                if (sp[0]->hi) { xlo = sp[0]->lo; xhi = sp[0]->hi + 1; }
-                if (sp[1]->hi) {
-                    xlo = SW_MIN(xlo, sp[1]->lo);
-                    xhi = SW_MAX(xhi, sp[1]->hi + 1);
-                }
-                if (xlo >= xhi)
-                    continue;
-                SW_TRACE_R(&lk[xlo + ix], sizeof(int32_t));
-                if (sw_skip_find(lk, xlo + ix) >= xhi + ix) {
-                    wk->skipped += (uint32_t)(xhi - xlo);
-                    continue;
-                }
                 /* the pair writes only pixels [xlo + ix, xhi + ix) (the grey
                  * loop's whole vectors past them store what was there) */
                 elo[b] = SW_MIN(elo[b], xlo + ix);
@@ -667,9 +658,16 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 }
                 const float *A = cu[0].a, *B = cu[1].a, *CA = cu[0].c, *CB = cu[1].c;
 #endif
+#if SW_NCH == 1
+                /* the pair's intervals, computed with the encoding: the union of
+                 * the two scanlines' stored runs, each widened by one voxel,
+                 * joined where closer than SW_UGAP */
+                for (; iv < ive; iv += 2) {
+                    const int xa = iv[0], xb = iv[1] + 1;
+#else
                 /* walk the union of the two scanlines' stored runs, each widened
                  * by one voxel (a run [p, p+n) touches X in [p, p+n+1)), joining
-                 * intervals closer than SW_UGAP */
+                 * touching intervals */
                 const uint16_t *ra = rl[0], *rae = rle[0], *rb = rl[1], *rbe = rle[1];
                 while (ra < rae || rb < rbe) {
                     int xa, xb;
@@ -688,6 +686,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                         } else
                             break;
                     }
+#endif
                     /* the interval's pixels are skipped (opaque) but for those
                      * seen clear */
                     const int32_t ua = xa + ix, ue = xb + ix;

@@ -111,6 +111,14 @@ int sw_renderer_buffers(const sw_renderer *r, sw_buffer_fn fn, void *ctx)
     n += buffer(fn, ctx, "links", r->links, r->links_cap * sizeof *r->links);
     n += buffer(fn, ctx, "ext", r->ext, r->ext_cap * sizeof *r->ext);
     n += buffer(fn, ctx, "final", r->final, (size_t)r->opts.image_w * (size_t)r->opts.image_h * 4 * sizeof *r->final);
+    for (int a = 0; a < 3; a++) {
+        const sw_rle_axis *ax = &r->rle.axis[a];
+        if (!ax->pair_off)
+            continue;
+        size_t np = (size_t)ax->nk * ((size_t)ax->nj + 1);
+        n += buffer(fn, ctx, "pair_off", ax->pair_off, (np + 1) * sizeof *ax->pair_off);
+        n += buffer(fn, ctx, "pairs", ax->pairs, 2 * (size_t)ax->pair_off[np] * sizeof *ax->pairs);
+    }
     return n;
 }
 

@@ -120,14 +120,15 @@ typedef struct sw_renderer {
  * their memory hooks (SW_TRACE_R / SW_TRACE_W in sw_composite_impl.h and
  * sw_warp_impl.h), each with its current size, in a fixed order: for axes
  * 0, 1, 2 the run-length streams (run_off, vox_off, runs, vox, scan_lo,
- * scan_hi), then inter, links, ext and final. Buffers not allocated yet
+ * scan_hi), then inter, links, ext and final, then for axes 0, 1, 2 the
+ * scanline pairs' intervals (pair_off, pairs). Buffers not allocated yet
  * (NULL or 0 bytes) are left out. The simulator builds its address map
  * from this list (machines/sim_kernels.c: one fixed simulated address per
  * buffer, so the simulated layout does not depend on the host allocator)
  * and fails a run whose hooks reach memory outside it: a buffer the loops
  * come to read or write belongs here, beside the struct. The order is part
  * of the simulated layout (it numbers the regions): add at the end. */
-#define SW_RENDERER_BUFFERS_MAX 24
+#define SW_RENDERER_BUFFERS_MAX 32
 typedef void (*sw_buffer_fn)(void *ctx, const char *name, const void *p, size_t bytes);
 /* Calls fn once per buffer; returns how many. */
 int sw_renderer_buffers(const sw_renderer *r, sw_buffer_fn fn, void *ctx);

@@ -8,6 +8,8 @@ static void axis_free(sw_rle_axis *a)
     sw_free(a->vox_off);
     sw_free(a->runs);
     sw_free(a->vox);
+    sw_free(a->pair_off);
+    sw_free(a->pairs);
     sw_free(a->slice_jmin);
     sw_free(a->slice_jmax);
     sw_free(a->scan_lo);
@@ -80,6 +82,66 @@ static void scan_encode(const sw_voxel *p, size_t si, int ni, int gap, int shade
         (*ns)++;
         *nstored += (uint64_t)(s1 - s0);
     }
+}
+
+/* The intervals of the scanline pair with runs [ra, rae) and [rb, rbe) (see
+ * SW_RLE_UNION_GAP) written to out, two numbers each; returns how many. */
+static size_t pair_union(const uint16_t *ra, const uint16_t *rae, const uint16_t *rb, const uint16_t *rbe,
+                         uint16_t *out)
+{
+    size_t n = 0;
+    while (ra < rae || rb < rbe) {
+        int xa, xb;
+        if (rb >= rbe || (ra < rae && ra[0] <= rb[0])) {
+            xa = ra[0]; xb = ra[0] + ra[1] + 1; ra += 2;
+        } else {
+            xa = rb[0]; xb = rb[0] + rb[1] + 1; rb += 2;
+        }
+        for (;;) {
+            if (ra < rae && ra[0] < xb + SW_RLE_UNION_GAP) {
+                if (ra[0] + ra[1] + 1 > xb) xb = ra[0] + ra[1] + 1;
+                ra += 2;
+            } else if (rb < rbe && rb[0] < xb + SW_RLE_UNION_GAP) {
+                if (rb[0] + rb[1] + 1 > xb) xb = rb[0] + rb[1] + 1;
+                rb += 2;
+            } else
+                break;
+        }
+        out[2 * n] = (uint16_t)xa;
+        out[2 * n + 1] = (uint16_t)(xb - 1);   /* <= ni - 1 + 1: fits 16 bits */
+        n++;
+    }
+    return n;
+}
+
+/* Every slice's scanline pairs (j - 1, j), j = 0 .. nj, from the stored
+ * runs: at most one interval per run of the two scanlines. */
+static int pairs_build(sw_rle_axis *a, sw_error *err)
+{
+    const size_t nj = (size_t)a->nj, np = (size_t)a->nk * (nj + 1);
+    if (a->nruns > UINT32_MAX / 2)   /* every run is in two pairs */
+        return sw_error_set(err, "more than %u scanline-pair intervals along this axis", (unsigned)UINT32_MAX);
+    a->pair_off = sw_malloc(np + 1, sizeof *a->pair_off, err);
+    a->pairs = sw_malloc(a->nruns ? 4 * a->nruns : 1, sizeof *a->pairs, err);
+    if (!a->pair_off || !a->pairs)
+        return -1;
+    size_t n = 0;
+    for (size_t k = 0; k < (size_t)a->nk; k++)
+        for (size_t j = 0; j <= nj; j++) {
+            const uint16_t *r[2][2] = { { NULL, NULL }, { NULL, NULL } };
+            for (int h = 0; h < 2; h++) {
+                if ((h == 0 && j == 0) || (h == 1 && j == nj))
+                    continue;
+                const size_t scan = k * nj + j - 1 + (size_t)h;
+                r[h][0] = a->runs + 2 * (size_t)a->run_off[scan];
+                r[h][1] = a->runs + 2 * (size_t)a->run_off[scan + 1];
+            }
+            a->pair_off[k * (nj + 1) + j] = (uint32_t)n;
+            n += pair_union(r[0][0], r[0][1], r[1][0], r[1][1], a->pairs + 2 * n);
+        }
+    a->pair_off[np] = (uint32_t)n;
+    a->npairs = n;
+    return 0;
 }
 
 /* Slices k0 .. k0 + kb - 1 of axis c (kb <= SW_RLE_GATHER) gathered into
@@ -219,6 +281,9 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
         }
     }
     sw_free(buf);
+    buf = NULL;
+    if (pairs_build(a, err) != 0)
+        goto fail;
     return 0;
 fail:
     sw_free(buf);
@@ -259,7 +324,8 @@ size_t sw_rle_bytes(const sw_rle_volume *r)
         const sw_rle_axis *a = &r->axis[c];
         size_t nscan = (size_t)a->nj * (size_t)a->nk + 1;
         b += nscan * (2 * sizeof(uint32_t) + 2 * sizeof(uint16_t)) + a->nruns * 4 +
-             (a->nstored + a->nruns * SW_RLE_RUN_PAD) * (size_t)a->vbytes;
+             (a->nstored + a->nruns * SW_RLE_RUN_PAD) * (size_t)a->vbytes +
+             ((size_t)a->nk * ((size_t)a->nj + 1) + 1) * sizeof(uint32_t) + a->npairs * 4;
     }
     return b;
 }

@@ -61,6 +61,15 @@
  * compositing loop reads it with one unmasked load. */
 #define SW_RLE_RUN_PAD 7
 
+/* The pixel intervals of a pair of neighbouring scanlines (j - 1, j) of a
+ * slice, as the grey compositing loop visits them: the union of the two
+ * scanlines' stored runs, each widened by one voxel for the bilinear
+ * footprint (a run [p, p + n) touches X in [p, p + n + 1)), joined where
+ * they are closer than SW_RLE_UNION_GAP. Computed once with the encoding
+ * instead of by a merge of the two run lists for every pair of every
+ * frame. */
+#define SW_RLE_UNION_GAP 8
+
 /* Bytes of a stored voxel, and where its fields are. */
 #define SW_VOX_BYTES(shaded) ((shaded) ? 3 : 2)
 #define SW_VOX_SHADED_OPACITY 2     /* normal at 0, 1 */
@@ -78,6 +87,10 @@ typedef struct sw_rle_axis {
                                  an axis of 2^32 or more stored voxels is refused, sw_rle_build) */
     uint16_t *runs;           /* 2 per stored run: start, length */
     uint8_t *vox;             /* nstored * vbytes + SW_RLE_VOX_PAD (zero): vector reads past a run stay inside */
+    uint32_t *pair_off;       /* nk*(nj+1) + 1: first interval of pair (j - 1, j) of slice k at
+                                 k*(nj+1) + j, j = 0 .. nj (index into pairs / 2) */
+    uint16_t *pairs;          /* 2 per interval: its first and last pixel X (of the slice, before its offset) */
+    uint64_t npairs;          /* intervals */
     int *slice_jmin, *slice_jmax; /* per slice: non-empty scanline range (jmin > jmax: empty) */
     uint16_t *scan_lo, *scan_hi;  /* per scanline: first non-transparent voxel, last + 1 (0, 0: none) */
     uint64_t nruns;           /* stored runs */
