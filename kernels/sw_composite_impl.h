@@ -712,6 +712,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                             sw_vf P[2], Q[2], PC[2], QC[2];
                             const int kept = kx == X - 8;
                             kx = X;
+                            _Pragma("GCC unroll 2")
                             for (int h = 0; h < 2; h++) {
                                 /* Q: voxels X .. X + 7; P: X - 1 .. X + 6, lane 0 the
                                  * last of the eight before (kept from the last vector,
