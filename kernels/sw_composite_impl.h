@@ -248,7 +248,7 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
     const float *const ctab = r->ctab;
 #endif
 #if SW_DEPTHCUE
-    const float *const dci = r->dc_i;
+    const float *const dci = r->dc_i + SW_DC_FRONT;
 #endif
     uint32_t nvox = 0;
     while (p < t) {
@@ -363,15 +363,10 @@ static inline __attribute__((always_inline)) void SW_CVT8(const sw_renderer *r, 
 #endif
     const __m256 col = _mm256_i32gather_ps(ctab, ci, 4);
 #if SW_DEPTHCUE
-    /* unmasked: the lanes outside the scanline (p may be -7 .. ni - 1 there)
-     * read no factor; the others' are finite, so a zero voxel stays zero */
-    const unsigned ni = (unsigned)r->f.ni;
-    const __m256i lane = _mm256_add_epi32(_mm256_set1_epi32(p), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-    const __m256 dc = masked ? _mm256_maskload_ps(r->dc_i + p, live)
-                      : SW_UNLIKELY((unsigned)p + 8u > ni)
-                          ? _mm256_maskload_ps(r->dc_i + p, _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_setzero_si256(), lane),
-                                                                                 _mm256_cmpgt_epi32(_mm256_set1_epi32((int)ni), lane)))
-                          : _mm256_loadu_ps(r->dc_i + p);
+    /* unmasked, p may be -7 .. ni - 1: the factors outside the scanline are
+     * the zeros around them (SW_DC_FRONT) */
+    const float *const dci = r->dc_i + SW_DC_FRONT + p;
+    const __m256 dc = masked ? _mm256_maskload_ps(dci, live) : _mm256_loadu_ps(dci);
     const __m256 w = _mm256_mul_ps(_mm256_mul_ps(al, _mm256_set1_ps(dcb)), dc);
 #else
     const __m256 w = al;

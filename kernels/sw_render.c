@@ -145,8 +145,9 @@ int sw_render_begin_frame(sw_renderer *r, const sw_view *view, sw_error *err)
         return -1;
     r->ax = &r->rle.axis[f->c];
     size_t nk = (size_t)f->nk, cap = r->slices_cap;
-    /* + 8: the gather decode reads a vector of depth-cue factors past ni */
-    size_t idx = (size_t)SW_MAX(SW_MAX(r->dim[0], r->dim[1]), r->dim[2]) + 8, icap = r->idx_cap;
+    /* + 2 * SW_DC_FRONT: the grey loop reads vectors of depth-cue factors
+     * from before voxel 0 to past ni (zeros there) */
+    size_t idx = (size_t)SW_MAX(SW_MAX(r->dim[0], r->dim[1]), r->dim[2]) + 2 * SW_DC_FRONT, icap = r->idx_cap;
     size_t cap2 = cap, cap3 = 4 * cap, icap2 = icap, icap3 = icap;
     if (grow((void **)&r->slice_ix, &cap, nk, sizeof(int), err) ||
         grow((void **)&r->slice_iy, &cap2, nk, sizeof(int), err) ||
@@ -199,8 +200,9 @@ int sw_render_begin_frame(sw_renderer *r, const sw_view *view, sw_error *err)
          * voxel costs one multiply. */
         const double d = r->opts.dc_density;
         r->dc_base = (float)(r->opts.dc_front * exp(-d * (0.5 + f->eye_z[3])));
+        memset(r->dc_i, 0, (size_t)(f->ni + 2 * SW_DC_FRONT) * sizeof *r->dc_i);
         for (int i = 0; i < f->ni; i++)
-            r->dc_i[i] = (float)exp(-d * f->eye_z[0] * i);
+            r->dc_i[SW_DC_FRONT + i] = (float)exp(-d * f->eye_z[0] * i);
         for (int j = 0; j < f->nj; j++)
             r->dc_j[j] = (float)exp(-d * f->eye_z[1] * j);
         for (int k = 0; k < f->nk; k++)

@@ -81,6 +81,10 @@ typedef uint64_t (*sw_warp_band_fn)(struct sw_renderer *r, sw_scratch *s, int b0
 typedef uint64_t (*sw_warp_rect_fn)(struct sw_renderer *r, sw_scratch *s, int x0, int y0, int x1, int y1);
 typedef uint64_t (*sw_warp_clear_fn)(struct sw_renderer *r, sw_scratch *s, int y0, int y1);
 
+/* Zeros around the depth-cue factors along i: the grey loop reads eight
+ * factors from any voxel p in -7 .. ni - 1 without a mask. */
+#define SW_DC_FRONT 8
+
 typedef struct sw_renderer {
     sw_render_opts opts;
     int dim[3];
@@ -99,7 +103,8 @@ typedef struct sw_renderer {
     const sw_rle_axis *ax;
     int *slice_ix, *slice_iy;     /* per slice k */
     float *slice_w;               /* per slice: w_b1, w_b0, w_a1, w_a0 */
-    float *dc_i, *dc_j, *dc_k;    /* depth-cue factors per index (when on) */
+    float *dc_i, *dc_j, *dc_k;    /* depth-cue factors per index (when on); factor i of axis i at
+                                     dc_i[SW_DC_FRONT + i], with SW_DC_FRONT zeros before and after */
     float dc_base;
     int row_lo, row_hi;           /* rows the non-transparent volume covers */
     float *inter;                 /* ih rows of iw pixels of pstride floats */
