@@ -10,6 +10,9 @@
 #
 #   harness/ir-compare.sh DATASET...     (env: FRAMES=4 STEP=45 JOBS=1)
 #
+# IR_BIN=PATH counts that binary instead (a copy kept from an earlier build:
+# IR_KEEP=1 leaves the temporary folder with its shearbench-ir).
+#
 # Prints one line a dataset: frames, VolPack Ir a frame, shearbench Ir a
 # frame (and of it the compositing), the ratio shearbench / VolPack.
 set -eu
@@ -20,21 +23,25 @@ STEP=${STEP:-45}
 JOBS=${JOBS:-1}
 [ $# -ge 1 ] || { echo "usage: $0 DATASET..." >&2; exit 2; }
 command -v valgrind >/dev/null || { echo "$0: valgrind not found" >&2; exit 1; }
-make --no-print-directory -s BUILD="$IR_BUILD" ARCH="$ARCH" "$IR_BUILD/libshearbench.a" \
-    "$IR_BUILD/build-info.o" "$IR_BUILD/harness/commands/main.o" >&2
 d=$(mktemp -d)
 [ -n "${IR_KEEP:-}" ] && echo "kept in $d" >&2 || trap 'rm -rf "$d"' EXIT
+bin=${IR_BIN:-}
+if [ -z "$bin" ]; then
+make --no-print-directory -s BUILD="$IR_BUILD" ARCH="$ARCH" "$IR_BUILD/libshearbench.a" \
+    "$IR_BUILD/build-info.o" "$IR_BUILD/harness/commands/main.o" >&2
 # the command without OpenImageIO (harness/ir/nooiio.c says why)
 libs=$(make --no-print-directory -s print-ldlibs | tr ' ' '\n' | grep -v '^-lOpenImageIO' | tr '\n' ' ')
 cc -std=c11 -O2 -Ikernels/base -Ikernels -Idatasets -Iharness -c harness/ir/nooiio.c -o "$d/nooiio.o"
 # shellcheck disable=SC2086
 cc -pthread "$IR_BUILD/harness/commands/main.o" "$d/nooiio.o" "$IR_BUILD/build-info.o" \
     "$IR_BUILD/libshearbench.a" $libs -o "$d/shearbench-ir"
+bin=$d/shearbench-ir
+fi
 one() {
     valgrind --tool=callgrind --callgrind-out-file="$d/$1.out" --collect-atstart=no \
         --toggle-collect=vp_render --toggle-collect=sw_render_begin_frame \
         --toggle-collect=sw_render_frame_serial \
-        "$d/shearbench-ir" compare volpack --dataset "$1" --frames "$FRAMES" --step "$STEP" \
+        "$bin" compare volpack --dataset "$1" --frames "$FRAMES" --step "$STEP" \
         --explain-below 0 >"$d/$1.log" 2>&1 || { echo "$0: $1: callgrind run failed:" >&2; tail -5 "$d/$1.log" >&2; return 1; }
     callgrind_annotate --inclusive=yes --threshold=100 "$d/$1.out" >"$d/$1.ann" 2>/dev/null
     # inlined code makes callgrind_annotate print a function more than once
