@@ -29,9 +29,9 @@ bin=${IR_BIN:-}
 if [ -z "$bin" ]; then
 make --no-print-directory -s BUILD="$IR_BUILD" ARCH="$ARCH" "$IR_BUILD/libshearbench.a" \
     "$IR_BUILD/build-info.o" "$IR_BUILD/harness/commands/main.o" >&2
-# the command without OpenImageIO (harness/ir/nooiio.c says why)
+# the command without OpenImageIO (tests/ir/nooiio.c says why)
 libs=$(make --no-print-directory -s print-ldlibs | tr ' ' '\n' | grep -v '^-lOpenImageIO' | tr '\n' ' ')
-cc -std=c11 -O2 -Ikernels/base -Ikernels -Idatasets -Iharness -c harness/ir/nooiio.c -o "$d/nooiio.o"
+cc -std=c11 -O2 -Ikernels/base -Ikernels -Idatasets -Iharness -c tests/ir/nooiio.c -o "$d/nooiio.o"
 # shellcheck disable=SC2086
 cc -pthread "$IR_BUILD/harness/commands/main.o" "$d/nooiio.o" "$IR_BUILD/build-info.o" \
     "$IR_BUILD/libshearbench.a" $libs -o "$d/shearbench-ir"

@@ -661,26 +661,10 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     const int xa = iv[0], xb = iv[1] + 1;
 #else
                 /* walk the union of the two scanlines' stored runs, each widened
-                 * by one voxel (a run [p, p+n) touches X in [p, p+n+1)), joining
-                 * touching intervals */
-                const uint16_t *ra = rl[0], *rae = rle[0], *rb = rl[1], *rbe = rle[1];
-                while (ra < rae || rb < rbe) {
-                    int xa, xb;
-                    if (rb >= rbe || (ra < rae && ra[0] <= rb[0])) {
-                        xa = ra[0]; xb = ra[0] + ra[1] + 1; ra += 2;
-                    } else {
-                        xa = rb[0]; xb = rb[0] + rb[1] + 1; rb += 2;
-                    }
-                    for (;;) {
-                        if (ra < rae && ra[0] < xb + SW_UGAP) {
-                            if (ra[0] + ra[1] + 1 > xb) xb = ra[0] + ra[1] + 1;
-                            ra += 2;
-                        } else if (rb < rbe && rb[0] < xb + SW_UGAP) {
-                            if (rb[0] + rb[1] + 1 > xb) xb = rb[0] + rb[1] + 1;
-                            rb += 2;
-                        } else
-                            break;
-                    }
+                 * by one voxel, joining touching intervals */
+                const uint16_t *ra = rl[0], *rb = rl[1];
+                int xa, xb;
+                while (sw_rle_union_next(&ra, rle[0], &rb, rle[1], SW_UGAP, &xa, &xb)) {
 #endif
                     /* the interval's pixels are skipped (opaque) but for those
                      * seen clear */

@@ -90,23 +90,8 @@ static size_t pair_union(const uint16_t *ra, const uint16_t *rae, const uint16_t
                          uint16_t *out)
 {
     size_t n = 0;
-    while (ra < rae || rb < rbe) {
-        int xa, xb;
-        if (rb >= rbe || (ra < rae && ra[0] <= rb[0])) {
-            xa = ra[0]; xb = ra[0] + ra[1] + 1; ra += 2;
-        } else {
-            xa = rb[0]; xb = rb[0] + rb[1] + 1; rb += 2;
-        }
-        for (;;) {
-            if (ra < rae && ra[0] < xb + SW_RLE_UNION_GAP) {
-                if (ra[0] + ra[1] + 1 > xb) xb = ra[0] + ra[1] + 1;
-                ra += 2;
-            } else if (rb < rbe && rb[0] < xb + SW_RLE_UNION_GAP) {
-                if (rb[0] + rb[1] + 1 > xb) xb = rb[0] + rb[1] + 1;
-                rb += 2;
-            } else
-                break;
-        }
+    int xa, xb;
+    while (sw_rle_union_next(&ra, rae, &rb, rbe, SW_RLE_UNION_GAP, &xa, &xb)) {
         out[2 * n] = (uint16_t)xa;
         out[2 * n + 1] = (uint16_t)(xb - 1);   /* <= ni - 1 + 1: fits 16 bits */
         n++;

@@ -117,6 +117,39 @@ int  sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
 void sw_rle_free(sw_rle_volume *r);
 size_t sw_rle_bytes(const sw_rle_volume *r);
 
+/* The next interval [*xa, *xb) of the union of two scanlines' stored runs
+ * [*ra, rae) and [*rb, rbe), each widened by one voxel (a run [p, p + n)
+ * touches X in [p, p + n + 1)), joined where closer than gap; moves the run
+ * pointers past it. Returns 0 when both lists are done. */
+static inline int sw_rle_union_next(const uint16_t **ra, const uint16_t *rae, const uint16_t **rb,
+                                    const uint16_t *rbe, int gap, int *xa, int *xb)
+{
+    const uint16_t *a = *ra, *b = *rb;
+    if (a >= rae && b >= rbe)
+        return 0;
+    int lo, hi;
+    if (b >= rbe || (a < rae && a[0] <= b[0])) {
+        lo = a[0]; hi = a[0] + a[1] + 1; a += 2;
+    } else {
+        lo = b[0]; hi = b[0] + b[1] + 1; b += 2;
+    }
+    for (;;) {
+        if (a < rae && a[0] < hi + gap) {
+            if (a[0] + a[1] + 1 > hi) hi = a[0] + a[1] + 1;
+            a += 2;
+        } else if (b < rbe && b[0] < hi + gap) {
+            if (b[0] + b[1] + 1 > hi) hi = b[0] + b[1] + 1;
+            b += 2;
+        } else
+            break;
+    }
+    *ra = a;
+    *rb = b;
+    *xa = lo;
+    *xb = hi;
+    return 1;
+}
+
 static inline int sw_axis_i(int c) { return (c + 1) % 3; }
 static inline int sw_axis_j(int c) { return (c + 2) % 3; }
 
