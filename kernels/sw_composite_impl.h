@@ -61,24 +61,25 @@ typedef struct sw_cursor {
 
 /* A voxel scanline read straight into registers (grey, AVX2): its current
  * stored run [lo, hi), whose voxel lo is at vx, and the runs after it, up
- * to run_end. Before the first read lo = hi = SW_RD_START (a run that ended
- * before any window, vx the first run's voxels): the first read takes the
- * edge path, which moves on to the first run. */
+ * to run_end. Past the last run lo = hi = SW_RD_END. Before the first read
+ * lo = SW_RD_START, hi = lo - SW_RLE_RUN_PAD (an empty run whose pad ends
+ * where the first run's voxels begin, vx): the first read moves on to the
+ * first run. */
 typedef struct sw_rdcur {
     const uint16_t *run, *run_end;
     const uint8_t *vx;
     int lo, hi;
 } sw_rdcur;
 #define SW_RD_START (INT_MIN / 2)
+#define SW_RD_END (INT_MAX / 2)
 
 /* A voxel scanline of a pair as set up: its stored runs [rl, rle) (both
- * NULL outside the slice's non-empty scanlines), its voxels, its extent
- * [lo, hi) (hi 0: no runs) and its depth-cue factor. */
+ * NULL outside the slice's non-empty scanlines), its voxels and its
+ * depth-cue factor. */
 typedef struct sw_scan {
     int j;
     const uint16_t *rl, *rle;
     const uint8_t *vx;
-    int lo, hi;
     float dcb;
     uint32_t nr;                  /* stored runs */
 } sw_scan;
@@ -191,9 +192,7 @@ static inline __m256 sw_shift1r(__m256 a, __m256 b)
 /* Grey: pixel intervals of a pair whose gap is shorter than this are
  * visited as one (the vectors cross the gap's zero-opacity pixels, masked
  * out); RGB visits pixel by pixel and joins only touching intervals. */
-#ifndef SW_UNION_GAP
-#define SW_UNION_GAP 8
-#endif
+#define SW_UNION_GAP SW_RLE_UNION_GAP   /* the encoding's pair intervals (sw_rle.h) */
 #if SW_NCH == 1
 #define SW_UGAP SW_UNION_GAP
 #else
@@ -249,12 +248,12 @@ static inline __attribute__((always_inline)) void SW_DECODE(const sw_renderer *r
     const float *const ctab = r->ctab;
 #endif
 #if SW_DEPTHCUE
-    const float *const dci = r->dc_i;
+    const float *const dci = r->dc_i + SW_DC_FRONT;
 #endif
     uint32_t nvox = 0;
     while (p < t) {
         while (end <= p) {              /* advance to the run ending after p */
-            vox += (end - pos) * SW_VB;
+            vox += (end - pos + SW_RLE_RUN_PAD) * SW_VB;   /* the run and its pad (sw_rle.h) */
             if (SW_UNLIKELY(run_end - run <= 2)) {
                 run = run_end;
                 pos = end = ni;
@@ -364,7 +363,10 @@ static inline __attribute__((always_inline)) void SW_CVT8(const sw_renderer *r, 
 #endif
     const __m256 col = _mm256_i32gather_ps(ctab, ci, 4);
 #if SW_DEPTHCUE
-    const __m256 dc = masked ? _mm256_maskload_ps(r->dc_i + p, live) : _mm256_loadu_ps(r->dc_i + p);
+    /* unmasked, p may be -7 .. ni - 1: the factors outside the scanline are
+     * the zeros around them (SW_DC_FRONT) */
+    const float *const dci = r->dc_i + SW_DC_FRONT + p;
+    const __m256 dc = masked ? _mm256_maskload_ps(dci, live) : _mm256_loadu_ps(dci);
     const __m256 w = _mm256_mul_ps(_mm256_mul_ps(al, _mm256_set1_ps(dcb)), dc);
 #else
     const __m256 w = al;
@@ -373,28 +375,14 @@ static inline __attribute__((always_inline)) void SW_CVT8(const sw_renderer *r, 
     *oc = _mm256_mul_ps(w, col);
 }
 
-/* SW_RD's window where it is not inside the current run: moves the cursor
- * past the runs that end at or before p (later windows start no earlier)
- * and blends the lanes of every run the window meets, each from its own
- * load (a window may straddle a gap: the runs' voxels follow one another in
- * the encoding, not at their distance). A read starts at most seven voxels
- * before a run it meets (the encoding's front pad, SW_RLE_VOX_FRONT, keeps
- * the first scanline's inside) and ends inside the run's successors or the
- * end pad. */
-static inline __attribute__((always_inline)) void SW_RD_EDGE(const sw_renderer *r, sw_scratch *s, sw_rdcur *c,
-                                                             float dcb, int p, __m256 *oa, __m256 *oc, uint32_t *nvox)
+/* SW_RD's window where stored runs may be closer than 8 (merge gaps below
+ * 8 only), so a window may meet the current run and the next: blends the lanes of every run the
+ * window meets, each from its own load (the runs' voxels follow one another
+ * in the encoding, not at their distance). */
+static __attribute__((noinline)) void SW_RD_EDGE(const sw_renderer *r, sw_scratch *s, const sw_rdcur *c, float dcb,
+                                                 int p, __m256 *oa, __m256 *oc, uint32_t *nvox)
 {
     (void)s;                            /* used by the traced build's hooks */
-    while (c->hi <= p && c->run < c->run_end) {
-        c->vx += (size_t)(c->hi - c->lo) * SW_VB;
-        c->lo = c->run[0];
-        c->hi = c->lo + c->run[1];
-        c->run += 2;
-    }
-    if (c->hi <= p || p + 8 <= c->lo) {  /* in a gap, or past the last run */
-        *oa = *oc = _mm256_setzero_ps();
-        return;
-    }
     const __m256i lane = _mm256_add_epi32(_mm256_set1_epi32(p), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
     __m256i v = _mm256_setzero_si256(), live = _mm256_setzero_si256();
     const uint16_t *run = c->run;
@@ -408,7 +396,7 @@ static inline __attribute__((always_inline)) void SW_RD_EDGE(const sw_renderer *
         live = _mm256_or_si256(live, in);
         if (hi >= p + 8 || run >= c->run_end)
             break;
-        vx += (size_t)(hi - lo) * SW_VB;
+        vx += (size_t)(hi - lo + SW_RLE_RUN_PAD) * SW_VB;
         lo = run[0];
         hi = lo + run[1];
         run += 2;
@@ -421,25 +409,44 @@ static inline __attribute__((always_inline)) void SW_RD_EDGE(const sw_renderer *
 
 /* Opacity and premultiplied colour of voxels p .. p + 7 of a scanline
  * (zeros outside its stored runs), lane for lane the decode's arithmetic.
- * Calls come with non-decreasing p for a cursor. */
+ * Calls come with non-decreasing p for a cursor: the cursor moves past the
+ * runs that end at or before p, and a window that meets its run is one
+ * unmasked load from the run's voxels (the pads around a stored run are
+ * zeros, sw_rle.h): with stored runs at least 8 apart (`close` 0: merge gap
+ * >= 8) it meets no other run. */
 static inline __attribute__((always_inline)) void SW_RD(const sw_renderer *r, sw_scratch *s, sw_rdcur *c, float dcb,
-                                                        int p, __m256 *oa, __m256 *oc, uint32_t *nvox)
+                                                        int p, int close, __m256 *oa, __m256 *oc, uint32_t *nvox)
 {
     (void)s;                            /* used by the traced build's hooks */
-    if (SW_LIKELY(p >= c->lo && p + 8 <= c->hi)) {   /* inside the current run */
-        const uint8_t *src = c->vx + (size_t)(p - c->lo) * SW_VB;
-        *nvox += 8;
-        SW_TRACE_R(src, 8 * SW_VB);
-        SW_CVT8(r, SW_RAW8(src), p, dcb, _mm256_setzero_si256(), 0, oa, oc);
+    while (SW_UNLIKELY(c->hi <= p)) {
+        if (c->run >= c->run_end) {
+            c->lo = c->hi = SW_RD_END;
+            break;
+        }
+        c->vx += (size_t)(c->hi - c->lo + SW_RLE_RUN_PAD) * SW_VB;   /* the run and its pad */
+        c->lo = c->run[0];
+        c->hi = c->lo + c->run[1];
+        c->run += 2;
+    }
+    if (p + 8 <= c->lo) {               /* in a gap, or past the last run */
+        *oa = *oc = _mm256_setzero_ps();
         return;
     }
-    SW_RD_EDGE(r, s, c, dcb, p, oa, oc, nvox);
+    if (SW_UNLIKELY(close)) {
+        /* (lanes of the next run as well, where it starts inside) */
+        SW_RD_EDGE(r, s, c, dcb, p, oa, oc, nvox);
+        return;
+    }
+    const int a = SW_MAX(p, c->lo), b = SW_MIN(p + 8, c->hi);
+    SW_TRACE_R(c->vx + (size_t)(a - c->lo) * SW_VB, (size_t)(b - a) * SW_VB);
+    *nvox += (uint32_t)(b - a);
+    SW_CVT8(r, SW_RAW8(c->vx + (ptrdiff_t)(p - c->lo) * SW_VB), p, dcb, _mm256_setzero_si256(), 0, oa, oc);
 }
 #else
 #define SW_DIRECT 0
 #endif
 
-/* Sets up scanline (j, k) of a pair: its stored runs, voxels, extent and
+/* Sets up scanline (j, k) of a pair: its stored runs, voxels and
  * depth-cue factor (no runs when j is outside the slice's [jmin, jmax]). */
 static inline __attribute__((always_inline)) void SW_SCAN(const sw_renderer *r, sw_scratch *s, sw_scan *c, int k,
                                                           int j, int jmin, int jmax)
@@ -451,22 +458,17 @@ static inline __attribute__((always_inline)) void SW_SCAN(const sw_renderer *r, 
     if (j < jmin || j > jmax) {
         c->rl = c->rle = NULL;
         c->vx = NULL;
-        c->lo = c->hi = 0;
         c->nr = 0;
         return;
     }
     const size_t scan = (size_t)k * (size_t)ax->nj + (size_t)j;
     SW_TRACE_R(&ax->run_off[scan], 2 * sizeof *ax->run_off);
     SW_TRACE_R(&ax->vox_off[scan], 2 * sizeof *ax->vox_off);
-    SW_TRACE_R(&ax->scan_lo[scan], sizeof *ax->scan_lo);
-    SW_TRACE_R(&ax->scan_hi[scan], sizeof *ax->scan_hi);
     const uint32_t r0 = ax->run_off[scan], r1 = ax->run_off[scan + 1];
     c->rl = ax->runs + 2 * (size_t)r0;
     c->rle = ax->runs + 2 * (size_t)r1;
     c->nr = r1 - r0;
     c->vx = ax->vox + ax->vox_off[scan] * SW_VB;
-    c->lo = ax->scan_lo[scan];
-    c->hi = ax->scan_hi[scan];
 #if SW_DEPTHCUE
     c->dcb = r->dc_base * r->dc_k[k] * r->dc_j[j];
 #else
@@ -481,6 +483,9 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
     const int iw = f->iw, ni = f->ni, nj = f->nj;
     const float maxop = (float)r->opts.max_ray_opacity;
     (void)ni;
+#if SW_DIRECT
+    const int close = ax->merge_gap < 8;   /* stored runs may be closer than a window (SW_RD) */
+#endif
     /* Rows are taken in blocks of SW_ROW_BLOCK, slice-major within a
      * block: a voxel scanline serves two consecutive rows (j1 of row v is j0
      * of row v + 1), so its second use finds it in L1. Each row still sees
@@ -540,8 +545,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     __builtin_prefetch(&ax->vox_off[sq2], 0, 3);
                     __builtin_prefetch(&ax->run_off[sq], 0, 3);
                     __builtin_prefetch(&ax->run_off[sq2], 0, 3);
-                    __builtin_prefetch(&ax->scan_lo[sq], 0, 3);
-                    __builtin_prefetch(&ax->scan_hi[sq], 0, 3);
+                    __builtin_prefetch(&ax->pair_off[(size_t)kq * (size_t)(nj + 1) + (size_t)jq], 0, 3);
                 }
             }
 #endif
@@ -565,8 +569,24 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     ndone++;
                     continue;
                 }
+                /* the pair's intervals (sw_rle.h); skip the pair when all the
+                 * pixels they span are already opaque, before any set-up */
+                const size_t pq = (size_t)k * (size_t)(nj + 1) + (size_t)j1;
+                SW_TRACE_R(&ax->pair_off[pq], 2 * sizeof *ax->pair_off);
+                const uint16_t *iv = ax->pairs + 2 * (size_t)ax->pair_off[pq];
+                const uint16_t *const ive = ax->pairs + 2 * (size_t)ax->pair_off[pq + 1];
+                if (iv == ive)
+                    continue;
+                SW_TRACE_R(iv, (size_t)(ive - iv) * sizeof *iv);
+                const int ix = r->slice_ix[k];
+                const int xlo = iv[0], xhi = ive[-1] + 1;
+                SW_TRACE_R(&lk[xlo + ix], sizeof(int32_t));
+                if (sw_skip_find(lk, xlo + ix) >= xhi + ix) {
+                    wk->skipped += (uint32_t)(xhi - xlo);
+                    continue;
+                }
                 /* the two scanlines (j0, j1; no runs when outside the slice's):
-                 * j0 is the last row's j1 when that row was walked */
+                 * j0 is the last row's j1 when that row was set up */
                 const sw_scan *s0, *s1;
                 if (ring[last].j == j0) {
                     s0 = &ring[last];
@@ -579,22 +599,6 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 SW_SCAN(r, s, &ring[last], k, j1, jmin, jmax);
                 s1 = &ring[last];
                 const sw_scan *const sp[2] = { s0, s1 };
-                const int ix = r->slice_ix[k];
-                /* pixels the two scanlines can touch; skip the pair when all
-                 * of them are already opaque, before walking any run */
-                int xlo = iw, xhi = 0;
-                if (sp[0]->hi) { xlo = sp[0]->lo; xhi = sp[0]->hi + 1; }
-                if (sp[1]->hi) {
-                    xlo = SW_MIN(xlo, sp[1]->lo);
-                    xhi = SW_MAX(xhi, sp[1]->hi + 1);
-                }
-                if (xlo >= xhi)
-                    continue;
-                SW_TRACE_R(&lk[xlo + ix], sizeof(int32_t));
-                if (sw_skip_find(lk, xlo + ix) >= xhi + ix) {
-                    wk->skipped += (uint32_t)(xhi - xlo);
-                    continue;
-                }
                 /* the pair writes only pixels [xlo + ix, xhi + ix) (the grey
                  * loop's whole vectors past them store what was there) */
                 elo[b] = SW_MIN(elo[b], xlo + ix);
@@ -608,7 +612,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     if (rl[h])
                         SW_TRACE_R(rl[h], (size_t)(rle[h] - rl[h]) * sizeof *rl[h]);   /* the union walk reads them */
                 const float wb1 = w[0], wb0 = w[1], wa1 = w[2], wa0 = w[3];
-                uint32_t nvox = 0;
+                uint32_t nvox = 0, npix = 0;    /* the pair's counts, added to wk at its end */
 #if SW_DIRECT
                 /* both scanlines read into registers (SW_RD), each vector's
                  * eight voxels kept for the next vector (kx: their first, the
@@ -620,7 +624,8 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     dr[h].run = rl[h];
                     dr[h].run_end = rle[h];
                     dr[h].vx = vx0[h];
-                    dr[h].lo = dr[h].hi = SW_RD_START;
+                    dr[h].lo = SW_RD_START;
+                    dr[h].hi = SW_RD_START - SW_RLE_RUN_PAD;
                 }
 #else
                 sw_cursor cu[2];                /* decode cursors */
@@ -648,27 +653,19 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 }
                 const float *A = cu[0].a, *B = cu[1].a, *CA = cu[0].c, *CB = cu[1].c;
 #endif
+#if SW_NCH == 1
+                /* the pair's intervals, computed with the encoding: the union of
+                 * the two scanlines' stored runs, each widened by one voxel,
+                 * joined where closer than SW_UGAP */
+                for (; iv < ive; iv += 2) {
+                    const int xa = iv[0], xb = iv[1] + 1;
+#else
                 /* walk the union of the two scanlines' stored runs, each widened
-                 * by one voxel (a run [p, p+n) touches X in [p, p+n+1)), joining
-                 * intervals closer than SW_UGAP */
-                const uint16_t *ra = rl[0], *rae = rle[0], *rb = rl[1], *rbe = rle[1];
-                while (ra < rae || rb < rbe) {
-                    int xa, xb;
-                    if (rb >= rbe || (ra < rae && ra[0] <= rb[0])) {
-                        xa = ra[0]; xb = ra[0] + ra[1] + 1; ra += 2;
-                    } else {
-                        xa = rb[0]; xb = rb[0] + rb[1] + 1; rb += 2;
-                    }
-                    for (;;) {
-                        if (ra < rae && ra[0] < xb + SW_UGAP) {
-                            if (ra[0] + ra[1] + 1 > xb) xb = ra[0] + ra[1] + 1;
-                            ra += 2;
-                        } else if (rb < rbe && rb[0] < xb + SW_UGAP) {
-                            if (rb[0] + rb[1] + 1 > xb) xb = rb[0] + rb[1] + 1;
-                            rb += 2;
-                        } else
-                            break;
-                    }
+                 * by one voxel, joining touching intervals */
+                const uint16_t *ra = rl[0], *rb = rl[1];
+                int xa, xb;
+                while (sw_rle_union_next(&ra, rle[0], &rb, rle[1], SW_UGAP, &xa, &xb)) {
+#endif
                     /* the interval's pixels are skipped (opaque) but for those
                      * seen clear */
                     const int32_t ua = xa + ix, ue = xb + ix;
@@ -694,6 +691,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                             sw_vf P[2], Q[2], PC[2], QC[2];
                             const int kept = kx == X - 8;
                             kx = X;
+                            _Pragma("GCC unroll 2")
                             for (int h = 0; h < 2; h++) {
                                 /* Q: voxels X .. X + 7; P: X - 1 .. X + 6, lane 0 the
                                  * last of the eight before (kept from the last vector,
@@ -704,9 +702,9 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                     ba = ka[h];
                                     bc = kc[h];
                                 } else {
-                                    SW_RD(r, s, &dr[h], dcb[h], X - 8, &ba, &bc, &nvox);
+                                    SW_RD(r, s, &dr[h], dcb[h], X - 8, close, &ba, &bc, &nvox);
                                 }
-                                SW_RD(r, s, &dr[h], dcb[h], X, &qa, &qc, &nvox);
+                                SW_RD(r, s, &dr[h], dcb[h], X, close, &qa, &qc, &nvox);
                                 ka[h] = qa;
                                 kc[h] = qc;
                                 Q[h] = (sw_vf)qa;
@@ -750,7 +748,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                 SW_TRACE_W(px, 2 * SW_VW * sizeof(float));
                                 memcpy(px, &o0, sizeof o0);
                                 memcpy(px + SW_VW, &o1, sizeof o1);
-                                wk->pixels += (uint32_t)__builtin_popcount(bits);
+                                npix += (uint32_t)__builtin_popcount(bits);
                                 for (unsigned ob = bits & sw_vi_bits(na_ >= maxop); SW_UNLIKELY(ob); ob &= ob - 1) {
                                     const int l = __builtin_ctz(ob);
                                     lk[u + l] = u + l + 1;
@@ -769,11 +767,11 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                         {
                             __m256 a_, c_;
                             float ta[8], tc[8];
-                            SW_RD(r, s, &dr[0], dcb[0], X - 1, &a_, &c_, &nvox);
+                            SW_RD(r, s, &dr[0], dcb[0], X - 1, close, &a_, &c_, &nvox);
                             _mm256_storeu_ps(ta, a_);
                             _mm256_storeu_ps(tc, c_);
                             A[0] = ta[0]; A[1] = ta[1]; CA[0] = tc[0]; CA[1] = tc[1];
-                            SW_RD(r, s, &dr[1], dcb[1], X - 1, &a_, &c_, &nvox);
+                            SW_RD(r, s, &dr[1], dcb[1], X - 1, close, &a_, &c_, &nvox);
                             _mm256_storeu_ps(ta, a_);
                             _mm256_storeu_ps(tc, c_);
                             B[0] = ta[0]; B[1] = ta[1]; CB[0] = tc[0]; CB[1] = tc[1];
@@ -801,7 +799,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                             if (na_ > 1.0f)
                                 na_ = 1.0f;
                             px[SW_NCH] = na_;
-                            wk->pixels++;
+                            npix++;
                             if (na_ >= maxop)
                                 lk[u] = u + 1;
                         }
@@ -814,6 +812,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 nvox = cu[0].nvox + cu[1].nvox;
 #endif
                 wk->voxels += nvox;
+                wk->pixels += npix;
             }
         }
         for (int b = 0; b < nb; b++) {

@@ -81,6 +81,10 @@ typedef uint64_t (*sw_warp_band_fn)(struct sw_renderer *r, sw_scratch *s, int b0
 typedef uint64_t (*sw_warp_rect_fn)(struct sw_renderer *r, sw_scratch *s, int x0, int y0, int x1, int y1);
 typedef uint64_t (*sw_warp_clear_fn)(struct sw_renderer *r, sw_scratch *s, int y0, int y1);
 
+/* Zeros around the depth-cue factors along i: the grey loop reads eight
+ * factors from any voxel p in -7 .. ni - 1 without a mask. */
+#define SW_DC_FRONT 8
+
 typedef struct sw_renderer {
     sw_render_opts opts;
     int dim[3];
@@ -99,7 +103,8 @@ typedef struct sw_renderer {
     const sw_rle_axis *ax;
     int *slice_ix, *slice_iy;     /* per slice k */
     float *slice_w;               /* per slice: w_b1, w_b0, w_a1, w_a0 */
-    float *dc_i, *dc_j, *dc_k;    /* depth-cue factors per index (when on) */
+    float *dc_i, *dc_j, *dc_k;    /* depth-cue factors per index (when on); factor i of axis i at
+                                     dc_i[SW_DC_FRONT + i], with SW_DC_FRONT zeros before and after */
     float dc_base;
     int row_lo, row_hi;           /* rows the non-transparent volume covers */
     float *inter;                 /* ih rows of iw pixels of pstride floats */
@@ -120,14 +125,15 @@ typedef struct sw_renderer {
  * their memory hooks (SW_TRACE_R / SW_TRACE_W in sw_composite_impl.h and
  * sw_warp_impl.h), each with its current size, in a fixed order: for axes
  * 0, 1, 2 the run-length streams (run_off, vox_off, runs, vox, scan_lo,
- * scan_hi), then inter, links, ext and final. Buffers not allocated yet
+ * scan_hi), then inter, links, ext and final, then for axes 0, 1, 2 the
+ * scanline pairs' intervals (pair_off, pairs). Buffers not allocated yet
  * (NULL or 0 bytes) are left out. The simulator builds its address map
  * from this list (machines/sim_kernels.c: one fixed simulated address per
  * buffer, so the simulated layout does not depend on the host allocator)
  * and fails a run whose hooks reach memory outside it: a buffer the loops
  * come to read or write belongs here, beside the struct. The order is part
  * of the simulated layout (it numbers the regions): add at the end. */
-#define SW_RENDERER_BUFFERS_MAX 24
+#define SW_RENDERER_BUFFERS_MAX 32
 typedef void (*sw_buffer_fn)(void *ctx, const char *name, const void *p, size_t bytes);
 /* Calls fn once per buffer; returns how many. */
 int sw_renderer_buffers(const sw_renderer *r, sw_buffer_fn fn, void *ctx);

@@ -8,6 +8,8 @@ static void axis_free(sw_rle_axis *a)
     sw_free(a->vox_off);
     sw_free(a->runs);
     sw_free(a->vox);
+    sw_free(a->pair_off);
+    sw_free(a->pairs);
     sw_free(a->slice_jmin);
     sw_free(a->slice_jmax);
     sw_free(a->scan_lo);
@@ -30,9 +32,10 @@ static void vox_pack(uint8_t *d, const sw_voxel *v, int shaded)
 
 /* Scanline (j, k): n non-transparent voxels in nr runs from lo to hi - 1
  * (lo = hi = 0 when none), stored as ns runs of nstored voxels with gaps
- * shorter than gap merged. With `run` / `vox` non-NULL, also writes the
- * stored runs and packs their voxels (merged gaps as the zeros already
- * there). */
+ * shorter than gap merged (each run's voxels followed by SW_RLE_RUN_PAD
+ * zeros, not counted in nstored). With `run` / `vox` non-NULL, also writes
+ * the stored runs and packs their voxels (merged gaps and pads as the zeros
+ * already there). */
 static void scan_encode(const sw_voxel *p, size_t si, int ni, int gap, int shaded, int vbytes, uint16_t *run,
                         uint8_t *vox, uint64_t *n, uint64_t *nr, uint64_t *ns, uint64_t *nstored, int *lo, int *hi)
 {
@@ -68,7 +71,8 @@ static void scan_encode(const sw_voxel *p, size_t si, int ni, int gap, int shade
         }
         if (vox)
             for (int q = start; q < i; q++)
-                vox_pack(vox + (size_t)(*nstored + (uint64_t)(q - s0)) * (size_t)vbytes, &p[(size_t)q * si], shaded);
+                vox_pack(vox + (size_t)(*nstored + *ns * SW_RLE_RUN_PAD + (uint64_t)(q - s0)) * (size_t)vbytes,
+                         &p[(size_t)q * si], shaded);
     }
     if (s0 >= 0) {
         if (run) {
@@ -78,6 +82,51 @@ static void scan_encode(const sw_voxel *p, size_t si, int ni, int gap, int shade
         (*ns)++;
         *nstored += (uint64_t)(s1 - s0);
     }
+}
+
+/* The intervals of the scanline pair with runs [ra, rae) and [rb, rbe) (see
+ * SW_RLE_UNION_GAP) written to out, two numbers each; returns how many. */
+static size_t pair_union(const uint16_t *ra, const uint16_t *rae, const uint16_t *rb, const uint16_t *rbe,
+                         uint16_t *out)
+{
+    size_t n = 0;
+    int xa, xb;
+    while (sw_rle_union_next(&ra, rae, &rb, rbe, SW_RLE_UNION_GAP, &xa, &xb)) {
+        out[2 * n] = (uint16_t)xa;
+        out[2 * n + 1] = (uint16_t)(xb - 1);   /* <= ni - 1 + 1: fits 16 bits */
+        n++;
+    }
+    return n;
+}
+
+/* Every slice's scanline pairs (j - 1, j), j = 0 .. nj, from the stored
+ * runs: at most one interval per run of the two scanlines. */
+static int pairs_build(sw_rle_axis *a, sw_error *err)
+{
+    const size_t nj = (size_t)a->nj, np = (size_t)a->nk * (nj + 1);
+    if (a->nruns > UINT32_MAX / 2)   /* every run is in two pairs */
+        return sw_error_set(err, "more than %u scanline-pair intervals along this axis", (unsigned)UINT32_MAX);
+    a->pair_off = sw_malloc(np + 1, sizeof *a->pair_off, err);
+    a->pairs = sw_malloc(a->nruns ? 4 * a->nruns : 1, sizeof *a->pairs, err);
+    if (!a->pair_off || !a->pairs)
+        return -1;
+    size_t n = 0;
+    for (size_t k = 0; k < (size_t)a->nk; k++)
+        for (size_t j = 0; j <= nj; j++) {
+            const uint16_t *r[2][2] = { { NULL, NULL }, { NULL, NULL } };
+            for (int h = 0; h < 2; h++) {
+                if ((h == 0 && j == 0) || (h == 1 && j == nj))
+                    continue;
+                const size_t scan = k * nj + j - 1 + (size_t)h;
+                r[h][0] = a->runs + 2 * (size_t)a->run_off[scan];
+                r[h][1] = a->runs + 2 * (size_t)a->run_off[scan + 1];
+            }
+            a->pair_off[k * (nj + 1) + j] = (uint32_t)n;
+            n += pair_union(r[0][0], r[0][1], r[1][0], r[1][1], a->pairs + 2 * n);
+        }
+    a->pair_off[np] = (uint32_t)n;
+    a->npairs = n;
+    return 0;
 }
 
 /* Slices k0 .. k0 + kb - 1 of axis c (kb <= SW_RLE_GATHER) gathered into
@@ -162,7 +211,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax || !a->scan_lo || !a->scan_hi ||
         (gather && !buf))
         goto fail;
-    uint64_t nr = 0, nvr = 0, nv = 0, ns = SW_RLE_VOX_FRONT;
+    uint64_t nr = 0, nvr = 0, nv = 0, nst = 0, ns = SW_RLE_VOX_FRONT;
     for (int k = 0; k < nk; k++) {
         a->slice_jmin[k] = nj;
         a->slice_jmax[k] = -1;
@@ -173,7 +222,8 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
             int lo, hi;
             scan_encode(slice + (size_t)j * psj, psi, ni, a->merge_gap, shaded, a->vbytes, NULL, NULL,
                         &n, &r, &sr, &stored, &lo, &hi);
-            if (stored > UINT32_MAX - ns || sr > UINT32_MAX - nr) {
+            const uint64_t slots = stored + sr * SW_RLE_RUN_PAD;   /* with the runs' pads */
+            if (slots > UINT32_MAX - ns || sr > UINT32_MAX - nr) {
                 sw_error_set(err, "more than %u stored voxels or runs along this axis: more than the encoding's "
                              "32-bit scanline offsets hold", (unsigned)UINT32_MAX);
                 goto fail;
@@ -183,7 +233,8 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
             nr += sr;
             nvr += r;
             nv += n;
-            ns += stored;
+            ns += slots;
+            nst += stored;
             a->scan_lo[scan] = (uint16_t)lo;
             a->scan_hi[scan] = (uint16_t)hi;
             if (r > 0) {
@@ -197,7 +248,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     a->nruns = nr;
     a->nvruns = nvr;
     a->nvox = nv;
-    a->nstored = ns - SW_RLE_VOX_FRONT;
+    a->nstored = nst;
     a->runs = sw_malloc(nr ? 2 * nr : 1, sizeof *a->runs, err);
     a->vox = sw_calloc(ns * (uint64_t)a->vbytes + SW_RLE_VOX_PAD, 1, err);
     if (!a->runs || !a->vox)
@@ -215,6 +266,9 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
         }
     }
     sw_free(buf);
+    buf = NULL;
+    if (pairs_build(a, err) != 0)
+        goto fail;
     return 0;
 fail:
     sw_free(buf);
@@ -254,7 +308,9 @@ size_t sw_rle_bytes(const sw_rle_volume *r)
     for (int c = 0; c < 3; c++) {
         const sw_rle_axis *a = &r->axis[c];
         size_t nscan = (size_t)a->nj * (size_t)a->nk + 1;
-        b += nscan * (2 * sizeof(uint32_t) + 2 * sizeof(uint16_t)) + a->nruns * 4 + a->nstored * (size_t)a->vbytes;
+        b += nscan * (2 * sizeof(uint32_t) + 2 * sizeof(uint16_t)) + a->nruns * 4 +
+             (a->nstored + a->nruns * SW_RLE_RUN_PAD) * (size_t)a->vbytes +
+             ((size_t)a->nk * ((size_t)a->nj + 1) + 1) * sizeof(uint32_t) + a->npairs * 4;
     }
     return b;
 }

@@ -51,6 +51,25 @@
 /* Transparent gaps shorter than this are stored inside a run (above). */
 #define SW_RLE_MERGE_GAP 16
 
+/* Zero voxels stored after each stored run's voxels. A read of eight
+ * voxels at p from a run's own voxels, for any p in [start - 7, end - 1]
+ * (any window that meets the run), stays in stored bytes whose lanes
+ * outside the run are zeros: the seven before the run are the pad of the
+ * run before it (or of an earlier scanline, or SW_RLE_VOX_FRONT), the
+ * seven after it its own. Where the stored runs are at least 8 apart (the
+ * merge gap SW_RLE_MERGE_GAP >= 8), such a window meets no other run, so the
+ * compositing loop reads it with one unmasked load. */
+#define SW_RLE_RUN_PAD 7
+
+/* The pixel intervals of a pair of neighbouring scanlines (j - 1, j) of a
+ * slice, as the grey compositing loop visits them: the union of the two
+ * scanlines' stored runs, each widened by one voxel for the bilinear
+ * footprint (a run [p, p + n) touches X in [p, p + n + 1)), joined where
+ * they are closer than SW_RLE_UNION_GAP. Computed once with the encoding
+ * instead of by a merge of the two run lists for every pair of every
+ * frame. */
+#define SW_RLE_UNION_GAP 8
+
 /* Bytes of a stored voxel, and where its fields are. */
 #define SW_VOX_BYTES(shaded) ((shaded) ? 3 : 2)
 #define SW_VOX_SHADED_OPACITY 2     /* normal at 0, 1 */
@@ -62,16 +81,22 @@ typedef struct sw_rle_axis {
     int vbytes;               /* bytes a stored voxel: SW_VOX_BYTES(shaded) */
     int ni, nj, nk;
     uint32_t *run_off;        /* nj*nk + 1: first stored run of scanline k*nj + j (index into runs / 2) */
-    uint32_t *vox_off;        /* nj*nk + 1: first stored voxel of scanline k*nj + j (32 bits: 8
+    uint32_t *vox_off;        /* nj*nk + 1: first stored voxel of scanline k*nj + j, each run's voxels
+                                 followed by SW_RLE_RUN_PAD zeros (32 bits: 8
                                  bytes a scanline less of the stream the compositing loop reads;
                                  an axis of 2^32 or more stored voxels is refused, sw_rle_build) */
     uint16_t *runs;           /* 2 per stored run: start, length */
     uint8_t *vox;             /* nstored * vbytes + SW_RLE_VOX_PAD (zero): vector reads past a run stay inside */
+    uint32_t *pair_off;       /* nk*(nj+1) + 1: first interval of pair (j - 1, j) of slice k at
+                                 k*(nj+1) + j, j = 0 .. nj (index into pairs / 2) */
+    uint16_t *pairs;          /* 2 per interval: its first and last pixel X (of the slice, before its offset) */
+    uint64_t npairs;          /* intervals */
     int *slice_jmin, *slice_jmax; /* per slice: non-empty scanline range (jmin > jmax: empty) */
     uint16_t *scan_lo, *scan_hi;  /* per scanline: first non-transparent voxel, last + 1 (0, 0: none) */
     uint64_t nruns;           /* stored runs */
     uint64_t nvruns, nvox;    /* runs of non-transparent voxels (the stored runs of merge gap 1), voxels */
-    uint64_t nstored;         /* stored voxels: nvox plus the transparent ones of merged gaps */
+    uint64_t nstored;         /* stored voxels: nvox plus the transparent ones of merged gaps (the
+                                 runs' pads not counted: nruns * SW_RLE_RUN_PAD more) */
     int merge_gap;            /* the merge gap it was built with (>= 1) */
 } sw_rle_axis;
 
@@ -91,6 +116,39 @@ int  sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
                   const double spacing[3], int shaded, int merge_gap, sw_error *err);
 void sw_rle_free(sw_rle_volume *r);
 size_t sw_rle_bytes(const sw_rle_volume *r);
+
+/* The next interval [*xa, *xb) of the union of two scanlines' stored runs
+ * [*ra, rae) and [*rb, rbe), each widened by one voxel (a run [p, p + n)
+ * touches X in [p, p + n + 1)), joined where closer than gap; moves the run
+ * pointers past it. Returns 0 when both lists are done. */
+static inline int sw_rle_union_next(const uint16_t **ra, const uint16_t *rae, const uint16_t **rb,
+                                    const uint16_t *rbe, int gap, int *xa, int *xb)
+{
+    const uint16_t *a = *ra, *b = *rb;
+    if (a >= rae && b >= rbe)
+        return 0;
+    int lo, hi;
+    if (b >= rbe || (a < rae && a[0] <= b[0])) {
+        lo = a[0]; hi = a[0] + a[1] + 1; a += 2;
+    } else {
+        lo = b[0]; hi = b[0] + b[1] + 1; b += 2;
+    }
+    for (;;) {
+        if (a < rae && a[0] < hi + gap) {
+            if (a[0] + a[1] + 1 > hi) hi = a[0] + a[1] + 1;
+            a += 2;
+        } else if (b < rbe && b[0] < hi + gap) {
+            if (b[0] + b[1] + 1 > hi) hi = b[0] + b[1] + 1;
+            b += 2;
+        } else
+            break;
+    }
+    *ra = a;
+    *rb = b;
+    *xa = lo;
+    *xb = hi;
+    return 1;
+}
 
 static inline int sw_axis_i(int c) { return (c + 1) % 3; }
 static inline int sw_axis_j(int c) { return (c + 2) % 3; }
