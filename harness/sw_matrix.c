@@ -196,7 +196,8 @@ static void save_image(const char *out_dir, const sw_matrix_cell *c, const sw_im
 
 /* What a frame must move at least, for the report's memory-bandwidth lower
  * bound: the run-length encoded copy of the last frame's principal axis read
- * once (scanline offsets, runs, stored voxels), the intermediate
+ * once (sw_rle_axis_bytes: offsets, runs, stored voxels and their pads,
+ * pair intervals), the intermediate
  * image written once and the final image written once. Caches can only make
  * the real traffic larger than this (misses, write-allocate), never smaller
  * when the volume does not fit in them. */
@@ -208,8 +209,7 @@ static json_t *stream_json(const sw_renderer *r, int threads)
         json_object_set_new(o, "bytes_per_frame", json_string("unavailable:no-frame"));
         return o;
     }
-    double vol = ((double)a->nj * a->nk + 1) * 2 * sizeof(uint32_t) + (double)a->nj * a->nk * 2 * sizeof(uint16_t) +
-                 (double)a->nruns * 2 * sizeof(uint16_t) + (double)a->nstored * a->vbytes;
+    double vol = (double)sw_rle_axis_bytes(a);
     double inter = (double)r->f.iw * r->f.ih * r->pstride * sizeof(float);
     double fin = (double)r->opts.image_w * r->opts.image_h * 4 * sizeof(float);
     json_object_set_new(o, "bytes_per_frame", json_real(vol + inter + fin));

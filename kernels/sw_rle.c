@@ -302,15 +302,18 @@ void sw_rle_free(sw_rle_volume *r)
         axis_free(&r->axis[c]);
 }
 
+size_t sw_rle_axis_bytes(const sw_rle_axis *a)
+{
+    size_t nscan = (size_t)a->nj * (size_t)a->nk + 1;
+    return nscan * (2 * sizeof(uint32_t) + 2 * sizeof(uint16_t)) + a->nruns * 2 * sizeof(uint16_t) +
+           (a->nstored + a->nruns * SW_RLE_RUN_PAD) * (size_t)a->vbytes +
+           ((size_t)a->nk * ((size_t)a->nj + 1) + 1) * sizeof(uint32_t) + a->npairs * 2 * sizeof(uint16_t);
+}
+
 size_t sw_rle_bytes(const sw_rle_volume *r)
 {
     size_t b = 0;
-    for (int c = 0; c < 3; c++) {
-        const sw_rle_axis *a = &r->axis[c];
-        size_t nscan = (size_t)a->nj * (size_t)a->nk + 1;
-        b += nscan * (2 * sizeof(uint32_t) + 2 * sizeof(uint16_t)) + a->nruns * 4 +
-             (a->nstored + a->nruns * SW_RLE_RUN_PAD) * (size_t)a->vbytes +
-             ((size_t)a->nk * ((size_t)a->nj + 1) + 1) * sizeof(uint32_t) + a->npairs * 4;
-    }
+    for (int c = 0; c < 3; c++)
+        b += sw_rle_axis_bytes(&r->axis[c]);
     return b;
 }

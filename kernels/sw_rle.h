@@ -115,6 +115,9 @@ typedef struct sw_rle_volume {
 int  sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
                   const double spacing[3], int shaded, int merge_gap, sw_error *err);
 void sw_rle_free(sw_rle_volume *r);
+/* Bytes one axis's encoding holds (scanline offsets and extents, runs,
+ * stored voxels with their pads, pair intervals), and all three axes'. */
+size_t sw_rle_axis_bytes(const sw_rle_axis *a);
 size_t sw_rle_bytes(const sw_rle_volume *r);
 
 /* The next interval [*xa, *xb) of the union of two scanlines' stored runs

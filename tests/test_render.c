@@ -779,6 +779,17 @@ static void test_rle_layouts(void **state)
                     fail();
                 }
             for (int f = 0; f < 3; f++) {
+                /* the byte count (the matrix's bandwidth bound) holds every
+                 * run's voxels and pads and the pair intervals */
+                size_t sum = 0;
+                for (int c = 0; c < 3; c++) {
+                    const sw_rle_axis *a = &enc[f].axis[c];
+                    const size_t b = sw_rle_axis_bytes(a);
+                    assert_true(b >= (a->nstored + a->nruns * SW_RLE_RUN_PAD) * (size_t)a->vbytes + a->nruns * 4 +
+                                         a->npairs * 4);
+                    sum += b;
+                }
+                assert_int_equal(sum, sw_rle_bytes(&enc[f]));
                 sw_rle_free(&enc[f]);
                 free(img[f]);
             }
