@@ -74,6 +74,11 @@ static inline void sw_warp_cols(const sw_renderer *r, sw_scratch *s, int y0, int
     *uhi = hi;
 }
 
+/* min and max of doubles that are never NaN (the row-end estimates below):
+ * inlined, where fmin and fmax are library calls without -ffinite-math-only */
+static inline double sw_warp_dmin(double a, double b) { return a < b ? a : b; }
+static inline double sw_warp_dmax(double a, double b) { return a > b ? a : b; }
+
 /* Slopes of the inverse map below which rounding, not the slope, decides
  * where along a row (or column) a bound is crossed. Above it the error of
  * a computed source coordinate (a few ulps of values below 2^20, < 1e-9)
@@ -135,8 +140,8 @@ static void sw_warp_row_span(const sw_renderer *r, int Y, int ulo, int uhi, int 
             continue;
         }
         double x1 = (bounds[d][0] - c) / a, x2 = (bounds[d][1] - c) / a;
-        lo = fmax(lo, fmin(x1, x2) - 2.0);
-        hi = fmin(hi, fmax(x1, x2) + 2.0);
+        lo = sw_warp_dmax(lo, sw_warp_dmin(x1, x2) - 2.0);
+        hi = sw_warp_dmin(hi, sw_warp_dmax(x1, x2) + 2.0);
     }
     if (!(lo < hi)) { *xa = *xb = 0; return; }
     *xa = SW_MAX((int)lo, ea);
@@ -174,7 +179,7 @@ static void sw_warp_key_cols(const sw_renderer *r, double cv, double lo_v, doubl
         return;
     }
     const double e1 = (lo_v - cv) / a, e2 = (hi_v - cv) / a;
-    const double lo = fmax(0.0, fmin(e1, e2) - 2.0), hi = fmin((double)W, fmax(e1, e2) + 2.0);
+    const double lo = sw_warp_dmax(0.0, sw_warp_dmin(e1, e2) - 2.0), hi = sw_warp_dmin((double)W, sw_warp_dmax(e1, e2) + 2.0);
     int x0 = lo < hi ? (int)lo : 0, x1 = lo < hi ? (int)ceil(hi) : 0;
     for (double v; x0 < x1 && !((v = a * x0 + cv) >= lo_v && v < hi_v);)
         x0++;
@@ -396,8 +401,8 @@ static void sw_warp_interior(const sw_renderer *r, int xa, int xb, double cu, do
             continue;
         }
         double x1 = (b[d][0] - c[d]) / a[d], x2 = (b[d][1] - c[d]) / a[d];
-        lo = fmax(lo, fmin(x1, x2));
-        hi = fmin(hi, fmax(x1, x2));
+        lo = sw_warp_dmax(lo, sw_warp_dmin(x1, x2));
+        hi = sw_warp_dmin(hi, sw_warp_dmax(x1, x2));
     }
     int x0 = lo < hi ? (int)ceil(lo) : xb, x1 = lo < hi ? (int)hi : xb;
     x0 = SW_MIN(SW_MAX(x0, xa), xb);
@@ -437,12 +442,15 @@ static void SW_WARP_GREY_INTERIOR(const sw_renderer *r, sw_scratch *s, int x0, i
     const float *const base = r->inter;
 #if defined(__SSE2__) && !defined(SW_WARP_SCALAR)
     int X = x0;
+    /* (c, c, c, a) -> (c, c, c, a > 1 ? 1 : a) in one min: min(lim, x) is
+     * lim < x ? lim : x, and inf < c is false for every c (NaN included) */
+    const __m128 lim = _mm_set_ps(1.0f, INFINITY, INFINITY, INFINITY);
 #if defined(__AVX512F__) && defined(__AVX512DQ__)
     {
         /* four pixels per step, one in each 128-bit quarter, each quarter
          * the SSE loop's pixel below */
         const __m512d m4 = _mm512_set_pd(iv, iu, iv, iu, iv, iu, iv, iu), c4 = _mm512_set_pd(cv, cu, cv, cu, cv, cu, cv, cu);
-        const __m512 one16 = _mm512_set1_ps(1.0f);
+        const __m512 one16 = _mm512_set1_ps(1.0f), lim16 = _mm512_broadcast_f32x4(lim);
         const __m512i pick_u = _mm512_set_epi32(6, 6, 6, 6, 4, 4, 4, 4, 2, 2, 2, 2, 0, 0, 0, 0);
         const __m512i pick_v = _mm512_set_epi32(7, 7, 7, 7, 5, 5, 5, 5, 3, 3, 3, 3, 1, 1, 1, 1);
         /* the pixels' X as doubles, stepped by 4 (exact), and their source
@@ -482,8 +490,7 @@ static void SW_WARP_GREY_INTERIOR(const sw_renderer *r, sw_scratch *s, int x0, i
             const __m512 Q = _mm512_mul_ps(_mm512_mul_ps(cu16, fv), qq);
             const __m512 S = _mm512_add_ps(_mm512_add_ps(P, _mm512_permute_ps(P, _MM_SHUFFLE(3, 2, 3, 2))),
                                            _mm512_add_ps(Q, _mm512_permute_ps(Q, _MM_SHUFFLE(3, 2, 3, 2))));
-            const __m512 A = _mm512_min_ps(one16, _mm512_permute_ps(S, _MM_SHUFFLE(1, 1, 1, 1)));
-            const __m512 O = _mm512_shuffle_ps(S, _mm512_unpacklo_ps(S, A), _MM_SHUFFLE(1, 0, 0, 0));
+            const __m512 O = _mm512_min_ps(lim16, _mm512_permute_ps(S, _MM_SHUFFLE(1, 0, 0, 0)));
             float *o = out + 4 * (size_t)X;
             SW_TRACE_W(o, 16 * sizeof(float));
             _mm512_storeu_ps(o, O);
@@ -496,17 +503,27 @@ static void SW_WARP_GREY_INTERIOR(const sw_renderer *r, sw_scratch *s, int x0, i
          * loop's pixel below */
         const __m256d m2 = _mm256_set_pd(iv, iu, iv, iu), c2 = _mm256_set_pd(cv, cu, cv, cu);
         const __m256 one8 = _mm256_set1_ps(1.0f);
+        const __m256 lim8 = _mm256_broadcast_ps(&lim);
         const __m256i pick_u = _mm256_set_epi32(2, 2, 2, 2, 0, 0, 0, 0), pick_v = _mm256_set_epi32(3, 3, 3, 3, 1, 1, 1, 1);
-        for (; X + 1 < x1; X += 2) {
-            const __m256d uv = _mm256_add_pd(_mm256_mul_pd(m2, _mm256_set_pd(X + 1, X + 1, X, X)), c2);
+        /* the pixels' X as doubles, stepped by 2 (exact), and their source
+         * offsets 2 (v0 iw + u0) in 64-bit lanes (u0, v0 >= 0 here) */
+        const __m256d two = _mm256_set1_pd(2.0);
+        const __m128i iw2 = _mm_set1_epi64x((long long)iw), lo32 = _mm_set1_epi64x(0xffffffffll);
+        __m256d xs = _mm256_set_pd(X + 1, X + 1, X, X);
+        for (; X + 1 < x1; X += 2, xs = _mm256_add_pd(xs, two)) {
+            const __m256d uv = _mm256_add_pd(_mm256_mul_pd(m2, xs), c2);
             const __m128i t = _mm256_cvttpd_epi32(uv);             /* (u0, v0, u0', v0') */
             const __m128 f = _mm256_cvtpd_ps(_mm256_sub_pd(uv, _mm256_cvtepi32_pd(t)));
+#if defined(__AVX2__)
+            const __m256 ff = _mm256_castps128_ps256(f);           /* lanes 4..7 unused */
+            const __m256 fu = _mm256_permutevar8x32_ps(ff, pick_u), fv = _mm256_permutevar8x32_ps(ff, pick_v);
+#else
             const __m256 ff = _mm256_insertf128_ps(_mm256_castps128_ps256(f), f, 1);
             const __m256 fu = _mm256_permutevar_ps(ff, pick_u), fv = _mm256_permutevar_ps(ff, pick_v);
+#endif
             const __m256 cu8 = _mm256_blend_ps(_mm256_sub_ps(one8, fu), fu, 0xcc);
-            const int ua = _mm_cvtsi128_si32(t), va = _mm_extract_epi32(t, 1);
-            const int ub = _mm_extract_epi32(t, 2), vb = _mm_extract_epi32(t, 3);
-            const float *pa = base + ((size_t)va * iw + (size_t)ua) * 2, *pb = base + ((size_t)vb * iw + (size_t)ub) * 2;
+            const __m128i to = _mm_slli_epi64(_mm_add_epi64(_mm_mul_epu32(_mm_srli_epi64(t, 32), iw2), _mm_and_si128(t, lo32)), 1);
+            const float *pa = base + (size_t)_mm_cvtsi128_si64(to), *pb = base + (size_t)_mm_extract_epi64(to, 1);
             SW_TRACE_R(pa, 4 * sizeof(float));
             SW_TRACE_R(pa + iw * 2, 4 * sizeof(float));
             SW_TRACE_R(pb, 4 * sizeof(float));
@@ -518,8 +535,7 @@ static void SW_WARP_GREY_INTERIOR(const sw_renderer *r, sw_scratch *s, int x0, i
             const __m256 Q = _mm256_mul_ps(_mm256_mul_ps(cu8, fv), qq);
             const __m256 S = _mm256_add_ps(_mm256_add_ps(P, _mm256_permute_ps(P, _MM_SHUFFLE(3, 2, 3, 2))),
                                            _mm256_add_ps(Q, _mm256_permute_ps(Q, _MM_SHUFFLE(3, 2, 3, 2))));
-            const __m256 A = _mm256_min_ps(one8, _mm256_permute_ps(S, _MM_SHUFFLE(1, 1, 1, 1)));
-            const __m256 O = _mm256_shuffle_ps(S, _mm256_unpacklo_ps(S, A), _MM_SHUFFLE(1, 0, 0, 0));
+            const __m256 O = _mm256_min_ps(lim8, _mm256_permute_ps(S, _MM_SHUFFLE(1, 0, 0, 0)));
             float *o = out + 4 * (size_t)X;
             SW_TRACE_W(o, 8 * sizeof(float));
             _mm256_storeu_ps(o, O);
@@ -544,8 +560,7 @@ static void SW_WARP_GREY_INTERIOR(const sw_renderer *r, sw_scratch *s, int x0, i
         const __m128 Q = _mm_mul_ps(_mm_mul_ps(cu4, fv4), _mm_loadu_ps(q));
         const __m128 S = _mm_add_ps(_mm_add_ps(P, _mm_movehl_ps(P, P)), _mm_add_ps(Q, _mm_movehl_ps(Q, Q)));
         /* S = (c, a, ., .): out = (c, c, c, min(a, 1)) */
-        const __m128 A = _mm_min_ss(one, _mm_shuffle_ps(S, S, _MM_SHUFFLE(1, 1, 1, 1)));   /* a > 1 ? 1 : a */
-        const __m128 O = _mm_shuffle_ps(S, _mm_unpacklo_ps(S, A), _MM_SHUFFLE(1, 0, 0, 0));
+        const __m128 O = _mm_min_ps(lim, _mm_shuffle_ps(S, S, _MM_SHUFFLE(1, 0, 0, 0)));
         float *o = out + 4 * (size_t)X;
         SW_TRACE_W(o, 4 * sizeof(float));
         _mm_storeu_ps(o, O);
