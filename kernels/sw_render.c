@@ -104,8 +104,6 @@ int sw_renderer_buffers(const sw_renderer *r, sw_buffer_fn fn, void *ctx)
         n += buffer(fn, ctx, "vox_off", ax->vox_off, (ns + 1) * sizeof *ax->vox_off);
         n += buffer(fn, ctx, "runs", ax->runs, 2 * ax->run_off[ns] * sizeof *ax->runs);   /* (start, length) pairs */
         n += buffer(fn, ctx, "vox", ax->vox, ax->vox_off[ns] * (size_t)ax->vbytes);
-        n += buffer(fn, ctx, "scan_lo", ax->scan_lo, ns * sizeof *ax->scan_lo);
-        n += buffer(fn, ctx, "scan_hi", ax->scan_hi, ns * sizeof *ax->scan_hi);
     }
     n += buffer(fn, ctx, "inter", r->inter, r->inter_cap * sizeof *r->inter);
     n += buffer(fn, ctx, "links", r->links, r->links_cap * sizeof *r->links);

@@ -124,8 +124,7 @@ typedef struct sw_renderer {
 /* The renderer's buffers that the compositing and warp loops reach through
  * their memory hooks (SW_TRACE_R / SW_TRACE_W in sw_composite_impl.h and
  * sw_warp_impl.h), each with its current size, in a fixed order: for axes
- * 0, 1, 2 the run-length streams (run_off, vox_off, runs, vox, scan_lo,
- * scan_hi), then inter, links, ext and final, then for axes 0, 1, 2 the
+ * 0, 1, 2 the run-length streams (run_off, vox_off, runs, vox), then inter, links, ext and final, then for axes 0, 1, 2 the
  * scanline pairs' intervals (pair_off, pairs). Buffers not allocated yet
  * (NULL or 0 bytes) are left out. The simulator builds its address map
  * from this list (machines/sim_kernels.c: one fixed simulated address per

@@ -12,8 +12,6 @@ static void axis_free(sw_rle_axis *a)
     sw_free(a->pairs);
     sw_free(a->slice_jmin);
     sw_free(a->slice_jmax);
-    sw_free(a->scan_lo);
-    sw_free(a->scan_hi);
     memset(a, 0, sizeof *a);
 }
 
@@ -30,30 +28,25 @@ static void vox_pack(uint8_t *d, const sw_voxel *v, int shaded)
     }
 }
 
-/* Scanline (j, k): n non-transparent voxels in nr runs from lo to hi - 1
- * (lo = hi = 0 when none), stored as ns runs of nstored voxels with gaps
+/* Scanline (j, k): n non-transparent voxels in nr runs, stored as ns runs of nstored voxels with gaps
  * shorter than gap merged (each run's voxels followed by SW_RLE_RUN_PAD
  * zeros, not counted in nstored). With `run` / `vox` non-NULL, also writes
  * the stored runs and packs their voxels (merged gaps and pads as the zeros
  * already there). */
 static void scan_encode(const sw_voxel *p, size_t si, int ni, int gap, int shaded, int vbytes, uint16_t *run,
-                        uint8_t *vox, uint64_t *n, uint64_t *nr, uint64_t *ns, uint64_t *nstored, int *lo, int *hi)
+                        uint8_t *vox, uint64_t *n, uint64_t *nr, uint64_t *ns, uint64_t *nstored)
 {
     *n = *nr = *ns = *nstored = 0;
-    *lo = *hi = 0;
     int s0 = -1, s1 = -1;            /* the stored run being built: [s0, s1) */
     for (int i = 0; i < ni;) {
         while (i < ni && p[(size_t)i * si].opacity == 0)
             i++;
         if (i >= ni)
             break;
-        if (*nr == 0)
-            *lo = i;
         const int start = i;
         while (i < ni && p[(size_t)i * si].opacity != 0)
             i++;
         *n += (uint64_t)(i - start);
-        *hi = i;
         (*nr)++;
         if (s0 >= 0 && start - s1 < gap) {   /* merge across the gap */
             s1 = i;
@@ -202,14 +195,11 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     a->vox_off = sw_malloc(nscan + 1, sizeof *a->vox_off, err);
     a->slice_jmin = sw_malloc((size_t)nk, sizeof(int), err);
     a->slice_jmax = sw_malloc((size_t)nk, sizeof(int), err);
-    a->scan_lo = sw_calloc(nscan, sizeof(uint16_t), err);
-    a->scan_hi = sw_calloc(nscan, sizeof(uint16_t), err);
     const int gather = si != 1;
     sw_voxel *buf = gather ? sw_malloc((size_t)SW_RLE_GATHER * (size_t)ni * (size_t)nj, sizeof *buf, err) : NULL;
     int k0 = -SW_RLE_GATHER;
     size_t psi, psj;
-    if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax || !a->scan_lo || !a->scan_hi ||
-        (gather && !buf))
+    if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax || (gather && !buf))
         goto fail;
     uint64_t nr = 0, nvr = 0, nv = 0, nst = 0, ns = SW_RLE_VOX_FRONT;
     for (int k = 0; k < nk; k++) {
@@ -219,9 +209,8 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
         for (int j = 0; j < nj; j++) {
             const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
             uint64_t n, r, sr, stored;
-            int lo, hi;
             scan_encode(slice + (size_t)j * psj, psi, ni, a->merge_gap, shaded, a->vbytes, NULL, NULL,
-                        &n, &r, &sr, &stored, &lo, &hi);
+                        &n, &r, &sr, &stored);
             const uint64_t slots = stored + sr * SW_RLE_RUN_PAD;   /* with the runs' pads */
             if (slots > UINT32_MAX - ns || sr > UINT32_MAX - nr) {
                 sw_error_set(err, "more than %u stored voxels or runs along this axis: more than the encoding's "
@@ -235,8 +224,6 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
             nv += n;
             ns += slots;
             nst += stored;
-            a->scan_lo[scan] = (uint16_t)lo;
-            a->scan_hi[scan] = (uint16_t)hi;
             if (r > 0) {
                 if (j < a->slice_jmin[k]) a->slice_jmin[k] = j;
                 if (j > a->slice_jmax[k]) a->slice_jmax[k] = j;
@@ -259,10 +246,9 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
         for (int j = 0; j < nj; j++) {
             const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
             uint64_t n, r, sr, stored;
-            int lo, hi;
             scan_encode(slice + (size_t)j * psj, psi, ni, a->merge_gap, shaded, a->vbytes,
                         a->runs + 2 * (size_t)a->run_off[scan], a->vox + (size_t)a->vox_off[scan] * (size_t)a->vbytes,
-                        &n, &r, &sr, &stored, &lo, &hi);
+                        &n, &r, &sr, &stored);
         }
     }
     sw_free(buf);
@@ -305,7 +291,7 @@ void sw_rle_free(sw_rle_volume *r)
 size_t sw_rle_axis_bytes(const sw_rle_axis *a)
 {
     size_t nscan = (size_t)a->nj * (size_t)a->nk + 1;
-    return nscan * (2 * sizeof(uint32_t) + 2 * sizeof(uint16_t)) + a->nruns * 2 * sizeof(uint16_t) +
+    return nscan * 2 * sizeof(uint32_t) + a->nruns * 2 * sizeof(uint16_t) +
            (a->nstored + a->nruns * SW_RLE_RUN_PAD) * (size_t)a->vbytes +
            ((size_t)a->nk * ((size_t)a->nj + 1) + 1) * sizeof(uint32_t) + a->npairs * 2 * sizeof(uint16_t);
 }

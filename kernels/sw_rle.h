@@ -21,7 +21,7 @@
  * loads blended) and one more interval of the pair's pixel walk. Merge gap
  * 1 stores the non-transparent voxels only (every gap a break); a merge gap
  * of the scanline's length stores each scanline as one run from its first
- * non-transparent voxel (scan_lo) to its last (scan_hi - 1). An axis never
+ * non-transparent voxel to its last. An axis never
  * stores more than merge-gap times its non-transparent voxels (a merged gap
  * is shorter than the merge gap and follows a non-transparent voxel).
  *
@@ -92,7 +92,6 @@ typedef struct sw_rle_axis {
     uint16_t *pairs;          /* 2 per interval: its first and last pixel X (of the slice, before its offset) */
     uint64_t npairs;          /* intervals */
     int *slice_jmin, *slice_jmax; /* per slice: non-empty scanline range (jmin > jmax: empty) */
-    uint16_t *scan_lo, *scan_hi;  /* per scanline: first non-transparent voxel, last + 1 (0, 0: none) */
     uint64_t nruns;           /* stored runs */
     uint64_t nvruns, nvox;    /* runs of non-transparent voxels (the stored runs of merge gap 1), voxels */
     uint64_t nstored;         /* stored voxels: nvox plus the transparent ones of merged gaps (the
@@ -115,7 +114,7 @@ typedef struct sw_rle_volume {
 int  sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
                   const double spacing[3], int shaded, int merge_gap, sw_error *err);
 void sw_rle_free(sw_rle_volume *r);
-/* Bytes one axis's encoding holds (scanline offsets and extents, runs,
+/* Bytes one axis's encoding holds (scanline offsets, runs,
  * stored voxels with their pads, pair intervals), and all three axes'. */
 size_t sw_rle_axis_bytes(const sw_rle_axis *a);
 size_t sw_rle_bytes(const sw_rle_volume *r);

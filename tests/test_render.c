@@ -734,8 +734,13 @@ static void test_rle_layouts(void **state)
                         const uint32_t r0 = a->run_off[s], r1 = a->run_off[s + 1];
                         nonempty += r1 > r0;
                         if (r1 > r0) {
-                            assert_int_equal(a->runs[2 * r0], a->scan_lo[s]);
-                            assert_int_equal(a->runs[2 * (r1 - 1)] + a->runs[2 * (r1 - 1) + 1], a->scan_hi[s]);
+                            /* every merge gap stores from the scanline's first
+                             * non-transparent voxel to its last, as merge gap 1 */
+                            const uint32_t q0 = sp->run_off[s], q1 = sp->run_off[s + 1];
+                            assert_true(q1 > q0);
+                            assert_int_equal(a->runs[2 * r0], sp->runs[2 * q0]);
+                            assert_int_equal(a->runs[2 * (r1 - 1)] + a->runs[2 * (r1 - 1) + 1],
+                                             sp->runs[2 * (q1 - 1)] + sp->runs[2 * (q1 - 1) + 1]);
                         }
                         for (uint32_t r = r0; r < r1; r++) {
                             const int start = a->runs[2 * r], end = start + a->runs[2 * r + 1];

@@ -436,11 +436,11 @@ static void test_address_map_is_the_buffer_list(void **state)
     buf_list l = { 0 };
     int n = sw_renderer_buffers(&r, list_buffer, &l);
     assert_int_equal(n, l.n);
-    assert_int_equal(n, 3 * 6 + 4 + 3 * 2);   /* three axes' streams; inter, links, ext, final; the
+    assert_int_equal(n, 3 * 4 + 4 + 3 * 2);   /* three axes' streams; inter, links, ext, final; the
                                                  axes' pair intervals */
     assert_true(n <= SIM_MAX_REGIONS);
     assert_string_equal(l.name[0], "run_off");
-    assert_string_equal(l.name[3 * 6 + 3], "final");
+    assert_string_equal(l.name[3 * 4 + 3], "final");
     assert_string_equal(l.name[n - 1], "pairs");
     for (int i = 0; i < n; i++)
         for (int j = 0; j < i; j++)    /* no two overlap */
