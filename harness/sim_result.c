@@ -28,6 +28,7 @@ static void add_frame(sw_run_result *res, int n, const sim_machine *m, const sim
         res->thread[t].steals += w->steals;
         res->thread[t].steal_rows += w->steal_rows;
         res->thread[t].tiles += w->tiles;
+        res->thread[t].warp_steals += w->warp_steals;
         res->thread[t].work_units += w->work_units;
     }
 }

@@ -77,6 +77,7 @@ json_t *sw_record_build(const sw_opts *o, const sw_volume_info *vi, const sw_run
         json_object_set_new(th, "steals", json_integer((json_int_t)rt->steals));
         json_object_set_new(th, "steal_rows", json_integer((json_int_t)rt->steal_rows));
         json_object_set_new(th, "warp_tasks", json_integer((json_int_t)rt->tiles));
+        json_object_set_new(th, "warp_steals", json_integer((json_int_t)rt->warp_steals));
         json_object_set_new(th, "work_units", json_integer((json_int_t)rt->work_units));
         json_array_append_new(threads, th);
     }

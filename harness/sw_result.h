@@ -23,7 +23,7 @@ typedef struct sw_run_thread {
     double phase_s[SW_PH_COUNT];
     double wait_s[SW_PH_COUNT][SW_W_COUNT];
     double idle_s;
-    uint64_t rows, steals, steal_rows, tiles, work_units;
+    uint64_t rows, steals, steal_rows, tiles, work_units, warp_steals;
     /* time breakdown (sw_breakdown.h): final pixels warped, and counter
      * deltas of work and wait intervals, summed over the timed frames */
     uint64_t warp_pixels;

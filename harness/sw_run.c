@@ -187,6 +187,7 @@ int sw_run_measure(sw_engine *e, const sw_opts *o, sw_run_result *res,
                 rt->steals += w->steals;
                 rt->steal_rows += w->steal_rows;
                 rt->tiles += w->tiles;
+                rt->warp_steals += w->warp_steals;
                 rt->work_units += w->work_units;
                 const sw_bd_counts *c = team ? sw_team_counts(team, t) : NULL;
                 if (c)

@@ -13,7 +13,10 @@ const char *const sw_variant_names[SW_VAR_COUNT] = {
 const char *const sw_chunk_source_names[3] = { "given", "model", "tuned" };
 const char *const sw_phase_names[SW_PH_COUNT] = { "composite", "warp", "profile", "partition" };
 
-#define WARP_BLOCK 16          /* rows of a new-variant warp step between flag checks */
+#define WARP_BLOCK 16          /* keys of a new-variant warp step between flag checks */
+#ifndef WARP_STEAL
+#define WARP_STEAL 4           /* keys a thread done with its warp band takes from another's */
+#endif
 #define OWN_BLOCK 8            /* rows an owner takes from its own range at a time */
 #define CLEAR_BLOCK 4          /* final rows a thread clears outside the footprint at a time */
 
@@ -52,16 +55,19 @@ int sw_model_steal_chunk(int rows, int threads)
     return c < 1 ? 1 : c > 32 ? 32 : c;
 }
 
-/* One thread's queue, alone in 256 bytes: a line on every machine
+/* One thread's queues, each alone in 256 bytes: a line on every machine
  * described (the Origin2000's are 128 bytes; 64 put two threads' queues
  * in one of its lines, the owner's and a thief's updates invalidating
- * each other's). */
+ * each other's). The warp band's queue has its own line, so an owner in
+ * its warp does not invalidate the line a compositing thief probes. */
 #define QUEUE_BYTES 256
 typedef struct queue {
     _Atomic int head, tail;    /* old: chunk sequence indices; new: rows */
     char pad[QUEUE_BYTES - 2 * sizeof(_Atomic int)];
+    _Atomic int whead, wtail;  /* new: the keys of the warp band not yet taken */
+    char wpad[QUEUE_BYTES - 2 * sizeof(_Atomic int)];
 } queue;
-_Static_assert(sizeof(queue) == QUEUE_BYTES, "a queue fills its lines");
+_Static_assert(sizeof(queue) == 2 * QUEUE_BYTES, "a queue fills its lines");
 
 struct sw_engine {
     sw_renderer *r;
@@ -129,6 +135,12 @@ static inline void book(const sw_engine *e, int tid, sw_book_region g, size_t of
 static inline size_t qoff(int t, int tail)
 {
     return (size_t)t * sizeof(queue) + (tail ? sizeof(_Atomic int) : 0);
+}
+
+/* The warp band's head and tail in the same queue (keys). */
+static inline size_t wqoff(int t, int tail)
+{
+    return qoff(t, 0) + QUEUE_BYTES + (tail ? sizeof(_Atomic int) : 0);
 }
 
 sw_engine *sw_engine_new(sw_renderer *r, const sw_variant_config *cfg, sw_sync sync, sw_error *err)
@@ -606,6 +618,91 @@ static void new_bounds(sw_engine *e)
     }
 }
 
+/* Warps the keys [c0, c1) (sw_warp_band) once the rows they read,
+ * [c0, c1 + ex), are composited. */
+static int warp_keys(sw_engine *e, int tid, int c0, int c1, int ex)
+{
+    sw_renderer *r = e->r;
+    for (int v = SW_MAX(c0, r->row_lo); v < SW_MIN(c1 + ex, r->row_hi); v++)
+        if (e->sync.ops->flag_wait(e->sync.be, tid, v, e->frame_no))
+            return -1;
+    warp_work(e, tid, sw_warp_band_on(r, &e->scratch[tid], c0, c1));
+    e->work[tid].tiles++;
+    return 0;
+}
+
+/* The next keys [*c0, *c1) of my own band: as many WARP_BLOCK blocks as are
+ * composited already, in one warp call (a band block's final pixels lie
+ * along a slanted strip that crosses hundreds of final rows, each with its
+ * own set-up, so fewer, larger calls warp faster), or the next block, to
+ * wait for. With stealing, at most half of what is left (but a block), so
+ * that a thread done early finds keys to take from the back. Returns 1, 0
+ * when the band is done, -1 on a failed lock. */
+static int warp_claim_own(sw_engine *e, int tid, int ex, int *c0, int *c1)
+{
+    sw_renderer *r = e->r;
+    const sw_sync_ops *ops = e->sync.ops;
+    void *be = e->sync.be;
+    const int h = atomic_load_explicit(&e->q[tid].whead, memory_order_relaxed);
+    const int t = atomic_load_explicit(&e->q[tid].wtail, memory_order_relaxed);
+    book(e, tid, SW_BOOK_QUEUES, wqoff(tid, 0), 8, 0, BOOK_QUEUE_OP);
+    if (h >= t)
+        return 0;
+    const int steal = e->cfg.kind != SW_VAR_NEW_NOSTEAL;
+    const int b1 = steal ? SW_MIN(t, h + SW_MAX(WARP_BLOCK, (t - h + 1) / 2)) : t;
+    int c = h, n1 = SW_MAX(h, r->row_lo);
+    while (c < b1) {
+        const int d1 = SW_MIN(b1, c + WARP_BLOCK), m1 = SW_MIN(d1 + ex, r->row_hi);
+        int v = n1;
+        while (v < m1 && ops->flag_get(be, tid, v) == e->frame_no)
+            v++;
+        if (v < m1)
+            break;
+        c = d1;
+        n1 = SW_MAX(n1, m1);
+    }
+    if (c == h)
+        c = SW_MIN(b1, h + WARP_BLOCK);
+    if (steal) {
+        /* a thief may have taken the back meanwhile */
+        if (ops->lock(be, tid, tid))
+            return -1;
+        const int t2 = atomic_load_explicit(&e->q[tid].wtail, memory_order_relaxed);
+        book(e, tid, SW_BOOK_QUEUES, wqoff(tid, 1), 4, 0, BOOK_QUEUE_OP);
+        c = SW_MIN(c, t2);
+        if (c > h) {
+            atomic_store_explicit(&e->q[tid].whead, c, memory_order_relaxed);
+            book(e, tid, SW_BOOK_QUEUES, wqoff(tid, 0), 4, 1, 1);
+        }
+        ops->unlock(be, tid, tid);
+        if (c <= h)
+            return 0;
+    } else {
+        atomic_store_explicit(&e->q[tid].whead, c, memory_order_relaxed);
+    }
+    *c0 = h;
+    *c1 = c;
+    return 1;
+}
+
+/* The thread whose warp band has the most keys left, or -1 when none has
+ * any (read without the locks; the thief locks the one it picks). */
+static int pick_warp_victim(const sw_engine *e, int tid)
+{
+    int best = -1, kbest = 0;
+    for (int d = 1; d < e->P; d++) {
+        const int v = (tid + d) % e->P;
+        const int h = atomic_load_explicit(&e->q[v].whead, memory_order_relaxed);
+        const int t = atomic_load_explicit(&e->q[v].wtail, memory_order_relaxed);
+        book(e, tid, SW_BOOK_QUEUES, wqoff(v, 0), 8, 0, BOOK_PROBE);
+        if (t - h > kbest) {
+            kbest = t - h;
+            best = v;
+        }
+    }
+    return best;
+}
+
 static int new_frame(sw_engine *e, int tid)
 {
     sw_renderer *r = e->r;
@@ -629,8 +726,12 @@ static int new_frame(sw_engine *e, int tid)
             return -1;
         atomic_store_explicit(&e->q[tid].head, e->bounds[tid], memory_order_relaxed);
         atomic_store_explicit(&e->q[tid].tail, e->bounds[tid + 1], memory_order_relaxed);
+        atomic_store_explicit(&e->q[tid].whead, e->wbounds[tid], memory_order_relaxed);
+        atomic_store_explicit(&e->q[tid].wtail, e->wbounds[tid + 1], memory_order_relaxed);
         book(e, tid, SW_BOOK_BOUNDS, BOOK_BOUNDS + (size_t)tid * 4, 8, 0, 2);
+        book(e, tid, SW_BOOK_BOUNDS, BOOK_WBOUNDS + (size_t)tid * 4, 8, 0, 2);
         book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 8, 1, 2);
+        book(e, tid, SW_BOOK_QUEUES, wqoff(tid, 0), 8, 1, 2);
         if (ops->barrier(be, tid))
             return -1;
     }
@@ -688,36 +789,31 @@ static int new_frame(sw_engine *e, int tid)
         for (int y = tid * CLEAR_BLOCK; y < H; y += P * CLEAR_BLOCK)
             e->work[tid].cleared += sw_warp_clear_on(r, &e->scratch[tid], y, SW_MIN(H, y + CLEAR_BLOCK));
     }
-    const int b0 = e->wbounds[tid], b1 = e->wbounds[tid + 1];
-    /* a block of keys [c0, c1) reads rows up to c1 + ex (the line-aligned
-     * row ends, sw_warp_snap_rows) */
+    /* my band from its front, then (stealing variants) keys from the back
+     * of the band with the most keys left */
     const int ex = sw_warp_snap_rows(r);
-    book(e, tid, SW_BOOK_BOUNDS, BOOK_WBOUNDS + (size_t)tid * 4, 8, 0, 2);
-    for (int c0 = b0; c0 < b1;) {
-        /* as many blocks as are composited already, in one warp call (a
-         * band block's final pixels lie along a slanted strip that crosses
-         * hundreds of final rows, each with its own set-up, so fewer,
-         * larger calls warp faster); if none is, wait for the next one */
-        int c1 = c0, n1 = SW_MAX(c0, r->row_lo);
-        while (c1 < b1) {
-            const int d1 = SW_MIN(b1, c1 + WARP_BLOCK), m1 = SW_MIN(d1 + ex, r->row_hi);
-            int v = n1;
-            while (v < m1 && ops->flag_get(be, tid, v) == e->frame_no)
-                v++;
-            if (v < m1)
-                break;
-            c1 = d1;
-            n1 = SW_MAX(n1, m1);
+    for (int c0, c1, got; (got = warp_claim_own(e, tid, ex, &c0, &c1)) != 0;)
+        if (got < 0 || warp_keys(e, tid, c0, c1, ex))
+            return -1;
+    if (e->cfg.kind != SW_VAR_NEW_NOSTEAL) {
+        for (int v; (v = pick_warp_victim(e, tid)) >= 0;) {
+            if (ops->lock(be, tid, v))
+                return -1;
+            const int h = atomic_load_explicit(&e->q[v].whead, memory_order_relaxed);
+            const int t = atomic_load_explicit(&e->q[v].wtail, memory_order_relaxed);
+            const int take = SW_MIN(WARP_STEAL, t - h);
+            book(e, tid, SW_BOOK_QUEUES, wqoff(v, 0), 8, 0, BOOK_QUEUE_OP);
+            if (take > 0) {
+                atomic_store_explicit(&e->q[v].wtail, t - take, memory_order_relaxed);
+                book(e, tid, SW_BOOK_QUEUES, wqoff(v, 1), 4, 1, 1);
+            }
+            ops->unlock(be, tid, v);
+            if (take <= 0)
+                continue;
+            if (warp_keys(e, tid, t - take, t, ex))
+                return -1;
+            e->work[tid].warp_steals++;
         }
-        if (c1 == c0) {
-            c1 = SW_MIN(b1, c0 + WARP_BLOCK);
-            for (int v = SW_MAX(c0, r->row_lo); v < SW_MIN(c1 + ex, r->row_hi); v++)
-                if (ops->flag_wait(be, tid, v, e->frame_no))
-                    return -1;
-        }
-        warp_work(e, tid, sw_warp_band_on(r, &e->scratch[tid], c0, c1));
-        e->work[tid].tiles++;
-        c0 = c1;
     }
     return 0;
 }
@@ -832,6 +928,8 @@ int sw_engine_render(sw_engine *e, const sw_view *view, sw_error *err)
             for (int t = 0; t < P; t++) {
                 atomic_store_explicit(&e->q[t].head, e->bounds[t], memory_order_relaxed);
                 atomic_store_explicit(&e->q[t].tail, e->bounds[t + 1], memory_order_relaxed);
+                atomic_store_explicit(&e->q[t].whead, e->wbounds[t], memory_order_relaxed);
+                atomic_store_explicit(&e->q[t].wtail, e->wbounds[t + 1], memory_order_relaxed);
             }
         }
     }

@@ -90,7 +90,7 @@ typedef struct sw_thread_work {
     uint64_t work_units;       /* sw_row_cost of the rows it composited */
     uint64_t warped;           /* final pixels sampled (the warp kernels' count) */
     uint64_t cleared;          /* new: final pixels zeroed outside the footprint */
-    char pad[8];
+    uint64_t warp_steals;      /* new: blocks of warp keys taken from another thread's band */
 } sw_thread_work;
 
 typedef struct sw_frame_info {

@@ -631,11 +631,25 @@ static uint64_t SW_WARP_BAND_FN(sw_renderer *r, sw_scratch *s, int b0, int b1)
             sw_warp_row_terms(inv, Y, &cu, &cv);
             int x0, x1;
             sw_warp_key_cols(r, cv, lo_v, hi_v, &x0, &x1);
+            const int rise = inv[3] * (W - 1) + cv >= cv;
+            int own = x0 < x1;
+            if (!own && edge) {
+                /* no pixel of the low edge's keys in this row (they are
+                 * narrower than a pixel step): the band still takes the
+                 * unit where the outside meets the next keys, which the
+                 * clear and the next band leave to it (sw_warp_snap moves
+                 * the low edge's boundary the other way) */
+                int f0, f1;
+                sw_warp_key_cols(r, cv, (double)(r->row_lo - 1), (double)r->row_hi, &f0, &f1);
+                if (f0 < f1) {
+                    x0 = x1 = rise ? f0 : f1;
+                    own = 1;
+                }
+            }
             /* counted (kx): the moved ends, the exact ones at the edges */
             kx0[Y - ys] = x0;
             kx1[Y - ys] = x1;
-            if (x0 < x1) {
-                const int rise = inv[3] * (W - 1) + cv >= cv;
+            if (own) {
                 const int kl = rise ? b0 : b1, kr = rise ? b1 : b0;
                 const int s0 = sw_warp_snap(r, cv, x0, kl), s1 = sw_warp_snap(r, cv, x1, kr);
                 const int lo_exact = rise ? edge : top, hi_exact = rise ? top : edge;

@@ -101,10 +101,11 @@ static void cuts(int k0, int k1, int P, int n, int *b)
     uint32_t h = 2654435761u * (uint32_t)(n + 1);
     for (int t = 1; t < P; t++) {
         int x;
-        switch (n % 4) {
+        switch (n % 5) {
         case 0: x = k0 + (int)((int64_t)(k1 - k0) * t / P); break;
         case 1: x = t == 1 ? k0 : k1; break;                       /* empty first / last bands */
         case 2: x = k0 + (k1 - k0) / 2; break;                     /* empty middle bands */
+        case 4: x = k0 + t; break;                                 /* bands of one key (a stolen warp block's size) */
         default:
             h = h * 1103515245u + 12345u;
             x = k0 + (int)((h >> 8) % (uint32_t)(k1 - k0 + 1));
@@ -113,11 +114,10 @@ static void cuts(int k0, int k1, int P, int n, int *b)
     }
 }
 
-static void test_warp_owners(void **state)
+static void warp_owners(const char *dataset)
 {
-    (void)state;
     sw_renderer r;
-    load(&r, "phantom-ct-16");
+    load(&r, dataset);
     sw_scratch s;
     sw_error err = { { 0 }, 0 };
     assert_int_equal(sw_scratch_init(&s, &r, &err), 0);
@@ -199,6 +199,21 @@ static void test_warp_owners(void **state)
     free(owner);
     sw_scratch_free(&s);
     sw_renderer_free(&r);
+}
+
+static void test_warp_owners(void **state)
+{
+    (void)state;
+    warp_owners("phantom-ct-16");
+}
+
+/* Minified (a pixel step crosses more than a key): a band of one key may
+ * have no pixel of its own in a row; at the footprint's low edge it still
+ * owns the unit where the outside meets the next keys. */
+static void test_warp_owners_minified(void **state)
+{
+    (void)state;
+    warp_owners("phantom-ct-64");
 }
 
 /* ---- the engine on a deterministic backend ---- */
@@ -448,6 +463,7 @@ static void test_engine_sweeps(void **state)
 
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_warp_owners),
+    cmocka_unit_test(test_warp_owners_minified),
     cmocka_unit_test(test_engine_sweeps),
 };
 

@@ -41,18 +41,18 @@ void sw_run_print(FILE *f, const sw_opts *o, const sw_run_result *res)
                 res->profiled_frames, res->partitioned_frames, res->profile_ms_total,
                 res->composite_s_total > 0 ? 100.0 * res->profile_ms_total / 1e3 / res->composite_s_total : 0.0);
     fprintf(f, "per thread, seconds over all timed frames (sync waits are inside their phase):\n");
-    fprintf(f, "  %3s %10s %9s %9s %9s | %9s %9s %9s %9s | %7s %6s\n", "tid", "composite", "warp", "profile",
-            "partition", "barrier", "lock", "flag", "idle", "rows", "steals");
+    fprintf(f, "  %3s %10s %9s %9s %9s | %9s %9s %9s %9s | %7s %6s %7s\n", "tid", "composite", "warp", "profile",
+            "partition", "barrier", "lock", "flag", "idle", "rows", "steals", "wsteals");
     for (int t = 0; t < res->threads; t++) {
         const sw_run_thread *rt = &res->thread[t];
         double w[SW_W_COUNT] = { 0 };
         for (int p = 0; p < SW_PH_COUNT; p++)
             for (int k = 0; k < SW_W_COUNT; k++)
                 w[k] += rt->wait_s[p][k];
-        fprintf(f, "  %3d %10.4f %9.4f %9.4f %9.4f | %9.4f %9.4f %9.4f %9.4f | %7llu %6llu\n", t,
+        fprintf(f, "  %3d %10.4f %9.4f %9.4f %9.4f | %9.4f %9.4f %9.4f %9.4f | %7llu %6llu %7llu\n", t,
                 rt->phase_s[SW_PH_COMPOSITE], rt->phase_s[SW_PH_WARP], rt->phase_s[SW_PH_PROFILE],
                 rt->phase_s[SW_PH_PARTITION], w[SW_W_BARRIER], w[SW_W_LOCK], w[SW_W_FLAG], rt->idle_s,
-                (unsigned long long)rt->rows, (unsigned long long)rt->steals);
+                (unsigned long long)rt->rows, (unsigned long long)rt->steals, (unsigned long long)rt->warp_steals);
     }
     if (res->oversubscribed)
         fprintf(f, "note: %d threads on %d online CPUs: oversubscribed\n", res->threads, sw_team_online_cpus());

@@ -143,6 +143,7 @@ static int tune_cost(void *ctx, int chunk, double *ms, sw_error *err)
         d->steals += s->steals;
         d->steal_rows += s->steal_rows;
         d->tiles += s->tiles;
+        d->warp_steals += s->warp_steals;
         d->work_units += s->work_units;
     }
     a->profiled_frames += res.profiled_frames;
