@@ -685,13 +685,21 @@ static int warp_claim_own(sw_engine *e, int tid, int ex, int *c0, int *c1)
     return 1;
 }
 
-/* The thread whose warp band has the most keys left, or -1 when none has
- * any (read without the locks; the thief locks the one it picks). */
+/* Of the two neighbouring warp bands, the one with the most keys left, or
+ * -1 when neither has any (read without the locks; the thief locks the one
+ * it picks). Neighbours only: their keys read rows next to the thief's own
+ * (some of them it may have stolen in compositing, so they are in its
+ * cache), and at most two thieves contend for a band's lock (on SVM each
+ * lock is a page's round trip: any thief taking from any band made the
+ * 32 processors queue on the widest band's lock, sim `svm` P = 32
+ * mri-brain-512 171.9 -> 192.0 ms a frame; neighbours 171.8). */
 static int pick_warp_victim(const sw_engine *e, int tid)
 {
     int best = -1, kbest = 0;
-    for (int d = 1; d < e->P; d++) {
-        const int v = (tid + d) % e->P;
+    for (int d = -1; d <= 1; d += 2) {
+        const int v = tid + d;
+        if (v < 0 || v >= e->P)
+            continue;
         const int h = atomic_load_explicit(&e->q[v].whead, memory_order_relaxed);
         const int t = atomic_load_explicit(&e->q[v].wtail, memory_order_relaxed);
         book(e, tid, SW_BOOK_QUEUES, wqoff(v, 0), 8, 0, BOOK_PROBE);
@@ -790,7 +798,7 @@ static int new_frame(sw_engine *e, int tid)
             e->work[tid].cleared += sw_warp_clear_on(r, &e->scratch[tid], y, SW_MIN(H, y + CLEAR_BLOCK));
     }
     /* my band from its front, then (stealing variants) keys from the back
-     * of the band with the most keys left */
+     * of the neighbouring band with the most keys left */
     const int ex = sw_warp_snap_rows(r);
     for (int c0, c1, got; (got = warp_claim_own(e, tid, ex, &c0, &c1)) != 0;)
         if (got < 0 || warp_keys(e, tid, c0, c1, ex))
