@@ -14,9 +14,8 @@ const char *const sw_chunk_source_names[3] = { "given", "model", "tuned" };
 const char *const sw_phase_names[SW_PH_COUNT] = { "composite", "warp", "profile", "partition" };
 
 #define WARP_BLOCK 16          /* keys of a new-variant warp step between flag checks */
-#ifndef WARP_STEAL
 #define WARP_STEAL 4           /* keys a thread done with its warp band takes from another's */
-#endif
+#define WARP_NEAR 2            /* ... from the bands at most this many threads away */
 #define OWN_BLOCK 8            /* rows an owner takes from its own range at a time */
 #define CLEAR_BLOCK 4          /* final rows a thread clears outside the footprint at a time */
 
@@ -685,20 +684,20 @@ static int warp_claim_own(sw_engine *e, int tid, int ex, int *c0, int *c1)
     return 1;
 }
 
-/* Of the two neighbouring warp bands, the one with the most keys left, or
- * -1 when neither has any (read without the locks; the thief locks the one
- * it picks). Neighbours only: their keys read rows next to the thief's own
- * (some of them it may have stolen in compositing, so they are in its
- * cache), and at most two thieves contend for a band's lock (on SVM each
- * lock is a page's round trip: any thief taking from any band made the
- * 32 processors queue on the widest band's lock, sim `svm` P = 32
- * mri-brain-512 171.9 -> 192.0 ms a frame; neighbours 171.8). */
+/* Of the warp bands at most WARP_NEAR threads away, the one with the most
+ * keys left, or -1 when none has any (read without the locks; the thief
+ * locks the one it picks). Near bands only: their keys read rows near the
+ * thief's own (some it may have stolen in compositing, so they are in its
+ * cache), and few thieves contend for a band's lock (on SVM each lock is a
+ * page's round trip: any thief taking from any band made the 32
+ * processors queue on the widest band's lock). docs/parallel-variants.md
+ * has the measurements. */
 static int pick_warp_victim(const sw_engine *e, int tid)
 {
     int best = -1, kbest = 0;
-    for (int d = -1; d <= 1; d += 2) {
+    for (int d = -WARP_NEAR; d <= WARP_NEAR; d++) {
         const int v = tid + d;
-        if (v < 0 || v >= e->P)
+        if (d == 0 || v < 0 || v >= e->P)
             continue;
         const int h = atomic_load_explicit(&e->q[v].whead, memory_order_relaxed);
         const int t = atomic_load_explicit(&e->q[v].wtail, memory_order_relaxed);
@@ -798,7 +797,7 @@ static int new_frame(sw_engine *e, int tid)
             e->work[tid].cleared += sw_warp_clear_on(r, &e->scratch[tid], y, SW_MIN(H, y + CLEAR_BLOCK));
     }
     /* my band from its front, then (stealing variants) keys from the back
-     * of the neighbouring band with the most keys left */
+     * of the near band with the most keys left */
     const int ex = sw_warp_snap_rows(r);
     for (int c0, c1, got; (got = warp_claim_own(e, tid, ex, &c0, &c1)) != 0;)
         if (got < 0 || warp_keys(e, tid, c0, c1, ex))

@@ -13,9 +13,11 @@
  *                the rows the volume covers; stealing `steal_chunk` rows from
  *                the far end of another's range; the warp on the same
  *                partition, each final pixel with one owner (a boundary's two
- *                rows go to the thread with fewer lines); no barrier between
- *                composite and warp: rows composited elsewhere are waited for
- *                on their completion flags.
+ *                rows go to the thread with fewer lines), a thread done with
+ *                its band taking WARP_STEAL keys at a time from the back of a
+ *                near one's; no barrier between composite and warp: rows
+ *                composited elsewhere are waited for on their completion
+ *                flags.
  *  new-noprofile equal row counts, never profiled.
  *  new-nosteal   no stealing.   old-nosteal   no stealing.
  *  new-serialpart the partition computed serially (section 4.3 of the
