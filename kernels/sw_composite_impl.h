@@ -749,9 +749,17 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                 memcpy(px, &o0, sizeof o0);
                                 memcpy(px + SW_VW, &o1, sizeof o1);
                                 npix += (uint32_t)__builtin_popcount(bits);
-                                for (unsigned ob = bits & sw_vi_bits(na_ >= maxop); SW_UNLIKELY(ob); ob &= ob - 1) {
-                                    const int l = __builtin_ctz(ob);
-                                    lk[u + l] = u + l + 1;
+                                /* a pixel turned opaque links past the opaque lanes
+                                 * after it (those already opaque, those turned now):
+                                 * shorter chains for the finds to walk */
+                                unsigned ob = bits & sw_vi_bits(na_ >= maxop);
+                                if (SW_UNLIKELY(ob)) {
+                                    const unsigned clr = (sw_vi_bits(clear) & ~ob) | (1u << SW_VW);
+                                    do {
+                                        const int l = __builtin_ctz(ob);
+                                        lk[u + l] = u + __builtin_ctz(clr & (~1u << l));
+                                        ob &= ob - 1;
+                                    } while (ob);
                                 }
                             }
                             SW_TRACE_R(&lk[u + SW_VW], sizeof(int32_t));
