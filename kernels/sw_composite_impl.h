@@ -681,6 +681,15 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     SW_TRACE_R(&lk[ua], sizeof(int32_t));
                     int32_t u = sw_skip_find(lk, ua);
                     while (u < ue) {
+#if SW_DIRECT
+                        /* a pixel shortly after the last vector's end (or the
+                         * interval's start): the vector starts there instead,
+                         * right after the last one, and keeps its voxels (no
+                         * read of the eight before); the pixels in between were
+                         * skipped as opaque (masked out); unsigned: kx may be INT_MIN */
+                        if ((unsigned)(u - ix) - (unsigned)kx - 8u < SW_VW && SW_LIKELY(kx + 8 + ix + SW_VW <= iw))
+                            u = kx + 8 + ix;
+#endif
                         const int X = u - ix;
 #if SW_NCH == 1
                         if (SW_LIKELY(u + SW_VW <= iw)) {
