@@ -761,6 +761,20 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                 /* a pixel turned opaque links past the opaque lanes
                                  * after it (those already opaque, those turned now):
                                  * shorter chains for the finds to walk */
+#if SW_DIRECT
+                                /* all lanes at once: each lane's next clear lane (8:
+                                 * none) is the lowest of the clear lanes' bits above
+                                 * it, found as a float's exponent; one masked store
+                                 * (docs/renderer.md: faster than the lane loop) */
+                                const sw_vi opq = m & (na_ >= maxop);
+                                if (SW_UNLIKELY(sw_vi_bits(opq))) {
+                                    const sw_vi stop = (sw_vi){ 0 } + (int32_t)(sw_vi_bits(clear & ~opq) | (1u << SW_VW));
+                                    const sw_vi after = stop & ~((2 << (sw_vi)SW_LANES) - 1);
+                                    const sw_vi low = after & -after;
+                                    const sw_vi nxt = ((sw_vi)__builtin_convertvector(low, sw_vf) >> 23) - 127 + u;
+                                    _mm256_maskstore_epi32(lk + u, (__m256i)opq, (__m256i)nxt);
+                                }
+#else
                                 unsigned ob = bits & sw_vi_bits(na_ >= maxop);
                                 if (SW_UNLIKELY(ob)) {
                                     const unsigned clr = (sw_vi_bits(clear) & ~ob) | (1u << SW_VW);
@@ -770,6 +784,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                         ob &= ob - 1;
                                     } while (ob);
                                 }
+#endif
                             }
                             SW_TRACE_R(&lk[u + SW_VW], sizeof(int32_t));
                             u = sw_skip_find(lk, u + SW_VW);
