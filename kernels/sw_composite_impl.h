@@ -689,6 +689,10 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                          * skipped as opaque (masked out); unsigned: kx may be INT_MIN */
                         if ((unsigned)(u - ix) - (unsigned)kx - 8u < SW_VW && SW_LIKELY(kx + 8 + ix + SW_VW <= iw))
                             u = kx + 8 + ix;
+                        else if (SW_LIKELY(u + SW_VW <= iw))
+                            u--;        /* further on: the vector starts one before, at a
+                                           skipped (opaque) pixel, so the voxel before
+                                           the vector (lane 0's left one) is not needed */
 #endif
                         const int X = u - ix;
 #if SW_NCH == 1
@@ -703,15 +707,15 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                             _Pragma("GCC unroll 2")
                             for (int h = 0; h < 2; h++) {
                                 /* Q: voxels X .. X + 7; P: X - 1 .. X + 6, lane 0 the
-                                 * last of the eight before (kept from the last vector,
-                                 * else read: at an interval's start no stored run
-                                 * meets them, so the read is a quick zero) */
+                                 * last of the eight before: kept from the last vector
+                                 * (zeros at an interval's start), else not needed
+                                 * (lane 0 is a skipped pixel, masked out: above) */
                                 __m256 qa, qc, ba, bc;
                                 if (kept) {
                                     ba = ka[h];
                                     bc = kc[h];
                                 } else {
-                                    SW_RD(r, s, &dr[h], dcb[h], X - 8, close, &ba, &bc, &nvox);
+                                    ba = bc = _mm256_setzero_ps();
                                 }
                                 SW_RD(r, s, &dr[h], dcb[h], X, close, &qa, &qc, &nvox);
                                 ka[h] = qa;
