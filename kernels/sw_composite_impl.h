@@ -681,6 +681,19 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     SW_TRACE_R(&lk[ua], sizeof(int32_t));
                     int32_t u = sw_skip_find(lk, ua);
                     while (u < ue) {
+#if SW_DIRECT
+                        /* a pixel shortly after the last vector's end (or the
+                         * interval's start): the vector starts there instead,
+                         * right after the last one, and keeps its voxels (no
+                         * read of the eight before); the pixels in between were
+                         * skipped as opaque (masked out); unsigned: kx may be INT_MIN */
+                        if ((unsigned)(u - ix) - (unsigned)kx - 8u < SW_VW && SW_LIKELY(kx + 8 + ix + SW_VW <= iw))
+                            u = kx + 8 + ix;
+                        else if (SW_LIKELY(u + SW_VW <= iw))
+                            u--;        /* further on: the vector starts one before, at a
+                                           skipped (opaque) pixel, so the voxel before
+                                           the vector (lane 0's left one) is not needed */
+#endif
                         const int X = u - ix;
 #if SW_NCH == 1
                         if (SW_LIKELY(u + SW_VW <= iw)) {
@@ -694,15 +707,15 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                             _Pragma("GCC unroll 2")
                             for (int h = 0; h < 2; h++) {
                                 /* Q: voxels X .. X + 7; P: X - 1 .. X + 6, lane 0 the
-                                 * last of the eight before (kept from the last vector,
-                                 * else read: at an interval's start no stored run
-                                 * meets them, so the read is a quick zero) */
+                                 * last of the eight before: kept from the last vector
+                                 * (zeros at an interval's start), else not needed
+                                 * (lane 0 is a skipped pixel, masked out: above) */
                                 __m256 qa, qc, ba, bc;
                                 if (kept) {
                                     ba = ka[h];
                                     bc = kc[h];
                                 } else {
-                                    SW_RD(r, s, &dr[h], dcb[h], X - 8, close, &ba, &bc, &nvox);
+                                    ba = bc = _mm256_setzero_ps();
                                 }
                                 SW_RD(r, s, &dr[h], dcb[h], X, close, &qa, &qc, &nvox);
                                 ka[h] = qa;
@@ -749,10 +762,33 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                 memcpy(px, &o0, sizeof o0);
                                 memcpy(px + SW_VW, &o1, sizeof o1);
                                 npix += (uint32_t)__builtin_popcount(bits);
-                                for (unsigned ob = bits & sw_vi_bits(na_ >= maxop); SW_UNLIKELY(ob); ob &= ob - 1) {
-                                    const int l = __builtin_ctz(ob);
-                                    lk[u + l] = u + l + 1;
+                                /* a pixel turned opaque links past the opaque lanes
+                                 * after it (those already opaque, those turned now):
+                                 * shorter chains for the finds to walk */
+#if SW_DIRECT
+                                /* all lanes at once: each lane's next clear lane (8:
+                                 * none) is the lowest of the clear lanes' bits above
+                                 * it, found as a float's exponent; one masked store
+                                 * (docs/renderer.md: faster than the lane loop) */
+                                const sw_vi opq = m & (na_ >= maxop);
+                                if (SW_UNLIKELY(sw_vi_bits(opq))) {
+                                    const sw_vi stop = (sw_vi){ 0 } + (int32_t)(sw_vi_bits(clear & ~opq) | (1u << SW_VW));
+                                    const sw_vi after = stop & ~((2 << (sw_vi)SW_LANES) - 1);
+                                    const sw_vi low = after & -after;
+                                    const sw_vi nxt = ((sw_vi)__builtin_convertvector(low, sw_vf) >> 23) - 127 + u;
+                                    _mm256_maskstore_epi32(lk + u, (__m256i)opq, (__m256i)nxt);
                                 }
+#else
+                                unsigned ob = bits & sw_vi_bits(na_ >= maxop);
+                                if (SW_UNLIKELY(ob)) {
+                                    const unsigned clr = (sw_vi_bits(clear) & ~ob) | (1u << SW_VW);
+                                    do {
+                                        const int l = __builtin_ctz(ob);
+                                        lk[u + l] = u + __builtin_ctz(clr & (~1u << l));
+                                        ob &= ob - 1;
+                                    } while (ob);
+                                }
+#endif
                             }
                             SW_TRACE_R(&lk[u + SW_VW], sizeof(int32_t));
                             u = sw_skip_find(lk, u + SW_VW);
