@@ -617,6 +617,29 @@ static void new_bounds(sw_engine *e)
     }
 }
 
+/* Takes up to `most` from the back of thread v's row queue (warp 0) or
+ * warp band (warp 1) under its lock: returns how many ([*end - n, *end)),
+ * 0 when it was empty, -1 on a failed lock. */
+static int steal_back(sw_engine *e, int tid, int v, int warp, int most, int *end)
+{
+    const sw_sync_ops *ops = e->sync.ops;
+    if (ops->lock(e->sync.be, tid, v))
+        return -1;
+    _Atomic int *hp = warp ? &e->q[v].whead : &e->q[v].head, *tp = warp ? &e->q[v].wtail : &e->q[v].tail;
+    const size_t off = warp ? wqoff(v, 0) : qoff(v, 0), toff = warp ? wqoff(v, 1) : qoff(v, 1);
+    const int h = atomic_load_explicit(hp, memory_order_relaxed);
+    const int t = atomic_load_explicit(tp, memory_order_relaxed);
+    const int take = SW_MAX(0, SW_MIN(most, t - h));
+    book(e, tid, SW_BOOK_QUEUES, off, 8, 0, BOOK_QUEUE_OP);
+    if (take > 0) {
+        atomic_store_explicit(tp, t - take, memory_order_relaxed);
+        book(e, tid, SW_BOOK_QUEUES, toff, 4, 1, 1);
+    }
+    ops->unlock(e->sync.be, tid, v);
+    *end = t;
+    return take;
+}
+
 /* Warps the keys [c0, c1) (sw_warp_band) once the rows they read,
  * [c0, c1 + ex), are composited. */
 static int warp_keys(sw_engine *e, int tid, int c0, int c1, int ex)
@@ -769,18 +792,10 @@ static int new_frame(sw_engine *e, int tid)
     if (e->cfg.kind != SW_VAR_NEW_NOSTEAL) {
         const int S = e->steal_chunk;
         for (int v; (v = pick_victim(e, tid)) >= 0;) {
-            if (ops->lock(be, tid, v))
+            int t, take = steal_back(e, tid, v, 0, S, &t);
+            if (take < 0)
                 return -1;
-            int h = atomic_load_explicit(&e->q[v].head, memory_order_relaxed);
-            int t = atomic_load_explicit(&e->q[v].tail, memory_order_relaxed);
-            int take = SW_MIN(S, t - h);
-            book(e, tid, SW_BOOK_QUEUES, qoff(v, 0), 8, 0, BOOK_QUEUE_OP);
-            if (take > 0) {
-                atomic_store_explicit(&e->q[v].tail, t - take, memory_order_relaxed);
-                book(e, tid, SW_BOOK_QUEUES, qoff(v, 1), 4, 1, 1);
-            }
-            ops->unlock(be, tid, v);
-            if (take <= 0)
+            if (take == 0)
                 continue;
             do_rows(e, tid, t - take, t, 1);
             e->work[tid].steals++;
@@ -804,18 +819,10 @@ static int new_frame(sw_engine *e, int tid)
             return -1;
     if (e->cfg.kind != SW_VAR_NEW_NOSTEAL) {
         for (int v; (v = pick_warp_victim(e, tid)) >= 0;) {
-            if (ops->lock(be, tid, v))
+            int t, take = steal_back(e, tid, v, 1, WARP_STEAL, &t);
+            if (take < 0)
                 return -1;
-            const int h = atomic_load_explicit(&e->q[v].whead, memory_order_relaxed);
-            const int t = atomic_load_explicit(&e->q[v].wtail, memory_order_relaxed);
-            const int take = SW_MIN(WARP_STEAL, t - h);
-            book(e, tid, SW_BOOK_QUEUES, wqoff(v, 0), 8, 0, BOOK_QUEUE_OP);
-            if (take > 0) {
-                atomic_store_explicit(&e->q[v].wtail, t - take, memory_order_relaxed);
-                book(e, tid, SW_BOOK_QUEUES, wqoff(v, 1), 4, 1, 1);
-            }
-            ops->unlock(be, tid, v);
-            if (take <= 0)
+            if (take == 0)
                 continue;
             if (warp_keys(e, tid, t - take, t, ex))
                 return -1;
