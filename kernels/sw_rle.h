@@ -29,9 +29,9 @@
  * than the merge gap is merged only after a stored run of at least the merge
  * run (SW_RLE_MERGE_RUN) voxels: between long runs (the MRI heads) it costs
  * a few vectors of zeros and saves an interval of the pixel walk, but
- * between short ones (the CT phantom's thin shells: along x, runs of ~3
- * voxels ~11 apart) merging stores mostly zeros that every vector over them
- * reads, converts and gathers for nothing. Gaps shorter than a window are
+ * between short ones (the CT phantom's thin shells: in its x-axis copy,
+ * runs of ~3 voxels 8-15 apart) merging stores mostly zeros that every
+ * vector over them reads, converts and gathers for nothing. Gaps shorter than a window are
  * always merged (below the merge gap), so stored runs stay at least
  * min(merge gap, 8) apart either way.
  *
