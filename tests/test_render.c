@@ -655,11 +655,7 @@ static void test_rle_layouts(void **state)
 {
     (void)state;
     static const char *const sets[] = { "mri-brain-128", "phantom-ct-128", "checker-24", "slab-20", "voxel-9" };
-    /* merge gap 1, 16 (every gap below merged), one run a scanline and the
-     * renderer's layout (gaps of 8 or more merged after long runs only) */
-    const int gaps[] = { 1, SW_RLE_MERGE_GAP, 1 << 16, SW_RLE_MERGE_GAP };
-    const int mruns[] = { 0, 0, 0, SW_RLE_MERGE_RUN };
-    enum { NENC = 4 };
+    const int gaps[] = { 1, SW_RLE_MERGE_GAP, 1 << 16 };
     for (size_t d = 0; d < SW_ARRAY_LEN(sets); d++) {
         sw_volume vol;
         sw_error err = { { 0 }, 0 };
@@ -673,14 +669,13 @@ static void test_rle_layouts(void **state)
             const int op = o.shading ? SW_VOX_SHADED_OPACITY : SW_VOX_SCALAR_OPACITY;
             sw_voxel *cls = sw_classify_volume(&vol, &o, &err);
             assert_non_null(cls);
-            float *img[NENC] = { NULL, NULL, NULL, NULL };
-            sw_rle_volume enc[NENC];
-            for (int f = 0; f < NENC; f++) {
+            float *img[3] = { NULL, NULL, NULL };
+            sw_rle_volume enc[3];
+            for (int f = 0; f < 3; f++) {
                 rig g;
                 rig_init_vol(&g, &vol, &o);
                 sw_rle_free(&g.r.rle);
-                assert_int_equal(sw_rle_build(&g.r.rle, cls, vol.dim, vol.spacing, o.shading, gaps[f], mruns[f], &err),
-                                 0);
+                assert_int_equal(sw_rle_build(&g.r.rle, cls, vol.dim, vol.spacing, o.shading, gaps[f], &err), 0);
                 render(&g, "130,-15");
                 img[f] = malloc(npix(&g) * 4 * sizeof(float));
                 assert_non_null(img[f]);
@@ -720,13 +715,10 @@ static void test_rle_layouts(void **state)
                         }
                     }
                 }
-                for (int f = 0; f < NENC; f++) {
+                for (int f = 0; f < 3; f++) {
                     const sw_rle_axis *a = &enc[f].axis[c];
                     const int vb = a->vbytes;
-                    /* stored runs at least this far apart */
-                    const int apart = mruns[f] ? SW_MIN(gaps[f], SW_RLE_MERGE_WINDOW) : gaps[f];
                     assert_int_equal(a->merge_gap, gaps[f]);
-                    assert_int_equal(a->merge_run, mruns[f]);
                     assert_int_equal(a->nvox, sp->nvox);
                     assert_int_equal(a->nvruns, sp->nvruns);
                     assert_true(a->nstored <= (uint64_t)gaps[f] * a->nvox);
@@ -754,13 +746,8 @@ static void test_rle_layouts(void **state)
                             const int start = a->runs[2 * r], end = start + a->runs[2 * r + 1];
                             assert_true(end > start);
                             assert_true(u1[(size_t)start * vb + op] != 0 && u1[(size_t)(end - 1) * vb + op] != 0);
-                            if (r > r0) {
-                                const int pend = a->runs[2 * (r - 1)] + a->runs[2 * (r - 1) + 1];
-                                assert_true(start - pend >= apart);
-                                /* a gap of 8 or more kept only after a short run */
-                                if (mruns[f] && start - pend < gaps[f])
-                                    assert_true(a->runs[2 * (r - 1) + 1] < mruns[f]);
-                            }
+                            if (r > r0)
+                                assert_true(start - (a->runs[2 * (r - 1)] + a->runs[2 * (r - 1) + 1]) >= gaps[f]);
                             for (int i = start, z = 0; i < end; i++) {
                                 z = u1[(size_t)i * vb + op] ? 0 : z + 1;
                                 assert_true(z < gaps[f]);
@@ -774,34 +761,29 @@ static void test_rle_layouts(void **state)
                 free(u1);
             }
             if (scene == 0 && d < 2) {
-                /* the MRI head and the CT phantom in the renderer's layout:
-                 * the runs a pair walks cut to a fraction of the
-                 * non-transparent ones (MRI: most gaps are short), for a
-                 * small share of zeros (the phantom's hollow scanlines: a
-                 * fifth of what one run a scanline stores); the merge run
-                 * only keeps gaps that merge gap 16 merges (never more zeros,
-                 * never fewer runs) */
-                const sw_rle_axis *a = &enc[3].axis[2], *one = &enc[2].axis[2], *all = &enc[1].axis[2];
-                fprintf(stderr, "%s axis z, merge gap %d run %d: %llu runs stored of %llu (every gap below %d merged: "
-                        "%llu; one a scanline: %llu), voxels %.3f x (%.3f x; %.3f x)\n", sets[d], SW_RLE_MERGE_GAP,
-                        SW_RLE_MERGE_RUN, (unsigned long long)a->nruns, (unsigned long long)a->nvruns,
-                        SW_RLE_MERGE_GAP, (unsigned long long)all->nruns, (unsigned long long)one->nruns,
-                        (double)a->nstored / (double)a->nvox, (double)all->nstored / (double)all->nvox,
-                        (double)one->nstored / (double)one->nvox);
-                assert_true(a->nstored <= all->nstored && a->nruns >= all->nruns);
+                /* the MRI head and the CT phantom at the default: the runs a
+                 * pair walks cut to a fraction of the non-transparent ones
+                 * (MRI: most gaps are short), for a small share of zeros
+                 * (the phantom's hollow scanlines: a fifth of what one run a
+                 * scanline stores) */
+                const sw_rle_axis *a = &enc[1].axis[2], *one = &enc[2].axis[2];
+                fprintf(stderr, "%s axis z, merge gap %d: %llu runs stored of %llu (one a scanline: %llu), voxels %.3f x "
+                        "(one run a scanline: %.3f x)\n", sets[d], SW_RLE_MERGE_GAP, (unsigned long long)a->nruns,
+                        (unsigned long long)a->nvruns, (unsigned long long)one->nruns,
+                        (double)a->nstored / (double)a->nvox, (double)one->nstored / (double)one->nvox);
                 assert_true(a->nstored < 2 * a->nvox);
                 if (d == 0)
                     assert_true(a->nruns * 2 < a->nvruns);
                 else
                     assert_true(a->nstored * 5 < one->nstored);
             }
-            for (int f = 1; f < NENC; f++)
+            for (int f = 1; f < 3; f++)
                 if (memcmp(img[0], img[f], 96 * 96 * 4 * sizeof(float)) != 0) {
                     fprintf(stderr, "%s scene %d: merge gap %d renders different bits than merge gap 1\n", sets[d],
                             scene, gaps[f]);
                     fail();
                 }
-            for (int f = 0; f < NENC; f++) {
+            for (int f = 0; f < 3; f++) {
                 /* the byte count (the matrix's bandwidth bound) holds every
                  * run's voxels and pads and the pair intervals */
                 size_t sum = 0;
