@@ -657,9 +657,11 @@ static int warp_keys(sw_engine *e, int tid, int c0, int c1, int ex)
  * composited already, in one warp call (a band block's final pixels lie
  * along a slanted strip that crosses hundreds of final rows, each with its
  * own set-up, so fewer, larger calls warp faster), or the next block, to
- * wait for. With stealing, at most half of what is left (but a block), so
- * that a thread done early finds keys to take from the back. Returns 1, 0
- * when the band is done, -1 on a failed lock. */
+ * wait for. With stealing, all but the last block of what is left (at
+ * least a block), so that a thread done early finds keys to take from the
+ * back, in few calls (at most half of what is left measured slower: more
+ * calls, each with its rows' set-up). Returns 1, 0 when the band is done,
+ * -1 on a failed lock. */
 static int warp_claim_own(sw_engine *e, int tid, int ex, int *c0, int *c1)
 {
     sw_renderer *r = e->r;
@@ -671,7 +673,7 @@ static int warp_claim_own(sw_engine *e, int tid, int ex, int *c0, int *c1)
     if (h >= t)
         return 0;
     const int steal = e->cfg.kind != SW_VAR_NEW_NOSTEAL;
-    const int b1 = steal ? SW_MIN(t, h + SW_MAX(WARP_BLOCK, (t - h + 1) / 2)) : t;
+    const int b1 = steal ? SW_MIN(t, h + SW_MAX(WARP_BLOCK, t - h - WARP_BLOCK)) : t;
     int c = h, n1 = SW_MAX(h, r->row_lo);
     while (c < b1) {
         const int d1 = SW_MIN(b1, c + WARP_BLOCK), m1 = SW_MIN(d1 + ex, r->row_hi);
