@@ -1,1 +1,1 @@
-shearbench: commit f58fdf172131, gcc 12.2.0, -O2 -march=native; build b5ce846310f3
+shearbench: commit 2debb22cce5f, gcc 12.2.0, -O2 -march=native; build 8cc70d81e227
