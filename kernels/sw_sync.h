@@ -58,11 +58,12 @@ typedef struct sw_work_count {
  * traces it (the trace op below): each region is one array of the engine,
  * an offset is in bytes from its start. */
 typedef enum sw_book_region {
-    SW_BOOK_QUEUES = 0,        /* per-thread task queues (head, tail; new: the warp band's too), 512 bytes apart */
+    SW_BOOK_QUEUES = 0,        /* per-thread task queues (head, tail), 256 bytes apart */
     SW_BOOK_PROFILE,           /* cost per intermediate row, 8 bytes a row */
     SW_BOOK_CUMULATIVE,        /* the cumulative profile, 8 bytes a row */
     SW_BOOK_PARTIALS,          /* per-thread block sums of the prefix sum */
     SW_BOOK_BOUNDS,            /* partition and warp band bounds, 4 bytes each */
+    SW_BOOK_WARP_QUEUES,       /* new: per-thread warp bands (head, tail: keys), 256 bytes apart */
     SW_BOOK_COUNT
 } sw_book_region;
 

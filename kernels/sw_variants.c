@@ -54,19 +54,19 @@ int sw_model_steal_chunk(int rows, int threads)
     return c < 1 ? 1 : c > 32 ? 32 : c;
 }
 
-/* One thread's queues, each alone in 256 bytes: a line on every machine
+/* One thread's queue, alone in 256 bytes: a line on every machine
  * described (the Origin2000's are 128 bytes; 64 put two threads' queues
  * in one of its lines, the owner's and a thief's updates invalidating
- * each other's). The warp band's queue has its own line, so an owner in
- * its warp does not invalidate the line a compositing thief probes. */
+ * each other's). The row queues (q) and new's warp bands (wq: the keys not
+ * yet taken) are two arrays, so an owner in its warp does not invalidate
+ * the line a compositing thief probes, and old's queues lie where they
+ * would without the warp bands. */
 #define QUEUE_BYTES 256
 typedef struct queue {
-    _Atomic int head, tail;    /* old: chunk sequence indices; new: rows */
+    _Atomic int head, tail;    /* old: chunk sequence indices; new: rows or warp keys */
     char pad[QUEUE_BYTES - 2 * sizeof(_Atomic int)];
-    _Atomic int whead, wtail;  /* new: the keys of the warp band not yet taken */
-    char wpad[QUEUE_BYTES - 2 * sizeof(_Atomic int)];
 } queue;
-_Static_assert(sizeof(queue) == 2 * QUEUE_BYTES, "a queue fills its lines");
+_Static_assert(sizeof(queue) == QUEUE_BYTES, "a queue fills its lines");
 
 struct sw_engine {
     sw_renderer *r;
@@ -75,7 +75,8 @@ struct sw_engine {
     int P;
     sw_scratch *scratch;
     sw_thread_work *work;
-    queue *q;
+    queue *q;                  /* row queues (old: chunk indices) */
+    queue *wq;                 /* new: warp bands */
     sw_frame_info info;
     uint32_t frame_no;         /* flags hold the frame number of their row */
     int frames_done;
@@ -136,11 +137,6 @@ static inline size_t qoff(int t, int tail)
     return (size_t)t * sizeof(queue) + (tail ? sizeof(_Atomic int) : 0);
 }
 
-/* The warp band's head and tail in the same queue (keys). */
-static inline size_t wqoff(int t, int tail)
-{
-    return qoff(t, 0) + QUEUE_BYTES + (tail ? sizeof(_Atomic int) : 0);
-}
 
 sw_engine *sw_engine_new(sw_renderer *r, const sw_variant_config *cfg, sw_sync sync, sw_error *err)
 {
@@ -161,11 +157,12 @@ sw_engine *sw_engine_new(sw_renderer *r, const sw_variant_config *cfg, sw_sync s
     e->scratch = sw_calloc((size_t)P, sizeof *e->scratch, err);
     e->work = sw_calloc((size_t)P, sizeof *e->work, err);
     e->q = sw_calloc((size_t)P, sizeof *e->q, err);
+    e->wq = sw_calloc((size_t)P, sizeof *e->wq, err);
     e->partial = sw_calloc((size_t)P + 1, sizeof *e->partial, err);
     e->bounds = sw_calloc((size_t)P + 1, sizeof(int), err);
     e->raw_bounds = sw_calloc((size_t)P + 1, sizeof(int), err);
     e->wbounds = sw_calloc((size_t)P + 1, sizeof(int), err);
-    if (!e->scratch || !e->work || !e->q || !e->partial || !e->bounds || !e->raw_bounds || !e->wbounds)
+    if (!e->scratch || !e->work || !e->q || !e->wq || !e->partial || !e->bounds || !e->raw_bounds || !e->wbounds)
         goto fail;
     for (int t = 0; t < P; t++)
         if (sw_scratch_init(&e->scratch[t], r, err) != 0)
@@ -192,6 +189,7 @@ void sw_engine_free(sw_engine *e)
     sw_free(e->scratch);
     sw_free(e->work);
     sw_free(e->q);
+    sw_free(e->wq);
     sw_free(e->partial);
     sw_free(e->bounds);
     sw_free(e->raw_bounds);
@@ -625,15 +623,15 @@ static int steal_back(sw_engine *e, int tid, int v, int warp, int most, int *end
     const sw_sync_ops *ops = e->sync.ops;
     if (ops->lock(e->sync.be, tid, v))
         return -1;
-    _Atomic int *hp = warp ? &e->q[v].whead : &e->q[v].head, *tp = warp ? &e->q[v].wtail : &e->q[v].tail;
-    const size_t off = warp ? wqoff(v, 0) : qoff(v, 0), toff = warp ? wqoff(v, 1) : qoff(v, 1);
-    const int h = atomic_load_explicit(hp, memory_order_relaxed);
-    const int t = atomic_load_explicit(tp, memory_order_relaxed);
+    queue *q = warp ? &e->wq[v] : &e->q[v];
+    const sw_book_region g = warp ? SW_BOOK_WARP_QUEUES : SW_BOOK_QUEUES;
+    const int h = atomic_load_explicit(&q->head, memory_order_relaxed);
+    const int t = atomic_load_explicit(&q->tail, memory_order_relaxed);
     const int take = SW_MAX(0, SW_MIN(most, t - h));
-    book(e, tid, SW_BOOK_QUEUES, off, 8, 0, BOOK_QUEUE_OP);
+    book(e, tid, g, qoff(v, 0), 8, 0, BOOK_QUEUE_OP);
     if (take > 0) {
-        atomic_store_explicit(tp, t - take, memory_order_relaxed);
-        book(e, tid, SW_BOOK_QUEUES, toff, 4, 1, 1);
+        atomic_store_explicit(&q->tail, t - take, memory_order_relaxed);
+        book(e, tid, g, qoff(v, 1), 4, 1, 1);
     }
     ops->unlock(e->sync.be, tid, v);
     *end = t;
@@ -667,9 +665,9 @@ static int warp_claim_own(sw_engine *e, int tid, int ex, int *c0, int *c1)
     sw_renderer *r = e->r;
     const sw_sync_ops *ops = e->sync.ops;
     void *be = e->sync.be;
-    const int h = atomic_load_explicit(&e->q[tid].whead, memory_order_relaxed);
-    const int t = atomic_load_explicit(&e->q[tid].wtail, memory_order_relaxed);
-    book(e, tid, SW_BOOK_QUEUES, wqoff(tid, 0), 8, 0, BOOK_QUEUE_OP);
+    const int h = atomic_load_explicit(&e->wq[tid].head, memory_order_relaxed);
+    const int t = atomic_load_explicit(&e->wq[tid].tail, memory_order_relaxed);
+    book(e, tid, SW_BOOK_WARP_QUEUES, qoff(tid, 0), 8, 0, BOOK_QUEUE_OP);
     if (h >= t)
         return 0;
     const int steal = e->cfg.kind != SW_VAR_NEW_NOSTEAL;
@@ -691,18 +689,18 @@ static int warp_claim_own(sw_engine *e, int tid, int ex, int *c0, int *c1)
         /* a thief may have taken the back meanwhile */
         if (ops->lock(be, tid, tid))
             return -1;
-        const int t2 = atomic_load_explicit(&e->q[tid].wtail, memory_order_relaxed);
-        book(e, tid, SW_BOOK_QUEUES, wqoff(tid, 1), 4, 0, BOOK_QUEUE_OP);
+        const int t2 = atomic_load_explicit(&e->wq[tid].tail, memory_order_relaxed);
+        book(e, tid, SW_BOOK_WARP_QUEUES, qoff(tid, 1), 4, 0, BOOK_QUEUE_OP);
         c = SW_MIN(c, t2);
         if (c > h) {
-            atomic_store_explicit(&e->q[tid].whead, c, memory_order_relaxed);
-            book(e, tid, SW_BOOK_QUEUES, wqoff(tid, 0), 4, 1, 1);
+            atomic_store_explicit(&e->wq[tid].head, c, memory_order_relaxed);
+            book(e, tid, SW_BOOK_WARP_QUEUES, qoff(tid, 0), 4, 1, 1);
         }
         ops->unlock(be, tid, tid);
         if (c <= h)
             return 0;
     } else {
-        atomic_store_explicit(&e->q[tid].whead, c, memory_order_relaxed);
+        atomic_store_explicit(&e->wq[tid].head, c, memory_order_relaxed);
     }
     *c0 = h;
     *c1 = c;
@@ -724,9 +722,9 @@ static int pick_warp_victim(const sw_engine *e, int tid)
         const int v = tid + d;
         if (d == 0 || v < 0 || v >= e->P)
             continue;
-        const int h = atomic_load_explicit(&e->q[v].whead, memory_order_relaxed);
-        const int t = atomic_load_explicit(&e->q[v].wtail, memory_order_relaxed);
-        book(e, tid, SW_BOOK_QUEUES, wqoff(v, 0), 8, 0, BOOK_PROBE);
+        const int h = atomic_load_explicit(&e->wq[v].head, memory_order_relaxed);
+        const int t = atomic_load_explicit(&e->wq[v].tail, memory_order_relaxed);
+        book(e, tid, SW_BOOK_WARP_QUEUES, qoff(v, 0), 8, 0, BOOK_PROBE);
         if (t - h > kbest) {
             kbest = t - h;
             best = v;
@@ -758,12 +756,12 @@ static int new_frame(sw_engine *e, int tid)
             return -1;
         atomic_store_explicit(&e->q[tid].head, e->bounds[tid], memory_order_relaxed);
         atomic_store_explicit(&e->q[tid].tail, e->bounds[tid + 1], memory_order_relaxed);
-        atomic_store_explicit(&e->q[tid].whead, e->wbounds[tid], memory_order_relaxed);
-        atomic_store_explicit(&e->q[tid].wtail, e->wbounds[tid + 1], memory_order_relaxed);
+        atomic_store_explicit(&e->wq[tid].head, e->wbounds[tid], memory_order_relaxed);
+        atomic_store_explicit(&e->wq[tid].tail, e->wbounds[tid + 1], memory_order_relaxed);
         book(e, tid, SW_BOOK_BOUNDS, BOOK_BOUNDS + (size_t)tid * 4, 8, 0, 2);
         book(e, tid, SW_BOOK_BOUNDS, BOOK_WBOUNDS + (size_t)tid * 4, 8, 0, 2);
         book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 8, 1, 2);
-        book(e, tid, SW_BOOK_QUEUES, wqoff(tid, 0), 8, 1, 2);
+        book(e, tid, SW_BOOK_WARP_QUEUES, qoff(tid, 0), 8, 1, 2);
         if (ops->barrier(be, tid))
             return -1;
     }
@@ -944,8 +942,8 @@ int sw_engine_render(sw_engine *e, const sw_view *view, sw_error *err)
             for (int t = 0; t < P; t++) {
                 atomic_store_explicit(&e->q[t].head, e->bounds[t], memory_order_relaxed);
                 atomic_store_explicit(&e->q[t].tail, e->bounds[t + 1], memory_order_relaxed);
-                atomic_store_explicit(&e->q[t].whead, e->wbounds[t], memory_order_relaxed);
-                atomic_store_explicit(&e->q[t].wtail, e->wbounds[t + 1], memory_order_relaxed);
+                atomic_store_explicit(&e->wq[t].head, e->wbounds[t], memory_order_relaxed);
+                atomic_store_explicit(&e->wq[t].tail, e->wbounds[t + 1], memory_order_relaxed);
             }
         }
     }

@@ -318,10 +318,11 @@ static void be_book(void *be, int tid, sw_book_region g, size_t off, size_t byte
         return;
     const int me = sim_sched_self(b->sched);
     const sim_phase ph = sim_get_phase(b->cache, me);
-    if (g == SW_BOOK_QUEUES)
+    const int queue = g == SW_BOOK_QUEUES || g == SW_BOOK_WARP_QUEUES;
+    if (queue)
         sim_set_phase(b->cache, me, SIM_PHASE_SYNC);
     sim_sched_access(b->sched, BOOK_REGION(g) + off, (uint32_t)bytes, is_write);
-    if (g == SW_BOOK_QUEUES)
+    if (queue)
         sim_set_phase(b->cache, me, ph);
 }
 
