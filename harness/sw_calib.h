@@ -38,8 +38,9 @@
 /* The model's units and estimator; a file made under another is stale. 2:
  * warp units are the kernels' pixel count, estimates the best frame's. 3: the grey
  * loop takes vectors of pixels and gathers its voxels (costs per unit moved). 4:
- * opacity by division, branch hints, AVX-512 warp in tiles (faster again). */
-#define SW_CALIB_MODEL 4
+ * opacity by division, branch hints, AVX-512 warp in tiles (faster again). 5:
+ * a skipped pixel is half a unit. */
+#define SW_CALIB_MODEL 5
 /* After a refused (busy-host) calibration, runs do not measure again for
  * this long. */
 #define SW_CALIB_RETRY_S 30

@@ -38,11 +38,15 @@ typedef struct sw_row_work {
 /* Cost of a row in work units, for profiles and the busy-time model. The
  * weights are per unit of work and stated here: a composited pixel
  * (resample 4 voxels, over operator) = 4 units, a decoded voxel = 2 units,
- * a run = 1 unit, a skipped pixel = 0 (the jump is amortized by the skip
- * links), plus 1 unit per row touched. */
+ * a run = 1 unit, a skipped pixel = 1/2 unit (the skip links amortize the
+ * jumps, but a row behind opaque pixels still walks its intervals and
+ * links: the simulated machines charge a tenth of a composited pixel, and
+ * at 0 the new variant's partition gave the threads of the dense middle
+ * rows, where most pixels are skipped, too much: docs/parallel-variants.md),
+ * plus 1 unit per row touched. */
 static inline uint64_t sw_row_cost(const sw_row_work *w)
 {
-    return 4ull * w->pixels + 2ull * w->voxels + w->runs + 1;
+    return 4ull * w->pixels + 2ull * w->voxels + w->runs + w->skipped / 2 + 1;
 }
 
 /* A stored opacity q (0..255) is q * SW_OPAC_SCALE in every compositing
