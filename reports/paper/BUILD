@@ -1,1 +1,1 @@
-shearbench: commit 2debb22cce5f, gcc 12.2.0, -O2 -march=native; build 8cc70d81e227
+shearbench: commit 864c57b4e4eb, gcc 12.2.0, -O2 -march=native; build d806945810e4
