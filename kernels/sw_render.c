@@ -43,7 +43,8 @@ int sw_renderer_init(sw_renderer *r, const sw_volume *vol, const sw_render_opts 
     sw_voxel *dense = sw_classify_volume(vol, opts, err);
     if (!dense)
         return sw_error_prefix(err, "classifying '%s'", vol->name);
-    int rc = sw_rle_build(&r->rle, dense, vol->dim, vol->spacing, opts->shading, SW_RLE_MERGE_GAP, err);
+    int rc = sw_rle_build(&r->rle, dense, vol->dim, vol->spacing, opts->shading, SW_RLE_MERGE_GAP,
+                          SW_RLE_MERGE_AXIS, err);
     sw_free(dense);
     if (rc != 0)
         return -1;

@@ -29,11 +29,12 @@ static void vox_pack(uint8_t *d, const sw_voxel *v, int shaded)
 }
 
 /* Scanline (j, k): n non-transparent voxels in nr runs, stored as ns runs of nstored voxels with gaps
- * shorter than gap merged (each run's voxels followed by SW_RLE_RUN_PAD
+ * shorter than gap merged, those of SW_RLE_MERGE_WINDOW or more only after a
+ * stored run of mrun voxels or more (each run's voxels followed by SW_RLE_RUN_PAD
  * zeros, not counted in nstored). With `run` / `vox` non-NULL, also writes
  * the stored runs and packs their voxels (merged gaps and pads as the zeros
  * already there). */
-static void scan_encode(const sw_voxel *p, size_t si, int ni, int gap, int shaded, int vbytes, uint16_t *run,
+static void scan_encode(const sw_voxel *p, size_t si, int ni, int gap, int mrun, int shaded, int vbytes, uint16_t *run,
                         uint8_t *vox, uint64_t *n, uint64_t *nr, uint64_t *ns, uint64_t *nstored)
 {
     *n = *nr = *ns = *nstored = 0;
@@ -48,7 +49,8 @@ static void scan_encode(const sw_voxel *p, size_t si, int ni, int gap, int shade
             i++;
         *n += (uint64_t)(i - start);
         (*nr)++;
-        if (s0 >= 0 && start - s1 < gap) {   /* merge across the gap */
+        if (s0 >= 0 && start - s1 < gap &&
+            (start - s1 < SW_RLE_MERGE_WINDOW || s1 - s0 >= mrun)) {   /* merge across the gap */
             s1 = i;
         } else {
             if (s0 >= 0) {
@@ -177,7 +179,7 @@ static const sw_voxel *slice_at(sw_voxel *buf, int *k0, const sw_voxel *dense, i
  * (the offsets), then fill. Slices of an axis whose scanlines are strided
  * in the volume are read gathered (slice_at). */
 static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int dim[3], int shaded, int merge_gap,
-                      sw_error *err)
+                      int merge_run, sw_error *err)
 {
     const int ia = sw_axis_i(c), ja = sw_axis_j(c);
     const int ni = dim[ia], nj = dim[ja], nk = dim[c];
@@ -191,6 +193,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     a->nj = nj;
     a->nk = nk;
     a->merge_gap = merge_gap < 1 ? 1 : merge_gap;
+    a->merge_run = merge_run < 0 ? 0 : merge_run;
     a->run_off = sw_malloc(nscan + 1, sizeof *a->run_off, err);
     a->vox_off = sw_malloc(nscan + 1, sizeof *a->vox_off, err);
     a->slice_jmin = sw_malloc((size_t)nk, sizeof(int), err);
@@ -201,6 +204,22 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     size_t psi, psj;
     if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax || (gather && !buf))
         goto fail;
+    if (merge_run == SW_RLE_MERGE_AXIS) {
+        /* the axis's choice (sw_rle.h): the merge run where merging every
+         * gap below the merge gap stores more zeros than voxels */
+        uint64_t tv = 0, ts = 0;
+        for (int k = 0; k < nk; k++) {
+            const sw_voxel *slice = slice_at(buf, &k0, dense, k, ni, nj, nk, si, sj, sk, &psi, &psj);
+            for (int j = 0; j < nj; j++) {
+                uint64_t n, r, sr, stored;
+                scan_encode(slice + (size_t)j * psj, psi, ni, a->merge_gap, 0, shaded, a->vbytes, NULL, NULL,
+                            &n, &r, &sr, &stored);
+                tv += n;
+                ts += stored;
+            }
+        }
+        a->merge_run = ts > SW_RLE_SPARSE * tv ? SW_RLE_MERGE_RUN : 0;
+    }
     uint64_t nr = 0, nvr = 0, nv = 0, nst = 0, ns = SW_RLE_VOX_FRONT;
     for (int k = 0; k < nk; k++) {
         a->slice_jmin[k] = nj;
@@ -209,7 +228,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
         for (int j = 0; j < nj; j++) {
             const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
             uint64_t n, r, sr, stored;
-            scan_encode(slice + (size_t)j * psj, psi, ni, a->merge_gap, shaded, a->vbytes, NULL, NULL,
+            scan_encode(slice + (size_t)j * psj, psi, ni, a->merge_gap, a->merge_run, shaded, a->vbytes, NULL, NULL,
                         &n, &r, &sr, &stored);
             const uint64_t slots = stored + sr * SW_RLE_RUN_PAD;   /* with the runs' pads */
             if (slots > UINT32_MAX - ns || sr > UINT32_MAX - nr) {
@@ -246,7 +265,7 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
         for (int j = 0; j < nj; j++) {
             const size_t scan = (size_t)k * (size_t)nj + (size_t)j;
             uint64_t n, r, sr, stored;
-            scan_encode(slice + (size_t)j * psj, psi, ni, a->merge_gap, shaded, a->vbytes,
+            scan_encode(slice + (size_t)j * psj, psi, ni, a->merge_gap, a->merge_run, shaded, a->vbytes,
                         a->runs + 2 * (size_t)a->run_off[scan], a->vox + (size_t)a->vox_off[scan] * (size_t)a->vbytes,
                         &n, &r, &sr, &stored);
         }
@@ -263,7 +282,7 @@ fail:
 }
 
 int sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
-                 const double spacing[3], int shaded, int merge_gap, sw_error *err)
+                 const double spacing[3], int shaded, int merge_gap, int merge_run, sw_error *err)
 {
     memset(r, 0, sizeof *r);
     for (int a = 0; a < 3; a++) {
@@ -273,7 +292,7 @@ int sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
         r->spacing[a] = spacing[a];
     }
     for (int c = 0; c < 3; c++) {
-        if (axis_build(&r->axis[c], c, dense, dim, shaded, merge_gap, err) != 0) {
+        if (axis_build(&r->axis[c], c, dense, dim, shaded, merge_gap, merge_run, err) != 0) {
             sw_rle_free(r);
             return sw_error_prefix(err, "run-length encoding along %c", "xyz"[c]);
         }

@@ -25,6 +25,24 @@
  * stores more than merge-gap times its non-transparent voxels (a merged gap
  * is shorter than the merge gap and follows a non-transparent voxel).
  *
+ * With a merge run (SW_RLE_MERGE_RUN), a gap of a window's width
+ * (SW_RLE_MERGE_WINDOW, 8) or more but shorter than the merge gap is merged
+ * only after a stored run of at least merge-run voxels: between short runs
+ * (the CT phantom's thin shells: along y, runs of ~3 voxels ~11 apart)
+ * merging stores mostly zeros that every vector over them reads, converts
+ * and gathers for nothing. Gaps shorter than a window are always merged
+ * (below the merge gap), so stored runs stay at least min(merge gap, 8)
+ * apart either way. Where most of what a frame reads is hidden behind
+ * opaque pixels (the heads: colin27-hires has short runs too), the breaks
+ * cost more intervals than the windows they save, so the renderer chooses
+ * per axis copy (SW_RLE_MERGE_AXIS): the merge run where merging every gap
+ * below the merge gap would store more zeros than non-transparent voxels
+ * (more than SW_RLE_SPARSE times the voxels: phantom-ct-511's three
+ * copies, 2.1-2.7 times), every gap below the merge gap merged elsewhere
+ * (colin27-hires 1.9, phantom-ct-256 1.7-1.9, the MRI heads 1.25). The
+ * choice depends on the classified volume only, so every variant, thread
+ * count and build gets the same encoding (and any encoding the same image).
+ *
  * The voxels are packed to the bytes a scene reads (SW_VOX_BYTES): shaded
  * scenes colour by normal and never read the scalar, unshaded ones colour by
  * scalar and never read the normal, so a stored voxel is
@@ -48,8 +66,15 @@
 #define SW_RLE_VOX_PAD 32
 #define SW_RLE_VOX_FRONT 8
 
-/* Transparent gaps shorter than this are stored inside a run (above). */
+/* Transparent gaps shorter than this are stored inside a run (above), those
+ * of SW_RLE_MERGE_WINDOW or more only after a stored run of at least
+ * SW_RLE_MERGE_RUN voxels. */
 #define SW_RLE_MERGE_GAP 16
+#define SW_RLE_MERGE_WINDOW 8
+#define SW_RLE_MERGE_RUN 16
+/* sw_rle_build's merge run: chosen per axis (above), by this ratio of stored to non-transparent voxels */
+#define SW_RLE_MERGE_AXIS (-1)
+#define SW_RLE_SPARSE 2
 
 /* Zero voxels stored after each stored run's voxels. A read of eight
  * voxels at p from a run's own voxels, for any p in [start - 7, end - 1]
@@ -97,6 +122,8 @@ typedef struct sw_rle_axis {
     uint64_t nstored;         /* stored voxels: nvox plus the transparent ones of merged gaps (the
                                  runs' pads not counted: nruns * SW_RLE_RUN_PAD more) */
     int merge_gap;            /* the merge gap it was built with (>= 1) */
+    int merge_run;            /* and the merge run (0: every gap below the merge gap merged; with
+                                 SW_RLE_MERGE_AXIS the one chosen, 0 or SW_RLE_MERGE_RUN) */
 } sw_rle_axis;
 
 typedef struct sw_rle_volume {
@@ -109,10 +136,12 @@ typedef struct sw_rle_volume {
 /* Encodes a dense classified volume (sw_classify_volume) of dims `dim`,
  * keeping the fields a shaded (normal) or an unshaded (scalar) scene reads,
  * merging runs across gaps shorter than merge_gap voxels (SW_RLE_MERGE_GAP;
- * 0 or 1: none; the tests compare several: every merge gap renders the same
- * bits). */
+ * 0 or 1: none), those of SW_RLE_MERGE_WINDOW or more only after a stored
+ * run of merge_run voxels or more (SW_RLE_MERGE_RUN; 0: always;
+ * SW_RLE_MERGE_AXIS: 0 or SW_RLE_MERGE_RUN, chosen per axis, above). The
+ * tests compare several: every layout renders the same bits. */
 int  sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
-                  const double spacing[3], int shaded, int merge_gap, sw_error *err);
+                  const double spacing[3], int shaded, int merge_gap, int merge_run, sw_error *err);
 void sw_rle_free(sw_rle_volume *r);
 /* Bytes one axis's encoding holds (scanline offsets, runs,
  * stored voxels with their pads, pair intervals), and all three axes'. */

@@ -642,20 +642,31 @@ static void scan_unpack(const sw_rle_axis *a, size_t scan, uint8_t *out)
     assert_true(vox == a->vox + (size_t)a->vox_off[scan + 1] * (size_t)vb);
 }
 
-/* Encodes each volume with merge gap 1 (non-transparent voxels only), the
- * default, and one past the scanline length (one run a scanline): every
- * scanline unpacks to the same voxels; with gap g the stored runs begin and
- * end on non-transparent voxels, are at least g apart, and hold no
- * transparent stretch of g or more; an axis stores at most g times its
- * non-transparent voxels; the gap-1 encoding's scanlines hold the classified
- * volume's voxels along each axis (the strided axes' slices are read
- * gathered, sw_rle.c); and the three encodings' images are the same bits
- * (grey shaded, RGB, unshaded). */
+/* Encodes each volume with merge gap 1 (non-transparent voxels only), 16,
+ * one past the scanline length (one run a scanline), 16 with the merge run
+ * and the renderer's per-axis choice: every scanline unpacks to the same
+ * voxels; with gap g the stored runs begin and end on non-transparent
+ * voxels, are at least g apart (min(g, 8) with the merge run, where gaps of
+ * 8 or more follow short runs only), and hold no transparent stretch of g
+ * or more; an axis stores at most g times its non-transparent voxels; the
+ * per-axis choice takes the merge run exactly where merge gap 16 stores
+ * more than SW_RLE_SPARSE times the voxels; the gap-1 encoding's scanlines
+ * hold the classified volume's voxels along each axis (the strided axes'
+ * slices are read gathered, sw_rle.c); and the encodings' images are the
+ * same bits (grey shaded, RGB, unshaded). */
 static void test_rle_layouts(void **state)
 {
     (void)state;
-    static const char *const sets[] = { "mri-brain-128", "phantom-ct-128", "checker-24", "slab-20", "voxel-9" };
-    const int gaps[] = { 1, SW_RLE_MERGE_GAP, 1 << 16 };
+    static const char *const sets[] = { "mri-brain-128", "phantom-ct-128", "checker-24", "slab-20", "voxel-9",
+                                        "shell-32" };
+    /* merge gap 1, 16 (every gap below merged), one run a scanline, the
+     * merge run (gaps of 8 or more merged after long runs only) on every
+     * axis, and the renderer's layout (the merge run on the axes where
+     * merge gap 16 stores more zeros than voxels: shell-32's three, 2.2
+     * times its voxels, none of the others') */
+    const int gaps[] = { 1, SW_RLE_MERGE_GAP, 1 << 16, SW_RLE_MERGE_GAP, SW_RLE_MERGE_GAP };
+    const int mruns[] = { 0, 0, 0, SW_RLE_MERGE_RUN, SW_RLE_MERGE_AXIS };
+    enum { NENC = 5 };
     for (size_t d = 0; d < SW_ARRAY_LEN(sets); d++) {
         sw_volume vol;
         sw_error err = { { 0 }, 0 };
@@ -669,13 +680,14 @@ static void test_rle_layouts(void **state)
             const int op = o.shading ? SW_VOX_SHADED_OPACITY : SW_VOX_SCALAR_OPACITY;
             sw_voxel *cls = sw_classify_volume(&vol, &o, &err);
             assert_non_null(cls);
-            float *img[3] = { NULL, NULL, NULL };
-            sw_rle_volume enc[3];
-            for (int f = 0; f < 3; f++) {
+            float *img[NENC] = { NULL, NULL, NULL, NULL, NULL };
+            sw_rle_volume enc[NENC];
+            for (int f = 0; f < NENC; f++) {
                 rig g;
                 rig_init_vol(&g, &vol, &o);
                 sw_rle_free(&g.r.rle);
-                assert_int_equal(sw_rle_build(&g.r.rle, cls, vol.dim, vol.spacing, o.shading, gaps[f], &err), 0);
+                assert_int_equal(sw_rle_build(&g.r.rle, cls, vol.dim, vol.spacing, o.shading, gaps[f], mruns[f], &err),
+                                 0);
                 render(&g, "130,-15");
                 img[f] = malloc(npix(&g) * 4 * sizeof(float));
                 assert_non_null(img[f]);
@@ -715,10 +727,18 @@ static void test_rle_layouts(void **state)
                         }
                     }
                 }
-                for (int f = 0; f < 3; f++) {
+                for (int f = 0; f < NENC; f++) {
                     const sw_rle_axis *a = &enc[f].axis[c];
                     const int vb = a->vbytes;
+                    /* stored runs at least this far apart */
+                    const sw_rle_axis *all = &enc[1].axis[c];
+                    const int mrun = mruns[f] != SW_RLE_MERGE_AXIS ? mruns[f]
+                                     : all->nstored > SW_RLE_SPARSE * all->nvox ? SW_RLE_MERGE_RUN : 0;
+                    if (mruns[f] == SW_RLE_MERGE_AXIS && scene == 0)
+                        assert_int_equal(a->merge_run, d == 5 ? SW_RLE_MERGE_RUN : 0);
+                    const int apart = mrun ? SW_MIN(gaps[f], SW_RLE_MERGE_WINDOW) : gaps[f];
                     assert_int_equal(a->merge_gap, gaps[f]);
+                    assert_int_equal(a->merge_run, mrun);
                     assert_int_equal(a->nvox, sp->nvox);
                     assert_int_equal(a->nvruns, sp->nvruns);
                     assert_true(a->nstored <= (uint64_t)gaps[f] * a->nvox);
@@ -746,8 +766,13 @@ static void test_rle_layouts(void **state)
                             const int start = a->runs[2 * r], end = start + a->runs[2 * r + 1];
                             assert_true(end > start);
                             assert_true(u1[(size_t)start * vb + op] != 0 && u1[(size_t)(end - 1) * vb + op] != 0);
-                            if (r > r0)
-                                assert_true(start - (a->runs[2 * (r - 1)] + a->runs[2 * (r - 1) + 1]) >= gaps[f]);
+                            if (r > r0) {
+                                const int pend = a->runs[2 * (r - 1)] + a->runs[2 * (r - 1) + 1];
+                                assert_true(start - pend >= apart);
+                                /* a gap of 8 or more kept only after a short run */
+                                if (mrun && start - pend < gaps[f])
+                                    assert_true(a->runs[2 * (r - 1) + 1] < mrun);
+                            }
                             for (int i = start, z = 0; i < end; i++) {
                                 z = u1[(size_t)i * vb + op] ? 0 : z + 1;
                                 assert_true(z < gaps[f]);
@@ -761,29 +786,35 @@ static void test_rle_layouts(void **state)
                 free(u1);
             }
             if (scene == 0 && d < 2) {
-                /* the MRI head and the CT phantom at the default: the runs a
-                 * pair walks cut to a fraction of the non-transparent ones
-                 * (MRI: most gaps are short), for a small share of zeros
-                 * (the phantom's hollow scanlines: a fifth of what one run a
-                 * scanline stores) */
-                const sw_rle_axis *a = &enc[1].axis[2], *one = &enc[2].axis[2];
-                fprintf(stderr, "%s axis z, merge gap %d: %llu runs stored of %llu (one a scanline: %llu), voxels %.3f x "
-                        "(one run a scanline: %.3f x)\n", sets[d], SW_RLE_MERGE_GAP, (unsigned long long)a->nruns,
-                        (unsigned long long)a->nvruns, (unsigned long long)one->nruns,
-                        (double)a->nstored / (double)a->nvox, (double)one->nstored / (double)one->nvox);
+                /* the MRI head and the CT phantom in the renderer's layout:
+                 * the runs a pair walks cut to a fraction of the
+                 * non-transparent ones (MRI: most gaps are short), for a
+                 * small share of zeros (the phantom's hollow scanlines: a
+                 * fifth of what one run a scanline stores); the merge run
+                 * only keeps gaps that merge gap 16 merges (never more zeros,
+                 * never fewer runs) */
+                const sw_rle_axis *a = &enc[3].axis[2], *one = &enc[2].axis[2], *all = &enc[1].axis[2];
+                assert_true(enc[4].axis[2].nruns == all->nruns && enc[4].axis[2].nstored == all->nstored);
+                fprintf(stderr, "%s axis z, merge gap %d run %d: %llu runs stored of %llu (every gap below %d merged: "
+                        "%llu; one a scanline: %llu), voxels %.3f x (%.3f x; %.3f x)\n", sets[d], SW_RLE_MERGE_GAP,
+                        SW_RLE_MERGE_RUN, (unsigned long long)a->nruns, (unsigned long long)a->nvruns,
+                        SW_RLE_MERGE_GAP, (unsigned long long)all->nruns, (unsigned long long)one->nruns,
+                        (double)a->nstored / (double)a->nvox, (double)all->nstored / (double)all->nvox,
+                        (double)one->nstored / (double)one->nvox);
+                assert_true(a->nstored <= all->nstored && a->nruns >= all->nruns);
                 assert_true(a->nstored < 2 * a->nvox);
                 if (d == 0)
                     assert_true(a->nruns * 2 < a->nvruns);
                 else
                     assert_true(a->nstored * 5 < one->nstored);
             }
-            for (int f = 1; f < 3; f++)
+            for (int f = 1; f < NENC; f++)
                 if (memcmp(img[0], img[f], 96 * 96 * 4 * sizeof(float)) != 0) {
-                    fprintf(stderr, "%s scene %d: merge gap %d renders different bits than merge gap 1\n", sets[d],
-                            scene, gaps[f]);
+                    fprintf(stderr, "%s scene %d: merge gap %d run %d renders different bits than merge gap 1\n",
+                            sets[d], scene, gaps[f], mruns[f]);
                     fail();
                 }
-            for (int f = 0; f < 3; f++) {
+            for (int f = 0; f < NENC; f++) {
                 /* the byte count (the matrix's bandwidth bound) holds every
                  * run's voxels and pads and the pair intervals */
                 size_t sum = 0;
