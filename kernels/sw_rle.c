@@ -205,8 +205,8 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
     if (!a->run_off || !a->vox_off || !a->slice_jmin || !a->slice_jmax || (gather && !buf))
         goto fail;
     if (merge_run == SW_RLE_MERGE_AXIS) {
-        /* the axis's choice (sw_rle.h): the merge run where merging every
-         * gap below the merge gap stores more zeros than voxels */
+        /* the axis's choice (sw_rle.h) by how many times its non-transparent
+         * voxels merging every gap below the merge gap stores */
         uint64_t tv = 0, ts = 0;
         for (int k = 0; k < nk; k++) {
             const sw_voxel *slice = slice_at(buf, &k0, dense, k, ni, nj, nk, si, sj, sk, &psi, &psj);
@@ -218,7 +218,11 @@ static int axis_build(sw_rle_axis *a, int c, const sw_voxel *dense, const int di
                 ts += stored;
             }
         }
-        a->merge_run = ts > SW_RLE_SPARSE * tv ? SW_RLE_MERGE_RUN : 0;
+        a->merge_run = 0;
+        if (100 * ts > SW_RLE_SPARSE_PCT * tv)
+            a->merge_run = SW_RLE_MERGE_RUN;
+        else if (100 * ts > SW_RLE_SHORT_PCT * tv && a->merge_gap > SW_RLE_MERGE_GAP_SHORT)
+            a->merge_gap = SW_RLE_MERGE_GAP_SHORT;
     }
     uint64_t nr = 0, nvr = 0, nv = 0, nst = 0, ns = SW_RLE_VOX_FRONT;
     for (int k = 0; k < nk; k++) {

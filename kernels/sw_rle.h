@@ -35,13 +35,14 @@
  * apart either way. Where most of what a frame reads is hidden behind
  * opaque pixels (the heads: colin27-hires has short runs too), the breaks
  * cost more intervals than the windows they save, so the renderer chooses
- * per axis copy (SW_RLE_MERGE_AXIS): the merge run where merging every gap
- * below the merge gap would store more zeros than non-transparent voxels
- * (more than SW_RLE_SPARSE times the voxels: phantom-ct-511's three
- * copies, 2.1-2.7 times), every gap below the merge gap merged elsewhere
- * (colin27-hires 1.9, phantom-ct-256 1.7-1.9, the MRI heads 1.25). The
- * choice depends on the classified volume only, so every variant, thread
- * count and build gets the same encoding (and any encoding the same image).
+ * per axis copy (SW_RLE_MERGE_AXIS) by how many times its non-transparent
+ * voxels merging every gap below the merge gap would store: more than 2
+ * (more zeros than voxels: phantom-ct-511's three copies, 2.08-2.70), the
+ * merge run; more than 1.5 (colin27-hires 1.87-1.95, phantom-ct-256
+ * 1.67-1.85), merge gap 12 (gaps of 12-15 broken after any run); else
+ * (the MRI heads 1.16-1.30) every gap below 16 merged. The choice depends on the classified volume only, so every
+ * variant, thread count and build gets the same encoding (and any encoding
+ * the same image).
  *
  * The voxels are packed to the bytes a scene reads (SW_VOX_BYTES): shaded
  * scenes colour by normal and never read the scalar, unshaded ones colour by
@@ -72,9 +73,14 @@
 #define SW_RLE_MERGE_GAP 16
 #define SW_RLE_MERGE_WINDOW 8
 #define SW_RLE_MERGE_RUN 16
-/* sw_rle_build's merge run: chosen per axis (above), by this ratio of stored to non-transparent voxels */
+/* sw_rle_build's merge run: merge gap and merge run chosen per axis
+ * (above), by the percentage of stored to non-transparent voxels that
+ * merging every gap below the merge gap gives: above SW_RLE_SPARSE_PCT the
+ * merge run, above SW_RLE_SHORT_PCT merge gap SW_RLE_MERGE_GAP_SHORT. */
 #define SW_RLE_MERGE_AXIS (-1)
-#define SW_RLE_SPARSE 2
+#define SW_RLE_SPARSE_PCT 200
+#define SW_RLE_SHORT_PCT 150
+#define SW_RLE_MERGE_GAP_SHORT 12
 
 /* Zero voxels stored after each stored run's voxels. A read of eight
  * voxels at p from a run's own voxels, for any p in [start - 7, end - 1]
@@ -121,7 +127,7 @@ typedef struct sw_rle_axis {
     uint64_t nvruns, nvox;    /* runs of non-transparent voxels (the stored runs of merge gap 1), voxels */
     uint64_t nstored;         /* stored voxels: nvox plus the transparent ones of merged gaps (the
                                  runs' pads not counted: nruns * SW_RLE_RUN_PAD more) */
-    int merge_gap;            /* the merge gap it was built with (>= 1) */
+    int merge_gap;            /* the merge gap it was built with (>= 1; with SW_RLE_MERGE_AXIS the one chosen) */
     int merge_run;            /* and the merge run (0: every gap below the merge gap merged; with
                                  SW_RLE_MERGE_AXIS the one chosen, 0 or SW_RLE_MERGE_RUN) */
 } sw_rle_axis;
@@ -138,7 +144,7 @@ typedef struct sw_rle_volume {
  * merging runs across gaps shorter than merge_gap voxels (SW_RLE_MERGE_GAP;
  * 0 or 1: none), those of SW_RLE_MERGE_WINDOW or more only after a stored
  * run of merge_run voxels or more (SW_RLE_MERGE_RUN; 0: always;
- * SW_RLE_MERGE_AXIS: 0 or SW_RLE_MERGE_RUN, chosen per axis, above). The
+ * SW_RLE_MERGE_AXIS: merge gap and run chosen per axis, above). The
  * tests compare several: every layout renders the same bits. */
 int  sw_rle_build(sw_rle_volume *r, const sw_voxel *dense, const int dim[3],
                   const double spacing[3], int shaded, int merge_gap, int merge_run, sw_error *err);

@@ -650,10 +650,11 @@ static void scan_unpack(const sw_rle_axis *a, size_t scan, uint8_t *out)
  * 8 or more follow short runs only), and hold no transparent stretch of g
  * or more; an axis stores at most g times its non-transparent voxels; the
  * per-axis choice takes the merge run exactly where merge gap 16 stores
- * more than SW_RLE_SPARSE times the voxels; the gap-1 encoding's scanlines
- * hold the classified volume's voxels along each axis (the strided axes'
- * slices are read gathered, sw_rle.c); and the encodings' images are the
- * same bits (grey shaded, RGB, unshaded). */
+ * more than SW_RLE_SPARSE_PCT percent of the voxels, merge gap 12 where it
+ * stores more than SW_RLE_SHORT_PCT (and at most the former); the gap-1
+ * encoding's scanlines hold the classified volume's voxels along each axis
+ * (the strided axes' slices are read gathered, sw_rle.c); and the
+ * encodings' images are the same bits (grey shaded, RGB, unshaded). */
 static void test_rle_layouts(void **state)
 {
     (void)state;
@@ -663,7 +664,8 @@ static void test_rle_layouts(void **state)
      * merge run (gaps of 8 or more merged after long runs only) on every
      * axis, and the renderer's layout (the merge run on the axes where
      * merge gap 16 stores more zeros than voxels: shell-32's three, 2.2
-     * times its voxels, none of the others') */
+     * times its voxels; merge gap 12 where it stores more than 1.5 times:
+     * checker-24's, 1.76) */
     const int gaps[] = { 1, SW_RLE_MERGE_GAP, 1 << 16, SW_RLE_MERGE_GAP, SW_RLE_MERGE_GAP };
     const int mruns[] = { 0, 0, 0, SW_RLE_MERGE_RUN, SW_RLE_MERGE_AXIS };
     enum { NENC = 5 };
@@ -730,25 +732,34 @@ static void test_rle_layouts(void **state)
                 for (int f = 0; f < NENC; f++) {
                     const sw_rle_axis *a = &enc[f].axis[c];
                     const int vb = a->vbytes;
-                    /* stored runs at least this far apart */
+                    /* the per-axis choice from merge gap 16's stored voxels:
+                     * the merge run above 200% of the voxels, merge gap 12
+                     * above 150% */
                     const sw_rle_axis *all = &enc[1].axis[c];
-                    const int mrun = mruns[f] != SW_RLE_MERGE_AXIS ? mruns[f]
-                                     : all->nstored > SW_RLE_SPARSE * all->nvox ? SW_RLE_MERGE_RUN : 0;
-                    if (mruns[f] == SW_RLE_MERGE_AXIS && scene == 0)
-                        assert_int_equal(a->merge_run, d == 5 ? SW_RLE_MERGE_RUN : 0);
-                    const int apart = mrun ? SW_MIN(gaps[f], SW_RLE_MERGE_WINDOW) : gaps[f];
-                    assert_int_equal(a->merge_gap, gaps[f]);
+                    int gap = gaps[f], mrun = mruns[f];
+                    if (mruns[f] == SW_RLE_MERGE_AXIS) {
+                        mrun = 100 * all->nstored > SW_RLE_SPARSE_PCT * all->nvox ? SW_RLE_MERGE_RUN : 0;
+                        if (!mrun && 100 * all->nstored > SW_RLE_SHORT_PCT * all->nvox)
+                            gap = SW_RLE_MERGE_GAP_SHORT;
+                        if (scene == 0) {   /* shell-32: 2.2 times; checker-24: 1.76 times */
+                            assert_int_equal(a->merge_run, d == 5 ? SW_RLE_MERGE_RUN : 0);
+                            assert_int_equal(a->merge_gap, d == 2 ? SW_RLE_MERGE_GAP_SHORT : SW_RLE_MERGE_GAP);
+                        }
+                    }
+                    /* stored runs at least this far apart */
+                    const int apart = mrun ? SW_MIN(gap, SW_RLE_MERGE_WINDOW) : gap;
+                    assert_int_equal(a->merge_gap, gap);
                     assert_int_equal(a->merge_run, mrun);
                     assert_int_equal(a->nvox, sp->nvox);
                     assert_int_equal(a->nvruns, sp->nvruns);
-                    assert_true(a->nstored <= (uint64_t)gaps[f] * a->nvox);
+                    assert_true(a->nstored <= (uint64_t)gap * a->nvox);
                     uint64_t nonempty = 0;
                     for (size_t s = 0; s < nscan; s++) {
                         scan_unpack(sp, s, u0);
                         scan_unpack(a, s, u1);
                         if (memcmp(u0, u1, (size_t)a->ni * (size_t)vb) != 0) {
                             fprintf(stderr, "%s scene %d axis %d scanline %zu: merge gap %d unpacks differently\n",
-                                    sets[d], scene, c, s, gaps[f]);
+                                    sets[d], scene, c, s, gap);
                             fail();
                         }
                         const uint32_t r0 = a->run_off[s], r1 = a->run_off[s + 1];
@@ -770,12 +781,12 @@ static void test_rle_layouts(void **state)
                                 const int pend = a->runs[2 * (r - 1)] + a->runs[2 * (r - 1) + 1];
                                 assert_true(start - pend >= apart);
                                 /* a gap of 8 or more kept only after a short run */
-                                if (mrun && start - pend < gaps[f])
+                                if (mrun && start - pend < gap)
                                     assert_true(a->runs[2 * (r - 1) + 1] < mrun);
                             }
                             for (int i = start, z = 0; i < end; i++) {
                                 z = u1[(size_t)i * vb + op] ? 0 : z + 1;
-                                assert_true(z < gaps[f]);
+                                assert_true(z < gap);
                             }
                         }
                     }
