@@ -243,7 +243,8 @@ BENCH_SERIAL := compare volpack --bench --frames 60 --step 3 \
   --dataset phantom-ct-128 --dataset phantom-ct-256 --dataset phantom-ct-511@12 \
   --dataset noise-256@4 --dataset shell-256
 bench-serial: $(BIN)
-	$(BIN) $(BENCH_SERIAL)
+	@mkdir -p results/bench-serial
+	$(BIN) $(BENCH_SERIAL) --csv results/bench-serial/bench-serial.csv
 
 # Profile-guided build: instrument (build-pgo, PGO=gen), train on what the
 # benchmarks do not measure (colin27, phantom-ct-256: serial, old and new, grey

@@ -400,6 +400,65 @@ static void test_compare_frames(void **state)
     }
 }
 
+/* --csv FILE: the table as CSV, one row a dataset whose columns agree with
+ * the printed row (frames, PSNR min, the views explained), written whole at
+ * the end; a folder that does not exist is refused before any render and
+ * leaves no file; a dataset refused leaves none either. */
+static void test_compare_csv(void **state)
+{
+    (void)state;
+    static char buf[1 << 16];
+    char dir[] = "/tmp/sw-cmpcsv-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char path[256], bad_path[300];
+    snprintf(path, sizeof path, "%s/t.csv", dir);
+    char *argv[] = { "compare", "volpack", "--dataset", "phantom-ct-24@3", "--size", "48", "--frames", "2",
+                     "--explain-below", "99", "--csv", path, NULL };
+    assert_int_equal(compare_captured(argv, (int)SW_ARRAY_LEN(argv) - 1, buf, sizeof buf), 0);
+    const char *row = strstr(buf, "\nphantom-ct-24 ");
+    assert_non_null(row);
+    double pmin_printed = 0;
+    const char *bar = row;
+    for (int k = 0; k < 5 && bar; k++)
+        bar = strchr(bar + 1, '|');
+    assert_non_null(bar);
+    assert_int_equal(sscanf(bar + 1, "%lf", &pmin_printed), 1);
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    char line[1024];
+    assert_non_null(fgets(line, sizeof line, f));
+    assert_int_equal(strncmp(line, "dataset,dims,image,frames,volpack_ms,", 37), 0);
+    assert_non_null(fgets(line, sizeof line, f));
+    char name[64], dims[32], img[32];
+    int frames = 0, nexp = -1, nearer = -1;
+    double v[12];
+    assert_int_equal(sscanf(line, "\"%63[^\"]\",%31[^,],%31[^,],%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d,%d,",
+                            name, dims, img, &frames, &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8],
+                            &v[9], &v[10], &v[11], &nexp, &nearer), 18);
+    assert_string_equal(name, "phantom-ct-24");
+    assert_string_equal(dims, "24x24x24");
+    assert_string_equal(img, "48x48");
+    assert_int_equal(frames, 3);
+    assert_true(v[0] > 0 && v[3] > 0 && fabs(v[6] - v[3] / v[0]) < 1e-3);
+    assert_true(fabs(v[10] - pmin_printed) < 0.006);
+    assert_int_equal(nexp, 3);   /* every view is below 99 dB */
+    assert_true(nearer >= 0 && nearer <= 3);
+    assert_null(fgets(line, sizeof line, f));
+    fclose(f);
+    assert_int_equal(unlink(path), 0);
+
+    snprintf(bad_path, sizeof bad_path, "%s/none/t.csv", dir);
+    char *nodir[] = { "compare", "volpack", "--dataset", "phantom-ct-24", "--size", "48", "--frames", "2",
+                      "--csv", bad_path, NULL };
+    assert_int_equal(compare_captured(nodir, (int)SW_ARRAY_LEN(nodir) - 1, buf, sizeof buf), 2);
+    assert_null(strstr(buf, "phantom-ct-24"));
+    char *baddata[] = { "compare", "volpack", "--dataset", "phantom-ct-24@0", "--size", "48", "--frames", "2",
+                        "--csv", path, NULL };
+    assert_int_equal(compare_captured(baddata, (int)SW_ARRAY_LEN(baddata) - 1, buf, sizeof buf), 2);
+    assert_int_equal(access(path, F_OK), -1);
+    assert_int_equal(rmdir(dir), 0);
+}
+
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_axis_aligned_agree),
     cmocka_unit_test(test_oblique_close),
@@ -408,6 +467,7 @@ static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_diff),
     cmocka_unit_test(test_compare_explains),
     cmocka_unit_test(test_compare_frames),
+    cmocka_unit_test(test_compare_csv),
 };
 
 SW_TEST_MAIN("accuracy", tests)

@@ -11,9 +11,11 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "sw_build_info.h"
 #include "sw_commands.h"
 #include "sw_compare.h"
 #include "sw_opts.h"
+#include "sw_util.h"
 
 #define MAX_DATASETS 16
 
@@ -38,12 +40,65 @@ static int dataset_frames(const char *spec, char *name, size_t n, sw_error *err)
 }
 
 
+/* --csv FILE: its folder must exist and be writable before the
+ * renders start (the file itself is written at the end, whole). */
+static int csv_check(const char *path, sw_error *err)
+{
+    char dir[4096];
+    const char *slash = strrchr(path, '/');
+    if (!*path || (slash && !slash[1]))
+        return sw_error_usage(err, "--csv '%s': not a file name", path);
+    if ((size_t)snprintf(dir, sizeof dir, "%.*s", slash ? (int)(slash - path) : 1, slash ? path : ".") >= sizeof dir)
+        return sw_error_usage(err, "--csv '%s': path too long", path);
+    if (!dir[0])
+        snprintf(dir, sizeof dir, "/");
+    if (access(dir, W_OK | X_OK) != 0)
+        return sw_error_usage(err, "--csv '%s': folder '%s' is not writable or does not exist", path, dir);
+    return 0;
+}
+
+/* The table as CSV (one row a dataset, the build in every row), written
+ * atomically: a failed write leaves no file. */
+static int csv_write(const char *path, const sw_compare_row *rows, int n, sw_error *err)
+{
+    char *buf = NULL, build[512];
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        return sw_error_set(err, "%s: out of memory", path);
+    sw_build_info_line(sw_build_info_get(), build, sizeof build);
+    for (char *c = build; *c; c++)
+        if (*c == '"')
+            *c = '\'';
+    fprintf(f, "dataset,dims,image,frames,volpack_ms,volpack_q1,volpack_q3,shearbench_ms,shearbench_q1,"
+               "shearbench_q3,ratio,ratio_q1,ratio_q3,cpu_ratio,psnr_min,psnr_med,views_explained,"
+               "shearbench_nearer,build\n");
+    for (int d = 0; d < n; d++) {
+        const sw_compare_row *r = &rows[d];
+        int nearer = 0;
+        for (int k = 0; k < r->nviews; k++)
+            nearer += r->views[k].sb_truth - r->views[k].vp_truth >= 0.05;
+        fprintf(f, "\"%s\",%dx%dx%d,%dx%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.2f,%.2f,%d,%d,\"%s\"\n",
+                r->name, r->dim[0], r->dim[1], r->dim[2], r->w, r->h, r->frames, r->vp_ms, r->vp_ms_lo, r->vp_ms_hi,
+                r->sw_ms, r->sw_ms_lo, r->sw_ms_hi, r->sw_ms / r->vp_ms, r->ratio_lo, r->ratio_hi,
+                r->sw_cpu_ms / r->vp_cpu_ms, r->psnr_min, r->psnr_med, r->nviews, nearer, build);
+    }
+    if (fclose(f) != 0) {
+        free(buf);
+        return sw_error_set(err, "%s: out of memory", path);
+    }
+    int rc = sw_write_file_atomic(path, buf, len, err);
+    free(buf);
+    return rc;
+}
+
 int sw_cmd_compare(int argc, char **argv)
 {
     static const int groups = SW_OPT_RENDER;
     sw_error err = { { 0 }, 0 };
     const char *datasets[MAX_DATASETS];
     int nds = 0, bench = 0, save = 0, image_auto = 1;
+    const char *csv = NULL;
     double explain_db = SW_COMPARE_EXPLAIN_DB;
     /* our own flags first: --bench, --save-images, --explain-below, repeated --dataset */
     char **rest = calloc((size_t)argc + 1, sizeof *rest);
@@ -64,6 +119,8 @@ int sw_cmd_compare(int argc, char **argv)
             bench = 1;
         else if (!strcmp(argv[i], "--save-images"))
             save = 1;
+        else if (!strcmp(argv[i], "--csv") && i + 1 < argc)
+            csv = argv[++i];
         else if (!strcmp(argv[i], "--explain-below") && i + 1 < argc) {
             char *end;
             explain_db = strtod(argv[++i], &end);
@@ -94,7 +151,7 @@ int sw_cmd_compare(int argc, char **argv)
     free(rest);
     if (rc == 1) {
         sw_opts_usage("compare volpack", groups,
-                      "[--dataset NAME[@N]]... [--bench] [--explain-below DB] [--save-images] [options]",
+                      "[--dataset NAME[@N]]... [--bench] [--explain-below DB] [--save-images] [--csv FILE] [options]",
                       "Renders the same views with VolPack (libvolpack1-dev, linked in) and with\n"
                       "shearbench's serial renderer: same transfer function, shading and depth cueing.\n"
                       "Prints ms/frame of both (medians and quartiles, one warm-up frame), their\n"
@@ -107,13 +164,17 @@ int sw_cmd_compare(int argc, char **argv)
                       "                      arc the others cover (--frames x --step degrees)\n"
                       "  --bench             the benchmark of `make bench-serial` (with --frames 60 --step 3)\n"
                       "  --explain-below DB  explain views below DB dB (default 35; 0: none)\n"
-                      "  --save-images       write compare-NAME-volpack.png and -shearbench.png of frame 0");
+                      "  --save-images       write compare-NAME-volpack.png and -shearbench.png of frame 0\n"
+                      "  --csv FILE          also write the table as CSV (one row a dataset, with the build),\n"
+                      "                      whole at the end: nothing when a dataset fails");
         return 0;
     }
     if (rc < 0)
         return sw_cmd_fail("compare", &err);
     if (nds == 0)
         datasets[nds++] = o.dataset;
+    if (csv && csv_check(csv, &err) != 0)
+        return sw_cmd_fail("compare", &err);
     for (int d = 0; d < nds; d++) {   /* every spec checked before any output */
         char name[1024];
         if (dataset_frames(datasets[d], name, sizeof name, &err) < 0)
@@ -179,6 +240,12 @@ int sw_cmd_compare(int argc, char **argv)
     }
     if (bench && !status)
         printf("(goal: ratio <= 0.6 with PSNR min >= 30 dB, or shearbench nearer the truth where lower)\n");
+    if (csv && !status) {
+        if (csv_write(csv, rows, nrows, &err) != 0)
+            status = sw_cmd_fail("compare", &err);
+        else
+            printf("table: %s\n", csv);
+    }
     for (int d = 0; d < nrows; d++)
         free(rows[d].views);
     return status;
