@@ -186,6 +186,11 @@ static inline __m256 sw_shift1r(__m256 a, __m256 b)
 #ifndef SW_PREFETCH_SLICES
 #define SW_PREFETCH_SLICES 4
 #endif
+/* Voxel lines of a slice ahead prefetched at once; the rest go with its
+ * rows' pairs. */
+#ifndef SW_PREFETCH_BURST
+#define SW_PREFETCH_BURST 16
+#endif
 #ifndef SW_ROW_BLOCK
 #define SW_ROW_BLOCK 8
 #endif
@@ -517,6 +522,11 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
         for (int sidx = 0, k = f->k_first; sidx < f->nk && ndone < nb; sidx++, k += f->k_step) {
             const int iy = r->slice_iy[k];
             const int jmin = ax->slice_jmin[k], jmax = ax->slice_jmax[k];
+            /* the voxel lines of a slice ahead still to prefetch: [pfv, pfe),
+             * pfn of them with each row of this slice (spread over the pairs,
+             * not one burst: a burst stalls on the full miss queue) */
+            const char *pfv = NULL, *pfe = NULL;
+            ptrdiff_t pfn = 0;
 #if SW_PREFETCH_SLICES > 0
             if (sidx + SW_PREFETCH_SLICES < f->nk) {
                 /* the block's scanlines of a slice ahead are contiguous in the
@@ -529,8 +539,11 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     const size_t sa = (size_t)kp * (size_t)nj + (size_t)ja, sb = (size_t)kp * (size_t)nj + (size_t)jb + 1;
                     const char *va = (const char *)(ax->vox + ax->vox_off[sa] * SW_VB),
                                *ve = (const char *)(ax->vox + ax->vox_off[sb] * SW_VB);
-                    for (; va < ve; va += 64)
+                    for (const char *vq = va + 64 * SW_PREFETCH_BURST; va < ve && va < vq; va += 64)
                         __builtin_prefetch(va, 0, 3);
+                    pfv = va;
+                    pfe = ve;
+                    pfn = 64 * ((ve - va) / (64 * (nb + 1)) + 1);
                     const char *ra_ = (const char *)(ax->runs + 2 * ax->run_off[sa]), *re_ = (const char *)(ax->runs + 2 * ax->run_off[sb]);
                     for (; ra_ < re_; ra_ += 64)
                         __builtin_prefetch(ra_, 0, 3);
@@ -557,6 +570,13 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
             int last = 0;
             ring[0].j = INT_MIN;
             for (int b = b_lo; b < b_hi; b++) {
+                if (SW_UNLIKELY(pfv < pfe)) {
+                    const char *const pq_ = pfe - pfv > pfn ? pfv + pfn : pfe;
+                    do {
+                        __builtin_prefetch(pfv, 0, 3);
+                        pfv += 64;
+                    } while (pfv < pq_);
+                }
                 if (SW_UNLIKELY(done[b]))
                     continue;
                 const int v = vb + b;
@@ -850,6 +870,8 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 wk->voxels += nvox;
                 wk->pixels += npix;
             }
+            for (; pfv < pfe; pfv += 64)
+                __builtin_prefetch(pfv, 0, 3);
         }
         for (int b = 0; b < nb; b++) {
             r->work[vb + b] = wks[b];
