@@ -192,7 +192,7 @@ static inline __m256 sw_shift1r(__m256 a, __m256 b)
 #define SW_PREFETCH_BURST 16
 #endif
 #ifndef SW_ROW_BLOCK
-#define SW_ROW_BLOCK 8
+#define SW_ROW_BLOCK 32
 #endif
 /* Grey: pixel intervals of a pair whose gap is shorter than this are
  * visited as one (the vectors cross the gap's zero-opacity pixels, masked
