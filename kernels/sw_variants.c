@@ -16,7 +16,8 @@ const char *const sw_phase_names[SW_PH_COUNT] = { "composite", "warp", "profile"
 #define WARP_BLOCK 16          /* keys of a new-variant warp step between flag checks */
 #define WARP_STEAL 4           /* keys a thread done with its warp band takes from another's */
 #define WARP_NEAR 2            /* ... from the bands at most this many threads away */
-#define OWN_BLOCK 8            /* rows an owner takes from its own range at a time */
+#define OWN_BLOCK 8            /* rows an owner takes from its own range at a time, at least ... */
+#define OWN_BLOCK_MAX 32       /* ... and at most (the compositing's SW_ROW_BLOCK): a quarter of what is left */
 #define CLEAR_BLOCK 4          /* final rows a thread clears outside the footprint at a time */
 
 int sw_variant_parse(const char *name, sw_variant_kind *out, sw_error *err)
@@ -769,15 +770,18 @@ static int new_frame(sw_engine *e, int tid)
     int rc = injected_failure(e, tid);
     if (rc)
         return rc;
-    /* own range, front to back, OWN_BLOCK rows at a time: the compositing
-     * loop works on blocks of rows (a voxel scanline decoded for one row is
-     * still in L1 for the next), and thieves still find the far end */
+    /* own range, front to back, a quarter of what is left at a time, from
+     * OWN_BLOCK to OWN_BLOCK_MAX rows: the compositing loop works on blocks
+     * of rows (a block's slice set-up and a voxel scanline decoded for one
+     * row serve the next), and thieves still find the far end (natively at
+     * P = 2, new over serial with 8 rows at a time: mri-brain-256 1.687 /
+     * 1.682, -512 1.856 / 1.816; so: 1.726 / 1.719, 1.964 / 1.939) */
     for (;;) {
         if (ops->lock(be, tid, tid))
             return -1;
         int h = atomic_load_explicit(&e->q[tid].head, memory_order_relaxed);
         int t = atomic_load_explicit(&e->q[tid].tail, memory_order_relaxed);
-        int take = SW_MIN(OWN_BLOCK, t - h);
+        int take = SW_MIN(t - h, SW_MIN(OWN_BLOCK_MAX, SW_MAX(OWN_BLOCK, (t - h) / 4)));
         book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 8, 0, BOOK_QUEUE_OP);
         if (take > 0) {
             atomic_store_explicit(&e->q[tid].head, h + take, memory_order_relaxed);
