@@ -138,6 +138,14 @@ static inline size_t qoff(int t, int tail)
     return (size_t)t * sizeof(queue) + (tail ? sizeof(_Atomic int) : 0);
 }
 
+/* New: thread t's row queue and warp band from this frame's bounds. */
+static void queues_from_bounds(sw_engine *e, int t)
+{
+    atomic_store_explicit(&e->q[t].head, e->bounds[t], memory_order_relaxed);
+    atomic_store_explicit(&e->q[t].tail, e->bounds[t + 1], memory_order_relaxed);
+    atomic_store_explicit(&e->wq[t].head, e->wbounds[t], memory_order_relaxed);
+    atomic_store_explicit(&e->wq[t].tail, e->wbounds[t + 1], memory_order_relaxed);
+}
 
 sw_engine *sw_engine_new(sw_renderer *r, const sw_variant_config *cfg, sw_sync sync, sw_error *err)
 {
@@ -755,10 +763,7 @@ static int new_frame(sw_engine *e, int tid)
         }
         if (ops->barrier(be, tid))
             return -1;
-        atomic_store_explicit(&e->q[tid].head, e->bounds[tid], memory_order_relaxed);
-        atomic_store_explicit(&e->q[tid].tail, e->bounds[tid + 1], memory_order_relaxed);
-        atomic_store_explicit(&e->wq[tid].head, e->wbounds[tid], memory_order_relaxed);
-        atomic_store_explicit(&e->wq[tid].tail, e->wbounds[tid + 1], memory_order_relaxed);
+        queues_from_bounds(e, tid);
         book(e, tid, SW_BOOK_BOUNDS, BOOK_BOUNDS + (size_t)tid * 4, 8, 0, 2);
         book(e, tid, SW_BOOK_BOUNDS, BOOK_WBOUNDS + (size_t)tid * 4, 8, 0, 2);
         book(e, tid, SW_BOOK_QUEUES, qoff(tid, 0), 8, 1, 2);
@@ -943,12 +948,8 @@ int sw_engine_render(sw_engine *e, const sw_view *view, sw_error *err)
         }
         if (!e->need_partition) {
             new_bounds(e);
-            for (int t = 0; t < P; t++) {
-                atomic_store_explicit(&e->q[t].head, e->bounds[t], memory_order_relaxed);
-                atomic_store_explicit(&e->q[t].tail, e->bounds[t + 1], memory_order_relaxed);
-                atomic_store_explicit(&e->wq[t].head, e->wbounds[t], memory_order_relaxed);
-                atomic_store_explicit(&e->wq[t].tail, e->wbounds[t + 1], memory_order_relaxed);
-            }
+            for (int t = 0; t < P; t++)
+                queues_from_bounds(e, t);
         }
     }
     e->info.setup_ns = sw_now_ns() - t0;
