@@ -2,6 +2,7 @@
 #include "sim_backend.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 struct sim_backend {
@@ -416,3 +417,28 @@ uint64_t sim_backend_cycles(const sim_backend *b) { return b->cycles; }
 uint64_t sim_backend_last_cycles(const sim_backend *b) { return b->last_cycles; }
 int sim_backend_runs(const sim_backend *b) { return b->runs; }
 const char *sim_backend_error(const sim_backend *b) { return b->err.msg; }
+
+const char *sim_backend_segment_name(const sim_backend *b, int g, char *buf, size_t n)
+{
+    if (g == SIM_SEGS - 1) {
+        snprintf(buf, n, "engine");
+        return buf;
+    }
+    const int i = g - 1;
+    if (i < 0 || i >= b->map.n) {
+        snprintf(buf, n, "%s", "");
+        return buf;
+    }
+    const char *name = b->map.r[i].name;
+    int k = 0, same = 0;
+    for (int j = 0; j < b->map.n; j++)
+        if (strcmp(b->map.r[j].name, name) == 0) {
+            same++;
+            k += j < i;
+        }
+    if (same > 1)
+        snprintf(buf, n, "%s[%d]", name, k);
+    else
+        snprintf(buf, n, "%s", name);
+    return buf;
+}

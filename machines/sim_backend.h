@@ -65,5 +65,11 @@ int      sim_backend_runs(const sim_backend *b);
 /* The scheduler's message when the last run failed (deadlock), or "". */
 const char *sim_backend_error(const sim_backend *b);
 double   sim_cycles_to_s(const sim_machine *m, uint64_t cycles);
+/* What segment g of the page-fault counts (sim_page_seg, sim_cache.h) holds,
+ * written to buf: the renderer's buffer of the address map (its name, with
+ * [k] for the k-th buffer of that name, e.g. vox[2] for the third axis's
+ * voxels when all three are encoded), "engine" (bookkeeping and sync
+ * objects) for the last, "" for a segment no buffer lies in. */
+const char *sim_backend_segment_name(const sim_backend *b, int g, char *buf, size_t n);
 
 #endif

@@ -221,4 +221,22 @@ void sim_vector_time(const sim_ctx *s, int proc, uint32_t *out);
  * node `from` sends at `now` (counted for proc, in its current phase). */
 uint64_t sim_message(sim_ctx *s, int proc, int from, int to, uint32_t bytes, uint64_t now);
 
+/* Page faults by segment of the simulated address space, all processors,
+ * since creation: segment g holds the addresses [g << SIM_SEG_SHIFT,
+ * (g + 1) << SIM_SEG_SHIFT) for g < SIM_SEGS - 1 (the backend's address map
+ * puts its region i in segment i + 1, sim_kernels.h), the last one every
+ * address above (the engine's bookkeeping, the sync objects). A refetch is
+ * a fault on a page the node held before: its copy was invalidated by a
+ * write notice (nodes never evict pages, sim_hlrc.h), so a buffer that is
+ * only read has none. */
+#define SIM_SEG_SHIFT 36
+#define SIM_SEGS 34
+typedef struct sim_page_seg {
+    uint64_t faults, refetches;
+    uint64_t data_cycles;           /* their part of the data wait */
+    uint64_t invals;                /* node copies invalidated by write notices */
+} sim_page_seg;
+/* SIM_SEGS entries; NULL on line machines. */
+const sim_page_seg *sim_page_segments(const sim_ctx *s);
+
 #endif

@@ -365,6 +365,8 @@ void sim_vector_time(const sim_ctx *s, int proc, uint32_t *out)
         memset(out, 0, (size_t)s->nprocs * sizeof *out);
 }
 
+const sim_page_seg *sim_page_segments(const sim_ctx *s) { return s->h ? sim_hlrc_segments(s->h) : NULL; }
+
 uint64_t sim_message(sim_ctx *s, int proc, int from, int to, uint32_t bytes, uint64_t now)
 {
     if (!s->h)

@@ -15,6 +15,7 @@ typedef struct hpage {
     uint64_t twin;      /* nodes holding a twin */
     uint64_t writers;   /* processors whose current interval wrote the page */
     uint64_t ready;     /* the home has applied every diff sent so far by then */
+    uint64_t held;      /* nodes that have fetched a copy (a refetch is a fault of one of them) */
     uint32_t twins;     /* first twin record, NIL none */
     uint8_t home, known;
 } hpage;
@@ -66,6 +67,7 @@ struct sim_hlrc {
     sim_machine m;
     int nprocs, ppn, nnodes;
     uint32_t page, wpp, nbits;          /* page bytes, words a page, bitmap words */
+    uint32_t seg_shift;                 /* page number >> seg_shift = its segment (sim_page_seg) */
     double mem_cpb, io_cpb;             /* cycles a byte on the buses */
     uint32_t mem_small[MEM_SMALL + 1];  /* mem_cycles of 0..MEM_SMALL bytes (line fills, upgrades) */
     sim_hlrc_drop_fn drop;
@@ -83,6 +85,7 @@ struct sim_hlrc {
     uint32_t tsize, tused, tcap, tfree;
     hproc p[SIM_MAX_PROCS];
     hnode n[SIM_MAX_PROCS];
+    sim_page_seg seg[SIM_SEGS];
     int failed;
 };
 
@@ -98,6 +101,13 @@ int sim_hlrc_node(const sim_hlrc *h, int proc) { return proc / h->ppn; }
 int sim_hlrc_nnodes(const sim_hlrc *h) { return h->nnodes; }
 int sim_hlrc_failed(const sim_hlrc *h) { return h->failed; }
 const uint32_t *sim_hlrc_vc(const sim_hlrc *h, int proc) { return h->p[proc].vc; }
+const sim_page_seg *sim_hlrc_segments(const sim_hlrc *h) { return h->seg; }
+
+static sim_page_seg *seg_of(sim_hlrc *h, uint64_t page)
+{
+    uint64_t g = page >> h->seg_shift;
+    return &h->seg[g < SIM_SEGS - 1 ? g : SIM_SEGS - 1];
+}
 
 void sim_hlrc_destroy(sim_hlrc *h)
 {
@@ -132,6 +142,7 @@ sim_hlrc *sim_hlrc_create(const sim_machine *m, int nprocs, sim_hlrc_drop_fn dro
     h->page = m->page_size;
     h->wpp = m->page_size / 4;
     h->nbits = (h->wpp + 63) / 64;
+    h->seg_shift = SIM_SEG_SHIFT - (uint32_t)__builtin_ctz(m->page_size);   /* page_size: a power of two */
     h->mem_cpb = m->clock_mhz / m->svm.mem_bus_mb_s;   /* MB/s = bytes/us; cycles/us = MHz */
     h->io_cpb = m->clock_mhz / m->svm.io_bus_mb_s;
     for (uint32_t b = 0; b <= MEM_SMALL; b++)
@@ -501,6 +512,11 @@ uint32_t sim_hlrc_miss(sim_hlrc *h, int proc, uint64_t page, uint64_t now, sim_c
     g->valid |= 1ULL << n;
     c->page_faults++;
     c->data_cycles += t - now;
+    sim_page_seg *sg = seg_of(h, page);
+    sg->faults++;
+    sg->refetches += g->held >> n & 1;
+    sg->data_cycles += t - now;
+    g->held |= 1ULL << n;
     *fetched = 1;
     return (uint32_t)SW_MIN(t - now, (uint64_t)UINT32_MAX);
 }
@@ -620,6 +636,7 @@ uint64_t sim_hlrc_acquire(sim_hlrc *h, int proc, const uint32_t *vc, uint64_t no
                 g->valid &= ~(1ULL << n);
                 t += h->m.svm.protect;
                 c->page_invals++;
+                seg_of(h, y->np[j])->invals++;
                 h->drop(h->drop_ctx, n, y->np[j]);
             }
         }

@@ -73,7 +73,9 @@
  * data_cycles (remote page fault time, queueing included), twins, diffs,
  * diff_bytes and diff_cycles (write faults, twin copies, diff creation,
  * application and acknowledgement), page_invals (write notices applied),
- * messages.
+ * messages; and by segment of the address space (sim_page_seg,
+ * sim_cache.h: one a traced buffer): faults, refetches (faults on a page the
+ * node held before), their data wait and the invalidations.
  *
  * Simplifications (stated): the node memory holds every page a node uses
  * (no page replacement); the protocol handlers run without stealing the
@@ -123,5 +125,7 @@ int sim_hlrc_node(const sim_hlrc *h, int proc);
 int sim_hlrc_nnodes(const sim_hlrc *h);
 int sim_hlrc_failed(const sim_hlrc *h);
 uint64_t sim_hlrc_memory_bytes(const sim_hlrc *h);
+/* SIM_SEGS counts (sim_cache.h), since creation. */
+const sim_page_seg *sim_hlrc_segments(const sim_hlrc *h);
 
 #endif

@@ -20,9 +20,11 @@ static inline void sim_trace_ref(const sw_scratch *s, const void *p, size_t n, i
                      is_write);
 }
 
+_Static_assert(SIM_MAX_REGIONS + 2 <= SIM_SEGS, "every region has its own page-fault segment (sim_page_seg)");
+_Static_assert(SIM_SEG_SHIFT == 36, "region i lies in segment i + 1");
+
 static void add_region(void *ctx, const char *name, const void *p, size_t bytes)
 {
-    (void)name;
     sim_addr_map *m = ctx;
     if (m->n >= SIM_MAX_REGIONS) {
         m->overflow = 1;
@@ -32,6 +34,7 @@ static void add_region(void *ctx, const char *name, const void *p, size_t bytes)
     g->lo = (uintptr_t)p;
     g->len = bytes;
     g->base = (uintptr_t)(m->n + 1) << 36;
+    g->name = name;
     m->n++;
 }
 

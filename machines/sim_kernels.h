@@ -24,6 +24,7 @@
 #define SIM_MAX_REGIONS SW_RENDERER_BUFFERS_MAX
 typedef struct sim_region {
     uintptr_t lo, len, base;
+    const char *name;           /* sw_renderer_buffers' name (a string literal) */
 } sim_region;
 typedef struct sim_addr_map {
     int n;

@@ -22,6 +22,18 @@ static void load_svm(sim_machine *m)
         fail_msg("%s", err.msg);
 }
 
+/* A context of nprocs processors of svm.machine on the clocks given. */
+static sim_ctx *svm_create(sim_machine *m, int nprocs, uint64_t *clocks)
+{
+    load_svm(m);
+    sw_error err = { { 0 }, 0 };
+    sim_ctx *s = sim_create(m, nprocs, NULL, 1, &err);
+    if (!s)
+        fail_msg("%s", err.msg);
+    sim_bind_clocks(s, clocks);
+    return s;
+}
+
 static sim_counts total(const sim_ctx *s)
 {
     sim_stats st;
@@ -57,13 +69,8 @@ static void test_two_writers_merge_by_diffs(void **st)
 {
     (void)st;
     sim_machine m;
-    load_svm(&m);
-    sw_error err = { { 0 }, 0 };
-    sim_ctx *s = sim_create(&m, 12, NULL, 1, &err);     /* nodes 0, 1, 2 */
-    if (!s)
-        fail_msg("%s", err.msg);
     uint64_t clocks[12] = { 0 };
-    sim_bind_clocks(s, clocks);
+    sim_ctx *s = svm_create(&m, 12, clocks);     /* nodes 0, 1, 2 */
     const uintptr_t page = HOME3(0, 0);
     for (int round = 0; round < 50; round++) {
         /* processor 4 (node 1): words 0..99; processor 8 (node 2): words 512..611 */
@@ -111,13 +118,8 @@ static void test_read_after_acquire_faults(void **st)
 {
     (void)st;
     sim_machine m;
-    load_svm(&m);
-    sw_error err = { { 0 }, 0 };
-    sim_ctx *s = sim_create(&m, 8, NULL, 1, &err);      /* nodes 0 and 1 */
-    if (!s)
-        fail_msg("%s", err.msg);
     uint64_t clocks[8] = { 0 };
-    sim_bind_clocks(s, clocks);
+    sim_ctx *s = svm_create(&m, 8, clocks);      /* nodes 0 and 1 */
     const uintptr_t x = PAGE_ADDR(0x600);               /* even page: home node 0 */
     sim_access(s, 4, x + 64, 4, 0);                     /* node 1 faults the page in */
     assert_int_equal(proc_counts(s, 4).page_faults, 1);
@@ -142,6 +144,60 @@ static void test_read_after_acquire_faults(void **st)
     clocks[5] = 3000000;
     sim_access(s, 5, x + 128, 4, 0);
     assert_int_equal(proc_counts(s, 5).page_faults, 0);
+    sim_destroy(s);
+}
+
+/* A page no one writes, once a node has fetched it, stays valid there for
+ * good: write notices name written pages only, acquires invalidate only
+ * those, and nodes never evict (sim_hlrc.h). Node 1 reads a read-only page
+ * R (segment 1, as the address map's first buffer) and a page W (segment 2)
+ * that node 2 writes, ten rounds of node 2's write and release and node 1's
+ * acquire: every processor of node 1 reads R (their own cache misses each
+ * check the node's copy) and it faults once; W is invalidated and fetched
+ * again every round after the first. The counts by segment say so. */
+static void test_read_only_pages_stay_valid(void **st)
+{
+    (void)st;
+    sim_machine m;
+    uint64_t clocks[12] = { 0 };
+    sim_ctx *s = svm_create(&m, 12, clocks);     /* nodes 0, 1, 2 */
+    /* homes on node 0: page 2^24 + 2 and 2^25 + 1 (mod 3) */
+    const uintptr_t r = ((uintptr_t)1 << SIM_SEG_SHIFT) + 2 * 4096;
+    const uintptr_t w = ((uintptr_t)2 << SIM_SEG_SHIFT) + 1 * 4096;
+    assert_int_equal((r >> 12) % 3, 0);
+    assert_int_equal((w >> 12) % 3, 0);
+    for (int round = 0; round < 10; round++) {
+        sim_access(s, 8, w + 4 * (uintptr_t)round, 4, 1);
+        clocks[8] += 100000;
+        assert_true(sim_release(s, 8, clocks[8]) > 0);
+        uint32_t vc[SIM_MAX_PROCS];
+        sim_vector_time(s, 8, vc);
+        const int p = 4 + round % 4;
+        clocks[p] = clocks[8];
+        sim_acquire(s, p, vc, clocks[p]);
+        sim_access(s, p, r + 32 * (uintptr_t)round, 4, 0);
+        sim_access(s, p, w + 4 * (uintptr_t)round, 4, 0);
+    }
+    const sim_page_seg *g = sim_page_segments(s);
+    assert_non_null(g);
+    assert_int_equal(g[1].faults, 1);
+    assert_int_equal(g[1].refetches, 0);
+    assert_int_equal(g[1].invals, 0);
+    assert_int_equal(g[2].faults, 1 + 10);         /* node 2's fetch for its write; node 1's ten */
+    assert_int_equal(g[2].refetches, 9);
+    assert_int_equal(g[2].invals, 9);
+    uint64_t faults = 0, cycles = 0;
+    for (int k = 0; k < SIM_SEGS; k++) {
+        faults += g[k].faults;
+        cycles += g[k].data_cycles;
+    }
+    sim_counts c = total(s);
+    assert_int_equal(faults, c.page_faults);
+    assert_int_equal(cycles, c.data_cycles);
+    /* an address above every buffer's segment (home node 1) counts in the last */
+    assert_int_equal(((uintptr_t)1 << 40) % 3, 1);
+    sim_access(s, 8, (uintptr_t)1 << 52, 4, 0);
+    assert_int_equal(sim_page_segments(s)[SIM_SEGS - 1].faults, 1);
     sim_destroy(s);
 }
 
@@ -278,6 +334,7 @@ static void test_barrier_waits_behind_memory_bus(void **st)
 static const struct CMUnitTest tests[] = {
     cmocka_unit_test(test_two_writers_merge_by_diffs),
     cmocka_unit_test(test_read_after_acquire_faults),
+    cmocka_unit_test(test_read_only_pages_stay_valid),
     cmocka_unit_test(test_barrier_waits_behind_bus_traffic),
     cmocka_unit_test(test_barrier_waits_behind_memory_bus),
 };

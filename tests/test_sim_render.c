@@ -31,6 +31,9 @@ typedef struct sim_result {
     uint64_t switches;             /* the scheduler's switches between processors */
     int bounds[FRAMES][SIM_MAX_PROCS + 1];
     int partitioned;
+    /* page machines: the faults by buffer and the buffers' names */
+    sim_page_seg seg[SIM_SEGS];
+    char seg_name[SIM_SEGS][32];
 } sim_result;
 
 static void count_switch(void *arg, int proc, uint64_t clock)
@@ -138,6 +141,11 @@ static void simulate_cfg(const char *dataset, sw_variant_kind kind, int P, doubl
     sim_stats_sum(&st, -1, &out->total);
     for (int ph = 0; ph < SIM_NPHASES; ph++)
         sim_stats_sum(&st, ph, &out->phase[ph]);
+    const sim_page_seg *sg = sim_page_segments(sim_backend_cache(b));
+    if (sg)
+        memcpy(out->seg, sg, sizeof out->seg);
+    for (int g = 0; g < SIM_SEGS; g++)
+        sim_backend_segment_name(b, g, out->seg_name[g], sizeof out->seg_name[g]);
     sw_error cerr = { { 0 }, 0 };
     out->check_rc = sim_stats_check(&st, &cerr);
     snprintf(out->check_msg, sizeof out->check_msg, "%s", cerr.msg);
@@ -383,6 +391,27 @@ static void test_svm_deterministic(void **state)
     assert_true(a.total.diffs > 0);
     assert_true(a.total.page_invals > 0);
     assert_true(a.total.data_cycles > 0);
+    /* By buffer: the encoding (offsets, runs, voxels, pair intervals) is
+     * only read, so its pages are fetched once a node and never
+     * invalidated; the written images are refetched after invalidations. */
+    assert_string_equal(a.seg_name[4], "vox[0]");
+    assert_string_equal(a.seg_name[16], "final");
+    assert_string_equal(a.seg_name[SIM_SEGS - 1], "engine");
+    uint64_t faults = 0, encoding = 0;
+    for (int g = 0; g < SIM_SEGS; g++) {
+        faults += a.seg[g].faults;
+        const char *nm = a.seg_name[g];
+        if (!strncmp(nm, "run_off", 7) || !strncmp(nm, "vox_off", 7) || !strncmp(nm, "runs", 4) ||
+            !strncmp(nm, "vox[", 4) || !strncmp(nm, "pair", 4)) {
+            encoding += a.seg[g].faults;
+            assert_int_equal(a.seg[g].refetches, 0);
+            assert_int_equal(a.seg[g].invals, 0);
+        }
+    }
+    assert_int_equal(faults, a.total.page_faults);
+    assert_true(encoding > 0);
+    assert_true(a.seg[13].refetches > 0);   /* inter */
+    assert_string_equal(a.seg_name[13], "inter");
 }
 
 /* The working-set recipes: the paper's four MRI heads, P = 1..32, at least
@@ -450,6 +479,8 @@ static void test_address_map_is_the_buffer_list(void **state)
     sim_addr_map_renderer(&m, &r);
     assert_int_equal(m.n, n);
     assert_int_equal(m.overflow, 0);
+    for (int i = 0; i < n; i++)
+        assert_string_equal(m.r[i].name, l.name[i]);
     int hint = 0;
     uint64_t unmapped = 0;
     for (int i = 0; i < n; i++) {

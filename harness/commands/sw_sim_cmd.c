@@ -211,6 +211,28 @@ static int run_bench(const sim_cmd_opts *so, sw_error *err)
     return 0;
 }
 
+/* Page machines: the protocol's faults by traced buffer (sim_page_seg). */
+static void print_page_segments(sim_backend *b, const sim_machine *m)
+{
+    const sim_page_seg *sg = sim_page_segments(sim_backend_cache(b));
+    int any = 0;
+    for (int g = 0; sg && g < SIM_SEGS; g++)
+        any |= sg[g].faults || sg[g].invals;
+    if (!any)       /* no fault, none invalidated: one node */
+        return;
+    printf("  page faults by buffer (refetched: the node had held the page, a write notice invalidated it):\n");
+    printf("    %-12s %10s %10s %14s %12s\n", "buffer", "faults", "refetched", "data wait (s)", "invalidated");
+    for (int g = 0; g < SIM_SEGS; g++) {
+        if (!sg[g].faults && !sg[g].invals)
+            continue;
+        char name[64];
+        sim_backend_segment_name(b, g, name, sizeof name);
+        printf("    %-12s %10llu %10llu %14.6f %12llu\n", name[0] ? name : "?", (unsigned long long)sg[g].faults,
+               (unsigned long long)sg[g].refetches, sim_cycles_to_s(m, sg[g].data_cycles),
+               (unsigned long long)sg[g].invals);
+    }
+}
+
 int sw_cmd_sim(int argc, char **argv)
 {
     static const int groups = SW_OPT_RENDER | SW_OPT_PARALLEL | SW_OPT_MEASURE;
@@ -381,6 +403,7 @@ int sw_cmd_sim(int argc, char **argv)
         printf("  protocol: %llu page faults, %llu twins, %llu diffs (%.1f KB), %llu pages invalidated, %llu messages\n",
                (unsigned long long)tot.page_faults, (unsigned long long)tot.twins, (unsigned long long)tot.diffs,
                tot.diff_bytes / 1024.0, (unsigned long long)tot.page_invals, (unsigned long long)tot.messages);
+        print_page_segments(b, &m);
     } else {
         printf("  %-10s %12.6f %12.6f %12.6f   + idle %.6f\n", "total", sim_cycles_to_s(&m, tb),
                sim_cycles_to_s(&m, ts), sim_cycles_to_s(&m, tw), sim_cycles_to_s(&m, idle));
