@@ -16,7 +16,7 @@ const char *const sw_phase_names[SW_PH_COUNT] = { "composite", "warp", "profile"
 #define WARP_BLOCK 16          /* keys of a new-variant warp step between flag checks */
 #define WARP_STEAL 4           /* keys a thread done with its warp band takes from another's */
 #define WARP_NEAR 2            /* ... from the bands at most this many threads away */
-#define OWN_BLOCK 8            /* rows an owner takes from its own range at a time, at least ... */
+#define OWN_BLOCK 16           /* rows an owner takes from its own range at a time, at least ... */
 #define OWN_BLOCK_MAX 32       /* ... and at most (the compositing's SW_ROW_BLOCK): a quarter of what is left */
 #define CLEAR_BLOCK 4          /* final rows a thread clears outside the footprint at a time */
 
@@ -780,7 +780,12 @@ static int new_frame(sw_engine *e, int tid)
      * of rows (a block's slice set-up and a voxel scanline decoded for one
      * row serve the next), and thieves still find the far end (natively at
      * P = 2, new over serial with 8 rows at a time: mri-brain-256 1.687 /
-     * 1.682, -512 1.856 / 1.816; so: 1.726 / 1.719, 1.964 / 1.939) */
+     * 1.682, -512 1.856 / 1.816; so: 1.726 / 1.719, 1.964 / 1.939). At
+     * least 16, not 8: a P = 32 range (~22 rows) in two claims, not three,
+     * leaves less to steal, and a stolen row costs its thief a page per
+     * slice on SVM (simulated steady frame, mri-brain-512, P = 32: SVM
+     * 143.9 -> 123.5 ms, DASH 783.5 -> 775.4, sim-dsm 35.89 -> 35.73;
+     * docs/parallel-variants.md) */
     for (;;) {
         if (ops->lock(be, tid, tid))
             return -1;
