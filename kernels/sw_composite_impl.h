@@ -601,7 +601,15 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 const int ix = r->slice_ix[k];
                 const int xlo = iv[0], xhi = ive[-1] + 1;
                 SW_TRACE_R(&lk[xlo + ix], sizeof(int32_t));
-                if (sw_skip_find(lk, xlo + ix) >= xhi + ix) {
+                /* u: the first clear pixel at or after some pixel before the
+                 * next interval's start, carried from interval to interval
+                 * (the walk below ends an interval with u found from at most
+                 * SW_UGAP - 1 past its end, before the next interval's
+                 * start), so where it is at or past an interval's start it is
+                 * that interval's first clear pixel without a find of its
+                 * own, and an interval it has passed is all opaque */
+                int32_t u = sw_skip_find(lk, xlo + ix);
+                if (u >= xhi + ix) {
                     wk->skipped += (uint32_t)(xhi - xlo);
                     continue;
                 }
@@ -689,6 +697,14 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     /* the interval's pixels are skipped (opaque) but for those
                      * seen clear */
                     const int32_t ua = xa + ix, ue = xb + ix;
+                    if (u < ua) {
+                        SW_TRACE_R(&lk[ua], sizeof(int32_t));
+                        u = sw_skip_find(lk, ua);
+                    }
+                    if (u >= ue) {              /* all opaque */
+                        wk->skipped += (uint32_t)(ue - ua);
+                        continue;
+                    }
                     uint32_t seen = 0;
 #if SW_DIRECT
                     /* voxels xa - 8 .. xa - 1 of both scanlines are zeros (the
@@ -698,9 +714,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                     for (int h = 0; h < 2; h++)
                         ka[h] = kc[h] = _mm256_setzero_ps();
 #endif
-                    SW_TRACE_R(&lk[ua], sizeof(int32_t));
-                    int32_t u = sw_skip_find(lk, ua);
-                    while (u < ue) {
+                    do {
 #if SW_DIRECT
                         /* a pixel shortly after the last vector's end (or the
                          * interval's start): the vector starts there instead,
@@ -861,7 +875,7 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                         }
                         SW_TRACE_R(&lk[u + 1], sizeof(int32_t));
                         u = sw_skip_find(lk, u + 1);
-                    }
+                    } while (u < ue);
                     wk->skipped += (uint32_t)(ue - ua) - seen;
                 }
 #if !SW_DIRECT
