@@ -824,8 +824,11 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                                 }
 #endif
                             }
-                            SW_TRACE_R(&lk[u + SW_VW], sizeof(int32_t));
-                            u = sw_skip_find(lk, u + SW_VW);
+                            u += SW_VW;
+                            if (u >= ue)
+                                break;          /* (u before the next interval: it finds its own) */
+                            SW_TRACE_R(&lk[u], sizeof(int32_t));
+                            u = sw_skip_find(lk, u);
                             continue;
                         }
                         /* the row's last few pixels: one at a time */
