@@ -584,11 +584,6 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                 int32_t *const lk = lks[b];
                 sw_row_work *const wk = &wks[b];
                 const int j1 = v - iy, j0 = j1 - 1;
-                if (SW_UNLIKELY(sw_skip_find(lk, 0) >= iw)) {
-                    done[b] = 1;                /* the whole row is opaque */
-                    ndone++;
-                    continue;
-                }
                 /* the pair's intervals (sw_rle.h); skip the pair when all the
                  * pixels they span are already opaque, before any set-up */
                 const size_t pq = (size_t)k * (size_t)(nj + 1) + (size_t)j1;
@@ -610,6 +605,14 @@ static void SW_FN(sw_renderer *r, sw_scratch *s, int v0, int v1)
                  * own, and an interval it has passed is all opaque */
                 int32_t u = sw_skip_find(lk, xlo + ix);
                 if (u >= xhi + ix) {
+                    /* (where the whole row is opaque, the row is done: a row
+                     * that is, is first seen here, at its next pair with
+                     * pixels to visit) */
+                    if (SW_UNLIKELY(sw_skip_find(lk, 0) >= iw)) {
+                        done[b] = 1;
+                        ndone++;
+                        continue;
+                    }
                     wk->skipped += (uint32_t)(xhi - xlo);
                     continue;
                 }
