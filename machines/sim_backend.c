@@ -34,11 +34,11 @@ struct sim_backend {
 
 /* The engine's bookkeeping regions (sw_sync.h, book) at fixed simulated
  * addresses, one 2^40-byte range each, above the renderer's buffers
- * (sim_kernels.h: (i + 1) << 36 for i < SIM_MAX_REGIONS) and below the sync
+ * (sim_kernels.h: (i + 1) << SIM_SEG_SHIFT for i < SIM_MAX_REGIONS) and below the sync
  * objects. */
 #define BOOK_BASE ((uintptr_t)1 << 52)
 #define BOOK_REGION(g) (BOOK_BASE + ((uintptr_t)(g) << 40))
-_Static_assert(((uint64_t)(SIM_MAX_REGIONS + 1) << 36) <= BOOK_BASE, "renderer regions run into the book's");
+_Static_assert(((uint64_t)(SIM_MAX_REGIONS + 1) << SIM_SEG_SHIFT) <= BOOK_BASE, "renderer regions run into the book's");
 
 double sim_cycles_to_s(const sim_machine *m, uint64_t cycles)
 {

@@ -21,7 +21,6 @@ static inline void sim_trace_ref(const sw_scratch *s, const void *p, size_t n, i
 }
 
 _Static_assert(SIM_MAX_REGIONS + 2 <= SIM_SEGS, "every region has its own page-fault segment (sim_page_seg)");
-_Static_assert(SIM_SEG_SHIFT == 36, "region i lies in segment i + 1");
 
 static void add_region(void *ctx, const char *name, const void *p, size_t bytes)
 {
@@ -33,7 +32,7 @@ static void add_region(void *ctx, const char *name, const void *p, size_t bytes)
     sim_region *g = &m->r[m->n];
     g->lo = (uintptr_t)p;
     g->len = bytes;
-    g->base = (uintptr_t)(m->n + 1) << 36;
+    g->base = (uintptr_t)(m->n + 1) << SIM_SEG_SHIFT;   /* region i in page-fault segment i + 1 */
     g->name = name;
     m->n++;
 }

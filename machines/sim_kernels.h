@@ -18,7 +18,7 @@
 #include "sw_render.h"
 
 /* Host buffers seen by the hooks, each moved to a fixed simulated address
- * (region i at (i + 1) << 36): the simulated layout - cache sets, page
+ * (region i at (i + 1) << SIM_SEG_SHIFT, sim_cache.h): the simulated layout - cache sets, page
  * homes - then does not depend on where the host's allocator put them, so
  * two simulations of the same run give the same numbers. */
 #define SIM_MAX_REGIONS SW_RENDERER_BUFFERS_MAX
